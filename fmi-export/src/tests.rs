@@ -1,0 +1,595 @@
+//! The glue, driven through its C entry points with a small integrator model.
+
+use crate::abi::{self, *};
+use crate::functions as f;
+use crate::{Catalog, Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use serde::{Deserialize, Serialize};
+use std::ffi::{c_char, CStr, CString};
+use std::path::Path;
+use std::sync::Mutex;
+
+/// y' = gain · u, with a label, a step counter and a switch that makes the model panic.
+#[derive(Clone, Default, Serialize, Deserialize)]
+struct Integrator {
+    gain: f64,
+    u: f64,
+    y: f64,
+    label: String,
+    steps: i32,
+    explode: bool,
+}
+
+impl FmuModel for Integrator {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "Integrator",
+            model_identifier: "integrator",
+            description: "y' = gain * u",
+            version: "1",
+            resources: &[],
+            default_experiment: Some((0.0, 10.0, 0.1)),
+        }
+    }
+
+    fn variables() -> Vec<Variable<Self>> {
+        let d = Declare::<Self>::default();
+        vec![
+            d.real("gain", "1/s", "Integrator gain")
+                .parameter(2.0)
+                .min(0.0)
+                .rw(|m| m.gain, |m, v| m.gain = v),
+            d.real("u", "m/s", "Input rate")
+                .input(0.0)
+                .rw(|m| m.u, |m, v| m.u = v),
+            d.real("y", "m", "Integrated output").output().ro(|m| m.y),
+            d.string("label", "A text parameter")
+                .parameter("none")
+                .rw(|m| &m.label, |m, v| m.label = v.into()),
+            d.integer("steps", "Steps taken").output().ro(|m| m.steps),
+            d.boolean("explode", "Panic in the next step")
+                .input(false)
+                .rw(|m| m.explode, |m, v| m.explode = v),
+        ]
+    }
+
+    fn instantiate(_resources: &Path) -> Result<Self, String> {
+        Ok(Self::default())
+    }
+
+    fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
+        log.event(|| "initialized".into());
+        self.y = 0.0;
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, h: f64, _log: &LogSink) -> Result<(), StepError> {
+        if self.explode {
+            panic!("boom");
+        }
+        if self.u > 1e6 {
+            return Err(StepError::Discard("rate too large for one step".into()));
+        }
+        self.y += self.gain * self.u * h;
+        self.steps += 1;
+        Ok(())
+    }
+}
+
+type M = Integrator;
+
+/// Every fmi2 alias and every implementation has exactly the signature fmi-sys generates from
+/// the official headers (a compile-time check: a mismatch does not build).
+#[test]
+fn signatures_match_the_official_headers() {
+    use fmi_sys::fmi2 as sys;
+    macro_rules! check {
+        () => {};
+        // Identical except for the nominal callback-struct type, whose layout is checked below.
+        (fmi2Instantiate: $alias:ident / $sys:ident = $imp:ident($($arg:ident: $ty:ty),*) -> $ret:ty; $($rest:tt)*) => {
+            type Official = unsafe extern "C" fn(FmiString, FmuType, FmiString, FmiString, *const sys::fmi2CallbackFunctions, Boolean, Boolean) -> Component;
+            let ours: abi::$alias = f::$imp::<M>;
+            let _: sys::$sys = Some(unsafe { std::mem::transmute::<abi::$alias, Official>(ours) });
+            check!($($rest)*);
+        };
+        ($export:ident: $alias:ident / $sys:ident = $imp:ident($($arg:ident: $ty:ty),*) -> $ret:ty; $($rest:tt)*) => {
+            let _: sys::$sys = Some(f::$imp::<M> as abi::$alias);
+            check!($($rest)*);
+        };
+    }
+    crate::for_each_fmi2_function!(check);
+    assert_eq!(abi::FUNCTION_NAMES.len(), 34);
+    use std::mem::{align_of, offset_of, size_of};
+    assert_eq!(
+        size_of::<sys::fmi2CallbackFunctions>(),
+        size_of::<CallbackFunctions>()
+    );
+    assert_eq!(
+        align_of::<sys::fmi2CallbackFunctions>(),
+        align_of::<CallbackFunctions>()
+    );
+    assert_eq!(
+        offset_of!(sys::fmi2CallbackFunctions, logger),
+        offset_of!(CallbackFunctions, logger)
+    );
+    assert_eq!(
+        offset_of!(sys::fmi2CallbackFunctions, allocateMemory),
+        offset_of!(CallbackFunctions, allocate_memory)
+    );
+    assert_eq!(
+        offset_of!(sys::fmi2CallbackFunctions, freeMemory),
+        offset_of!(CallbackFunctions, free_memory)
+    );
+    assert_eq!(
+        offset_of!(sys::fmi2CallbackFunctions, stepFinished),
+        offset_of!(CallbackFunctions, step_finished)
+    );
+    assert_eq!(
+        offset_of!(sys::fmi2CallbackFunctions, componentEnvironment),
+        offset_of!(CallbackFunctions, component_environment)
+    );
+    let _: sys::fmi2CallbackLogger = Some(unsafe {
+        std::mem::transmute::<
+            CallbackLogger,
+            unsafe extern "C" fn(
+                *mut std::ffi::c_void,
+                FmiString,
+                Status,
+                FmiString,
+                FmiString,
+                ...
+            ),
+        >(std::mem::transmute::<usize, CallbackLogger>(
+            record as *const () as usize,
+        ))
+    });
+}
+
+/// Messages the FMU logged, as "status|category|text".
+static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+/// A non-variadic logger: on x86-64 System V a variadic call passes the first six integer
+/// arguments in registers exactly like this, so the `"%s"` argument arrives as `arg`.
+unsafe extern "C" fn record(
+    _env: *mut std::ffi::c_void,
+    name: FmiString,
+    status: Status,
+    category: FmiString,
+    fmt: FmiString,
+    arg: FmiString,
+) {
+    let s = |p| unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned();
+    assert_eq!(s(fmt), "%s", "message must be passed through a %s format");
+    LOG.lock()
+        .unwrap()
+        .push(format!("{}|{status}|{}|{}", s(name), s(category), s(arg)));
+}
+
+fn callbacks() -> CallbackFunctions {
+    CallbackFunctions {
+        // SAFETY: see `record`.
+        logger: Some(unsafe {
+            std::mem::transmute::<usize, CallbackLogger>(record as *const () as usize)
+        }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    }
+}
+
+fn resources_uri() -> CString {
+    let url = url::Url::from_directory_path(env!("CARGO_MANIFEST_DIR")).unwrap();
+    CString::new(url.as_str()).unwrap()
+}
+
+fn guid() -> CString {
+    CString::new(Catalog::<M>::get().unwrap().guid.clone()).unwrap()
+}
+
+fn log_contains(name: &str, needle: &str) -> bool {
+    LOG.lock()
+        .unwrap()
+        .iter()
+        .any(|l| l.starts_with(&format!("{name}|")) && l.contains(needle))
+}
+
+struct Fmu {
+    c: Component,
+    name: String,
+    _callbacks: Box<CallbackFunctions>,
+}
+
+impl Fmu {
+    fn new(name: &str) -> Fmu {
+        Self::with(name, &guid(), CO_SIMULATION, &resources_uri()).expect("instantiates")
+    }
+
+    fn with(name: &str, guid: &CStr, kind: FmuType, resources: &CStr) -> Option<Fmu> {
+        let cb = Box::new(callbacks());
+        let cname = CString::new(name).unwrap();
+        let c = unsafe {
+            f::instantiate::<M>(
+                cname.as_ptr(),
+                kind,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &*cb,
+                FALSE,
+                FALSE,
+            )
+        };
+        (!c.is_null()).then(|| Fmu {
+            c,
+            name: name.into(),
+            _callbacks: cb,
+        })
+    }
+
+    fn start(&self, stop: Option<f64>) {
+        unsafe {
+            assert_eq!(
+                f::setup_experiment::<M>(
+                    self.c,
+                    FALSE,
+                    0.0,
+                    0.0,
+                    stop.is_some() as Boolean,
+                    stop.unwrap_or(0.0)
+                ),
+                OK
+            );
+            assert_eq!(f::enter_initialization_mode::<M>(self.c), OK);
+            assert_eq!(f::exit_initialization_mode::<M>(self.c), OK);
+        }
+    }
+
+    fn set(&self, vr: u32, v: f64) -> Status {
+        unsafe { f::set_real::<M>(self.c, &vr, 1, &v) }
+    }
+
+    fn get(&self, vr: u32) -> (Status, f64) {
+        let mut v = f64::NAN;
+        let s = unsafe { f::get_real::<M>(self.c, &vr, 1, &mut v) };
+        (s, v)
+    }
+
+    fn step(&self, t: f64, h: f64) -> Status {
+        unsafe { f::do_step::<M>(self.c, t, h, TRUE) }
+    }
+
+    fn logged(&self, needle: &str) -> bool {
+        log_contains(&self.name, needle)
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { f::free_instance::<M>(self.c) }
+    }
+}
+
+const GAIN: u32 = 0;
+const U: u32 = 1;
+const Y: u32 = 2;
+const LABEL: u32 = 3;
+const STEPS: u32 = 4;
+const EXPLODE: u32 = 5;
+
+#[test]
+fn the_description_is_derived_from_the_declaration() {
+    let cat = Catalog::<M>::get().unwrap();
+    let xml = crate::model_description_xml::<M>().unwrap();
+    let md = model_description::ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(md.guid, cat.guid);
+    assert!(cat.guid.starts_with('{') && cat.guid.len() == 38);
+    let names: Vec<&str> = md
+        .model_variables
+        .variables
+        .iter()
+        .map(|v| v.name.as_str())
+        .collect();
+    assert_eq!(names, ["gain", "u", "y", "label", "steps", "explode"]);
+    assert_eq!(md.variable("y").unwrap().value_reference, Y);
+    let units: Vec<&str> = md
+        .unit_definitions
+        .as_ref()
+        .unwrap()
+        .units
+        .iter()
+        .map(|u| u.name.as_str())
+        .collect();
+    assert_eq!(units, ["1/s", "m", "m/s"]);
+    let outputs = &md.model_structure.outputs.as_ref().unwrap().unknowns;
+    assert_eq!(outputs.iter().map(|u| u.index).collect::<Vec<_>>(), [3, 5]);
+    assert!(outputs.iter().all(|u| u.dependencies == Some(vec![])));
+    let init = &md
+        .model_structure
+        .initial_unknowns
+        .as_ref()
+        .unwrap()
+        .unknowns;
+    assert_eq!(init[0].dependencies, Some(vec![1, 2, 4, 6]));
+    let cs = md.co_simulation.unwrap();
+    assert_eq!(cs.can_not_use_memory_management_functions, Some(true));
+    assert_eq!(cs.can_serialize_fmu_state, Some(true));
+}
+
+#[test]
+fn a_normal_run_integrates_with_variable_steps() {
+    let fmu = Fmu::new("normal");
+    fmu.start(Some(1.0));
+    assert_eq!(fmu.set(U, 3.0), OK);
+    let mut t = 0.0;
+    for h in [0.1, 0.25, 0.05, 0.6] {
+        assert_eq!(fmu.step(t, h), OK);
+        t += h;
+    }
+    let (s, y) = fmu.get(Y);
+    assert_eq!(s, OK);
+    assert!((y - 2.0 * 3.0 * 1.0).abs() < 1e-12, "y = {y}");
+    let mut last = 0.0;
+    assert_eq!(
+        unsafe { f::get_real_status::<M>(fmu.c, LAST_SUCCESSFUL_TIME, &mut last) },
+        OK
+    );
+    assert!((last - 1.0).abs() < 1e-12);
+    let mut steps = 0;
+    assert_eq!(
+        unsafe { f::get_integer::<M>(fmu.c, &STEPS, 1, &mut steps) },
+        OK
+    );
+    assert_eq!(steps, 4);
+    let mut label: FmiString = std::ptr::null();
+    assert_eq!(
+        unsafe { f::get_string::<M>(fmu.c, &LABEL, 1, &mut label) },
+        OK
+    );
+    assert_eq!(unsafe { CStr::from_ptr(label) }.to_str().unwrap(), "none");
+    assert_eq!(unsafe { f::terminate::<M>(fmu.c) }, OK);
+}
+
+#[test]
+fn instantiate_checks_guid_type_and_resources() {
+    let wrong = CString::new("{00000000-0000-0000-0000-000000000000}").unwrap();
+    assert!(Fmu::with("badguid", &wrong, CO_SIMULATION, &resources_uri()).is_none());
+    assert!(log_contains("badguid", "GUID mismatch"));
+    assert!(Fmu::with("me", &guid(), 0, &resources_uri()).is_none());
+    assert!(log_contains("me", "Co-Simulation (1) only"));
+    let nowhere = CString::new("file:///no/such/folder/resources").unwrap();
+    assert!(Fmu::with("nores", &guid(), CO_SIMULATION, &nowhere).is_none());
+    assert!(log_contains("nores", "does not exist"));
+    let http = CString::new("http://example.org/r").unwrap();
+    assert!(Fmu::with("http", &guid(), CO_SIMULATION, &http).is_none());
+    assert!(log_contains("http", "only file: URIs"));
+}
+
+#[test]
+fn calls_out_of_order_fail_and_reset_recovers() {
+    let fmu = Fmu::new("order");
+    assert_eq!(fmu.step(0.0, 0.1), ERROR);
+    assert!(fmu.logged("fmi2DoStep is not allowed in state instantiated"));
+    // In the error state only diagnosis, FMU-state functions, Reset and Free remain.
+    assert_eq!(unsafe { f::enter_initialization_mode::<M>(fmu.c) }, ERROR);
+    assert_eq!(fmu.get(Y).0, OK);
+    assert_eq!(unsafe { f::reset::<M>(fmu.c) }, OK);
+    fmu.start(None);
+    assert_eq!(fmu.step(0.0, 0.1), OK);
+    assert_eq!(unsafe { f::exit_initialization_mode::<M>(fmu.c) }, ERROR);
+    assert!(fmu.logged("fmi2ExitInitializationMode is not allowed in state stepComplete"));
+}
+
+#[test]
+fn do_step_refuses_bad_steps() {
+    let cases: [(f64, f64, &str); 5] = [
+        (0.0, 0.0, "must be a positive number"),
+        (0.0, -1.0, "must be a positive number"),
+        (0.0, f64::NAN, "must be a positive number"),
+        (0.5, 0.1, "is not the FMU's current time"),
+        (0.0, 2.5, "goes past stopTime 2"),
+    ];
+    for (k, (t, h, why)) in cases.into_iter().enumerate() {
+        let fmu = Fmu::new(&format!("badstep{k}"));
+        fmu.start(Some(2.0));
+        assert_eq!(fmu.step(t, h), ERROR, "t={t} h={h}");
+        assert!(fmu.logged(why), "{why}");
+    }
+    let fmu = Fmu::new("exactstop");
+    fmu.start(Some(2.0));
+    assert_eq!(
+        fmu.step(0.0, 2.0),
+        OK,
+        "a step ending exactly at stopTime is allowed"
+    );
+}
+
+#[test]
+fn set_refuses_what_the_declaration_forbids() {
+    let fmu = Fmu::new("sets");
+    assert_eq!(fmu.set(GAIN, -1.0), ERROR);
+    assert!(fmu.logged("outside [0, inf]"));
+    let fmu = Fmu::new("sets2");
+    fmu.start(None);
+    assert_eq!(
+        fmu.set(GAIN, 1.0),
+        ERROR,
+        "a fixed parameter after initialization"
+    );
+    assert!(fmu.logged("\"gain\" (Parameter, Fixed) cannot be set in state stepComplete"));
+    let cases: [(u32, f64, &str); 4] = [
+        (Y, 1.0, "\"y\" (Output"),
+        (U, f64::NAN, "NaN is not a finite number"),
+        (U, f64::INFINITY, "inf is not a finite number"),
+        (99, 1.0, "unknown value reference 99"),
+    ];
+    for (k, (vr, v, why)) in cases.into_iter().enumerate() {
+        let fmu = Fmu::new(&format!("set{k}"));
+        fmu.start(None);
+        assert_eq!(fmu.set(vr, v), ERROR);
+        assert!(fmu.logged(why), "{why}");
+    }
+    let fmu = Fmu::new("settype");
+    let mut x = 0;
+    fmu.start(None);
+    assert_eq!(unsafe { f::get_integer::<M>(fmu.c, &Y, 1, &mut x) }, ERROR);
+    assert!(fmu.logged("is a Real, not a Integer"));
+    let fmu = Fmu::new("nullarray");
+    fmu.start(None);
+    assert_eq!(
+        unsafe { f::get_real::<M>(fmu.c, std::ptr::null(), 2, &mut 0.0) },
+        ERROR
+    );
+    assert!(fmu.logged("vr is NULL"));
+    assert_eq!(
+        unsafe { f::get_real::<M>(std::ptr::null_mut(), &Y, 1, &mut 0.0) },
+        ERROR
+    );
+}
+
+#[test]
+fn a_panic_becomes_fatal_and_the_instance_can_only_be_freed() {
+    let fmu = Fmu::new("panics");
+    fmu.start(None);
+    assert_eq!(
+        unsafe { f::set_boolean::<M>(fmu.c, &EXPLODE, 1, &TRUE) },
+        OK
+    );
+    assert_eq!(fmu.step(0.0, 0.1), FATAL);
+    assert!(fmu.logged("internal error: boom"));
+    assert_eq!(fmu.get(Y).0, ERROR);
+    assert_eq!(unsafe { f::reset::<M>(fmu.c) }, ERROR);
+}
+
+#[test]
+fn a_discarded_step_is_reported() {
+    let fmu = Fmu::new("discard");
+    fmu.start(None);
+    fmu.set(U, 1e7);
+    assert_eq!(fmu.step(0.0, 0.1), DISCARD);
+    assert!(fmu.logged("rate too large"));
+    assert_eq!(fmu.step(0.0, 0.1), ERROR, "no stepping from stepFailed");
+    assert_eq!(
+        unsafe { f::terminate::<M>(fmu.c) },
+        ERROR,
+        "the error above moved it to the error state"
+    );
+}
+
+fn run(fmu: &Fmu, from: f64, n: usize) -> Vec<u64> {
+    (0..n)
+        .map(|k| {
+            let t = from + k as f64 * 0.1;
+            fmu.set(U, (t * 7.0).sin());
+            assert_eq!(fmu.step(t, 0.1), OK);
+            fmu.get(Y).1.to_bits()
+        })
+        .collect()
+}
+
+#[test]
+fn fmu_state_restores_the_trajectory_bit_for_bit() {
+    let fmu = Fmu::new("state");
+    fmu.start(None);
+    run(&fmu, 0.0, 5);
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+    let first = run(&fmu, 0.5, 10);
+    assert_eq!(unsafe { f::set_fmu_state::<M>(fmu.c, saved) }, OK);
+    assert_eq!(run(&fmu, 0.5, 10), first);
+
+    let mut size = 0;
+    assert_eq!(
+        unsafe { f::serialized_fmu_state_size::<M>(fmu.c, saved, &mut size) },
+        OK
+    );
+    let mut bytes = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { f::serialize_fmu_state::<M>(fmu.c, saved, bytes.as_mut_ptr(), size) },
+        OK
+    );
+    let other = Fmu::new("state-copy");
+    let mut restored: FmuState = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { f::deserialize_fmu_state::<M>(other.c, bytes.as_ptr(), size, &mut restored) },
+        OK
+    );
+    assert_eq!(unsafe { f::set_fmu_state::<M>(other.c, restored) }, OK);
+    assert_eq!(run(&other, 0.5, 10), first);
+
+    bytes[size / 2 + 20] ^= 0x55;
+    bytes[3] ^= 1;
+    let mut bad: FmuState = std::ptr::null_mut();
+    assert_eq!(
+        unsafe { f::deserialize_fmu_state::<M>(other.c, bytes.as_ptr(), size, &mut bad) },
+        ERROR
+    );
+    assert!(other.logged("not a serialized state of this FMU"));
+    for s in [&mut saved, &mut restored] {
+        assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, s) }, OK);
+        assert!(s.is_null());
+    }
+}
+
+#[test]
+fn two_instances_do_not_share_state() {
+    let (a, b) = (Fmu::new("a"), Fmu::new("b"));
+    a.start(None);
+    b.start(None);
+    a.set(U, 1.0);
+    b.set(U, -4.0);
+    for k in 0..10 {
+        assert_eq!(a.step(k as f64 * 0.1, 0.1), OK);
+        assert_eq!(b.step(k as f64 * 0.1, 0.1), OK);
+    }
+    assert!((a.get(Y).1 - 2.0).abs() < 1e-12);
+    assert!((b.get(Y).1 + 8.0).abs() < 1e-12);
+}
+
+#[test]
+fn only_enabled_categories_are_logged() {
+    let fmu = Fmu::new("quiet");
+    fmu.start(None);
+    assert!(
+        !fmu.logged("initialized"),
+        "events are off when loggingOn is false"
+    );
+    let fmu = Fmu::new("loud");
+    let cat = CString::new("logEvents").unwrap();
+    assert_eq!(
+        unsafe { f::set_debug_logging::<M>(fmu.c, TRUE, 1, &cat.as_ptr()) },
+        OK
+    );
+    fmu.start(None);
+    assert!(fmu.logged("|0|logEvents|initialized"));
+    let bad = CString::new("logNothing").unwrap();
+    assert_eq!(
+        unsafe { f::set_debug_logging::<M>(fmu.c, TRUE, 1, &bad.as_ptr()) },
+        ERROR
+    );
+    assert!(fmu.logged("unknown log category \"logNothing\""));
+}
+
+#[test]
+fn unsupported_functions_say_so() {
+    let fmu = Fmu::new("unsupported");
+    fmu.start(None);
+    let mut x = 0.0;
+    let order = 1;
+    assert_eq!(
+        unsafe { f::get_real_output_derivatives::<M>(fmu.c, &Y, 1, &order, &mut x) },
+        ERROR
+    );
+    assert!(fmu.logged("maxOutputDerivativeOrder"));
+    assert_eq!(unsafe { f::cancel_step::<M>(fmu.c) }, ERROR);
+    let fmu = Fmu::new("unsupported2");
+    fmu.start(None);
+    let mut s = OK;
+    assert_eq!(
+        unsafe { f::get_status::<M>(fmu.c, DO_STEP_STATUS, &mut s) },
+        ERROR
+    );
+    assert!(fmu.logged("never returns fmi2Pending"));
+    assert_eq!(
+        unsafe { CStr::from_ptr(f::get_version::<M>()) }.to_str(),
+        Ok("2.0")
+    );
+}

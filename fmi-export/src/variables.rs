@@ -1,0 +1,307 @@
+//! Variables declared once, in Rust: name, causality, variability, start, unit, limits,
+//! description and how to read and write the value on the model. Value references are the
+//! declaration order; the model description, ModelStructure and GUID are derived from it.
+
+use model_description::{Causality, Initial, Variability};
+
+/// Reads and writes one variable's value on a model of type `M`.
+pub enum Access<M> {
+    Real {
+        start: Option<f64>,
+        get: fn(&M) -> f64,
+        set: Option<fn(&mut M, f64)>,
+    },
+    Integer {
+        start: Option<i32>,
+        get: fn(&M) -> i32,
+        set: Option<fn(&mut M, i32)>,
+    },
+    Boolean {
+        start: Option<bool>,
+        get: fn(&M) -> bool,
+        set: Option<fn(&mut M, bool)>,
+    },
+    String {
+        start: Option<&'static str>,
+        get: fn(&M) -> &str,
+        set: Option<fn(&mut M, &str)>,
+    },
+}
+
+/// The named items of an enumeration type: `(name, description)`, values 1, 2, …
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Enumeration {
+    pub type_name: &'static str,
+    pub items: &'static [(&'static str, &'static str)],
+}
+
+/// One declared variable.
+pub struct Variable<M> {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    /// Unit name from [`crate::units`] (Real variables only).
+    pub unit: Option<&'static str>,
+    /// Preferred display unit (must be one the unit defines).
+    pub display_unit: Option<&'static str>,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+    /// Names of the inputs this output depends on directly at a communication point.
+    pub depends_on: &'static [&'static str],
+    /// Set for Integer variables that are enumerations.
+    pub enumeration: Option<Enumeration>,
+    pub access: Access<M>,
+}
+
+impl<M> Variable<M> {
+    /// True if the importer may set this variable in the given state.
+    pub fn settable_in(&self, state: crate::State) -> bool {
+        use crate::State::*;
+        match (self.causality, self.variability) {
+            (_, Variability::Constant) => false,
+            (Causality::Input, _) => {
+                matches!(state, Instantiated | InitializationMode | StepComplete)
+            }
+            (Causality::Parameter, Variability::Tunable) => {
+                matches!(state, Instantiated | InitializationMode | StepComplete)
+            }
+            (Causality::Parameter, _) => matches!(state, Instantiated | InitializationMode),
+            _ => false,
+        }
+    }
+
+    /// "Real", "Integer", "Boolean" or "String", for messages.
+    pub fn type_name(&self) -> &'static str {
+        match self.access {
+            Access::Real { .. } => "Real",
+            Access::Integer { .. } => "Integer",
+            Access::Boolean { .. } => "Boolean",
+            Access::String { .. } => "String",
+        }
+    }
+}
+
+/// Starts variable declarations for models of type `M`; fixes `M` for closure inference.
+pub struct Declare<M>(std::marker::PhantomData<M>);
+
+impl<M> Default for Declare<M> {
+    fn default() -> Self {
+        Declare(std::marker::PhantomData)
+    }
+}
+
+/// A declaration under construction; finished by [`Builder::rw`] or [`Builder::ro`].
+pub struct Builder<M, T> {
+    var: Variable<M>,
+    start: Option<T>,
+}
+
+impl<M> Declare<M> {
+    fn new_var<T>(
+        &self,
+        name: &'static str,
+        description: &'static str,
+        access: Access<M>,
+    ) -> Builder<M, T> {
+        Builder {
+            var: Variable {
+                name,
+                description,
+                causality: Causality::Local,
+                variability: Variability::Continuous,
+                initial: None,
+                unit: None,
+                display_unit: None,
+                min: None,
+                max: None,
+                depends_on: &[],
+                enumeration: None,
+                access,
+            },
+            start: None,
+        }
+    }
+
+    /// A Real variable in `unit`; the description should say what it is and its sign.
+    pub fn real(
+        &self,
+        name: &'static str,
+        unit: &'static str,
+        description: &'static str,
+    ) -> Builder<M, f64> {
+        let mut b = self.new_var(
+            name,
+            description,
+            Access::Real {
+                start: None,
+                get: |_| 0.0,
+                set: None,
+            },
+        );
+        b.var.unit = Some(unit);
+        b
+    }
+
+    /// An Integer variable.
+    pub fn integer(&self, name: &'static str, description: &'static str) -> Builder<M, i32> {
+        let mut b = self.new_var(
+            name,
+            description,
+            Access::Integer {
+                start: None,
+                get: |_| 0,
+                set: None,
+            },
+        );
+        b.var.variability = Variability::Discrete;
+        b
+    }
+
+    /// An Enumeration variable (accessed as Integer) with its items, valued 1, 2, …
+    pub fn enumeration(
+        &self,
+        name: &'static str,
+        description: &'static str,
+        e: Enumeration,
+    ) -> Builder<M, i32> {
+        let mut b = self.integer(name, description);
+        b.var.enumeration = Some(e);
+        b
+    }
+
+    /// A Boolean variable.
+    pub fn boolean(&self, name: &'static str, description: &'static str) -> Builder<M, bool> {
+        let mut b = self.new_var(
+            name,
+            description,
+            Access::Boolean {
+                start: None,
+                get: |_| false,
+                set: None,
+            },
+        );
+        b.var.variability = Variability::Discrete;
+        b
+    }
+
+    /// A String variable.
+    pub fn string(
+        &self,
+        name: &'static str,
+        description: &'static str,
+    ) -> Builder<M, &'static str> {
+        let mut b = self.new_var(
+            name,
+            description,
+            Access::String {
+                start: None,
+                get: |_| "",
+                set: None,
+            },
+        );
+        b.var.variability = Variability::Discrete;
+        b
+    }
+}
+
+impl<M, T> Builder<M, T> {
+    /// A parameter fixed after initialization, with its start value.
+    pub fn parameter(mut self, start: T) -> Self {
+        self.var.causality = Causality::Parameter;
+        self.var.variability = Variability::Fixed;
+        self.var.initial = Some(Initial::Exact);
+        self.start = Some(start);
+        self
+    }
+
+    /// An input with its start value (used until the importer sets one).
+    pub fn input(mut self, start: T) -> Self {
+        self.var.causality = Causality::Input;
+        self.start = Some(start);
+        self
+    }
+
+    /// An output, computed by the model (initial = calculated, no start).
+    pub fn output(mut self) -> Self {
+        self.var.causality = Causality::Output;
+        self.var.initial = Some(Initial::Calculated);
+        self
+    }
+
+    /// Inputs this output depends on directly (direct feedthrough); default none.
+    pub fn depends_on(mut self, inputs: &'static [&'static str]) -> Self {
+        self.var.depends_on = inputs;
+        self
+    }
+
+    /// Lower limit; values below are refused when set.
+    pub fn min(mut self, v: f64) -> Self {
+        self.var.min = Some(v);
+        self
+    }
+
+    /// Upper limit; values above are refused when set.
+    pub fn max(mut self, v: f64) -> Self {
+        self.var.max = Some(v);
+        self
+    }
+
+    /// The unit tools should display (e.g. "rpm" for "rad/s").
+    pub fn display(mut self, unit: &'static str) -> Self {
+        self.var.display_unit = Some(unit);
+        self
+    }
+}
+
+macro_rules! bind_copy {
+    ($t:ty, $variant:ident) => {
+        impl<M> Builder<M, $t> {
+            /// A settable variable (input or parameter).
+            pub fn rw(mut self, get: fn(&M) -> $t, set: fn(&mut M, $t)) -> Variable<M> {
+                self.var.access = Access::$variant {
+                    start: self.start,
+                    get,
+                    set: Some(set),
+                };
+                self.var
+            }
+
+            /// A read-only variable (output or local).
+            pub fn ro(mut self, get: fn(&M) -> $t) -> Variable<M> {
+                self.var.access = Access::$variant {
+                    start: self.start,
+                    get,
+                    set: None,
+                };
+                self.var
+            }
+        }
+    };
+}
+bind_copy!(f64, Real);
+bind_copy!(i32, Integer);
+bind_copy!(bool, Boolean);
+
+impl<M> Builder<M, &'static str> {
+    /// A settable String variable.
+    pub fn rw(mut self, get: fn(&M) -> &str, set: fn(&mut M, &str)) -> Variable<M> {
+        self.var.access = Access::String {
+            start: self.start,
+            get,
+            set: Some(set),
+        };
+        self.var
+    }
+
+    /// A read-only String variable.
+    pub fn ro(mut self, get: fn(&M) -> &str) -> Variable<M> {
+        self.var.access = Access::String {
+            start: self.start,
+            get,
+            set: None,
+        };
+        self.var
+    }
+}

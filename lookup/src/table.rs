@@ -1,0 +1,231 @@
+//! Linear (1-D) and bilinear (2-D) interpolation on strictly increasing breakpoints.
+
+use serde::{Deserialize, Serialize};
+
+/// Why a table could not be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TableError {
+    /// Fewer than two breakpoints on an axis.
+    #[error("axis \"{0}\" needs at least two breakpoints")]
+    TooShort(&'static str),
+    /// Breakpoints not strictly increasing, or not finite.
+    #[error("axis \"{axis}\" is not strictly increasing and finite at position {at}")]
+    NotIncreasing { axis: &'static str, at: usize },
+    /// Value count does not match the grid.
+    #[error("table has {got} values, the grid needs {want}")]
+    Shape { got: usize, want: usize },
+    /// A value is NaN or infinite.
+    #[error("table value at position {0} is not finite")]
+    NotFinite(usize),
+}
+
+fn check_axis(axis: &'static str, x: &[f64]) -> Result<(), TableError> {
+    if x.len() < 2 {
+        return Err(TableError::TooShort(axis));
+    }
+    if let Some(at) = x.iter().position(|v| !v.is_finite()) {
+        return Err(TableError::NotIncreasing { axis, at });
+    }
+    if let Some(at) = x.windows(2).position(|w| w[1] <= w[0]) {
+        return Err(TableError::NotIncreasing { axis, at: at + 1 });
+    }
+    Ok(())
+}
+
+fn check_values(v: &[f64], want: usize) -> Result<(), TableError> {
+    if v.len() != want {
+        return Err(TableError::Shape { got: v.len(), want });
+    }
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(i) => Err(TableError::NotFinite(i)),
+        None => Ok(()),
+    }
+}
+
+/// The segment `i` with `x[i] <= q <= x[i+1]` and the fraction along it, clamped to the ends.
+#[inline]
+fn locate(x: &[f64], q: f64) -> (usize, f64) {
+    let last = x.len() - 1;
+    if q <= x[0] {
+        return (0, 0.0);
+    }
+    if q >= x[last] {
+        return (last - 1, 1.0);
+    }
+    // partition_point: first breakpoint greater than q; q lies in the segment before it.
+    let i = x.partition_point(|&b| b <= q) - 1;
+    (i, (q - x[i]) / (x[i + 1] - x[i]))
+}
+
+/// y(x) by linear interpolation, held constant beyond the first and last breakpoint.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table1D {
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl Table1D {
+    /// Builds the table; `x` must be strictly increasing with at least two points.
+    pub fn new(x: Vec<f64>, y: Vec<f64>) -> Result<Self, TableError> {
+        check_axis("x", &x)?;
+        check_values(&y, x.len())?;
+        Ok(Self { x, y })
+    }
+
+    /// The interpolated value at `q`.
+    #[inline]
+    pub fn eval(&self, q: f64) -> f64 {
+        let (i, f) = locate(&self.x, q);
+        self.y[i] + f * (self.y[i + 1] - self.y[i])
+    }
+
+    /// The breakpoints.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The values at the breakpoints.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The same table with every value multiplied by `k` (size scaling of a component).
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            x: self.x.clone(),
+            y: self.y.iter().map(|v| v * k).collect(),
+        }
+    }
+}
+
+/// z(x, y) by bilinear interpolation on a rectangular grid, clamped at the edges.
+/// Values are stored row-major: `z[i * ny + j]` belongs to `(x[i], y[j])`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Table2D {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl Table2D {
+    /// Builds the table from axes and row-major values.
+    pub fn new(x: Vec<f64>, y: Vec<f64>, z: Vec<f64>) -> Result<Self, TableError> {
+        check_axis("x", &x)?;
+        check_axis("y", &y)?;
+        check_values(&z, x.len() * y.len())?;
+        Ok(Self { x, y, z })
+    }
+
+    /// Builds the table from long-format columns (one grid point per row, any row order).
+    pub fn from_long(xs: &[f64], ys: &[f64], zs: &[f64]) -> Result<Self, TableError> {
+        let axis = |v: &[f64]| {
+            let mut a = v.to_vec();
+            a.sort_by(f64::total_cmp);
+            a.dedup();
+            a
+        };
+        let (x, y) = (axis(xs), axis(ys));
+        let mut z = vec![f64::NAN; x.len() * y.len()];
+        for ((&xi, &yj), &v) in xs.iter().zip(ys).zip(zs) {
+            let i = x.partition_point(|&b| b < xi);
+            let j = y.partition_point(|&b| b < yj);
+            z[i * y.len() + j] = v;
+        }
+        Self::new(x, y, z)
+    }
+
+    /// The interpolated value at `(qx, qy)`.
+    #[inline]
+    pub fn eval(&self, qx: f64, qy: f64) -> f64 {
+        let ny = self.y.len();
+        let (i, fx) = locate(&self.x, qx);
+        let (j, fy) = locate(&self.y, qy);
+        let z00 = self.z[i * ny + j];
+        let z01 = self.z[i * ny + j + 1];
+        let z10 = self.z[(i + 1) * ny + j];
+        let z11 = self.z[(i + 1) * ny + j + 1];
+        let low = z00 + fy * (z01 - z00);
+        let high = z10 + fy * (z11 - z10);
+        low + fx * (high - low)
+    }
+
+    /// The first axis.
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// The second axis.
+    pub fn y(&self) -> &[f64] {
+        &self.y
+    }
+
+    /// The value stored at grid point `(i, j)`.
+    pub fn at(&self, i: usize, j: usize) -> f64 {
+        self.z[i * self.y.len() + j]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_d_interpolates_and_holds_the_ends() {
+        let t = Table1D::new(vec![0.0, 1.0, 3.0], vec![10.0, 20.0, 0.0]).unwrap();
+        assert_eq!(t.eval(0.5), 15.0);
+        assert_eq!(t.eval(2.0), 10.0);
+        assert_eq!(t.eval(-5.0), 10.0);
+        assert_eq!(t.eval(9.0), 0.0);
+        assert_eq!(t.eval(1.0), 20.0);
+    }
+
+    #[test]
+    fn two_d_is_exact_on_bilinear_functions() {
+        let x = vec![0.0, 1.0, 4.0];
+        let y = vec![-1.0, 2.0];
+        let f = |a: f64, b: f64| 3.0 + 2.0 * a - b + 0.5 * a * b;
+        let z: Vec<f64> = x
+            .iter()
+            .flat_map(|&a| y.iter().map(move |&b| f(a, b)))
+            .collect();
+        let t = Table2D::new(x, y, z).unwrap();
+        for (a, b) in [(0.3, 0.0), (2.5, 1.9), (1.0, -1.0), (3.99, 1.5)] {
+            assert!((t.eval(a, b) - f(a, b)).abs() < 1e-12);
+        }
+        assert_eq!(t.eval(10.0, 10.0), f(4.0, 2.0));
+    }
+
+    #[test]
+    fn long_format_builds_the_same_grid_in_any_row_order() {
+        let rows = [
+            (1.0, 5.0, 3.0),
+            (0.0, 5.0, 1.0),
+            (1.0, 6.0, 4.0),
+            (0.0, 6.0, 2.0),
+        ];
+        let xs: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        let ys: Vec<f64> = rows.iter().map(|r| r.1).collect();
+        let zs: Vec<f64> = rows.iter().map(|r| r.2).collect();
+        let t = Table2D::from_long(&xs, &ys, &zs).unwrap();
+        assert_eq!(t.at(0, 0), 1.0);
+        assert_eq!(t.at(1, 1), 4.0);
+        let missing = Table2D::from_long(&xs[..3], &ys[..3], &zs[..3]);
+        assert!(matches!(missing, Err(TableError::NotFinite(_))));
+    }
+
+    #[test]
+    fn refuses_bad_axes() {
+        assert_eq!(
+            Table1D::new(vec![0.0], vec![1.0]),
+            Err(TableError::TooShort("x"))
+        );
+        assert!(matches!(
+            Table1D::new(vec![0.0, 0.0], vec![1.0, 2.0]),
+            Err(TableError::NotIncreasing { at: 1, .. })
+        ));
+        assert!(matches!(
+            Table1D::new(vec![0.0, 1.0], vec![1.0]),
+            Err(TableError::Shape { .. })
+        ));
+    }
+}
