@@ -1,0 +1,372 @@
+//! Motor physics, free of FMI: the paper's eq. (1)–(3).
+//!
+//! (1) motoring: `T_m = min(T_request, T_max(ω), T_bat) · λ/(s+λ)`;
+//! (2) generating: `T_m = max(T_request, T_min(ω), T_bat) · λ/(s+λ)`;
+//! (3) bus current `i = ω·T_m/(e·η)` when motoring, `ω·T_m·η/e` when generating.
+//! η(T, ω) is shaft-to-DC-bus (motor + controller). The size scale multiplies the torque
+//! axis, as ADVISOR's `mc_trq_scale` does: same efficiency at the same fraction of torque.
+
+use lookup::{DataError, DataFile, Table1D, Table2D};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The measured maps: efficiency over (speed, torque) and the torque envelope over speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorMaps {
+    /// η over (|ω| [rad/s], T [N·m]), unscaled.
+    pub efficiency: Table2D,
+    /// Largest motoring torque over |ω| [N·m], ≥ 0, unscaled.
+    pub max_torque: Table1D,
+    /// Largest generating torque over |ω| [N·m], ≤ 0, unscaled.
+    pub min_torque: Table1D,
+}
+
+impl MotorMaps {
+    /// Reads the efficiency map (`speed_rad_s`, `torque_Nm`, `efficiency`) and the envelope
+    /// (`speed_rad_s`, `max_motoring_torque_Nm`, `max_generating_torque_Nm`).
+    pub fn read(efficiency: &Path, limits: &Path) -> Result<Self, DataError> {
+        let f = DataFile::read(efficiency)?;
+        let eta = f.column("efficiency")?;
+        if eta.iter().any(|&e| !(e > 0.0 && e <= 1.0)) {
+            return Err(f.table_error("efficiency must lie in (0, 1]"));
+        }
+        let efficiency = Table2D::from_long(f.column("speed_rad_s")?, f.column("torque_Nm")?, eta)
+            .map_err(|e| f.table_error(e))?;
+        let l = DataFile::read(limits)?;
+        let speed = l.column("speed_rad_s")?.to_vec();
+        let max = l.column("max_motoring_torque_Nm")?.to_vec();
+        let min = l.column("max_generating_torque_Nm")?.to_vec();
+        if max.iter().any(|&t| t < 0.0) || min.iter().any(|&t| t > 0.0) {
+            return Err(l.table_error("motoring torque must be >= 0 and generating torque <= 0"));
+        }
+        Ok(MotorMaps {
+            efficiency,
+            max_torque: Table1D::new(speed.clone(), max).map_err(|e| l.table_error(e))?,
+            min_torque: Table1D::new(speed, min).map_err(|e| l.table_error(e))?,
+        })
+    }
+}
+
+/// Motor parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MotorParams {
+    /// Torque scale: 1 is the 49 kW motor; 2 doubles torque and power at the same speeds.
+    pub scale: f64,
+    /// Time constant 1/λ_m of the torque response [s].
+    pub time_constant: f64,
+    /// Highest speed the drive runs at; above it the drive gives no torque [rad/s].
+    pub max_speed: f64,
+    /// Lowest bus voltage the controller works at; below it the drive trips [V].
+    pub min_voltage: f64,
+}
+
+impl Default for MotorParams {
+    /// MC_PM49 (8500 rpm, 60 V minimum) with the project's 50 ms torque time constant.
+    fn default() -> Self {
+        MotorParams {
+            scale: 1.0,
+            time_constant: 0.05,
+            max_speed: 8500.0 * std::f64::consts::PI / 30.0,
+            min_voltage: 60.0,
+        }
+    }
+}
+
+/// Which limit bounds the torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Limit {
+    /// The request is within every limit.
+    #[default]
+    None = 0,
+    /// The motor's torque envelope at this speed.
+    Envelope = 1,
+    /// The battery's discharge or charge power limit (T_m_bat).
+    Battery = 2,
+    /// Bus voltage below the controller's minimum: the drive is off.
+    Undervoltage = 3,
+    /// Speed above the drive's maximum: the drive is off.
+    Overspeed = 4,
+}
+
+/// The torque window at the present speed and battery limits.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TorqueLimits {
+    /// Largest torque allowed now [N·m], ≥ 0: min(T_max(ω), T_bat).
+    pub max: f64,
+    /// Most negative torque allowed now [N·m], ≤ 0: max(T_min(ω), T_bat).
+    pub min: f64,
+    /// What bounds `max`.
+    pub max_by: Limit,
+    /// What bounds `min`.
+    pub min_by: Limit,
+}
+
+/// The motor with its one state, the lagged torque.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Motor {
+    params: MotorParams,
+    maps: MotorMaps,
+    torque: f64,
+}
+
+impl Motor {
+    /// A motor at rest (zero torque).
+    pub fn new(params: MotorParams, maps: MotorMaps) -> Result<Self, String> {
+        let checks = [
+            ("scale", params.scale),
+            ("time_constant", params.time_constant),
+            ("max_speed", params.max_speed),
+            ("min_voltage", params.min_voltage),
+        ];
+        if let Some((name, v)) = checks.iter().find(|(_, v)| !(*v > 0.0)) {
+            return Err(format!("{name} = {v} must be positive"));
+        }
+        Ok(Motor {
+            params,
+            maps,
+            torque: 0.0,
+        })
+    }
+
+    /// Present shaft torque [N·m], positive propelling.
+    pub fn torque(&self) -> f64 {
+        self.torque
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &MotorParams {
+        &self.params
+    }
+
+    /// The motoring and generating envelope at `speed`: (T_min ≤ 0, T_max ≥ 0) [N·m].
+    pub fn envelope(&self, speed: f64) -> (f64, f64) {
+        let w = speed.abs();
+        if w > self.params.max_speed {
+            return (0.0, 0.0);
+        }
+        let s = self.params.scale;
+        (
+            s * self.maps.min_torque.eval(w),
+            s * self.maps.max_torque.eval(w),
+        )
+    }
+
+    /// Efficiency η at (torque, speed), shaft to DC bus.
+    pub fn efficiency(&self, torque: f64, speed: f64) -> f64 {
+        self.maps
+            .efficiency
+            .eval(speed.abs(), torque / self.params.scale)
+    }
+
+    /// Electrical power drawn from the bus [W] (negative when generating), eq. (3) × e.
+    pub fn electrical_power(&self, torque: f64, speed: f64) -> f64 {
+        let mechanical = torque * speed;
+        let eta = self.efficiency(torque, speed);
+        if mechanical > 0.0 {
+            mechanical / eta
+        } else {
+            mechanical * eta
+        }
+    }
+
+    /// Bus current [A] for `torque` at `speed` and bus voltage `voltage`, eq. (3).
+    pub fn current(&self, torque: f64, speed: f64, voltage: f64) -> f64 {
+        if voltage < self.params.min_voltage {
+            return 0.0;
+        }
+        self.electrical_power(torque, speed) / voltage
+    }
+
+    /// The torque window: envelope at `speed` intersected with the torques whose electrical
+    /// power stays within the battery's discharge and charge limits (T_m_bat) [N·m, W].
+    pub fn limits(
+        &self,
+        speed: f64,
+        voltage: f64,
+        max_discharge: f64,
+        max_charge: f64,
+    ) -> TorqueLimits {
+        if voltage < self.params.min_voltage {
+            return TorqueLimits {
+                max: 0.0,
+                min: 0.0,
+                max_by: Limit::Undervoltage,
+                min_by: Limit::Undervoltage,
+            };
+        }
+        if speed.abs() > self.params.max_speed {
+            return TorqueLimits {
+                max: 0.0,
+                min: 0.0,
+                max_by: Limit::Overspeed,
+                min_by: Limit::Overspeed,
+            };
+        }
+        let (t_min, t_max) = self.envelope(speed);
+        let drawn = |t: f64| self.electrical_power(t, speed);
+        let (max, max_by) = self.battery_bound(t_max, |t| drawn(t) <= max_discharge);
+        let (min, min_by) = self.battery_bound(t_min, |t| -drawn(t) <= max_charge);
+        TorqueLimits {
+            max,
+            min,
+            max_by,
+            min_by,
+        }
+    }
+
+    /// The torque of largest magnitude between 0 and `edge` that `fits`, by bisection
+    /// (electrical power is monotonic in torque at fixed speed).
+    fn battery_bound(&self, edge: f64, fits: impl Fn(f64) -> bool) -> (f64, Limit) {
+        if fits(edge) {
+            return (edge, Limit::Envelope);
+        }
+        let (mut inside, mut outside) = (0.0, edge);
+        for _ in 0..48 {
+            let mid = 0.5 * (inside + outside);
+            if fits(mid) {
+                inside = mid;
+            } else {
+                outside = mid;
+            }
+        }
+        (inside, Limit::Battery)
+    }
+
+    /// Advances `dt` with the inputs held: the request is limited as in eq. (1)/(2), the
+    /// torque follows it through the first-order lag (exactly, for the held target), and
+    /// stays inside the envelope at the present speed. Returns the limits used.
+    pub fn step(
+        &mut self,
+        request: f64,
+        speed: f64,
+        voltage: f64,
+        max_discharge: f64,
+        max_charge: f64,
+        dt: f64,
+    ) -> TorqueLimits {
+        let lim = self.limits(speed, voltage, max_discharge, max_charge);
+        if lim.max_by == Limit::Undervoltage || lim.max_by == Limit::Overspeed {
+            self.torque = 0.0;
+            return lim;
+        }
+        let target = request.clamp(lim.min, lim.max);
+        self.torque = target + (self.torque - target) * (-dt / self.params.time_constant).exp();
+        let (t_min, t_max) = self.envelope(speed);
+        self.torque = self.torque.clamp(t_min, t_max);
+        lim
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn motor() -> Motor {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let maps = MotorMaps::read(
+            &data.join("motor_pm49_efficiency_map.csv"),
+            &data.join("motor_pm49_torque_limits.csv"),
+        )
+        .unwrap();
+        Motor::new(MotorParams::default(), maps).unwrap()
+    }
+
+    const RPM: f64 = std::f64::consts::PI / 30.0;
+
+    #[test]
+    fn envelope_and_efficiency_are_the_advisor_map() {
+        let m = motor();
+        assert_eq!(m.envelope(1000.0 * RPM), (-170.0, 274.4));
+        let (_, t) = m.envelope(3000.0 * RPM);
+        assert_relative_eq!(t, 155.9, epsilon = 1e-3);
+        assert_eq!(m.envelope(9000.0 * RPM), (0.0, 0.0));
+    }
+
+    #[test]
+    fn bus_current_follows_eq_3() {
+        let m = motor();
+        let (w, e) = (2000.0 * RPM, 300.0);
+        let eta = m.efficiency(100.0, w);
+        assert_relative_eq!(
+            m.current(100.0, w, e),
+            w * 100.0 / (e * eta),
+            max_relative = 1e-12
+        );
+        let eta = m.efficiency(-100.0, w);
+        assert_relative_eq!(
+            m.current(-100.0, w, e),
+            w * -100.0 * eta / e,
+            max_relative = 1e-12
+        );
+    }
+
+    #[test]
+    fn the_lag_is_first_order_with_the_time_constant() {
+        let mut m = motor();
+        let w = 1000.0 * RPM;
+        let mut t = 0.0;
+        for k in 1..=20 {
+            m.step(100.0, w, 300.0, 1e9, 1e9, 0.005);
+            t += 0.005;
+            assert_relative_eq!(
+                m.torque(),
+                100.0 * (1.0 - (-t / 0.05f64).exp()),
+                max_relative = 1e-9
+            );
+            assert!(k < 20 || m.torque() > 86.0);
+        }
+    }
+
+    #[test]
+    fn torque_is_clipped_by_the_envelope_and_by_the_battery() {
+        let mut m = motor();
+        let w = 3000.0 * RPM;
+        for _ in 0..100 {
+            m.step(500.0, w, 300.0, 1e9, 1e9, 0.01);
+        }
+        assert_relative_eq!(m.torque(), m.envelope(w).1, max_relative = 1e-6);
+        let lim = m.limits(w, 300.0, 20_000.0, 1e9);
+        assert_eq!(lim.max_by, Limit::Battery);
+        assert_relative_eq!(
+            m.electrical_power(lim.max, w),
+            20_000.0,
+            max_relative = 1e-9
+        );
+        for _ in 0..100 {
+            m.step(500.0, w, 300.0, 20_000.0, 1e9, 0.01);
+        }
+        assert_relative_eq!(
+            m.electrical_power(m.torque(), w),
+            20_000.0,
+            max_relative = 1e-6
+        );
+        for _ in 0..200 {
+            m.step(-500.0, w, 300.0, 1e9, 10_000.0, 0.01);
+        }
+        assert_relative_eq!(
+            -m.electrical_power(m.torque(), w),
+            10_000.0,
+            max_relative = 1e-6
+        );
+    }
+
+    #[test]
+    fn the_drive_trips_below_minimum_voltage() {
+        let mut m = motor();
+        m.step(100.0, 100.0, 300.0, 1e9, 1e9, 1.0);
+        let lim = m.step(100.0, 100.0, 50.0, 1e9, 1e9, 0.01);
+        assert_eq!(lim.max_by, Limit::Undervoltage);
+        assert_eq!(m.torque(), 0.0);
+        assert_eq!(m.current(100.0, 100.0, 50.0), 0.0);
+    }
+
+    #[test]
+    fn scaling_multiplies_torque_at_the_same_efficiency() {
+        let mut big = motor();
+        big.params.scale = 2.0;
+        let m = motor();
+        assert_eq!(big.envelope(500.0).1, 2.0 * m.envelope(500.0).1);
+        assert_eq!(big.efficiency(200.0, 300.0), m.efficiency(100.0, 300.0));
+    }
+}

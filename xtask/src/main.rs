@@ -1,0 +1,114 @@
+//! Project tasks. `cargo xtask fmus` builds every FMU crate's cdylib with its FMI exports on,
+//! and packs each into `target/fmu/<name>.fmu`: modelDescription.xml (generated from the
+//! crate's variable declaration), binaries/linux64/<modelIdentifier>.so, and resources/ with
+//! the data tables, their provenance (SOURCES.md) and the ADVISOR licence notice.
+
+mod package;
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+#[derive(Parser)]
+#[command(about = "hevesim project tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Build and pack every FMU into target/fmu/ (or --out).
+    Fmus {
+        /// Output folder for the .fmu files.
+        #[arg(long)]
+        out: Option<PathBuf>,
+    },
+}
+
+/// One FMU crate: its package name, .fmu file name, identifier and model description.
+pub struct FmuCrate {
+    pub package: &'static str,
+    pub file_stem: &'static str,
+    pub info: fmi_export::ModelInfo,
+    pub model_description: fn() -> Result<String, String>,
+}
+
+fn crates() -> Vec<FmuCrate> {
+    use fmi_export::FmuModel;
+    vec![
+        FmuCrate {
+            package: "fmu-battery",
+            file_stem: "battery",
+            info: fmu_battery::BatteryFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_battery::BatteryFmu>,
+        },
+        FmuCrate {
+            package: "fmu-motor",
+            file_stem: "motor",
+            info: fmu_motor::MotorFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_motor::MotorFmu>,
+        },
+    ]
+}
+
+fn workspace_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask lives in the workspace")
+        .to_owned()
+}
+
+fn target_dir(root: &Path) -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("target"))
+}
+
+/// Builds the cdylibs of all FMU crates in one cargo call, exports on.
+fn build(root: &Path, fmus: &[FmuCrate]) -> Result<()> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root).args(["build", "--release", "--lib"]);
+    for f in fmus {
+        cmd.args([
+            "-p",
+            f.package,
+            "--features",
+            &format!("{}/fmi-export", f.package),
+        ]);
+    }
+    let status = cmd.status().context("cannot run cargo")?;
+    if !status.success() {
+        bail!("building the FMU libraries failed ({status})");
+    }
+    Ok(())
+}
+
+fn main() -> Result<()> {
+    let cli = Cli::parse();
+    match cli.task {
+        Task::Fmus { out } => {
+            if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+                bail!("packaging supports linux64 binaries only");
+            }
+            let root = workspace_root();
+            let target = target_dir(&root);
+            let out = out.unwrap_or_else(|| target.join("fmu"));
+            let fmus = crates();
+            build(&root, &fmus)?;
+            std::fs::create_dir_all(&out)
+                .with_context(|| format!("cannot create {}", out.display()))?;
+            for f in &fmus {
+                let library = target
+                    .join("release")
+                    .join(format!("lib{}.so", f.package.replace('-', "_")));
+                let path = out.join(format!("{}.fmu", f.file_stem));
+                package::write_fmu(&path, f, &library, &root.join("data"))?;
+                println!("{}", path.display());
+            }
+            Ok(())
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Writes one .fmu archive.
+
+use crate::FmuCrate;
+use anyhow::{anyhow, Context, Result};
+use std::io::Write;
+use std::path::Path;
+use zip::write::SimpleFileOptions;
+
+/// Provenance and licence files every FMU's resources carry beside its data tables.
+const NOTICES: &[&str] = &["SOURCES.md", "ADVISOR-LICENSE.txt"];
+
+/// Packs the model description, the shared library and the data files into `path`.
+/// Entries carry a fixed timestamp so the same inputs give the same archive.
+pub fn write_fmu(path: &Path, fmu: &FmuCrate, library: &Path, data: &Path) -> Result<()> {
+    let xml = (fmu.model_description)().map_err(|e| anyhow!("{}: {e}", fmu.package))?;
+    let file =
+        std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let mut add = |name: String, bytes: &[u8]| -> Result<()> {
+        zip.start_file(name.as_str(), options)?;
+        zip.write_all(bytes)?;
+        Ok(())
+    };
+    add("modelDescription.xml".into(), xml.as_bytes())?;
+    let so =
+        std::fs::read(library).with_context(|| format!("cannot read {}", library.display()))?;
+    add(
+        format!("binaries/linux64/{}.so", fmu.info.model_identifier),
+        &so,
+    )?;
+    for name in fmu.info.resources.iter().chain(NOTICES) {
+        let file = data.join(name);
+        let bytes =
+            std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
+        add(format!("resources/{name}"), &bytes)?;
+    }
+    zip.finish()?;
+    Ok(())
+}
