@@ -545,7 +545,10 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
             }
             check_range(v, x)?;
             match v.access {
-                Access::Real { set: Some(set), .. } => Ok(set(m, x)),
+                Access::Real { set: Some(set), .. } => {
+                    set(m, x);
+                    Ok(())
+                }
                 _ => unreachable!("settable variables have setters"),
             }
         })
@@ -567,7 +570,10 @@ pub unsafe extern "C" fn set_integer<M: FmuModel>(
                 }
             }
             match v.access {
-                Access::Integer { set: Some(set), .. } => Ok(set(m, x)),
+                Access::Integer { set: Some(set), .. } => {
+                    set(m, x);
+                    Ok(())
+                }
                 _ => unreachable!("settable variables have setters"),
             }
         })
@@ -589,7 +595,10 @@ pub unsafe extern "C" fn set_boolean<M: FmuModel>(
             nvr,
             value,
             |m, v, x| match v.access {
-                Access::Boolean { set: Some(set), .. } => Ok(set(m, x != FALSE)),
+                Access::Boolean { set: Some(set), .. } => {
+                    set(m, x != FALSE);
+                    Ok(())
+                }
                 _ => unreachable!("settable variables have setters"),
             },
         )
@@ -606,7 +615,10 @@ pub unsafe extern "C" fn set_string<M: FmuModel>(
         set_values::<M, FmiString>(c, "fmi2SetString", "String", vr, nvr, value, |m, v, x| {
             let s = text(x, "the value")?;
             match v.access {
-                Access::String { set: Some(set), .. } => Ok(set(m, s)),
+                Access::String { set: Some(set), .. } => {
+                    set(m, s);
+                    Ok(())
+                }
                 _ => unreachable!("settable variables have setters"),
             }
         })

@@ -127,21 +127,8 @@ fn signatures_match_the_official_headers() {
         offset_of!(sys::fmi2CallbackFunctions, componentEnvironment),
         offset_of!(CallbackFunctions, component_environment)
     );
-    let _: sys::fmi2CallbackLogger = Some(unsafe {
-        std::mem::transmute::<
-            CallbackLogger,
-            unsafe extern "C" fn(
-                *mut std::ffi::c_void,
-                FmiString,
-                Status,
-                FmiString,
-                FmiString,
-                ...
-            ),
-        >(std::mem::transmute::<usize, CallbackLogger>(
-            record as *const () as usize,
-        ))
-    });
+    let logger: Option<CallbackLogger> = None;
+    let _: sys::fmi2CallbackLogger = logger;
 }
 
 /// Messages the FMU logged, as "status|category|text".

@@ -138,13 +138,13 @@ impl Battery {
             ("incipient_capacitance", p.incipient_capacitance),
             ("min_module_voltage", p.min_module_voltage),
         ];
-        if let Some((name, v)) = positive.iter().find(|(_, v)| !(*v > 0.0)) {
+        if let Some((name, v)) = positive.iter().find(|(_, v)| v.is_nan() || *v <= 0.0) {
             return Err(format!("{name} = {v} must be positive"));
         }
         if p.modules == 0 {
             return Err("the pack needs at least one module".into());
         }
-        if !(0.0 < p.coulombic_efficiency && p.coulombic_efficiency <= 1.0) {
+        if !(p.coulombic_efficiency > 0.0 && p.coulombic_efficiency <= 1.0) {
             return Err(format!(
                 "coulombic_efficiency = {} must be in (0, 1]",
                 p.coulombic_efficiency
@@ -169,7 +169,7 @@ impl Battery {
                 p.soc_min, p.soc_max
             ));
         }
-        if !(p.min_module_voltage < p.max_module_voltage) {
+        if p.min_module_voltage.is_nan() || p.min_module_voltage >= p.max_module_voltage {
             return Err("min_module_voltage must be below max_module_voltage".into());
         }
         if !(0.0..=1.0).contains(&soc) {

@@ -118,7 +118,7 @@ impl Motor {
             ("max_speed", params.max_speed),
             ("min_voltage", params.min_voltage),
         ];
-        if let Some((name, v)) = checks.iter().find(|(_, v)| !(*v > 0.0)) {
+        if let Some((name, v)) = checks.iter().find(|(_, v)| v.is_nan() || *v <= 0.0) {
             return Err(format!("{name} = {v} must be positive"));
         }
         Ok(Motor {

@@ -1,0 +1,114 @@
+"""Shared helpers: where the packed FMUs are, and an FMU2Slave whose log messages are recorded."""
+
+import ctypes
+import os
+import pathlib
+import shutil
+
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from fmpy.logging import addLoggerProxy
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+FMU_DIR = pathlib.Path(os.environ.get("HEVESIM_FMU_DIR", ROOT / "target" / "fmu"))
+DATA = ROOT / "data"
+
+#: Every FMU the project ships, by file stem.
+FMUS = ["battery", "motor"]
+
+
+def read_data(name: str) -> dict:
+    """A project data file as {column: numpy array}; `#` lines are comments, as for the FMUs."""
+    import csv
+
+    import numpy as np
+
+    with open(DATA / name, newline="") as f:
+        rows = [r for r in csv.reader(line for line in f if not line.startswith("#"))]
+    header, body = rows[0], np.array(rows[1:], dtype=float)
+    return {h.strip(): body[:, k] for k, h in enumerate(header)}
+
+
+def fmu_path(name: str) -> pathlib.Path:
+    path = FMU_DIR / f"{name}.fmu"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `cargo xtask fmus` (tests/run does)")
+    return path
+
+
+class Instance:
+    """One FMU2Slave with a recording logger; the FMU is extracted to a private folder."""
+
+    def __init__(self, name, instance_name="test", guid=None, logging_on=False, instantiate=True):
+        self.path = fmu_path(name)
+        self.md = read_model_description(str(self.path))
+        self.dir = extract(str(self.path))
+        self.messages = []
+
+        def record(_env, _name, status, category, message):
+            self.messages.append((status, category.decode(), message.decode()))
+
+        self._logger = fmi2CallbackLoggerTYPE(record)
+        self.callbacks = fmi2CallbackFunctions()
+        self.callbacks.logger = self._logger
+        addLoggerProxy(ctypes.byref(self.callbacks))
+        self.slave = FMU2Slave(
+            guid=guid or self.md.guid,
+            unzipDirectory=self.dir,
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=instance_name,
+        )
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        if instantiate:
+            self.slave.instantiate(callbacks=self.callbacks, loggingOn=logging_on)
+
+    def start(self, stop_time=None, **start):
+        """setupExperiment, set start values, initialize."""
+        self.slave.setupExperiment(startTime=0.0, stopTime=stop_time)
+        self.set(**start)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+
+    def set(self, **values):
+        for name, value in values.items():
+            vr = [self.vr[name]]
+            if isinstance(value, str):
+                self.slave.setString(vr, [value])
+            elif isinstance(value, bool):
+                self.slave.setBoolean(vr, [value])
+            elif isinstance(value, int) and self.md_type(name) != "Real":
+                self.slave.setInteger(vr, [value])
+            else:
+                self.slave.setReal(vr, [float(value)])
+
+    def get(self, *names):
+        values = self.slave.getReal([self.vr[n] for n in names])
+        return values[0] if len(names) == 1 else values
+
+    def md_type(self, name):
+        return next(v.type for v in self.md.modelVariables if v.name == name)
+
+    def logged(self, needle):
+        return any(needle in m for _, _, m in self.messages)
+
+    def close(self):
+        try:
+            self.slave.freeInstance()
+        finally:
+            shutil.rmtree(self.dir, ignore_errors=True)
+
+
+@pytest.fixture
+def instance():
+    """Factory: instance("battery", ...) → Instance, freed after the test."""
+    made = []
+
+    def make(*args, **kwargs):
+        made.append(Instance(*args, **kwargs))
+        return made[-1]
+
+    yield make
+    for m in made:
+        if m.slave.component is not None:
+            m.close()

@@ -1,0 +1,69 @@
+"""Every shipped FMU: valid for fmpy and fmutool, exactly the 34 FMI symbols, independent instances."""
+
+import subprocess
+import zipfile
+
+import pytest
+from fmpy.validation import validate_fmu
+
+from conftest import FMUS, ROOT, fmu_path
+
+FMI2_CS_FUNCTIONS = {
+    "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
+    "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode", "fmi2Terminate", "fmi2Reset", "fmi2GetReal", "fmi2GetInteger",
+    "fmi2GetBoolean", "fmi2GetString", "fmi2SetReal", "fmi2SetInteger", "fmi2SetBoolean",
+    "fmi2SetString", "fmi2GetFMUstate", "fmi2SetFMUstate", "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize", "fmi2SerializeFMUstate", "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative", "fmi2SetRealInputDerivatives", "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus", "fmi2GetStringStatus",
+}
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmpy_validation_finds_no_problem(name):
+    assert validate_fmu(str(fmu_path(name))) == []
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmutool_check_is_clean(name):
+    fmutool = ROOT / ".venv" / "bin" / "fmutool"
+    out = subprocess.run([str(fmutool), "-input", str(fmu_path(name)), "-check"], capture_output=True, text=True)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert "compliant with FMI-2.0" in text, text
+    assert "No semantic error" in text, text
+    assert "ERROR" not in text, text
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_exports_exactly_the_34_fmi2_functions(name, tmp_path):
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        so = next(n for n in z.namelist() if n.startswith("binaries/linux64/") and n.endswith(".so"))
+        z.extract(so, tmp_path)
+    out = subprocess.run(["nm", "-D", "--defined-only", str(tmp_path / so)], capture_output=True, text=True, check=True)
+    symbols = {line.split()[-1] for line in out.stdout.splitlines() if line.strip()}
+    assert symbols == FMI2_CS_FUNCTIONS
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_the_archive_carries_data_provenance_and_licence(name):
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        names = set(z.namelist())
+        assert {"modelDescription.xml", "resources/SOURCES.md", "resources/ADVISOR-LICENSE.txt"} <= names
+        assert any(n.endswith(".csv") for n in names if n.startswith("resources/"))
+        assert b"Alliance for Sustainable Energy" in z.read("resources/ADVISOR-LICENSE.txt")
+
+
+def test_two_battery_instances_in_one_process_are_independent(instance):
+    a = instance("battery", "a")
+    b = instance("battery", "b")
+    a.start(current=20.0)
+    b.start(current=-20.0)
+    for k in range(100):
+        a.slave.doStep(k * 1.0, 1.0)
+        b.slave.doStep(k * 1.0, 1.0)
+    soc_a, soc_b = a.get("soc"), b.get("soc")
+    assert soc_a == pytest.approx(0.6 - 20 * 100 / 90000, abs=1e-12)
+    assert soc_b == pytest.approx(0.6 + 0.9 * 20 * 100 / 90000, abs=1e-12)
