@@ -43,8 +43,9 @@ fn check_values(v: &[f64], want: usize) -> Result<(), TableError> {
 }
 
 /// The segment `i` with `x[i] <= q <= x[i+1]` and the fraction along it, clamped to the ends.
+/// `x` must be strictly increasing with at least two points.
 #[inline]
-fn locate(x: &[f64], q: f64) -> (usize, f64) {
+pub fn locate(x: &[f64], q: f64) -> (usize, f64) {
     let last = x.len() - 1;
     if q <= x[0] {
         return (0, 0.0);

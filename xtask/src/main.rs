@@ -45,6 +45,12 @@ fn crates() -> Vec<FmuCrate> {
             model_description: fmi_export::model_description_xml::<fmu_battery::BatteryFmu>,
         },
         FmuCrate {
+            package: "fmu-engine",
+            file_stem: "engine",
+            info: fmu_engine::EngineFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_engine::EngineFmu>,
+        },
+        FmuCrate {
             package: "fmu-motor",
             file_stem: "motor",
             info: fmu_motor::MotorFmu::info(),
