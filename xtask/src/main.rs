@@ -51,6 +51,12 @@ fn crates() -> Vec<FmuCrate> {
             model_description: fmi_export::model_description_xml::<fmu_engine::EngineFmu>,
         },
         FmuCrate {
+            package: "fmu-driveline",
+            file_stem: "driveline",
+            info: fmu_driveline::DrivelineFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_driveline::DrivelineFmu>,
+        },
+        FmuCrate {
             package: "fmu-motor",
             file_stem: "motor",
             info: fmu_motor::MotorFmu::info(),

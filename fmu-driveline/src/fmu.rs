@@ -1,0 +1,318 @@
+//! The driveline as an FMI 2.0 co-simulation FMU: its variables, declared once, bound to the
+//! [`Driveline`] model.
+
+use crate::gearbox::RatioSet;
+use crate::model::{Driveline, DrivelineInputs, DrivelineParams, Flows, Shift};
+use crate::torque_converter::TorqueConverter;
+use fmi_export::{Declare, Enumeration, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+const DEFAULT_DRIVE: &str = "torque_converter_jdm_auto4.csv";
+const DEFAULT_COAST: &str = "torque_converter_jdm_coast.csv";
+
+/// The converter capacity scale: stall K = 0.535 × 15.12 = 8.09 rad/s/√(N·m), so the 7.3 L stalls
+/// near 2000 rpm at full load (docs/assumptions.md).
+const K_SCALE: f64 = 0.535;
+
+const RATIO_SETS: Enumeration = Enumeration {
+    type_name: "RatioSet",
+    items: &[
+        (
+            "conventional",
+            "3.45 / 2.24 / 1.41 / 1.00 (paper Table 2, 7.3 L V8)",
+        ),
+        (
+            "hybrid",
+            "2.59 / 1.68 / 1.06 / 0.75 (paper Table 2, hybrid V6)",
+        ),
+    ],
+};
+
+/// Outputs, refreshed at initialization and at the end of every step.
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+struct Outputs {
+    flows: Flows,
+    motor_speed: f64,
+    output_speed: f64,
+    gear: i32,
+    shifting: bool,
+    speed_ratio: f64,
+    torque_ratio: f64,
+    shift_loss_energy: f64,
+    stored_energy: f64,
+}
+
+/// FMU state: parameters, inputs, the driveline once built, and the outputs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct DrivelineFmu {
+    resources: PathBuf,
+    params: DrivelineParams,
+    ratio_set: i32,
+    converter_k_scale: f64,
+    converter_drive_table: String,
+    converter_coast_table: String,
+    u: DrivelineInputs,
+    gear_command: i32,
+    driveline: Option<Driveline>,
+    out: Outputs,
+}
+
+impl DrivelineFmu {
+    fn resolve(&self, name: &str) -> PathBuf {
+        let in_resources = self.resources.join(name);
+        if in_resources.is_file() {
+            in_resources
+        } else {
+            PathBuf::from(name)
+        }
+    }
+
+    fn inputs(&self) -> DrivelineInputs {
+        DrivelineInputs {
+            gear_command: self.gear_command.clamp(0, 4) as u8,
+            ..self.u
+        }
+    }
+
+    fn update_outputs(&mut self) {
+        let Some(d) = &self.driveline else { return };
+        let flows = d.flows(&self.inputs());
+        let sr = TorqueConverter::speed_ratio(self.u.engine_speed, flows.turbine_speed);
+        self.out = Outputs {
+            flows,
+            motor_speed: d.motor_speed(),
+            output_speed: d.output_speed(),
+            gear: d.gear() as i32,
+            shifting: matches!(d.shift(), Shift::Shifting { .. }),
+            speed_ratio: sr,
+            torque_ratio: d.torque_converter().torque_ratio(sr),
+            shift_loss_energy: d.shift_loss_energy(),
+            stored_energy: d.stored_energy(),
+        };
+    }
+}
+
+impl FmuModel for DrivelineFmu {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "hevesim.Driveline",
+            model_identifier: "hevesim_driveline",
+            description: "Torque converter (JDM/ADVISOR shape, medium-duty capacity), 4-speed automatic with the \
+                          paper's ratio sets, efficiencies and churning losses and a torque-interrupting shift, \
+                          post-transmission motor coupling, compliant propshaft, differential 3.21 with axle \
+                          churning, compliant driveshafts (paper Table 2)",
+            version: env!("CARGO_PKG_VERSION"),
+            resources: &[DEFAULT_DRIVE, DEFAULT_COAST],
+            default_experiment: Some((0.0, 1369.0, 0.01)),
+        }
+    }
+
+    fn variables() -> Vec<Variable<Self>> {
+        let d = Declare::<Self>::default();
+        let p = DrivelineParams::default();
+        vec![
+            d.real("engine_speed", "rad/s", "Engine (converter pump) speed [rad/s]")
+                .input(0.0)
+                .display("rpm")
+                .rw(|m| m.u.engine_speed, |m, v| m.u.engine_speed = v),
+            d.real("motor_torque", "N.m", "Motor shaft torque, positive propelling [N.m]")
+                .input(0.0)
+                .rw(|m| m.u.motor_torque, |m, v| m.u.motor_torque = v),
+            d.real("wheel_speed", "rad/s", "Driven-wheel speed [rad/s]")
+                .input(0.0)
+                .rw(|m| m.u.wheel_speed, |m, v| m.u.wheel_speed = v),
+            d.integer("gear_command", "Gear asked for: 0 neutral, 1-4; a change to a gear takes shift_time without torque")
+                .input(1)
+                .min(0.0)
+                .max(4.0)
+                .rw(|m| m.gear_command, |m, v| m.gear_command = v),
+            d.real("pump_torque", "N.m", "Load on the engine: converter pump torque plus the transmission charging pump [N.m]")
+                .output()
+                .ro(|m| m.out.flows.engine_load),
+            d.real("axle_torque", "N.m", "Torque of both driveshafts on the driven wheels [N.m]").output().ro(|m| m.out.flows.axle_torque),
+            d.real("motor_speed", "rad/s", "Motor shaft speed [rad/s]").output().display("rpm").ro(|m| m.out.motor_speed),
+            d.real("output_speed", "rad/s", "Transmission output speed [rad/s]").output().display("rpm").ro(|m| m.out.output_speed),
+            d.real("turbine_speed", "rad/s", "Converter turbine (transmission input) speed [rad/s]")
+                .output()
+                .display("rpm")
+                .ro(|m| m.out.flows.turbine_speed),
+            d.integer("gear", "Gear transmitting torque now: 0 in neutral and during a shift").output().ro(|m| m.out.gear),
+            d.boolean("shifting", "A shift is in progress (no torque through the gearbox)").output().ro(|m| m.out.shifting),
+            d.real("speed_ratio", "1", "Converter speed ratio turbine/pump [1]").output().ro(|m| m.out.speed_ratio),
+            d.real("torque_ratio", "1", "Converter torque ratio turbine/pump [1]").output().ro(|m| m.out.torque_ratio),
+            d.real("converter_loss_power", "W", "Power lost in the torque converter [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.torque_converter),
+            d.real("gear_loss_power", "W", "Power lost in the gear mesh (gear efficiency) [W]").output().ro(|m| m.out.flows.losses.gearbox),
+            d.real("churning_loss_power", "W", "Power lost to transmission churning (R1x, R2x) [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.churning),
+            d.real("charging_pump_loss_power", "W", "Power taken by the transmission charging pump [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.charging_pump),
+            d.real("coupling_loss_power", "W", "Power lost in the motor coupling [W]").output().ro(|m| m.out.flows.losses.coupling),
+            d.real("differential_loss_power", "W", "Power lost in the differential mesh [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.differential),
+            d.real("axle_churning_loss_power", "W", "Power lost to axle churning (R0, R1) [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.axle_churning),
+            d.real("damping_loss_power", "W", "Power dissipated by propshaft and driveshaft damping [W]")
+                .output()
+                .ro(|m| m.out.flows.losses.damping),
+            d.real("engine_power", "W", "Power taken from the engine: pump_torque * engine_speed [W]")
+                .output()
+                .display("kW")
+                .ro(|m| m.out.flows.engine_power),
+            d.real("motor_power", "W", "Power taken from the motor shaft [W]").output().display("kW").ro(|m| m.out.flows.motor_power),
+            d.real("axle_power", "W", "Power delivered to the wheels: axle_torque * wheel_speed [W]")
+                .output()
+                .display("kW")
+                .ro(|m| m.out.flows.axle_power),
+            d.real("shift_loss_energy", "J", "Energy dissipated by shift clutches since the start [J]").output().ro(|m| m.out.shift_loss_energy),
+            d.real("stored_energy", "J", "Kinetic energy of the rotating parts plus shaft strain energy [J]")
+                .output()
+                .ro(|m| m.out.stored_energy),
+            d.enumeration("ratio_set", "Gear ratios: the paper's conventional or hybrid set", RATIO_SETS)
+                .parameter(1)
+                .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
+            d.real("shift_time", "s", "Time without torque while a shift is made [s]")
+                .parameter(p.gearbox.shift_time)
+                .min(0.0)
+                .rw(|m| m.params.gearbox.shift_time, |m, v| m.params.gearbox.shift_time = v),
+            d.real("converter_k_scale", "1", "Multiplier on the JDM converter's capacity factor K [1]")
+                .parameter(K_SCALE)
+                .min(1e-3)
+                .rw(|m| m.converter_k_scale, |m, v| m.converter_k_scale = v),
+            d.real("charging_pump_torque", "N.m", "Transmission fluid charging pump torque at engine speed (paper: 6.12) [N.m]")
+                .parameter(p.charging_pump_torque)
+                .min(0.0)
+                .rw(|m| m.params.charging_pump_torque, |m, v| m.params.charging_pump_torque = v),
+            d.real("turbine_inertia", "kg.m2", "Turbine and transmission input inertia (paper: 0.068) [kg.m2]")
+                .parameter(p.turbine_inertia)
+                .min(1e-6)
+                .rw(|m| m.params.turbine_inertia, |m, v| m.params.turbine_inertia = v),
+            d.real("output_inertia", "kg.m2", "Transmission output and front propshaft inertia [kg.m2]")
+                .parameter(p.output_inertia)
+                .min(1e-6)
+                .rw(|m| m.params.output_inertia, |m, v| m.params.output_inertia = v),
+            d.real("motor_inertia", "kg.m2", "Motor rotor inertia; 0 for a truck without motor [kg.m2]")
+                .parameter(p.motor_inertia)
+                .min(0.0)
+                .rw(|m| m.params.motor_inertia, |m, v| m.params.motor_inertia = v),
+            d.real("motor_ratio", "1", "Motor speed over transmission output speed [1]")
+                .parameter(p.motor_ratio)
+                .min(1e-3)
+                .rw(|m| m.params.motor_ratio, |m, v| m.params.motor_ratio = v),
+            d.real("motor_coupling_efficiency", "1", "Efficiency of the motor coupling [1]")
+                .parameter(p.motor_coupling_efficiency)
+                .min(1e-3)
+                .max(1.0)
+                .rw(|m| m.params.motor_coupling_efficiency, |m, v| m.params.motor_coupling_efficiency = v),
+            d.real("propshaft_stiffness", "N.m/rad", "Propshaft torsional stiffness [N.m/rad]")
+                .parameter(p.propshaft_stiffness)
+                .min(1.0)
+                .rw(|m| m.params.propshaft_stiffness, |m, v| m.params.propshaft_stiffness = v),
+            d.real("propshaft_damping", "N.m.s/rad", "Propshaft torsional damping [N.m.s/rad]")
+                .parameter(p.propshaft_damping)
+                .min(0.0)
+                .rw(|m| m.params.propshaft_damping, |m, v| m.params.propshaft_damping = v),
+            d.real("pinion_inertia", "kg.m2", "Pinion, rear propshaft and differential inertia at the pinion [kg.m2]")
+                .parameter(p.pinion_inertia)
+                .min(1e-6)
+                .rw(|m| m.params.pinion_inertia, |m, v| m.params.pinion_inertia = v),
+            d.real("differential_ratio", "1", "Differential drive ratio (paper: 3.21) [1]")
+                .parameter(p.differential_ratio)
+                .min(1e-3)
+                .rw(|m| m.params.differential_ratio, |m, v| m.params.differential_ratio = v),
+            d.real("differential_efficiency", "1", "Differential efficiency (paper: 0.96) [1]")
+                .parameter(p.differential_efficiency)
+                .min(1e-3)
+                .max(1.0)
+                .rw(|m| m.params.differential_efficiency, |m, v| m.params.differential_efficiency = v),
+            d.real("axle_churn_constant", "N.m", "Axle churning R0 at the axle (paper: 8.34) [N.m]")
+                .parameter(p.axle_churn_constant)
+                .min(0.0)
+                .rw(|m| m.params.axle_churn_constant, |m, v| m.params.axle_churn_constant = v),
+            d.real("axle_churn_linear", "N.m.s/rad", "Axle churning R1 at the axle (paper: 0.04087) [N.m.s/rad]")
+                .parameter(p.axle_churn_linear)
+                .min(0.0)
+                .rw(|m| m.params.axle_churn_linear, |m, v| m.params.axle_churn_linear = v),
+            d.real("driveshaft_stiffness", "N.m/rad", "Both driveshafts together, torsional stiffness at the axle [N.m/rad]")
+                .parameter(p.driveshaft_stiffness)
+                .min(1.0)
+                .rw(|m| m.params.driveshaft_stiffness, |m, v| m.params.driveshaft_stiffness = v),
+            d.real("driveshaft_damping", "N.m.s/rad", "Both driveshafts together, torsional damping at the axle [N.m.s/rad]")
+                .parameter(p.driveshaft_damping)
+                .min(0.0)
+                .rw(|m| m.params.driveshaft_damping, |m, v| m.params.driveshaft_damping = v),
+            d.string("converter_drive_table", "Converter drive CSV (speed_ratio, torque_ratio, K_input_rad_s_per_sqrtNm): a file in resources/ or a path")
+                .parameter(DEFAULT_DRIVE)
+                .rw(|m| &m.converter_drive_table, |m, v| m.converter_drive_table = v.to_owned()),
+            d.string("converter_coast_table", "Converter coast CSV (speed_ratio > 1, torque_ratio, K_input_rad_s_per_sqrtNm): a file in resources/ or a path")
+                .parameter(DEFAULT_COAST)
+                .rw(|m| &m.converter_coast_table, |m, v| m.converter_coast_table = v.to_owned()),
+        ]
+    }
+
+    fn instantiate(resources: &Path) -> Result<Self, String> {
+        for f in [DEFAULT_DRIVE, DEFAULT_COAST] {
+            if !resources.join(f).is_file() {
+                return Err(format!("cannot read {}", resources.join(f).display()));
+            }
+        }
+        Ok(DrivelineFmu {
+            resources: resources.to_owned(),
+            params: DrivelineParams::default(),
+            ratio_set: 1,
+            converter_k_scale: K_SCALE,
+            converter_drive_table: String::new(),
+            converter_coast_table: String::new(),
+            u: DrivelineInputs::default(),
+            gear_command: 0,
+            driveline: None,
+            out: Outputs::default(),
+        })
+    }
+
+    fn initialize(&mut self, _start_time: f64, _log: &LogSink) -> Result<(), String> {
+        let tc = TorqueConverter::read(
+            &self.resolve(&self.converter_drive_table),
+            &self.resolve(&self.converter_coast_table),
+            self.converter_k_scale,
+        )
+        .map_err(|e| e.to_string())?;
+        self.params.gearbox.ratios = if self.ratio_set == 2 {
+            RatioSet::Hybrid
+        } else {
+            RatioSet::Conventional
+        }
+        .ratios();
+        let u = self.inputs();
+        self.driveline = Some(Driveline::new(
+            self.params.clone(),
+            tc,
+            u.wheel_speed,
+            u.gear_command,
+        )?);
+        self.update_outputs();
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &LogSink) -> Result<(), StepError> {
+        let u = self.inputs();
+        let d = self
+            .driveline
+            .as_mut()
+            .ok_or_else(|| StepError::Error("not initialized".into()))?;
+        let before = d.gear();
+        d.step(&u, h);
+        let after = d.gear();
+        if after != before {
+            log.event(|| format!("t={:.3} s: gear {before} -> {after}", t + h));
+        }
+        self.update_outputs();
+        Ok(())
+    }
+}

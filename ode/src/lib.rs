@@ -1,0 +1,99 @@
+//! One integration method for the stiff parts of the truck (compliant shafts, tyre slip, the
+//! torque converter's turbine): the linearly implicit (Rosenbrock) Euler step
+//!
+//! `x_{n+1} = x_n + h · (I − h·J)⁻¹ · f(x_n)`,  `J = ∂f/∂x` at `x_n` (by finite differences),
+//!
+//! which is L-stable (stiff modes are damped, never amplified, at any step) and keeps steady
+//! states exact, so power balances and static deflections come out right whatever the step.
+
+use nalgebra::{Const, DimMin, SMatrix, SVector};
+
+/// A right-hand side `dx/dt = f(x)` of `N` states (inputs held over the step).
+pub trait System<const N: usize> {
+    fn derivative(&self, x: &SVector<f64, N>) -> SVector<f64, N>;
+}
+
+impl<const N: usize, F: Fn(&SVector<f64, N>) -> SVector<f64, N>> System<N> for F {
+    fn derivative(&self, x: &SVector<f64, N>) -> SVector<f64, N> {
+        self(x)
+    }
+}
+
+/// The Jacobian `∂f/∂x` at `x` by forward differences, each state perturbed relative to its
+/// own magnitude and to `scale` (the typical magnitude of that state).
+pub fn jacobian<const N: usize>(
+    f: &impl System<N>,
+    x: &SVector<f64, N>,
+    fx: &SVector<f64, N>,
+    scale: &SVector<f64, N>,
+) -> SMatrix<f64, N, N> {
+    let mut j = SMatrix::<f64, N, N>::zeros();
+    for k in 0..N {
+        let dx = 1e-7 * x[k].abs().max(scale[k]);
+        let mut xp = *x;
+        xp[k] += dx;
+        j.set_column(k, &((f.derivative(&xp) - fx) / dx));
+    }
+    j
+}
+
+/// One linearly implicit Euler step of size `h`. Falls back to an explicit step only if
+/// `I − h·J` is singular, which an L-stable system does not produce.
+pub fn step<const N: usize>(
+    f: &impl System<N>,
+    x: &SVector<f64, N>,
+    h: f64,
+    scale: &SVector<f64, N>,
+) -> SVector<f64, N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    let fx = f.derivative(x);
+    let j = jacobian(f, x, &fx, scale);
+    let a = SMatrix::<f64, N, N>::identity() - j * h;
+    match a.lu().solve(&fx) {
+        Some(dx) => x + dx * h,
+        None => x + fx * h,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_very_stiff_decay_is_damped_at_a_huge_step() {
+        let f = |x: &SVector<f64, 1>| SVector::<f64, 1>::new(-1e6 * (x[0] - 2.0));
+        let mut x = SVector::<f64, 1>::new(10.0);
+        for _ in 0..5 {
+            x = step(&f, &x, 1.0, &SVector::<f64, 1>::new(1.0));
+        }
+        assert!((x[0] - 2.0).abs() < 1e-9, "{}", x[0]);
+    }
+
+    #[test]
+    fn an_undamped_oscillator_never_grows() {
+        // x'' = -w² x with w = 1000 rad/s stepped at h = 10 ms (w·h = 10): amplitude decays.
+        let w2 = 1e6;
+        let f = move |x: &SVector<f64, 2>| SVector::<f64, 2>::new(x[1], -w2 * x[0]);
+        let mut x = SVector::<f64, 2>::new(1.0, 0.0);
+        let energy = |x: &SVector<f64, 2>| w2 * x[0] * x[0] + x[1] * x[1];
+        let e0 = energy(&x);
+        for _ in 0..100 {
+            let next = step(&f, &x, 0.01, &SVector::<f64, 2>::new(1.0, 1000.0));
+            assert!(energy(&next) <= energy(&x) * (1.0 + 1e-9));
+            x = next;
+        }
+        assert!(energy(&x) < e0);
+    }
+
+    #[test]
+    fn steady_states_are_exact_and_small_steps_converge() {
+        let f = |x: &SVector<f64, 1>| SVector::<f64, 1>::new(3.0 - 0.5 * x[0] * x[0]);
+        let mut x = SVector::<f64, 1>::new(0.0);
+        for _ in 0..10_000 {
+            x = step(&f, &x, 1e-3, &SVector::<f64, 1>::new(1.0));
+        }
+        assert!((x[0] - 6f64.sqrt()).abs() < 1e-9);
+    }
+}
