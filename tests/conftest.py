@@ -14,8 +14,15 @@ ROOT = pathlib.Path(__file__).resolve().parent.parent
 FMU_DIR = pathlib.Path(os.environ.get("HEVESIM_FMU_DIR", ROOT / "target" / "fmu"))
 DATA = ROOT / "data"
 
-#: Every FMU the project ships, by file stem.
-FMUS = ["battery", "motor"]
+#: Every FMU the project ships, by file stem, with the data tables it carries in resources/.
+TABLES = {
+    "battery": {"battery_module_pb25.csv", "battery_module_pb18.csv", "battery_module_pb16.csv"},
+    "motor": {"motor_pm49_efficiency_map.csv", "motor_pm49_torque_limits.csv"},
+    "engine": {"engine_7p3L_fuel_map.csv", "engine_7p3L_max_torque.csv"},
+    "driveline": {"torque_converter_jdm_auto4.csv", "torque_converter_jdm_coast.csv"},
+    "vehicle": set(),
+}
+FMUS = list(TABLES)
 
 
 def read_data(name: str) -> dict:

@@ -6,7 +6,7 @@ import zipfile
 import pytest
 from fmpy.validation import validate_fmu
 
-from conftest import FMUS, ROOT, fmu_path
+from conftest import FMUS, ROOT, TABLES, fmu_path
 
 FMI2_CS_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
@@ -52,7 +52,8 @@ def test_the_archive_carries_data_provenance_and_licence(name):
     with zipfile.ZipFile(fmu_path(name)) as z:
         names = set(z.namelist())
         assert {"modelDescription.xml", "resources/SOURCES.md", "resources/ADVISOR-LICENSE.txt"} <= names
-        assert any(n.endswith(".csv") for n in names if n.startswith("resources/"))
+        csv = {n.removeprefix("resources/") for n in names if n.startswith("resources/") and n.endswith(".csv")}
+        assert csv == TABLES[name]
         assert b"Alliance for Sustainable Energy" in z.read("resources/ADVISOR-LICENSE.txt")
 
 

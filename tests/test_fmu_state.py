@@ -8,8 +8,14 @@ import pytest
 from conftest import FMUS
 
 #: (input, amplitude) driving each FMU through a varying trajectory.
-DRIVE = {"battery": ("current", 80.0), "motor": ("torque_request", 150.0)}
-OUTPUT = {"battery": "terminal_voltage", "motor": "current"}
+DRIVE = {
+    "battery": ("current", 80.0),
+    "motor": ("torque_request", 150.0),
+    "engine": ("torque_demand", 300.0),
+    "driveline": ("motor_torque", 100.0),
+    "vehicle": ("axle_torque", 3000.0),
+}
+OUTPUT = {"battery": "terminal_voltage", "motor": "current", "engine": "speed", "driveline": "axle_torque", "vehicle": "speed"}
 
 
 def trajectory(fmu, name, t0, n, h=0.1):
@@ -21,6 +27,8 @@ def trajectory(fmu, name, t0, n, h=0.1):
         fmu.set(**{signal: amplitude * math.sin(3.0 * t)})
         if name == "motor":
             fmu.set(speed=150.0 + 50.0 * math.cos(t))
+        if name == "driveline":
+            fmu.set(engine_speed=150.0 + 50.0 * math.cos(t), wheel_speed=5.0 + math.sin(t))
         fmu.slave.doStep(t, h)
         bits.append(struct.pack("<d", fmu.get(OUTPUT[name])))
     return bits

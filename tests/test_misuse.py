@@ -7,10 +7,10 @@ import shutil
 import pytest
 from fmpy.fmi1 import FMICallException
 
-from conftest import FMUS, Instance
+from conftest import FMUS, TABLES, Instance
 
 #: An input of each FMU to drive it with.
-DRIVE = {"battery": "current", "motor": "torque_request"}
+DRIVE = {"battery": "current", "motor": "torque_request", "engine": "torque_demand", "driveline": "engine_speed", "vehicle": "axle_torque"}
 
 ERROR = 3
 
@@ -97,7 +97,7 @@ def test_setting_an_output_or_a_fixed_parameter_after_init(name, instance):
     assert fmu.logged("cannot be set in state stepComplete")
 
 
-@pytest.mark.parametrize("name", FMUS)
+@pytest.mark.parametrize("name", [n for n in FMUS if TABLES[n]])
 def test_a_missing_resource_fails_at_instantiate(name):
     fmu = Instance(name, instantiate=False)
     for csv in pathlib.Path(fmu.dir, "resources").glob("*.csv"):

@@ -41,6 +41,8 @@ struct Outputs {
     torque_ratio: f64,
     shift_loss_energy: f64,
     stored_energy: f64,
+    propshaft_twist: f64,
+    driveshaft_twist: f64,
 }
 
 /// FMU state: parameters, inputs, the driveline once built, and the outputs.
@@ -89,6 +91,8 @@ impl DrivelineFmu {
             torque_ratio: d.torque_converter().torque_ratio(sr),
             shift_loss_energy: d.shift_loss_energy(),
             stored_energy: d.stored_energy(),
+            propshaft_twist: d.twists().0,
+            driveshaft_twist: d.twists().1,
         };
     }
 }
@@ -131,6 +135,9 @@ impl FmuModel for DrivelineFmu {
                 .output()
                 .ro(|m| m.out.flows.engine_load),
             d.real("axle_torque", "N.m", "Torque of both driveshafts on the driven wheels [N.m]").output().ro(|m| m.out.flows.axle_torque),
+            d.real("propshaft_torque", "N.m", "Torque in the propshaft [N.m]").output().ro(|m| m.out.flows.propshaft_torque),
+            d.real("propshaft_twist", "rad", "Propshaft twist [rad]").output().ro(|m| m.out.propshaft_twist),
+            d.real("driveshaft_twist", "rad", "Driveshaft twist (both shafts, at the axle) [rad]").output().ro(|m| m.out.driveshaft_twist),
             d.real("motor_speed", "rad/s", "Motor shaft speed [rad/s]").output().display("rpm").ro(|m| m.out.motor_speed),
             d.real("output_speed", "rad/s", "Transmission output speed [rad/s]").output().display("rpm").ro(|m| m.out.output_speed),
             d.real("turbine_speed", "rad/s", "Converter turbine (transmission input) speed [rad/s]")

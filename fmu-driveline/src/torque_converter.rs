@@ -29,7 +29,7 @@ impl TorqueConverter {
     pub fn read(drive: &Path, coast: &Path, k_scale: f64) -> Result<Self, DataError> {
         let d = DataFile::read(drive)?;
         let c = DataFile::read(coast)?;
-        if !(k_scale > 0.0) {
+        if k_scale.is_nan() || k_scale <= 0.0 {
             return Err(d.table_error(format!("K scale {k_scale} must be positive")));
         }
         let mut rows: Vec<(f64, f64, f64)> = Vec::new();

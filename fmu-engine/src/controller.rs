@@ -29,8 +29,8 @@ impl Default for GovernorParams {
             idle_speed: 800.0 * rpm,
             idle_gain: 1.0e-6,
             idle_integral_time: 0.5,
-            governed_speed: 2600.0 * rpm,
-            high_idle_speed: 2800.0 * rpm,
+            governed_speed: 2700.0 * rpm,
+            high_idle_speed: 3000.0 * rpm,
         }
     }
 }

@@ -359,7 +359,7 @@ mod tests {
 
     #[test]
     fn the_overspeed_governor_cuts_fuel_above_governed_speed() {
-        let mut e = engine(8, 2700.0 * RPM);
+        let mut e = engine(8, 2850.0 * RPM);
         let full = e.map.wot_fuel(e.speed());
         e.controller.settle_boost(&e.map, e.speed(), full);
         e.step(2000.0, true, 0.0, 0.001);
@@ -369,7 +369,7 @@ mod tests {
             free.step(2000.0, true, 0.0, 0.01);
         }
         assert!(
-            free.speed() > 2600.0 * RPM && free.speed() < 2800.0 * RPM,
+            free.speed() > 2700.0 * RPM && free.speed() < 3000.0 * RPM,
             "{} rpm",
             free.speed() / RPM
         );

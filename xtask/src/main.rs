@@ -57,6 +57,12 @@ fn crates() -> Vec<FmuCrate> {
             model_description: fmi_export::model_description_xml::<fmu_driveline::DrivelineFmu>,
         },
         FmuCrate {
+            package: "fmu-vehicle",
+            file_stem: "vehicle",
+            info: fmu_vehicle::VehicleFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_vehicle::VehicleFmu>,
+        },
+        FmuCrate {
             package: "fmu-motor",
             file_stem: "motor",
             info: fmu_motor::MotorFmu::info(),

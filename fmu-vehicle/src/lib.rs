@@ -1,0 +1,12 @@
+//! The paper's enhanced point-mass vehicle (Table 3): longitudinal body and driven wheels,
+//! coupled to the heave of the rear axle through the road/tyre interaction, with load transfer
+//! to the driven rear axle, tyre force from slip saturating at μ, aerodynamic drag, rolling
+//! resistance, grade and the friction brake. [`Vehicle`] is the physics; [`VehicleFmu`] its FMU.
+
+mod fmu;
+mod model;
+
+pub use fmu::VehicleFmu;
+pub use model::{Forces, Vehicle, VehicleInputs, VehicleParams};
+
+fmi_export::export_fmu!(VehicleFmu);
