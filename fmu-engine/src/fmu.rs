@@ -30,6 +30,7 @@ struct Outputs {
     bsfc: f64,
     fuel_per_cycle: f64,
     max_torque: f64,
+    closed_throttle_torque: f64,
     available_torque: f64,
     fuel_limit: i32,
     starter_power: f64,
@@ -74,6 +75,7 @@ impl EngineFmu {
             bsfc: e.bsfc(),
             fuel_per_cycle: s.command.fuel,
             max_torque: e.max_torque(e.speed()),
+            closed_throttle_torque: e.friction_torque(e.speed()),
             available_torque: e.available_torque(),
             fuel_limit: s.command.limit as i32,
             starter_power: s.starter_power,
@@ -126,6 +128,9 @@ impl FmuModel for EngineFmu {
                 .ro(|m| m.out.bsfc),
             d.real("fuel_per_cycle", "kg", "Fuel injected per cylinder per cycle [kg]").output().ro(|m| m.out.fuel_per_cycle),
             d.real("max_torque", "N.m", "Steady full-load torque at the present speed [N.m]").output().ro(|m| m.out.max_torque),
+            d.real("closed_throttle_torque", "N.m", "Brake torque with no fuel (motoring friction) at the present speed, <= 0 [N.m]")
+                .output()
+                .ro(|m| m.out.closed_throttle_torque),
             d.real("available_torque", "N.m", "Largest torque the smoke limiter and governors allow now [N.m]")
                 .output()
                 .ro(|m| m.out.available_torque),

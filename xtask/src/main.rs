@@ -63,6 +63,12 @@ fn crates() -> Vec<FmuCrate> {
             model_description: fmi_export::model_description_xml::<fmu_vehicle::VehicleFmu>,
         },
         FmuCrate {
+            package: "fmu-controller",
+            file_stem: "controller",
+            info: fmu_controller::ControllerFmu::info(),
+            model_description: fmi_export::model_description_xml::<fmu_controller::ControllerFmu>,
+        },
+        FmuCrate {
             package: "fmu-motor",
             file_stem: "motor",
             info: fmu_motor::MotorFmu::info(),
@@ -84,22 +90,20 @@ fn target_dir(root: &Path) -> PathBuf {
         .unwrap_or_else(|| root.join("target"))
 }
 
-/// Builds the cdylibs of all FMU crates in one cargo call, exports on.
+/// Builds each FMU crate's cdylib with its exports on, one cargo call per crate: an FMU crate
+/// may use another's model as a library, and that library must then be linked without exports.
 fn build(root: &Path, fmus: &[FmuCrate]) -> Result<()> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(root).args(["build", "--release", "--lib"]);
     for f in fmus {
-        cmd.args([
-            "-p",
-            f.package,
-            "--features",
-            &format!("{}/fmi-export", f.package),
-        ]);
-    }
-    let status = cmd.status().context("cannot run cargo")?;
-    if !status.success() {
-        bail!("building the FMU libraries failed ({status})");
+        let status = Command::new(&cargo)
+            .current_dir(root)
+            .args(["build", "--release", "--lib", "-p", f.package, "--features"])
+            .arg(format!("{}/fmi-export", f.package))
+            .status()
+            .context("cannot run cargo")?;
+        if !status.success() {
+            bail!("building {} failed ({status})", f.package);
+        }
     }
     Ok(())
 }

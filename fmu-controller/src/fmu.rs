@@ -1,0 +1,273 @@
+//! The controller as an FMI 2.0 co-simulation FMU: its variables, declared once, bound to the
+//! [`Controller`] model. The drive cycle is one of its parameters, so the six-FMU truck is a
+//! closed system with no external inputs.
+
+use crate::cycle::{DriveCycle, BUILT_IN};
+use crate::driver::DriverParams;
+use crate::model::{Commands, Controller, ControllerParams, Measurements, Strategy};
+use crate::rule_based::Thresholds;
+use crate::shift::ShiftSchedule;
+use fmi_export::{Declare, Enumeration, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use fmu_driveline::RatioSet;
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+const STRATEGIES: Enumeration = Enumeration {
+    type_name: "Strategy",
+    items: &[
+        (
+            "conventional",
+            "pedal = engine torque between closed throttle and full load; brake = friction brake",
+        ),
+        (
+            "rule_based",
+            "the paper's rule-based power management (normal, charging, braking modes)",
+        ),
+        (
+            "dp_policy",
+            "dynamic-programming policy (not available yet: selecting it is an error)",
+        ),
+    ],
+};
+
+const DRIVERS: Enumeration = Enumeration {
+    type_name: "Driver",
+    items: &[
+        ("cycle", "the IVS follows the drive cycle"),
+        (
+            "external",
+            "pedal_input and brake_input drive (another driver model, a human, a test)",
+        ),
+    ],
+};
+
+const RATIO_SETS: Enumeration = Enumeration {
+    type_name: "RatioSet",
+    items: &[
+        (
+            "conventional",
+            "3.45 / 2.24 / 1.41 / 1.00 (paper Table 2, 7.3 L V8)",
+        ),
+        (
+            "hybrid",
+            "2.59 / 1.68 / 1.06 / 0.75 (paper Table 2, hybrid V6)",
+        ),
+    ],
+};
+
+/// FMU state: parameters, inputs, the controller once built, and the outputs.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct ControllerFmu {
+    resources: PathBuf,
+    params: ControllerParams,
+    driver: DriverParams,
+    schedule: ShiftSchedule,
+    strategy: i32,
+    driver_mode: i32,
+    ratio_set: i32,
+    cycle: String,
+    m: Measurements,
+    controller: Option<Controller>,
+    cycle_duration: f64,
+    out: Commands,
+}
+
+impl FmuModel for ControllerFmu {
+    fn info() -> ModelInfo {
+        ModelInfo {
+            model_name: "hevesim.Controller",
+            model_identifier: "hevesim_controller",
+            description: "Driver (IVS speed follower with feed-forward and anti-windup PI), drive cycles (UDDS/FUDS, \
+                          heavy-duty UDDS, 0-60 and 30-50 mph launches, or a user CSV), the ADVISOR speed/load shift \
+                          schedule, and the power management: conventional or the paper's rule-based strategy",
+            version: env!("CARGO_PKG_VERSION"),
+            resources: &["cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv"],
+            default_experiment: Some((0.0, 1369.0, 0.01)),
+        }
+    }
+
+    fn variables() -> Vec<Variable<Self>> {
+        let d = Declare::<Self>::default();
+        let t = Thresholds::default();
+        let p = ControllerParams::default();
+        let dr = DriverParams::default();
+        vec![
+            d.real("vehicle_speed", "m/s", "Vehicle speed [m/s]").input(0.0).display("mph").rw(|m| m.m.vehicle_speed, |m, v| m.m.vehicle_speed = v),
+            d.real("engine_speed", "rad/s", "Engine speed [rad/s]").input(83.8).display("rpm").rw(|m| m.m.engine_speed, |m, v| m.m.engine_speed = v),
+            d.real("engine_max_torque", "N.m", "Engine's steady full-load torque at its present speed [N.m]")
+                .input(500.0)
+                .rw(|m| m.m.engine_max_torque, |m, v| m.m.engine_max_torque = v),
+            d.real("engine_closed_throttle_torque", "N.m", "Engine's closed-throttle torque at its present speed, <= 0 [N.m]")
+                .input(-60.0)
+                .rw(|m| m.m.engine_closed_throttle_torque, |m, v| m.m.engine_closed_throttle_torque = v),
+            d.real("output_speed", "rad/s", "Transmission output speed [rad/s]").input(0.0).rw(|m| m.m.output_speed, |m, v| m.m.output_speed = v),
+            d.real("motor_speed", "rad/s", "Motor shaft speed [rad/s]").input(0.0).display("rpm").rw(|m| m.m.motor_speed, |m, v| m.m.motor_speed = v),
+            d.real("soc", "1", "Battery state of charge [1]").input(0.6).rw(|m| m.m.soc, |m, v| m.m.soc = v),
+            d.real("motor_max_torque", "N.m", "Largest motor torque allowed now (envelope and battery discharge limit), >= 0 [N.m]")
+                .input(0.0)
+                .rw(|m| m.m.motor_max_torque, |m, v| m.m.motor_max_torque = v),
+            d.real("motor_min_torque", "N.m", "Most negative motor torque allowed now (envelope and battery charge limit), <= 0 [N.m]")
+                .input(0.0)
+                .rw(|m| m.m.motor_min_torque, |m, v| m.m.motor_min_torque = v),
+            d.real("pedal_input", "1", "Accelerator pedal of an external driver, used when driver = external [1]")
+                .input(0.0)
+                .min(0.0)
+                .max(1.0)
+                .rw(|m| m.m.pedal, |m, v| m.m.pedal = v),
+            d.real("brake_input", "1", "Brake pedal of an external driver, used when driver = external [1]")
+                .input(0.0)
+                .min(0.0)
+                .max(1.0)
+                .rw(|m| m.m.brake, |m, v| m.m.brake = v),
+            d.real("engine_torque_demand", "N.m", "Brake torque asked of the engine; at or below closed throttle = fuel cut [N.m]")
+                .output()
+                .ro(|m| m.out.engine_torque_demand),
+            d.boolean("engine_on", "Engine fuelled (false = off, transmission in neutral)").output().ro(|m| m.out.engine_on),
+            d.integer("gear_command", "Gear asked of the transmission: 0 neutral, 1-4").output().ro(|m| m.out.gear_command as i32),
+            d.real("motor_torque_request", "N.m", "Torque asked of the motor, positive propelling [N.m]").output().ro(|m| m.out.motor_torque_request),
+            d.real("brake_torque", "N.m", "Friction brake torque asked at the wheels, >= 0 [N.m]").output().ro(|m| m.out.brake_torque),
+            d.integer("mode", "Power manager mode: 1 normal, 2 charging, 3 braking, 4 conventional").output().ro(|m| m.out.split.mode as i32),
+            d.integer("rule", "Row of the paper's rule table used: 11-14 = A1-A4, 21-23 = B1-B3, 31-32 = C1-C2, 0 none")
+                .output()
+                .ro(|m| m.out.split.row as i32),
+            d.real("power_request", "W", "Power request P_req: from the pedal, negative when braking [W]").output().display("kW").ro(|m| m.out.split.p_req),
+            d.real("total_power", "W", "P_tot: the request plus the recharge power when charging [W]").output().display("kW").ro(|m| m.out.split.p_tot),
+            d.real("engine_power_command", "W", "Engine power command P_e [W]").output().display("kW").ro(|m| m.out.split.p_e),
+            d.real("motor_power_command", "W", "Motor power command P_m, negative generating [W]").output().display("kW").ro(|m| m.out.split.p_m),
+            d.real("brake_power_command", "W", "Friction brake power command P_b, <= 0 [W]").output().display("kW").ro(|m| m.out.split.p_b),
+            d.real("cycle_speed", "m/s", "Speed the drive cycle asks for now [m/s]").output().display("mph").ro(|m| m.out.driver.cycle_speed),
+            d.real("speed_error", "m/s", "Cycle speed minus vehicle speed [m/s]").output().display("mph").ro(|m| m.out.driver.speed_error),
+            d.real("pedal", "1", "Driver's accelerator pedal [1]").output().ro(|m| m.out.driver.pedal),
+            d.real("brake_pedal", "1", "Driver's brake pedal [1]").output().ro(|m| m.out.driver.brake),
+            d.boolean("tracking_saturated", "Full pedal is not enough to follow the cycle").output().ro(|m| m.out.driver.saturated),
+            d.boolean("charge_flag", "Rule-based recharge mode flag (set below soc_min, cleared above soc_max)").output().ro(|m| m.out.charge_flag),
+            d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
+            d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
+            d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
+            d.enumeration("strategy", "Power management strategy", STRATEGIES).parameter(1).rw(|m| m.strategy, |m, v| m.strategy = v),
+            d.enumeration("driver", "Who drives: the cycle-following IVS or external pedal inputs", DRIVERS)
+                .parameter(1)
+                .rw(|m| m.driver_mode, |m, v| m.driver_mode = v),
+            d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
+                .parameter("udds")
+                .rw(|m| &m.cycle, |m, v| m.cycle = v.to_owned()),
+            d.enumeration("ratio_set", "Gear ratios the shift schedule reads input speed with (as the driveline's)", RATIO_SETS)
+                .parameter(1)
+                .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
+            d.real("p_e_on", "W", "Rule-based 'engine on' power line P_e_on [W]").parameter(t.p_e_on).min(0.0).rw(|m| m.params.thresholds.p_e_on, |m, v| m.params.thresholds.p_e_on = v),
+            d.real("p_m_a", "W", "Rule-based 'motor assist' power line P_m_a [W]").parameter(t.p_m_a).min(0.0).rw(|m| m.params.thresholds.p_m_a, |m, v| m.params.thresholds.p_m_a = v),
+            d.real("p_ch", "W", "Rule-based recharge power P_ch [W]").parameter(t.p_ch).min(0.0).rw(|m| m.params.thresholds.p_ch, |m, v| m.params.thresholds.p_ch = v),
+            d.real("p_m_max", "W", "Rule-based motor maximum power P_m_max [W]").parameter(t.p_m_max).min(0.0).rw(|m| m.params.thresholds.p_m_max, |m, v| m.params.thresholds.p_m_max = v),
+            d.real("p_e_max", "W", "Rule-based engine maximum power P_e_max [W]").parameter(t.p_e_max).min(0.0).rw(|m| m.params.thresholds.p_e_max, |m, v| m.params.thresholds.p_e_max = v),
+            d.real("p_m_min", "W", "Rule-based regenerative braking capacity P_m_min, <= 0 [W]").parameter(t.p_m_min).max(0.0).rw(|m| m.params.thresholds.p_m_min, |m, v| m.params.thresholds.p_m_min = v),
+            d.real("soc_min", "1", "Rule-based SOC_min: charging starts below it [1]").parameter(t.soc_min).min(0.0).max(1.0).rw(|m| m.params.thresholds.soc_min, |m, v| m.params.thresholds.soc_min = v),
+            d.real("soc_max", "1", "Rule-based SOC_max: charging stops above it [1]").parameter(t.soc_max).min(0.0).max(1.0).rw(|m| m.params.thresholds.soc_max, |m, v| m.params.thresholds.soc_max = v),
+            d.real("engine_min_on_time", "s", "Once started, the hybrid's engine runs at least this long [s]")
+                .parameter(p.engine_min_on_time)
+                .min(0.0)
+                .rw(|m| m.params.engine_min_on_time, |m, v| m.params.engine_min_on_time = v),
+            d.real("engine_rated_power", "W", "Rated engine power for the conventional driver's full-pedal force [W]")
+                .parameter(p.engine_rated_power)
+                .min(1.0)
+                .rw(|m| m.params.engine_rated_power, |m, v| m.params.engine_rated_power = v),
+            d.real("driver_kp", "s/m", "Driver proportional gain: pedal per m/s of speed error [s/m]").parameter(dr.kp).min(0.0).rw(|m| m.driver.kp, |m, v| m.driver.kp = v),
+            d.real("driver_ki", "s2/m", "Driver integral gain: pedal per m of accumulated speed error [s2/m]")
+                .parameter(dr.ki)
+                .min(0.0)
+                .rw(|m| m.driver.ki, |m, v| m.driver.ki = v),
+            d.real("driver_preview", "s", "How far ahead the driver reads the cycle's acceleration [s]")
+                .parameter(dr.preview)
+                .min(1e-3)
+                .rw(|m| m.driver.preview, |m, v| m.driver.preview = v),
+            d.real("driver_mass", "kg", "Mass the driver expects, with the wheels' rotational inertia [kg]")
+                .parameter(dr.mass)
+                .min(1.0)
+                .rw(|m| m.driver.mass, |m, v| m.driver.mass = v),
+            d.real("shift_min_interval", "s", "Shortest time between two shifts of the schedule [s]")
+                .parameter(ShiftSchedule::default().min_interval)
+                .min(0.0)
+                .rw(|m| m.schedule.min_interval, |m, v| m.schedule.min_interval = v),
+        ]
+    }
+
+    fn instantiate(resources: &Path) -> Result<Self, String> {
+        Ok(ControllerFmu {
+            resources: resources.to_owned(),
+            params: ControllerParams::default(),
+            driver: DriverParams::default(),
+            schedule: ShiftSchedule::default(),
+            strategy: 1,
+            driver_mode: 1,
+            ratio_set: 1,
+            cycle: String::new(),
+            m: Measurements::default(),
+            controller: None,
+            cycle_duration: 0.0,
+            out: Commands::default(),
+        })
+    }
+
+    fn initialize(&mut self, start_time: f64, log: &LogSink) -> Result<(), String> {
+        let cycle = DriveCycle::load(&self.cycle, &self.resources)?;
+        self.cycle_duration = cycle.duration;
+        log.event(|| {
+            format!(
+                "cycle {} ({} s); built-ins: {:?}",
+                cycle.name,
+                cycle.duration,
+                BUILT_IN.iter().map(|b| b.0).collect::<Vec<_>>()
+            )
+        });
+        self.params.strategy = match self.strategy {
+            2 => Strategy::RuleBased,
+            3 => Strategy::DpPolicy,
+            _ => Strategy::Conventional,
+        };
+        self.params.external_driver = self.driver_mode == 2;
+        self.params.ratios = if self.ratio_set == 2 {
+            RatioSet::Hybrid
+        } else {
+            RatioSet::Conventional
+        }
+        .ratios();
+        let mut c = Controller::new(
+            self.params.clone(),
+            self.driver.clone(),
+            self.schedule.clone(),
+            cycle,
+        )?;
+        self.out = c.step(start_time, 0.0, &self.m);
+        self.controller = Some(c);
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64, log: &LogSink) -> Result<(), StepError> {
+        let c = self
+            .controller
+            .as_mut()
+            .ok_or_else(|| StepError::Error("not initialized".into()))?;
+        let before = (
+            self.out.split.mode,
+            self.out.engine_on,
+            self.out.gear_command,
+        );
+        self.out = c.step(t + h, h, &self.m);
+        let after = (
+            self.out.split.mode,
+            self.out.engine_on,
+            self.out.gear_command,
+        );
+        if after != before {
+            log.event(|| {
+                format!(
+                    "t={:.2} s: mode {:?} engine_on {} gear {}",
+                    t + h,
+                    after.0,
+                    after.1,
+                    after.2
+                )
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,20 @@
+//! The controller FMU: the driver (the paper's IVS), the drive cycles, the shift schedule of the
+//! 4-speed automatic, and the power management — conventional, or the paper's rule-based
+//! strategy. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
+
+mod cycle;
+mod driver;
+mod fmu;
+mod model;
+mod rule_based;
+mod shift;
+pub mod thresholds;
+
+pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
+pub use driver::{Driver, DriverCommand, DriverParams};
+pub use fmu::ControllerFmu;
+pub use model::{Clip, Commands, Controller, ControllerParams, Measurements, Strategy};
+pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
+pub use shift::{ShiftSchedule, Shifter};
+
+fmi_export::export_fmu!(ControllerFmu);

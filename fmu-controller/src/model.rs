@@ -1,0 +1,345 @@
+//! The controller, free of FMI: the drive cycle, the driver, the shift schedule and the power
+//! management strategy, turning measured speeds and limits into actuator commands.
+//!
+//! Pedal meaning depends on the strategy. Conventional: the engine's brake torque between closed
+//! throttle (pedal 0, fuel cut) and full load (pedal 1), i.e. pedal × the torque available above
+//! closed throttle. Rule-based: a power request `P_req = pedal × (P_e_max + P_m_max)`, split by
+//! the paper's rules; the brake pedal asks a wheel torque `brake × F_brake,max × r`, taken as the
+//! negative power request `P_req = −T_brake·ω_wheel` of braking mode. Power commands become torque
+//! commands through the present shaft speeds and are clipped to the engine and motor envelopes
+//! (which include the battery's limits); the outputs say which limit was active.
+
+use crate::cycle::DriveCycle;
+use crate::driver::{Driver, DriverCommand, DriverParams};
+use crate::rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
+use crate::shift::{ShiftSchedule, Shifter};
+use serde::{Deserialize, Serialize};
+
+/// The power management strategy.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Strategy {
+    Conventional = 1,
+    RuleBased = 2,
+    /// Reserved for the dynamic-programming policy (not available yet).
+    DpPolicy = 3,
+}
+
+/// Controller parameters beyond the driver, schedule and rule thresholds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerParams {
+    pub strategy: Strategy,
+    pub thresholds: Thresholds,
+    /// Gear ratios the schedule reads the input speed with.
+    pub ratios: [f64; 4],
+    /// Rated engine power used for the conventional truck's full-pedal force [W].
+    pub engine_rated_power: f64,
+    /// Driveline efficiency the driver assumes from shaft to wheel [1].
+    pub driveline_efficiency: f64,
+    /// Tyre traction force the driver assumes available [N].
+    pub max_tractive_force: f64,
+    pub wheel_radius: f64,
+    /// Once started, the hybrid's engine runs at least this long [s].
+    pub engine_min_on_time: f64,
+    /// Speed below which power commands are converted at this speed instead [rad/s].
+    pub min_conversion_speed: f64,
+    /// Pedal and brake come from [`Measurements`] instead of the driver following the cycle.
+    pub external_driver: bool,
+}
+
+impl Default for ControllerParams {
+    fn default() -> Self {
+        ControllerParams {
+            strategy: Strategy::Conventional,
+            thresholds: Thresholds::default(),
+            ratios: [3.45, 2.24, 1.41, 1.0],
+            engine_rated_power: 210.0 * 745.7,
+            driveline_efficiency: 0.85,
+            max_tractive_force: 0.7 * 9.80665 * 4503.0,
+            wheel_radius: 0.4131,
+            engine_min_on_time: 3.0,
+            min_conversion_speed: 10.0,
+            external_driver: false,
+        }
+    }
+}
+
+/// What the controller measures.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Measurements {
+    pub vehicle_speed: f64,
+    pub engine_speed: f64,
+    /// Engine's steady full-load torque at its speed [N·m].
+    pub engine_max_torque: f64,
+    /// Engine's closed-throttle torque at its speed, ≤ 0 [N·m].
+    pub engine_closed_throttle_torque: f64,
+    pub output_speed: f64,
+    pub motor_speed: f64,
+    pub soc: f64,
+    pub motor_max_torque: f64,
+    pub motor_min_torque: f64,
+    /// Pedal of an external driver [0, 1] (used only with `external_driver`).
+    pub pedal: f64,
+    /// Brake pedal of an external driver [0, 1] (used only with `external_driver`).
+    pub brake: f64,
+}
+
+/// Which limit clipped a torque command.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Clip {
+    #[default]
+    None = 0,
+    /// The upper limit (engine full load; motor envelope or battery discharge).
+    Upper = 1,
+    /// The lower limit (engine closed throttle; motor generating envelope or battery charge).
+    Lower = 2,
+}
+
+/// The controller's commands and what it decided on.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Commands {
+    pub engine_torque_demand: f64,
+    pub engine_on: bool,
+    pub gear_command: u8,
+    pub motor_torque_request: f64,
+    pub brake_torque: f64,
+    pub split: Split,
+    pub driver: DriverCommand,
+    pub charge_flag: bool,
+    pub engine_clip: Clip,
+    pub motor_clip: Clip,
+}
+
+/// The controller's memory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Controller {
+    pub params: ControllerParams,
+    cycle: DriveCycle,
+    driver: Driver,
+    shifter: Shifter,
+    charge_flag: ChargeFlag,
+    engine_on_since: Option<f64>,
+    launched: bool,
+}
+
+fn clip(value: f64, lower: f64, upper: f64) -> (f64, Clip) {
+    if value > upper {
+        (upper, Clip::Upper)
+    } else if value < lower {
+        (lower, Clip::Lower)
+    } else {
+        (value, Clip::None)
+    }
+}
+
+impl Controller {
+    /// A controller for `cycle`; refuses the DP strategy until its policy exists.
+    pub fn new(
+        params: ControllerParams,
+        driver: DriverParams,
+        schedule: ShiftSchedule,
+        cycle: DriveCycle,
+    ) -> Result<Self, String> {
+        if params.strategy == Strategy::DpPolicy {
+            return Err("strategy dp_policy needs a dynamic-programming policy table, which this version does not provide yet; use conventional or rule_based".into());
+        }
+        let t = &params.thresholds;
+        let ordered = t.soc_min < t.soc_max && t.p_e_on < t.p_m_a && t.p_m_min <= 0.0;
+        if !ordered {
+            return Err("need soc_min < soc_max, p_e_on < p_m_a and p_m_min <= 0".into());
+        }
+        Ok(Controller {
+            params,
+            cycle,
+            driver: Driver::new(driver),
+            shifter: Shifter::new(schedule, 1),
+            charge_flag: ChargeFlag(false),
+            engine_on_since: None,
+            launched: false,
+        })
+    }
+
+    /// The cycle followed.
+    pub fn cycle(&self) -> &DriveCycle {
+        &self.cycle
+    }
+
+    fn wheel_speed(&self, m: &Measurements) -> f64 {
+        m.vehicle_speed / self.params.wheel_radius
+    }
+
+    /// Wheel force of full pedal now, as the driver expects it [N].
+    fn full_force(&self, m: &Measurements) -> f64 {
+        let p = &self.params;
+        let power = match p.strategy {
+            Strategy::RuleBased => p.thresholds.p_e_max + p.thresholds.p_m_max,
+            _ => p.engine_rated_power,
+        };
+        (p.driveline_efficiency * power / m.vehicle_speed.max(3.0)).min(p.max_tractive_force)
+    }
+
+    /// The driver's pedal and brake at time `t`, advancing its integrator by `h`.
+    fn drive(&mut self, t: f64, h: f64, m: &Measurements) -> DriverCommand {
+        if self.params.external_driver {
+            let cycle_speed = self.cycle.speed(t);
+            return DriverCommand {
+                pedal: m.pedal.clamp(0.0, 1.0),
+                brake: m.brake.clamp(0.0, 1.0),
+                cycle_speed,
+                speed_error: cycle_speed - m.vehicle_speed,
+                saturated: false,
+            };
+        }
+        let full = self.full_force(m);
+        if let Some(l) = self.cycle.launch().copied() {
+            if t >= l.start {
+                self.launched |= m.vehicle_speed >= l.target;
+                return if self.launched {
+                    self.driver.release(l.target, m.vehicle_speed)
+                } else {
+                    self.driver.full_pedal(l.target, m.vehicle_speed)
+                };
+            }
+        }
+        let preview = self.driver.params.preview;
+        self.driver.follow(
+            self.cycle.speed(t),
+            self.cycle.speed(t + preview),
+            m.vehicle_speed,
+            full,
+            h,
+        )
+    }
+
+    /// Commands for the interval starting at `t` of length `h`.
+    pub fn step(&mut self, t: f64, h: f64, m: &Measurements) -> Commands {
+        let driver = self.drive(t, h, m);
+        let gear = self.shifter.update(
+            t,
+            m.output_speed,
+            &self.params.ratios,
+            driver.pedal,
+            m.vehicle_speed,
+        );
+        let brake_force = self.driver.params.max_brake_force * driver.brake;
+        let wheel_brake = brake_force * self.params.wheel_radius;
+        match self.params.strategy {
+            Strategy::RuleBased => self.rule_based(t, m, driver, gear, wheel_brake),
+            _ => self.conventional(m, driver, gear, wheel_brake),
+        }
+    }
+
+    fn conventional(
+        &self,
+        m: &Measurements,
+        driver: DriverCommand,
+        gear: u8,
+        wheel_brake: f64,
+    ) -> Commands {
+        let (closed, full) = (m.engine_closed_throttle_torque, m.engine_max_torque);
+        let demand = closed + driver.pedal * (full - closed);
+        let mode = if driver.brake > 0.0 {
+            Mode::Braking
+        } else {
+            Mode::Conventional
+        };
+        let p_req = if driver.brake > 0.0 {
+            -wheel_brake * self.wheel_speed(m)
+        } else {
+            demand.max(0.0) * m.engine_speed
+        };
+        Commands {
+            engine_torque_demand: demand,
+            engine_on: true,
+            gear_command: gear,
+            motor_torque_request: 0.0,
+            brake_torque: wheel_brake,
+            split: Split {
+                p_req,
+                p_tot: p_req,
+                p_e: demand * m.engine_speed,
+                p_m: 0.0,
+                p_b: p_req.min(0.0),
+                mode,
+                row: Row::Coast,
+            },
+            driver,
+            charge_flag: false,
+            engine_clip: if driver.pedal >= 1.0 {
+                Clip::Upper
+            } else {
+                Clip::None
+            },
+            motor_clip: Clip::None,
+        }
+    }
+
+    fn rule_based(
+        &mut self,
+        t: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        gear: u8,
+        wheel_brake: f64,
+    ) -> Commands {
+        let p = &self.params;
+        let th = &p.thresholds;
+        let w_min = p.min_conversion_speed;
+        let p_req = if driver.brake > 0.0 {
+            -wheel_brake * self.wheel_speed(m)
+        } else {
+            driver.pedal * (th.p_e_max + th.p_m_max)
+        };
+        let charging = self.charge_flag.update(m.soc, th);
+        let w_m = m.motor_speed.max(w_min);
+        let p_m_max = th.p_m_max.min(m.motor_max_torque * w_m);
+        let p_m_min = th.p_m_min.max(m.motor_min_torque * m.motor_speed.max(0.0));
+        let s = split(p_req, charging, th, p_m_max, p_m_min);
+
+        // The engine runs while the rules give it power, and at least engine_min_on_time once started.
+        let wanted = s.p_e > 0.0;
+        let on = match self.engine_on_since {
+            Some(since) if !wanted && t - since >= p.engine_min_on_time => None,
+            Some(since) => Some(since),
+            None if wanted => Some(t),
+            None => None,
+        };
+        self.engine_on_since = on;
+        let engine_on = on.is_some();
+
+        let w_e = m.engine_speed.max(w_min);
+        let (engine_torque, engine_clip) = if engine_on {
+            clip(
+                s.p_e / w_e,
+                m.engine_closed_throttle_torque,
+                m.engine_max_torque,
+            )
+        } else {
+            (m.engine_closed_throttle_torque, Clip::None)
+        };
+        let (motor_torque, motor_clip) = clip(s.p_m / w_m, m.motor_min_torque, m.motor_max_torque);
+        let brake_torque = -s.p_b / self.wheel_speed(m).max(w_min / 10.0);
+        let brake_torque = if s.row == Row::C2 || s.row == Row::C1 {
+            brake_torque.min(wheel_brake)
+        } else {
+            0.0
+        };
+        // At standstill the driver's holding brake stays on.
+        let brake_torque = if m.vehicle_speed < 0.2 && driver.brake > 0.0 {
+            wheel_brake
+        } else {
+            brake_torque
+        };
+        Commands {
+            engine_torque_demand: engine_torque,
+            engine_on,
+            gear_command: if engine_on { gear } else { 0 },
+            motor_torque_request: motor_torque,
+            brake_torque,
+            split: s,
+            driver,
+            charge_flag: charging,
+            engine_clip,
+            motor_clip,
+        }
+    }
+}

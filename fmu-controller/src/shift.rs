@@ -1,0 +1,132 @@
+//! The shift schedule of the 4-speed automatic: ADVISOR's generic speed/load schedule
+//! (PTC_CONVAT, evaluated for the 7.3 L), read on the transmission input speed the engine would
+//! turn at in each gear, with the pedal as load. The same schedule serves both trucks, as in the
+//! paper. Hysteresis comes from the separate up- and downshift lines, a check that an upshift
+//! does not land below the downshift line, and a minimum time between shifts.
+
+use lookup::Table1D;
+use serde::{Deserialize, Serialize};
+
+/// The schedule's lines over load (0–1) and speed [rad/s].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShiftSchedule {
+    /// Downshift when the input speed falls below this line at the present load.
+    pub downshift_speed: Table1D,
+    /// Upshift from gears 1, 2, 3 when the input speed rises above these lines.
+    pub upshift_speed: [Table1D; 3],
+    /// Shortest time between two shifts [s].
+    pub min_interval: f64,
+}
+
+impl Default for ShiftSchedule {
+    /// ADVISOR PTC_CONVAT for the 7.3 L map range (data/shift_schedule_advisor_generic.json),
+    /// tabulated over load.
+    fn default() -> Self {
+        let line = |load: &[f64], speed: &[f64]| {
+            Table1D::new(load.to_vec(), speed.to_vec()).expect("valid line")
+        };
+        let up_load = [0.0, 0.3, 1.0];
+        ShiftSchedule {
+            downshift_speed: line(&[0.0, 0.6, 0.9, 1.0], &[75.394, 83.77, 94.24, 104.71]),
+            upshift_speed: [
+                line(&up_load, &[129.838, 161.248, 278.512]),
+                line(&up_load, &[146.59, 171.718, 278.512]),
+                line(&up_load, &[150.778, 171.718, 278.512]),
+            ],
+            min_interval: 2.0,
+        }
+    }
+}
+
+/// The schedule's memory: the gear it asks for and when it last shifted.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Shifter {
+    pub schedule: ShiftSchedule,
+    gear: u8,
+    last_shift: f64,
+}
+
+/// Below this vehicle speed the truck starts off in first [m/s].
+const LAUNCH_SPEED: f64 = 0.5;
+
+impl Shifter {
+    /// Starts in `gear` (1–4).
+    pub fn new(schedule: ShiftSchedule, gear: u8) -> Self {
+        Shifter {
+            schedule,
+            gear: gear.clamp(1, 4),
+            last_shift: f64::NEG_INFINITY,
+        }
+    }
+
+    /// The gear the schedule asks for.
+    pub fn gear(&self) -> u8 {
+        self.gear
+    }
+
+    /// Updates the gear at time `t` for transmission output speed `output_speed` [rad/s],
+    /// gear `ratios`, pedal `load` and vehicle speed [m/s].
+    pub fn update(
+        &mut self,
+        t: f64,
+        output_speed: f64,
+        ratios: &[f64; 4],
+        load: f64,
+        vehicle_speed: f64,
+    ) -> u8 {
+        if vehicle_speed < LAUNCH_SPEED {
+            if self.gear != 1 {
+                self.gear = 1;
+                self.last_shift = t;
+            }
+            return 1;
+        }
+        if t - self.last_shift < self.schedule.min_interval {
+            return self.gear;
+        }
+        let load = load.clamp(0.0, 1.0);
+        let input = |g: u8| ratios[g as usize - 1] * output_speed;
+        let down_line = self.schedule.downshift_speed.eval(load);
+        let g = self.gear;
+        if g < 4
+            && input(g) >= self.schedule.upshift_speed[g as usize - 1].eval(load)
+            && input(g + 1) > down_line
+        {
+            self.gear = g + 1;
+            self.last_shift = t;
+        } else if g > 1 && input(g) <= down_line {
+            self.gear = g - 1;
+            self.last_shift = t;
+        }
+        self.gear
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const RATIOS: [f64; 4] = [3.45, 2.24, 1.41, 1.0];
+
+    #[test]
+    fn shift_points_follow_the_lines_with_hysteresis() {
+        let mut s = Shifter::new(ShiftSchedule::default(), 1);
+        // Light load (0.3): first to second at 161.2 rad/s input, i.e. output 161.2/3.45.
+        assert_eq!(s.update(10.0, 161.0 / 3.45, &RATIOS, 0.3, 5.0), 1);
+        assert_eq!(s.update(11.0, 161.3 / 3.45, &RATIOS, 0.3, 5.0), 2);
+        // Right after the upshift the input is 104.8 rad/s: above the downshift line, and the
+        // minimum interval holds the gear anyway.
+        assert_eq!(s.update(11.5, 70.0 / 2.24, &RATIOS, 0.3, 5.0), 2);
+        // Downshift at load 0.3 below 79.6 rad/s input, once the interval has passed.
+        assert_eq!(s.update(14.0, 80.0 / 2.24, &RATIOS, 0.3, 5.0), 2);
+        assert_eq!(s.update(14.1, 79.0 / 2.24, &RATIOS, 0.3, 5.0), 1);
+    }
+
+    #[test]
+    fn full_load_holds_the_gear_to_high_speed_and_standstill_is_first() {
+        let mut s = Shifter::new(ShiftSchedule::default(), 1);
+        assert_eq!(s.update(10.0, 270.0 / 3.45, &RATIOS, 1.0, 8.0), 1);
+        assert_eq!(s.update(11.0, 279.0 / 3.45, &RATIOS, 1.0, 8.0), 2);
+        assert_eq!(s.update(20.0, 0.0, &RATIOS, 0.0, 0.1), 1);
+    }
+}
