@@ -20,6 +20,8 @@ struct Outputs {
     limits: PowerLimits,
     terminal_power: f64,
     loss_power: f64,
+    chemical_power: f64,
+    coulombic_loss_power: f64,
 }
 
 /// FMU state: parameters, the input, the pack once built, and the outputs.
@@ -61,6 +63,8 @@ impl BatteryFmu {
             limits: pack.power_limits(),
             terminal_power: e * self.current,
             loss_power: pack.loss_power(self.current),
+            chemical_power: pack.chemical_power(self.current),
+            coulombic_loss_power: pack.coulombic_loss_power(self.current),
         };
     }
 }
@@ -112,6 +116,12 @@ impl FmuModel for BatteryFmu {
             d.real("loss_power", "W", "Power dissipated in Rb and the two RC branches [W]")
                 .output()
                 .ro(|m| m.out.loss_power),
+            d.real("chemical_power", "W", "Power drawn from the chemistry: Voc times the SOC-changing current, negative when charging [W]")
+                .output()
+                .ro(|m| m.out.chemical_power),
+            d.real("coulombic_loss_power", "W", "Charging power lost to the coulombic inefficiency [W]")
+                .output()
+                .ro(|m| m.out.coulombic_loss_power),
             d.integer("module_count", "Number of modules in series [1]")
                 .parameter(p.modules as i32)
                 .min(1.0)

@@ -266,6 +266,26 @@ impl Battery {
         }
     }
 
+    /// Power drawn from the chemistry, Voc times the current that changes the SOC [W]
+    /// (on charge only the coulombic share is stored).
+    pub fn chemical_power(&self, current: f64) -> f64 {
+        let stored = if current < 0.0 {
+            self.params.coulombic_efficiency * current
+        } else {
+            current
+        };
+        self.open_circuit_voltage() * stored
+    }
+
+    /// Power lost to the coulombic inefficiency of charging (side reactions) [W], ≥ 0.
+    pub fn coulombic_loss_power(&self, current: f64) -> f64 {
+        if current < 0.0 {
+            self.open_circuit_voltage() * (1.0 - self.params.coulombic_efficiency) * -current
+        } else {
+            0.0
+        }
+    }
+
     /// dSOC/dt for this current [1/s]: charge is stored at the coulombic efficiency.
     pub fn soc_rate(&self, current: f64) -> f64 {
         let stored = if current < 0.0 {

@@ -36,6 +36,7 @@ struct Outputs {
     starter_power: f64,
     brake_work: f64,
     starter_work: f64,
+    kinetic_energy: f64,
 }
 
 /// FMU state: parameters, inputs, the engine once built, and the outputs.
@@ -81,6 +82,7 @@ impl EngineFmu {
             starter_power: s.starter_power,
             brake_work: e.brake_work(),
             starter_work: e.starter_work(),
+            kinetic_energy: 0.5 * e.params().inertia * e.speed() * e.speed(),
         };
     }
 }
@@ -142,6 +144,7 @@ impl FmuModel for EngineFmu {
                 .ro(|m| m.out.starter_power),
             d.real("brake_work", "J", "Brake work delivered at the flywheel since the start time [J]").output().ro(|m| m.out.brake_work),
             d.real("starter_work", "J", "Work delivered by the starter since the start time [J]").output().ro(|m| m.out.starter_work),
+            d.real("kinetic_energy", "J", "Kinetic energy of the engine's rotating parts [J]").output().ro(|m| m.out.kinetic_energy),
             d.integer("cylinders", "Cylinders firing: 8 is the 7.3 L V8, 6 the hybrid's 5.475 L V6 [1]")
                 .parameter(p.cylinders as i32)
                 .min(1.0)

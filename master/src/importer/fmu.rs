@@ -1,0 +1,144 @@
+//! Unpacking and loading an FMU.
+
+use super::binary::Functions;
+use model_description::{ModelDescription, ValueKind};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Why an FMU could not be imported; every variant names the FMU.
+#[derive(Debug, thiserror::Error)]
+pub enum ImportError {
+    #[error("{fmu}: cannot read the file: {source}")]
+    Io {
+        fmu: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{fmu}: not an FMU (not a zip archive): {source}")]
+    NotZip {
+        fmu: PathBuf,
+        source: zip::result::ZipError,
+    },
+    #[error("{fmu}: {what}")]
+    Invalid { fmu: PathBuf, what: String },
+    #[error("{fmu}: {source}")]
+    Description {
+        fmu: PathBuf,
+        source: model_description::Error,
+    },
+    #[error("{fmu}: cannot load {binary}: {source}")]
+    Load {
+        fmu: PathBuf,
+        binary: PathBuf,
+        source: libloading::Error,
+    },
+}
+
+/// An unpacked, loaded FMU: its description, its functions and its private folder.
+pub struct Fmu {
+    pub path: PathBuf,
+    pub description: ModelDescription,
+    pub(super) functions: Functions,
+    by_name: HashMap<String, usize>,
+    /// Keeps the library loaded while instances exist; dropped before the folder.
+    _library: libloading::Library,
+    dir: tempfile::TempDir,
+}
+
+impl Fmu {
+    /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
+    /// loads `binaries/linux64/<modelIdentifier>.so`.
+    pub fn load(path: &Path) -> Result<Fmu, ImportError> {
+        let fmu = path.to_owned();
+        let invalid = |what: String| ImportError::Invalid {
+            fmu: fmu.clone(),
+            what,
+        };
+        let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
+            fmu: fmu.clone(),
+            source,
+        })?;
+        let mut archive = zip::ZipArchive::new(file).map_err(|source| ImportError::NotZip {
+            fmu: fmu.clone(),
+            source,
+        })?;
+        let dir = tempfile::Builder::new()
+            .prefix("hevesim-fmu-")
+            .tempdir()
+            .map_err(|source| ImportError::Io {
+                fmu: fmu.clone(),
+                source,
+            })?;
+        archive
+            .extract(dir.path())
+            .map_err(|source| ImportError::NotZip {
+                fmu: fmu.clone(),
+                source,
+            })?;
+        let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
+            .map_err(|e| invalid(format!("no readable modelDescription.xml ({e})")))?;
+        let description =
+            ModelDescription::from_xml(&xml).map_err(|source| ImportError::Description {
+                fmu: fmu.clone(),
+                source,
+            })?;
+        let identifier = description
+            .co_simulation_identifier()
+            .ok_or_else(|| invalid("the FMU has no Co-Simulation interface".into()))?
+            .to_owned();
+        if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+            return Err(invalid("this master loads linux64 binaries only".into()));
+        }
+        let binary = dir
+            .path()
+            .join("binaries")
+            .join("linux64")
+            .join(format!("{identifier}.so"));
+        if !binary.is_file() {
+            return Err(invalid(format!(
+                "no binary binaries/linux64/{identifier}.so"
+            )));
+        }
+        // SAFETY: loading runs the library's initializers; an FMU is trusted code by design.
+        let library =
+            unsafe { libloading::Library::new(&binary) }.map_err(|source| ImportError::Load {
+                fmu: fmu.clone(),
+                binary: binary.clone(),
+                source,
+            })?;
+        let functions = unsafe { Functions::resolve(&library) }.map_err(invalid)?;
+        let by_name = description
+            .model_variables
+            .variables
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.name.clone(), i))
+            .collect();
+        Ok(Fmu {
+            path: fmu,
+            description,
+            functions,
+            by_name,
+            _library: library,
+            dir,
+        })
+    }
+
+    /// The `file:` URI of the unpacked resources folder.
+    pub fn resource_uri(&self) -> String {
+        let resources = self.dir.path().join("resources");
+        url::Url::from_directory_path(&resources)
+            .map(String::from)
+            .unwrap_or_else(|_| format!("file://{}/", resources.display()))
+    }
+
+    /// The variable named `name`, with its value reference and kind.
+    pub fn variable(&self, name: &str) -> Option<(&model_description::ScalarVariable, ValueKind)> {
+        let v = &self.description.model_variables.variables[*self.by_name.get(name)?];
+        Some((v, v.value_kind().ok()?))
+    }
+
+    /// The model name, for messages.
+    pub fn name(&self) -> &str {
+        &self.description.model_name
+    }
+}

@@ -1,0 +1,327 @@
+//! One FMU instance behind a safe type that follows the FMI 2.0 state machine.
+
+use super::fmu::Fmu;
+use super::logger::{hevesim_fmi2_logger, InstanceLog};
+use fmi_export::abi::{self, CallbackFunctions, Component, Status};
+use std::ffi::{CStr, CString};
+use std::sync::{Arc, Mutex};
+
+/// A non-OK FMI status, with everything needed to find the cause.
+#[derive(Debug, thiserror::Error)]
+#[error("{instance} ({fmu}): {function} returned {status} at t = {time} s{}", message.as_ref().map(|m| format!(": {m}")).unwrap_or_default())]
+pub struct FmiError {
+    pub instance: String,
+    pub fmu: String,
+    pub function: &'static str,
+    pub status: &'static str,
+    pub time: f64,
+    pub message: Option<String>,
+}
+
+/// A scalar value of any FMI type.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+}
+
+/// Where the instance is in the FMI state machine, as far as this master drives it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    Instantiated,
+    Initializing,
+    Stepping,
+    Terminated,
+    Failed,
+}
+
+/// One instantiation of an [`Fmu`].
+pub struct Instance {
+    fmu: Arc<Fmu>,
+    c: Component,
+    log: Box<InstanceLog>,
+    _callbacks: Box<CallbackFunctions>,
+    phase: Phase,
+    time: f64,
+}
+
+// The component pointer is used only from the thread that owns the instance.
+unsafe impl Send for Instance {}
+
+fn status_name(s: Status) -> &'static str {
+    match s {
+        abi::OK => "fmi2OK",
+        abi::WARNING => "fmi2Warning",
+        abi::DISCARD => "fmi2Discard",
+        abi::ERROR => "fmi2Error",
+        abi::FATAL => "fmi2Fatal",
+        5 => "fmi2Pending",
+        _ => "an unknown status",
+    }
+}
+
+impl Instance {
+    /// Instantiates `fmu` for co-simulation under `name`, with a real logger.
+    pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Instance, FmiError> {
+        let log = Box::new(InstanceLog {
+            name: name.to_owned(),
+            last_error: Mutex::new(None),
+        });
+        let callbacks = Box::new(CallbackFunctions {
+            logger: Some(hevesim_fmi2_logger),
+            allocate_memory: Some(calloc),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: &*log as *const InstanceLog as *mut std::ffi::c_void,
+        });
+        let c_name = CString::new(name).unwrap_or_default();
+        let guid = CString::new(fmu.description.guid.as_str()).unwrap_or_default();
+        let uri = CString::new(fmu.resource_uri()).unwrap_or_default();
+        // SAFETY: every pointer stays valid for the call; callbacks and log live as long as the instance.
+        let c = unsafe {
+            (fmu.functions.instantiate)(
+                c_name.as_ptr(),
+                abi::CO_SIMULATION,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &*callbacks,
+                abi::FALSE,
+                logging_on as abi::Boolean,
+            )
+        };
+        let mut inst = Instance {
+            fmu,
+            c,
+            log,
+            _callbacks: callbacks,
+            phase: Phase::Instantiated,
+            time: 0.0,
+        };
+        if c.is_null() {
+            inst.phase = Phase::Failed;
+            return Err(inst.error("fmi2Instantiate", abi::ERROR));
+        }
+        Ok(inst)
+    }
+
+    /// The instance name.
+    pub fn name(&self) -> &str {
+        &self.log.name
+    }
+
+    /// The FMU this is an instance of.
+    pub fn fmu(&self) -> &Arc<Fmu> {
+        &self.fmu
+    }
+
+    fn error(&self, function: &'static str, status: Status) -> FmiError {
+        let message = self
+            .log
+            .last_error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take();
+        FmiError {
+            instance: self.log.name.clone(),
+            fmu: self.fmu.path.display().to_string(),
+            function,
+            status: status_name(status),
+            time: self.time,
+            message,
+        }
+    }
+
+    fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
+        match status {
+            abi::OK => Ok(()),
+            abi::WARNING => {
+                log::warn!(
+                    "{}: {function} returned fmi2Warning at t = {} s",
+                    self.log.name,
+                    self.time
+                );
+                Ok(())
+            }
+            s => {
+                self.phase = Phase::Failed;
+                Err(self.error(function, s))
+            }
+        }
+    }
+
+    fn require(&self, function: &'static str, allowed: &[Phase]) -> Result<(), FmiError> {
+        if allowed.contains(&self.phase) {
+            return Ok(());
+        }
+        let mut e = self.error(function, abi::ERROR);
+        e.status = "nothing: the master refused the call";
+        e.message = Some(format!("{function} is not allowed after {:?}", self.phase));
+        Err(e)
+    }
+
+    /// fmi2SetupExperiment then fmi2EnterInitializationMode.
+    pub fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError> {
+        self.require("fmi2SetupExperiment", &[Phase::Instantiated])?;
+        self.time = start;
+        let f = &self.fmu.functions;
+        let s = unsafe {
+            (f.setup_experiment)(
+                self.c,
+                abi::FALSE,
+                0.0,
+                start,
+                stop.is_some() as abi::Boolean,
+                stop.unwrap_or(0.0),
+            )
+        };
+        self.check("fmi2SetupExperiment", s)?;
+        let s = unsafe { (self.fmu.functions.enter_initialization_mode)(self.c) };
+        self.check("fmi2EnterInitializationMode", s)?;
+        self.phase = Phase::Initializing;
+        Ok(())
+    }
+
+    /// fmi2ExitInitializationMode.
+    pub fn exit_initialization(&mut self) -> Result<(), FmiError> {
+        self.require("fmi2ExitInitializationMode", &[Phase::Initializing])?;
+        let s = unsafe { (self.fmu.functions.exit_initialization_mode)(self.c) };
+        self.check("fmi2ExitInitializationMode", s)?;
+        self.phase = Phase::Stepping;
+        Ok(())
+    }
+
+    /// fmi2DoStep from the instance's current time.
+    pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+        self.require("fmi2DoStep", &[Phase::Stepping])?;
+        let s = unsafe { (self.fmu.functions.do_step)(self.c, self.time, h, abi::TRUE) };
+        self.check("fmi2DoStep", s)?;
+        self.time += h;
+        Ok(())
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        self.require("fmi2Terminate", &[Phase::Stepping])?;
+        let s = unsafe { (self.fmu.functions.terminate)(self.c) };
+        self.check("fmi2Terminate", s)?;
+        self.phase = Phase::Terminated;
+        Ok(())
+    }
+
+    const READABLE: &'static [Phase] = &[Phase::Initializing, Phase::Stepping, Phase::Terminated];
+    const WRITABLE: &'static [Phase] = &[Phase::Instantiated, Phase::Initializing, Phase::Stepping];
+
+    /// fmi2GetReal into `out`.
+    pub fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
+        self.require("fmi2GetReal", Self::READABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.get_real)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetReal", s)
+    }
+
+    /// fmi2SetReal.
+    pub fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        self.require("fmi2SetReal", Self::WRITABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.set_real)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
+        };
+        self.check("fmi2SetReal", s)
+    }
+
+    /// fmi2GetInteger into `out` (also Enumerations).
+    pub fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        self.require("fmi2GetInteger", Self::READABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.get_integer)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetInteger", s)
+    }
+
+    /// fmi2SetInteger (also Enumerations).
+    pub fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        self.require("fmi2SetInteger", Self::WRITABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.set_integer)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
+        };
+        self.check("fmi2SetInteger", s)
+    }
+
+    /// fmi2GetBoolean into `out`.
+    pub fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        self.require("fmi2GetBoolean", Self::READABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.get_boolean)(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        };
+        self.check("fmi2GetBoolean", s)
+    }
+
+    /// fmi2SetBoolean.
+    pub fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        self.require("fmi2SetBoolean", Self::WRITABLE)?;
+        let s = unsafe {
+            (self.fmu.functions.set_boolean)(self.c, vr.as_ptr(), vr.len(), values.as_ptr())
+        };
+        self.check("fmi2SetBoolean", s)
+    }
+
+    /// fmi2GetString of one variable.
+    pub fn get_string(&mut self, vr: u32) -> Result<String, FmiError> {
+        self.require("fmi2GetString", Self::READABLE)?;
+        let mut p: abi::FmiString = std::ptr::null();
+        let s = unsafe { (self.fmu.functions.get_string)(self.c, &vr, 1, &mut p) };
+        self.check("fmi2GetString", s)?;
+        Ok(if p.is_null() {
+            String::new()
+        } else {
+            unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+        })
+    }
+
+    /// fmi2SetString of one variable.
+    pub fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError> {
+        self.require("fmi2SetString", Self::WRITABLE)?;
+        let c = CString::new(value).map_err(|_| {
+            let mut e = self.error("fmi2SetString", abi::ERROR);
+            e.message = Some("the string contains a NUL byte".into());
+            e
+        })?;
+        let p = c.as_ptr();
+        let s = unsafe { (self.fmu.functions.set_string)(self.c, &vr, 1, &p) };
+        self.check("fmi2SetString", s)
+    }
+
+    /// Sets one value of any type.
+    pub fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
+        match value {
+            Value::Real(v) => self.set_real(&[vr], &[*v]),
+            Value::Integer(v) => self.set_integer(&[vr], &[*v]),
+            Value::Boolean(v) => self.set_boolean(&[vr], &[*v as i32]),
+            Value::String(v) => self.set_string(vr, v),
+        }
+    }
+
+    /// The instance's current time [s].
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+}
+
+impl Drop for Instance {
+    fn drop(&mut self) {
+        if !self.c.is_null() {
+            if self.phase == Phase::Stepping {
+                unsafe { (self.fmu.functions.terminate)(self.c) };
+            }
+            unsafe { (self.fmu.functions.free_instance)(self.c) };
+        }
+    }
+}
+
+unsafe extern "C" {
+    /// The C library's allocator, offered to FMUs that use the memory callbacks.
+    fn calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
+    fn free(p: *mut std::ffi::c_void);
+}

@@ -1,0 +1,14 @@
+//! An FMI 2.0 co-simulation importer for any FMU: unpack, read, load, instantiate, step.
+//!
+//! [`Fmu`] owns the unpacked folder (a private temporary directory, removed when the last
+//! instance is gone) and the loaded library; [`Instance`] is one instantiation whose methods
+//! follow the FMI state machine and turn every non-OK status into an error naming the
+//! instance, the function, the time and the FMU's own message.
+
+mod binary;
+mod fmu;
+mod instance;
+mod logger;
+
+pub use fmu::{Fmu, ImportError};
+pub use instance::{FmiError, Instance, Value};

@@ -1,0 +1,275 @@
+//! `hevesim`: run FMI 2.0 co-simulation systems, and the paper's trucks.
+
+mod report;
+
+use anyhow::{Context, Result};
+use clap::{Parser, Subcommand};
+use master::simulate::{Recorder, Simulation};
+use master::ssp::{unpack_ssp, Ssd};
+use master::system::System;
+use master::truck::{self, RunSpec, Strategy, Truck};
+use std::path::{Path, PathBuf};
+
+/// Default communication step [s], from the convergence study in the README.
+const DEFAULT_STEP: f64 = 0.01;
+
+#[derive(Parser)]
+#[command(
+    name = "hevesim",
+    version,
+    about = "FMI 2.0 co-simulation of the HE-VESIM hybrid truck (and of any CS FMUs)"
+)]
+struct Cli {
+    /// Pass FMU log messages through (RUST_LOG=fmu=info shows them).
+    #[arg(long, global = true)]
+    fmu_logging: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run any system given as an SSP 1.0 .ssd file or .ssp archive.
+    Run {
+        /// The .ssd or .ssp file.
+        system: PathBuf,
+        #[arg(long, default_value_t = 0.0)]
+        start: f64,
+        /// Stop time [s]; default: the SSD's DefaultExperiment.
+        #[arg(long)]
+        stop: Option<f64>,
+        /// Communication step [s].
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        /// Results CSV.
+        #[arg(long, default_value = "results.csv")]
+        output: PathBuf,
+        /// Output interval [s].
+        #[arg(long, default_value_t = 0.1)]
+        interval: f64,
+        /// Variables to record, as component.variable, comma-separated; default: every connected output.
+        #[arg(long, value_delimiter = ',')]
+        vars: Vec<String>,
+    },
+    /// Run a truck over the FUDS (or another cycle).
+    Fuds {
+        #[arg(long, value_enum)]
+        truck: Truck,
+        /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
+        #[arg(long, value_enum)]
+        strategy: Option<Strategy>,
+        #[arg(long, default_value = "udds")]
+        cycle: String,
+        /// Initial battery SOC (hybrid).
+        #[arg(long, default_value_t = 0.6)]
+        soc0: f64,
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        /// Results CSV (every 0.1 s).
+        #[arg(long)]
+        output: Option<PathBuf>,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
+    Accel {
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// The paper's Table 1: conventional and rule-based hybrid over FUDS, beside the paper.
+    Table1 {
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        /// Folder for the JSON summary and the results CSVs.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Fuel of the FUDS run as the communication step halves.
+    Convergence {
+        #[arg(long, value_enum, default_value = "hybrid")]
+        truck: Truck,
+        /// Steps to try [s], comma-separated.
+        #[arg(
+            long,
+            value_delimiter = ',',
+            default_value = "0.04,0.02,0.01,0.005,0.0025"
+        )]
+        steps: Vec<f64>,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
+    PackSsp {
+        #[arg(long, value_enum)]
+        truck: Truck,
+        #[arg(long, value_enum)]
+        strategy: Option<Strategy>,
+        #[arg(long, default_value = "udds")]
+        cycle: String,
+        #[arg(long, default_value_t = 0.6)]
+        soc0: f64,
+        /// The .ssp to write.
+        output: PathBuf,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+}
+
+fn default_strategy(truck: Truck, strategy: Option<Strategy>) -> Strategy {
+    strategy.unwrap_or(match truck {
+        Truck::Conventional => Strategy::Conventional,
+        Truck::Hybrid => Strategy::RuleBased,
+    })
+}
+
+fn main() {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    if let Err(e) = run(Cli::parse()) {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Run {
+            system,
+            start,
+            stop,
+            step,
+            output,
+            interval,
+            vars,
+        } => run_system(
+            &system,
+            start,
+            stop,
+            step,
+            &output,
+            interval,
+            vars,
+            cli.fmu_logging,
+        ),
+        Command::Fuds {
+            truck,
+            strategy,
+            cycle,
+            soc0,
+            step,
+            output,
+            fmu_dir,
+        } => {
+            let spec = RunSpec {
+                truck,
+                strategy: default_strategy(truck, strategy),
+                cycle,
+                soc_initial: soc0,
+                step,
+                fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
+                output: output.map(|p| (p, 0.1)),
+                progress: true,
+            };
+            let s = truck::run(&spec)?;
+            report::print_run(&s);
+            Ok(())
+        }
+        Command::Accel { step, fmu_dir } => {
+            report::accel(&truck::fmu_dir(fmu_dir.as_deref())?, step)
+        }
+        Command::Table1 { step, out, fmu_dir } => {
+            report::table1(&truck::fmu_dir(fmu_dir.as_deref())?, step, &out)
+        }
+        Command::Convergence {
+            truck,
+            steps,
+            fmu_dir,
+        } => report::convergence(&truck::fmu_dir(fmu_dir.as_deref())?, truck, &steps),
+        Command::PackSsp {
+            truck,
+            strategy,
+            cycle,
+            soc0,
+            output,
+            fmu_dir,
+        } => {
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let ssd = truck::system(truck, default_strategy(truck, strategy), &cycle, soc0);
+            ssd.write_ssp(&output, |c| dir.join(&c.source))
+                .with_context(|| format!("writing {}", output.display()))?;
+            println!("{}", output.display());
+            Ok(())
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_system(
+    path: &Path,
+    start: f64,
+    stop: Option<f64>,
+    step: f64,
+    output: &Path,
+    interval: f64,
+    vars: Vec<String>,
+    logging: bool,
+) -> Result<()> {
+    let is_ssp = path.extension().is_some_and(|e| e == "ssp");
+    let (ssd, base, _unpacked) = if is_ssp {
+        let u = unpack_ssp(path)?;
+        let base = u.dir.path().to_owned();
+        (u.ssd.clone(), base, Some(u))
+    } else {
+        let ssd = Ssd::read(path)?;
+        (
+            ssd,
+            path.parent().unwrap_or(Path::new(".")).to_owned(),
+            None,
+        )
+    };
+    let stop = stop
+        .or(ssd.default_experiment.map(|(_, s)| s))
+        .context("no --stop given and the SSD has no DefaultExperiment stopTime")?;
+    let system = System::build(&ssd, &base, logging)?;
+    let vars = if vars.is_empty() {
+        let mut v: Vec<String> = ssd
+            .connections
+            .iter()
+            .map(|c| format!("{}.{}", c.start_element, c.start_connector))
+            .collect();
+        v.dedup();
+        v
+    } else {
+        vars
+    };
+    let mut sim = Simulation::new(system, start, step)?;
+    let mut recorder = Recorder::create(output, &mut sim, &vars)?;
+    sim.initialize(Some(stop))?;
+    recorder.record(&sim)?;
+    let steps = ((stop - start) / step).round() as usize;
+    let every = ((interval / step).round() as usize).max(1);
+    for k in 1..=steps {
+        if let Err(e) = sim.advance() {
+            recorder.flush()?;
+            return Err(anyhow::Error::new(e).context(format!(
+                "the run stopped at t = {} s; {} holds the results up to there",
+                sim.time,
+                output.display()
+            )));
+        }
+        if k % every == 0 || k == steps {
+            recorder.record(&sim)?;
+        }
+    }
+    recorder.flush()?;
+    println!(
+        "{} steps to t = {} s; results in {}",
+        steps,
+        sim.time,
+        output.display()
+    );
+    Ok(())
+}

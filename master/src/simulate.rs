@@ -1,0 +1,366 @@
+//! Fixed-step Gauss–Seidel co-simulation of a [`System`], with probes on any variable and
+//! results streamed to CSV.
+//!
+//! Each step visits the components in the system's order: their inputs are set from the latest
+//! values of the outputs connected to them (already advanced for components earlier in the
+//! order), then they step, then their outputs are read. Value references are resolved once; a
+//! step makes one get and one set call per component and type, with no allocation.
+
+use crate::importer::FmiError;
+use crate::system::{System, SystemError};
+use model_description::ValueKind;
+use std::path::{Path, PathBuf};
+
+/// A variable whose value the simulation keeps after every step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Probe {
+    kind: ValueKind,
+    slot: usize,
+}
+
+/// Why a run stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error(transparent)]
+    Fmi(#[from] FmiError),
+    #[error(transparent)]
+    System(#[from] SystemError),
+    #[error("results file {path}: {source}")]
+    Output {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Per component: what it reads and writes, as value references and cache slots.
+#[derive(Default)]
+struct Wiring {
+    set_real: (Vec<u32>, Vec<usize>),
+    set_int: (Vec<u32>, Vec<usize>),
+    set_bool: (Vec<u32>, Vec<usize>),
+    get_real: (Vec<u32>, Vec<usize>),
+    get_int: (Vec<u32>, Vec<usize>),
+    get_bool: (Vec<u32>, Vec<usize>),
+}
+
+/// A running co-simulation.
+pub struct Simulation {
+    pub system: System,
+    wiring: Vec<Wiring>,
+    slots: Vec<((usize, u32), ValueKind)>,
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<i32>,
+    scratch_real: Vec<f64>,
+    scratch_int: Vec<i32>,
+    pub time: f64,
+    pub step: f64,
+    initialized: bool,
+}
+
+fn family(kind: ValueKind) -> ValueKind {
+    if kind == ValueKind::Enumeration {
+        ValueKind::Integer
+    } else {
+        kind
+    }
+}
+
+impl Simulation {
+    /// Prepares `system` for steps of `step` seconds from `start`.
+    pub fn new(system: System, start: f64, step: f64) -> Result<Simulation, RunError> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(RunError::Invalid(format!(
+                "communication step {step} must be positive"
+            )));
+        }
+        let mut sim = Simulation {
+            wiring: (0..system.components.len())
+                .map(|_| Wiring::default())
+                .collect(),
+            system,
+            slots: Vec::new(),
+            real: Vec::new(),
+            int: Vec::new(),
+            boolean: Vec::new(),
+            scratch_real: Vec::new(),
+            scratch_int: Vec::new(),
+            time: start,
+            step,
+            initialized: false,
+        };
+        let links = sim.system.links.clone();
+        for l in &links {
+            let slot = sim.slot(l.from.component, l.from.vr, l.from.kind);
+            let w = &mut sim.wiring[l.to.component];
+            let list = match family(l.to.kind) {
+                ValueKind::Real => &mut w.set_real,
+                ValueKind::Boolean => &mut w.set_bool,
+                _ => &mut w.set_int,
+            };
+            list.0.push(l.to.vr);
+            list.1.push(slot.slot);
+        }
+        Ok(sim)
+    }
+
+    /// The cache slot of an output, created (and read after every step) on first use.
+    fn slot(&mut self, component: usize, vr: u32, kind: ValueKind) -> Probe {
+        let kind = family(kind);
+        if let Some(p) = self
+            .slots
+            .iter()
+            .position(|&(key, k)| key == (component, vr) && k == kind)
+        {
+            let slot = self.slots[..p].iter().filter(|s| s.1 == kind).count();
+            return Probe { kind, slot };
+        }
+        let store = match kind {
+            ValueKind::Real => {
+                self.real.push(0.0);
+                (&mut self.wiring[component].get_real, self.real.len() - 1)
+            }
+            ValueKind::Boolean => {
+                self.boolean.push(0);
+                (&mut self.wiring[component].get_bool, self.boolean.len() - 1)
+            }
+            _ => {
+                self.int.push(0);
+                (&mut self.wiring[component].get_int, self.int.len() - 1)
+            }
+        };
+        let (list, slot) = store;
+        list.0.push(vr);
+        list.1.push(slot);
+        self.slots.push(((component, vr), kind));
+        let n = self
+            .wiring
+            .iter()
+            .map(|w| w.set_real.0.len().max(w.get_real.0.len()))
+            .max()
+            .unwrap_or(0);
+        self.scratch_real.resize(n, 0.0);
+        let n = self
+            .wiring
+            .iter()
+            .map(|w| {
+                w.set_int
+                    .0
+                    .len()
+                    .max(w.get_int.0.len())
+                    .max(w.set_bool.0.len())
+                    .max(w.get_bool.0.len())
+            })
+            .max()
+            .unwrap_or(0);
+        self.scratch_int.resize(n, 0);
+        Probe { kind, slot }
+    }
+
+    /// A probe on `component.variable`; must be made before [`Self::initialize`].
+    pub fn probe(&mut self, name: &str) -> Result<Probe, RunError> {
+        let (comp, var) = name
+            .split_once('.')
+            .ok_or_else(|| RunError::Invalid(format!("\"{name}\" is not component.variable")))?;
+        let k = self
+            .system
+            .component(comp)
+            .ok_or_else(|| RunError::Invalid(format!("no component \"{comp}\" (in \"{name}\")")))?;
+        let fmu = self.system.components[k].instance.fmu().clone();
+        let (v, kind) = fmu.variable(var).ok_or_else(|| {
+            RunError::Invalid(format!("component \"{comp}\" has no variable \"{var}\""))
+        })?;
+        if kind == ValueKind::String {
+            return Err(RunError::Invalid(format!(
+                "\"{name}\" is a String and cannot be recorded"
+            )));
+        }
+        if self.initialized {
+            return Err(RunError::Invalid(
+                "probes must be made before initialization".into(),
+            ));
+        }
+        Ok(self.slot(k, v.value_reference, kind))
+    }
+
+    /// The value of a probe after the last step (integers and booleans as numbers).
+    #[inline]
+    pub fn value(&self, p: Probe) -> f64 {
+        match p.kind {
+            ValueKind::Real => self.real[p.slot],
+            ValueKind::Boolean => self.boolean[p.slot] as f64,
+            _ => self.int[p.slot] as f64,
+        }
+    }
+
+    fn read_outputs(&mut self, k: usize) -> Result<(), FmiError> {
+        let w = &self.wiring[k];
+        let inst = &mut self.system.components[k].instance;
+        if !w.get_real.0.is_empty() {
+            let buf = &mut self.scratch_real[..w.get_real.0.len()];
+            inst.get_real(&w.get_real.0, buf)?;
+            for (v, &s) in buf.iter().zip(&w.get_real.1) {
+                self.real[s] = *v;
+            }
+        }
+        if !w.get_int.0.is_empty() {
+            let buf = &mut self.scratch_int[..w.get_int.0.len()];
+            inst.get_integer(&w.get_int.0, buf)?;
+            for (v, &s) in buf.iter().zip(&w.get_int.1) {
+                self.int[s] = *v;
+            }
+        }
+        if !w.get_bool.0.is_empty() {
+            let buf = &mut self.scratch_int[..w.get_bool.0.len()];
+            inst.get_boolean(&w.get_bool.0, buf)?;
+            for (v, &s) in buf.iter().zip(&w.get_bool.1) {
+                self.boolean[s] = *v;
+            }
+        }
+        Ok(())
+    }
+
+    fn write_inputs(&mut self, k: usize) -> Result<(), FmiError> {
+        let w = &self.wiring[k];
+        let inst = &mut self.system.components[k].instance;
+        if !w.set_real.0.is_empty() {
+            let buf = &mut self.scratch_real[..w.set_real.0.len()];
+            for (b, &s) in buf.iter_mut().zip(&w.set_real.1) {
+                *b = self.real[s];
+            }
+            inst.set_real(&w.set_real.0, buf)?;
+        }
+        if !w.set_int.0.is_empty() {
+            let buf = &mut self.scratch_int[..w.set_int.0.len()];
+            for (b, &s) in buf.iter_mut().zip(&w.set_int.1) {
+                *b = self.int[s];
+            }
+            inst.set_integer(&w.set_int.0, buf)?;
+        }
+        if !w.set_bool.0.is_empty() {
+            let buf = &mut self.scratch_int[..w.set_bool.0.len()];
+            for (b, &s) in buf.iter_mut().zip(&w.set_bool.1) {
+                *b = self.boolean[s];
+            }
+            inst.set_boolean(&w.set_bool.0, buf)?;
+        }
+        Ok(())
+    }
+
+    /// Sets parameters, enters initialization, propagates initial outputs along the
+    /// connections (twice, in stepping order) and leaves initialization.
+    pub fn initialize(&mut self, stop: Option<f64>) -> Result<(), RunError> {
+        let start = self.time;
+        for c in &mut self.system.components {
+            for (vr, v) in &c.parameters {
+                c.instance.set(*vr, v)?;
+            }
+            c.instance.enter_initialization(start, stop)?;
+        }
+        let order = self.system.order.clone();
+        for _ in 0..2 {
+            for &k in &order {
+                self.write_inputs(k)?;
+                self.read_outputs(k)?;
+            }
+        }
+        for &k in &order {
+            self.system.components[k].instance.exit_initialization()?;
+            self.read_outputs(k)?;
+        }
+        self.initialized = true;
+        Ok(())
+    }
+
+    /// One communication step of every component, in order.
+    pub fn advance(&mut self) -> Result<(), FmiError> {
+        for i in 0..self.system.order.len() {
+            let k = self.system.order[i];
+            self.write_inputs(k)?;
+            self.system.components[k].instance.do_step(self.step)?;
+            self.read_outputs(k)?;
+        }
+        self.time += self.step;
+        Ok(())
+    }
+}
+
+/// Streams probe values to a CSV file as the run goes; what was written survives a failure.
+pub struct Recorder {
+    path: PathBuf,
+    writer: csv::Writer<std::io::BufWriter<std::fs::File>>,
+    probes: Vec<Probe>,
+    row: Vec<String>,
+}
+
+impl Recorder {
+    /// Creates `path` with a header `time` + `names`.
+    pub fn create(
+        path: &Path,
+        sim: &mut Simulation,
+        names: &[String],
+    ) -> Result<Recorder, RunError> {
+        let probes = names
+            .iter()
+            .map(|n| sim.probe(n))
+            .collect::<Result<Vec<_>, _>>()?;
+        let io = |source| RunError::Output {
+            path: path.to_owned(),
+            source,
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
+        let header: Vec<&str> = std::iter::once("time")
+            .chain(names.iter().map(String::as_str))
+            .collect();
+        writer.write_record(&header).map_err(|e| io(e.into()))?;
+        Ok(Recorder {
+            path: path.to_owned(),
+            writer,
+            probes,
+            row: Vec::with_capacity(names.len() + 1),
+        })
+    }
+
+    /// Appends the current values as one row.
+    pub fn record(&mut self, sim: &Simulation) -> Result<(), RunError> {
+        self.row.clear();
+        self.row.push(format!("{:.6}", sim.time));
+        for &p in &self.probes {
+            self.row.push(format!("{}", sim.value(p)));
+        }
+        self.writer
+            .write_record(&self.row)
+            .map_err(|e| RunError::Output {
+                path: self.path.clone(),
+                source: e.into(),
+            })
+    }
+
+    /// Flushes buffered rows to the file.
+    pub fn flush(&mut self) -> Result<(), RunError> {
+        self.writer.flush().map_err(|source| RunError::Output {
+            path: self.path.clone(),
+            source,
+        })?;
+        self.writer
+            .get_ref()
+            .get_ref()
+            .sync_data()
+            .map_err(|source| RunError::Output {
+                path: self.path.clone(),
+                source,
+            })
+    }
+}
+
+impl Drop for Recorder {
+    fn drop(&mut self) {
+        let _ = self.writer.flush();
+    }
+}

@@ -1,0 +1,462 @@
+//! SSP 1.0 System Structure Descriptions: the subset a co-simulation of FMUs needs —
+//! components with their FMU sources, parameter values (inline or in .ssv files), connections
+//! and the default experiment — read from any tool (matched on local names, so namespace
+//! prefixes do not matter) and written in the standard's form. `.ssp` archives are unpacked to a
+//! private folder and written with the FMUs inside.
+
+use quick_xml::events::{BytesStart, Event};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// A parameter value as SSP writes it; enumerations by item name.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ParameterValue {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+    String(String),
+    Enumeration(String),
+}
+
+/// One component: an FMU and the parameter values bound to it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ComponentDef {
+    pub name: String,
+    /// The FMU's location, relative to the SSD's folder.
+    pub source: String,
+    pub parameters: Vec<(String, ParameterValue)>,
+}
+
+/// A connection from an output of one component to an input of another.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ConnectionDef {
+    pub start_element: String,
+    pub start_connector: String,
+    pub end_element: String,
+    pub end_connector: String,
+}
+
+impl std::fmt::Display for ConnectionDef {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}.{} -> {}.{}",
+            self.start_element, self.start_connector, self.end_element, self.end_connector
+        )
+    }
+}
+
+/// A system structure description.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Ssd {
+    pub name: String,
+    pub system: String,
+    pub components: Vec<ComponentDef>,
+    pub connections: Vec<ConnectionDef>,
+    /// (start, stop) time [s].
+    pub default_experiment: Option<(f64, f64)>,
+}
+
+/// Why an SSD or SSP could not be used; every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum SspError {
+    #[error("{file}: {source}")]
+    Io {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{file}: not valid XML: {source}")]
+    Xml {
+        file: PathBuf,
+        source: quick_xml::Error,
+    },
+    #[error("{file}: {what}")]
+    Invalid { file: PathBuf, what: String },
+    #[error("{file}: not an SSP archive: {source}")]
+    Zip {
+        file: PathBuf,
+        source: zip::result::ZipError,
+    },
+}
+
+fn local(name: &[u8]) -> &[u8] {
+    name.rsplit(|&c| c == b':').next().unwrap_or(name)
+}
+
+fn attr(e: &BytesStart, key: &str) -> Option<String> {
+    e.attributes()
+        .flatten()
+        .find(|a| local(a.key.as_ref()) == key.as_bytes())
+        .and_then(|a| a.unescape_value().ok().map(|v| v.into_owned()))
+}
+
+/// Parameters of an SSV document or of an inline ParameterValues element, from XML events.
+fn read_parameters(xml: &str, file: &Path) -> Result<Vec<(String, ParameterValue)>, SspError> {
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut out = Vec::new();
+    let mut name: Option<String> = None;
+    loop {
+        match reader.read_event().map_err(|source| SspError::Xml {
+            file: file.to_owned(),
+            source,
+        })? {
+            Event::Start(e) | Event::Empty(e) => {
+                let tag = local(e.name().as_ref()).to_vec();
+                if tag == b"Parameter" {
+                    name = attr(&e, "name");
+                } else if let (Some(n), Some(v)) = (&name, attr(&e, "value")) {
+                    let bad = |what: &str| SspError::Invalid {
+                        file: file.to_owned(),
+                        what: format!("parameter \"{n}\": \"{v}\" is not {what}"),
+                    };
+                    let value = match tag.as_slice() {
+                        b"Real" => ParameterValue::Real(v.parse().map_err(|_| bad("a number"))?),
+                        b"Integer" => {
+                            ParameterValue::Integer(v.parse().map_err(|_| bad("an integer"))?)
+                        }
+                        b"Boolean" => ParameterValue::Boolean(match v.as_str() {
+                            "true" | "1" => true,
+                            "false" | "0" => false,
+                            _ => return Err(bad("a boolean")),
+                        }),
+                        b"String" => ParameterValue::String(v.clone()),
+                        b"Enumeration" => ParameterValue::Enumeration(v.clone()),
+                        _ => continue,
+                    };
+                    out.push((n.clone(), value));
+                }
+            }
+            Event::Eof => return Ok(out),
+            _ => {}
+        }
+    }
+}
+
+impl Ssd {
+    /// Reads an `.ssd` file; external `.ssv` parameter files are read relative to it.
+    pub fn read(path: &Path) -> Result<Ssd, SspError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SspError::Io {
+            file: path.to_owned(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Parses SSD text; `path` names the file in errors and anchors relative .ssv sources.
+    pub fn parse(text: &str, path: &Path) -> Result<Ssd, SspError> {
+        let invalid = |what: String| SspError::Invalid {
+            file: path.to_owned(),
+            what,
+        };
+        let xml_err = |source| SspError::Xml {
+            file: path.to_owned(),
+            source,
+        };
+        let mut reader = quick_xml::Reader::from_str(text);
+        let mut ssd = Ssd::default();
+        let mut saw_root = false;
+        let mut component: Option<ComponentDef> = None;
+        let mut inline_start: Option<usize> = None;
+        loop {
+            let pos = reader.buffer_position() as usize;
+            let event = reader.read_event().map_err(xml_err)?;
+            let (e, is_start) = match &event {
+                Event::Start(e) => (e.clone(), true),
+                Event::Empty(e) => (e.clone(), false),
+                Event::End(e) => {
+                    match local(e.name().as_ref()) {
+                        b"Component" => ssd.components.extend(component.take()),
+                        b"ParameterValues" => {
+                            if let (Some(start), Some(c)) =
+                                (inline_start.take(), component.as_mut())
+                            {
+                                let end = reader.buffer_position() as usize;
+                                c.parameters
+                                    .extend(read_parameters(&text[start..end], path)?);
+                            }
+                        }
+                        _ => {}
+                    }
+                    continue;
+                }
+                Event::Eof => break,
+                _ => continue,
+            };
+            match local(e.name().as_ref()) {
+                b"SystemStructureDescription" => {
+                    saw_root = true;
+                    ssd.name = attr(&e, "name").unwrap_or_default();
+                }
+                b"System" => ssd.system = attr(&e, "name").unwrap_or_default(),
+                b"DefaultExperiment" => {
+                    let num = |k| attr(&e, k).and_then(|v| v.parse::<f64>().ok());
+                    if let (Some(a), Some(b)) = (num("startTime").or(Some(0.0)), num("stopTime")) {
+                        ssd.default_experiment = Some((a, b));
+                    }
+                }
+                b"Component" => {
+                    let name = attr(&e, "name")
+                        .ok_or_else(|| invalid("a Component has no name".into()))?;
+                    let source = attr(&e, "source")
+                        .ok_or_else(|| invalid(format!("component \"{name}\" has no source")))?;
+                    let c = ComponentDef {
+                        name,
+                        source,
+                        parameters: Vec::new(),
+                    };
+                    if is_start {
+                        component = Some(c);
+                    } else {
+                        ssd.components.push(c);
+                    }
+                }
+                b"ParameterBinding" => {
+                    if let (Some(src), Some(c)) = (attr(&e, "source"), component.as_mut()) {
+                        let file = path.parent().unwrap_or(Path::new(".")).join(&src);
+                        let xml =
+                            std::fs::read_to_string(&file).map_err(|source| SspError::Io {
+                                file: file.clone(),
+                                source,
+                            })?;
+                        c.parameters.extend(read_parameters(&xml, &file)?);
+                    }
+                }
+                b"ParameterValues" if is_start => inline_start = Some(pos),
+                b"Connection" => {
+                    let get = |k: &str| attr(&e, k).unwrap_or_default();
+                    let c = ConnectionDef {
+                        start_element: get("startElement"),
+                        start_connector: get("startConnector"),
+                        end_element: get("endElement"),
+                        end_connector: get("endConnector"),
+                    };
+                    if c.start_element.is_empty() || c.end_element.is_empty() {
+                        return Err(invalid(format!("connection {c}: connections to the system's own connectors are not supported")));
+                    }
+                    ssd.connections.push(c);
+                }
+                _ => {}
+            }
+        }
+        if !saw_root {
+            return Err(invalid("no SystemStructureDescription element".into()));
+        }
+        Ok(ssd)
+    }
+
+    /// The SSD as SSP 1.0 XML.
+    pub fn to_xml(&self) -> String {
+        use quick_xml::escape::escape;
+        let mut x = String::new();
+        x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
+        x.push_str(&format!(
+            "<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+             xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" \
+             xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{}\">\n",
+            escape(&self.name)
+        ));
+        x.push_str(&format!(
+            "  <ssd:System name=\"{}\">\n    <ssd:Elements>\n",
+            escape(&self.system)
+        ));
+        for c in &self.components {
+            x.push_str(&format!(
+                "      <ssd:Component name=\"{}\" type=\"application/x-fmu-sharedlibrary\" source=\"{}\">\n",
+                escape(&c.name),
+                escape(&c.source)
+            ));
+            if !c.parameters.is_empty() {
+                x.push_str("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n");
+                x.push_str(&format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", escape(&c.name)));
+                for (n, v) in &c.parameters {
+                    let (tag, value) = match v {
+                        ParameterValue::Real(r) => ("Real", model_description_double(*r)),
+                        ParameterValue::Integer(i) => ("Integer", i.to_string()),
+                        ParameterValue::Boolean(b) => ("Boolean", b.to_string()),
+                        ParameterValue::String(s) => ("String", s.clone()),
+                        ParameterValue::Enumeration(s) => ("Enumeration", s.clone()),
+                    };
+                    x.push_str(&format!(
+                        "                  <ssv:Parameter name=\"{}\"><ssv:{tag} value=\"{}\"/></ssv:Parameter>\n",
+                        escape(n),
+                        escape(&value)
+                    ));
+                }
+                x.push_str("                </ssv:Parameters>\n              </ssv:ParameterSet>\n            </ssd:ParameterValues>\n          </ssd:ParameterBinding>\n        </ssd:ParameterBindings>\n");
+            }
+            x.push_str("      </ssd:Component>\n");
+        }
+        x.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
+        for c in &self.connections {
+            x.push_str(&format!(
+                "      <ssd:Connection startElement=\"{}\" startConnector=\"{}\" endElement=\"{}\" endConnector=\"{}\"/>\n",
+                escape(&c.start_element),
+                escape(&c.start_connector),
+                escape(&c.end_element),
+                escape(&c.end_connector)
+            ));
+        }
+        x.push_str("    </ssd:Connections>\n  </ssd:System>\n");
+        if let Some((start, stop)) = self.default_experiment {
+            x.push_str(&format!(
+                "  <ssd:DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\"/>\n"
+            ));
+        }
+        x.push_str("</ssd:SystemStructureDescription>\n");
+        x
+    }
+
+    /// Writes a self-contained `.ssp`: `SystemStructure.ssd` plus each component's FMU under
+    /// `resources/`, the sources rewritten to point there. `fmu_path` locates each source.
+    pub fn write_ssp(
+        &self,
+        path: &Path,
+        fmu_path: impl Fn(&ComponentDef) -> PathBuf,
+    ) -> Result<(), SspError> {
+        let io = |source| SspError::Io {
+            file: path.to_owned(),
+            source,
+        };
+        let mut packed = self.clone();
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut zip = zip::ZipWriter::new(file);
+        let options = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored);
+        let mut written = std::collections::HashSet::new();
+        for c in &mut packed.components {
+            let src = fmu_path(c);
+            let name = src
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| format!("{}.fmu", c.name));
+            c.source = format!("resources/{name}");
+            if written.insert(name.clone()) {
+                let bytes = std::fs::read(&src).map_err(|source| SspError::Io {
+                    file: src.clone(),
+                    source,
+                })?;
+                zip.start_file(c.source.as_str(), options)
+                    .map_err(|source| SspError::Zip {
+                        file: path.to_owned(),
+                        source,
+                    })?;
+                zip.write_all(&bytes).map_err(io)?;
+            }
+        }
+        zip.start_file("SystemStructure.ssd", options)
+            .map_err(|source| SspError::Zip {
+                file: path.to_owned(),
+                source,
+            })?;
+        zip.write_all(packed.to_xml().as_bytes()).map_err(io)?;
+        zip.finish().map_err(|source| SspError::Zip {
+            file: path.to_owned(),
+            source,
+        })?;
+        Ok(())
+    }
+}
+
+fn model_description_double(x: f64) -> String {
+    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
+/// An `.ssp` unpacked into a private folder (removed on drop) with its parsed SSD.
+pub struct UnpackedSsp {
+    pub dir: tempfile::TempDir,
+    pub ssd: Ssd,
+}
+
+/// Unpacks an `.ssp` and reads its `SystemStructure.ssd`.
+pub fn unpack_ssp(path: &Path) -> Result<UnpackedSsp, SspError> {
+    let file = std::fs::File::open(path).map_err(|source| SspError::Io {
+        file: path.to_owned(),
+        source,
+    })?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|source| SspError::Zip {
+        file: path.to_owned(),
+        source,
+    })?;
+    let dir = tempfile::Builder::new()
+        .prefix("hevesim-ssp-")
+        .tempdir()
+        .map_err(|source| SspError::Io {
+            file: path.to_owned(),
+            source,
+        })?;
+    archive
+        .extract(dir.path())
+        .map_err(|source| SspError::Zip {
+            file: path.to_owned(),
+            source,
+        })?;
+    let ssd = Ssd::read(&dir.path().join("SystemStructure.ssd"))?;
+    Ok(UnpackedSsp { dir, ssd })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn writes_and_reads_back_the_same_system() {
+        let ssd = Ssd {
+            name: "t".into(),
+            system: "s".into(),
+            components: vec![ComponentDef {
+                name: "a".into(),
+                source: "resources/a.fmu".into(),
+                parameters: vec![
+                    ("x".into(), ParameterValue::Real(0.1)),
+                    ("n".into(), ParameterValue::Integer(6)),
+                    ("b".into(), ParameterValue::Boolean(true)),
+                    ("f".into(), ParameterValue::String("a<b".into())),
+                    ("e".into(), ParameterValue::Enumeration("hybrid".into())),
+                ],
+            }],
+            connections: vec![ConnectionDef {
+                start_element: "a".into(),
+                start_connector: "y".into(),
+                end_element: "a".into(),
+                end_connector: "u".into(),
+            }],
+            default_experiment: Some((0.0, 1369.0)),
+        };
+        assert_eq!(Ssd::parse(&ssd.to_xml(), Path::new("t.ssd")).unwrap(), ssd);
+    }
+
+    #[test]
+    fn reads_another_tools_prefixes_and_external_ssv() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(
+            dir.path().join("p.ssv"),
+            r#"<ParameterSet xmlns="http://ssp-standard.org/SSP1/SystemStructureParameterValues"><Parameters><Parameter name="k"><Real value="2.5"/></Parameter></Parameters></ParameterSet>"#,
+        )
+        .unwrap();
+        let text = r#"<SystemStructureDescription xmlns="http://ssp-standard.org/SSP1/SystemStructureDescription" name="x" version="1.0">
+          <System name="sys"><Elements>
+            <Component name="c" source="c.fmu"><ParameterBindings><ParameterBinding source="p.ssv"/></ParameterBindings></Component>
+          </Elements></System></SystemStructureDescription>"#;
+        let ssd = Ssd::parse(text, &dir.path().join("x.ssd")).unwrap();
+        assert_eq!(
+            ssd.components[0].parameters,
+            vec![("k".into(), ParameterValue::Real(2.5))]
+        );
+    }
+
+    #[test]
+    fn bad_documents_name_the_file() {
+        let e = Ssd::parse("<a><b></a>", Path::new("bad.ssd"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad.ssd"), "{e}");
+        let e = Ssd::parse("<Other/>", Path::new("bad.ssd"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no SystemStructureDescription"), "{e}");
+    }
+}
