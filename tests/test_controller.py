@@ -12,6 +12,7 @@ P_E_ON, P_M_A, P_CH, P_M_MAX, P_E_MAX, P_M_MIN = 22.4e3, 104.4e3, 10e3, 49e3, 15
 P_FULL = P_E_MAX + P_M_MAX
 BRAKE_FORCE = 0.6 * 9.80665 * 7257.4
 R = 0.4131
+KP, KI = 1.5, 0.5
 
 #: A hybrid running along at 10 m/s: the motor can give 60 kW and take 30 kW.
 RUNNING = dict(vehicle_speed=10.0, engine_speed=150.0, engine_max_torque=450.0, engine_closed_throttle_torque=-70.0,
@@ -92,7 +93,7 @@ def test_the_charge_flag_has_hysteresis(instance):
 
 def test_the_driver_pi_answers_a_step_in_cycle_speed(instance, tmp_path):
     cycle = tmp_path / "step.csv"
-    cycle.write_text("time_s,speed_m_s\n0,10\n5,10\n5.001,10.5\n60,10.5\n")
+    cycle.write_text("time_s,speed_m_s\n0,10\n5,10\n5.001,10.2\n60,10.2\n")
     fmu = instance("controller")
     fmu.start(cycle=str(cycle), driver_preview=0.001, **{**RUNNING, "vehicle_speed": 10.0})
     t, pedal = 0.0, []
@@ -100,11 +101,11 @@ def test_the_driver_pi_answers_a_step_in_cycle_speed(instance, tmp_path):
         t = step(fmu, t)
         pedal.append(fmu.get("pedal"))
     before, just_after, later = pedal[480], pedal[505], pedal[799]
-    # Proportional jump kp * 0.5 m/s at the step (plus the feed-forward of the cycle's own
-    # step), then the integral ramps at ki * 0.5 m/s per second.
-    assert 0.6 * 0.5 < just_after - before < 0.6 * 0.5 + 0.05
-    assert later - just_after == pytest.approx(0.15 * 0.5 * (7.99 - 5.05), rel=0.05)
-    assert fmu.get("speed_error") == pytest.approx(0.5, abs=1e-3)
+    # Proportional jump kp * 0.2 m/s at the step (plus the feed-forward of the cycle's own
+    # step), then the integral ramps at ki * 0.2 m/s per second.
+    assert KP * 0.2 < just_after - before < KP * 0.2 + 0.05
+    assert later - just_after == pytest.approx(KI * 0.2 * (7.99 - 5.05), rel=0.05)
+    assert fmu.get("speed_error") == pytest.approx(0.2, abs=1e-3)
 
 
 def test_shift_points_and_hysteresis(instance):

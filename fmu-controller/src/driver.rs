@@ -36,8 +36,8 @@ pub struct DriverParams {
 impl Default for DriverParams {
     fn default() -> Self {
         DriverParams {
-            kp: 0.6,
-            ki: 0.15,
+            kp: 1.5,
+            ki: 0.5,
             preview: 1.0,
             mass: 7257.4 + 18.755 / (0.4131 * 0.4131),
             aero_coefficient: 2.081,

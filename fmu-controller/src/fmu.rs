@@ -101,6 +101,11 @@ impl FmuModel for ControllerFmu {
                 .input(-60.0)
                 .rw(|m| m.m.engine_closed_throttle_torque, |m, v| m.m.engine_closed_throttle_torque = v),
             d.real("output_speed", "rad/s", "Transmission output speed [rad/s]").input(0.0).rw(|m| m.m.output_speed, |m, v| m.m.output_speed = v),
+            d.integer("gear", "Gear the transmission has engaged: 0 in neutral or while shifting")
+                .input(1)
+                .min(0.0)
+                .max(4.0)
+                .rw(|m| m.m.gear as i32, |m, v| m.m.gear = v.clamp(0, 4) as u8),
             d.real("motor_speed", "rad/s", "Motor shaft speed [rad/s]").input(0.0).display("rpm").rw(|m| m.m.motor_speed, |m, v| m.m.motor_speed = v),
             d.real("soc", "1", "Battery state of charge [1]").input(0.6).rw(|m| m.m.soc, |m, v| m.m.soc = v),
             d.real("motor_max_torque", "N.m", "Largest motor torque allowed now (envelope and battery discharge limit), >= 0 [N.m]")

@@ -44,6 +44,8 @@ pub struct ControllerParams {
     pub min_conversion_speed: f64,
     /// Pedal and brake come from [`Measurements`] instead of the driver following the cycle.
     pub external_driver: bool,
+    /// Engine idle speed: a started engine delivers once it turns at 90 % of it [rad/s].
+    pub idle_speed: f64,
 }
 
 impl Default for ControllerParams {
@@ -59,6 +61,7 @@ impl Default for ControllerParams {
             engine_min_on_time: 3.0,
             min_conversion_speed: 10.0,
             external_driver: false,
+            idle_speed: 800.0 * std::f64::consts::PI / 30.0,
         }
     }
 }
@@ -73,6 +76,8 @@ pub struct Measurements {
     /// Engine's closed-throttle torque at its speed, ≤ 0 [N·m].
     pub engine_closed_throttle_torque: f64,
     pub output_speed: f64,
+    /// Gear the transmission has engaged (0 in neutral or while shifting).
+    pub gear: u8,
     pub motor_speed: f64,
     pub soc: f64,
     pub motor_max_torque: f64,
@@ -306,6 +311,17 @@ impl Controller {
         self.engine_on_since = on;
         let engine_on = on.is_some();
 
+        // A started engine delivers only once it runs at idle and its gear is in; until then the
+        // motor covers the request within its limit (the paper's launch: motor first, engine soon).
+        let engine_ready = m.engine_speed >= 0.9 * p.idle_speed && m.gear > 0;
+        let s = if engine_on && !engine_ready && s.p_req > 0.0 {
+            Split {
+                p_m: s.p_req.min(p_m_max),
+                ..s
+            }
+        } else {
+            s
+        };
         let w_e = m.engine_speed.max(w_min);
         let (engine_torque, engine_clip) = if engine_on {
             clip(

@@ -70,6 +70,9 @@ enum Command {
         output: Option<PathBuf>,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
+        /// Override a parameter: component.parameter=value (repeatable).
+        #[arg(long = "set")]
+        overrides: Vec<String>,
     },
     /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
     Accel {
@@ -162,6 +165,7 @@ fn run(cli: Cli) -> Result<()> {
             step,
             output,
             fmu_dir,
+            overrides,
         } => {
             let spec = RunSpec {
                 truck,
@@ -172,6 +176,7 @@ fn run(cli: Cli) -> Result<()> {
                 fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
+                overrides,
             };
             let s = truck::run(&spec)?;
             report::print_run(&s);

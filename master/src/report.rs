@@ -92,6 +92,7 @@ fn spec(
         fmu_dir: dir.to_owned(),
         output: csv.map(|p| (p, 0.1)),
         progress: true,
+        overrides: Vec::new(),
     }
 }
 

@@ -18,6 +18,22 @@ pub enum ParameterValue {
     Enumeration(String),
 }
 
+impl ParameterValue {
+    /// A value typed from its text: true/false, an integer, a number, else a string (which
+    /// also names an enumeration item when the variable is an enumeration).
+    pub fn from_text(text: &str) -> ParameterValue {
+        match text {
+            "true" => ParameterValue::Boolean(true),
+            "false" => ParameterValue::Boolean(false),
+            t => t
+                .parse::<i32>()
+                .map(ParameterValue::Integer)
+                .or_else(|_| t.parse::<f64>().map(ParameterValue::Real))
+                .unwrap_or_else(|_| ParameterValue::String(t.to_owned())),
+        }
+    }
+}
+
 /// One component: an FMU and the parameter values bound to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComponentDef {
@@ -133,6 +149,27 @@ fn read_parameters(xml: &str, file: &Path) -> Result<Vec<(String, ParameterValue
 }
 
 impl Ssd {
+    /// Binds `component.parameter=value` overrides, replacing earlier values of the same name.
+    pub fn set_parameters(&mut self, assignments: &[String]) -> Result<(), String> {
+        for a in assignments {
+            let (target, value) = a
+                .split_once('=')
+                .ok_or_else(|| format!("\"{a}\" is not component.parameter=value"))?;
+            let (comp, name) = target
+                .split_once('.')
+                .ok_or_else(|| format!("\"{target}\" is not component.parameter"))?;
+            let c = self
+                .components
+                .iter_mut()
+                .find(|c| c.name == comp)
+                .ok_or_else(|| format!("no component \"{comp}\" (in \"{a}\")"))?;
+            c.parameters.retain(|(n, _)| n != name);
+            c.parameters
+                .push((name.to_owned(), ParameterValue::from_text(value)));
+        }
+        Ok(())
+    }
+
     /// Reads an `.ssd` file; external `.ssv` parameter files are read relative to it.
     pub fn read(path: &Path) -> Result<Ssd, SspError> {
         let text = std::fs::read_to_string(path).map_err(|source| SspError::Io {

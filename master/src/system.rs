@@ -174,7 +174,12 @@ fn bind(
         | (ValueKind::Enumeration, ParameterValue::Integer(x)) => Value::Integer(*x),
         (ValueKind::Boolean, ParameterValue::Boolean(x)) => Value::Boolean(*x),
         (ValueKind::String, ParameterValue::String(x)) => Value::String(x.clone()),
-        (ValueKind::Enumeration, ParameterValue::Enumeration(item)) => {
+        (ValueKind::String, ParameterValue::Integer(x)) => Value::String(x.to_string()),
+        (ValueKind::String, ParameterValue::Real(x)) => Value::String(x.to_string()),
+        (
+            ValueKind::Enumeration,
+            ParameterValue::Enumeration(item) | ParameterValue::String(item),
+        ) => {
             let declared = v
                 .enumeration
                 .as_ref()

@@ -121,6 +121,7 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
         wire("driveline", "pump_torque", "engine", "load_torque"),
         wire("driveline", "axle_torque", "vehicle", "axle_torque"),
         wire("driveline", "output_speed", "controller", "output_speed"),
+        wire("driveline", "gear", "controller", "gear"),
         wire("vehicle", "wheel_speed", "driveline", "wheel_speed"),
         wire("vehicle", "speed", "controller", "vehicle_speed"),
     ];
@@ -222,6 +223,8 @@ pub struct RunSpec {
     /// Results CSV and its output interval [s].
     pub output: Option<(PathBuf, f64)>,
     pub progress: bool,
+    /// `component.parameter=value` overrides.
+    pub overrides: Vec<String>,
 }
 
 /// The variables recorded by default.
@@ -289,7 +292,9 @@ impl Probes {
 /// run goes and keeps every row up to a failure.
 pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let wall = Instant::now();
-    let ssd = system(spec.truck, spec.strategy, &spec.cycle, spec.soc_initial);
+    let mut ssd = system(spec.truck, spec.strategy, &spec.cycle, spec.soc_initial);
+    ssd.set_parameters(&spec.overrides)
+        .map_err(RunError::Invalid)?;
     let system = System::build(&ssd, &spec.fmu_dir, false)?;
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
     let hybrid = spec.truck == Truck::Hybrid;
@@ -544,8 +549,9 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     })
 }
 
-/// A charge-sustaining run: the start SOC is iterated (start ← end) until the SOC swing over
-/// the cycle is below `tolerance`; the first run's summary is kept too.
+/// A charge-sustaining run: the start SOC is found by a safeguarded secant on
+/// `f(SOC₀) = SOC_end − SOC₀` until `|f| < tolerance`, within `max_runs` runs. Returns the run
+/// from `spec.soc_initial` (the raw figure), the charge-sustaining run, and the runs made.
 pub fn charge_sustaining(
     spec: &RunSpec,
     tolerance: f64,
@@ -553,14 +559,30 @@ pub fn charge_sustaining(
 ) -> Result<(Summary, Summary, usize), RunError> {
     let mut s = spec.clone();
     let first = run(&s)?;
-    let mut last = first.clone();
+    let swing = |r: &Summary| r.soc_end - r.soc_start;
+    let (mut a, mut fa) = (first.soc_start, swing(&first));
+    let mut best = first.clone();
     let mut runs = 1;
-    while (last.soc_end - last.soc_start).abs() >= tolerance && runs < max_runs {
-        s.soc_initial = last.soc_end;
-        last = run(&s)?;
+    // Second point: where the first run ended (a fixed-point step).
+    let mut b = first.soc_end;
+    while swing(&best).abs() >= tolerance && runs < max_runs {
+        s.soc_initial = b.clamp(0.35, 0.85);
+        let r = run(&s)?;
         runs += 1;
+        let fb = swing(&r);
+        if fb.abs() < swing(&best).abs() {
+            best = r;
+        }
+        let next = if (fb - fa).abs() > 1e-12 {
+            b - fb * (b - a) / (fb - fa)
+        } else {
+            b + fb
+        };
+        // Safeguard: never move more than 0.05 SOC in one iteration.
+        let next = b + (next - b).clamp(-0.05, 0.05);
+        (a, fa, b) = (b, fb, next);
     }
-    Ok((first, last, runs))
+    Ok((first, best, runs))
 }
 
 /// A progress bar that appears only for runs longer than a second.
