@@ -73,6 +73,9 @@ enum Command {
         /// Override a parameter: component.parameter=value (repeatable).
         #[arg(long = "set")]
         overrides: Vec<String>,
+        /// Also write the summary as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
     },
     /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
     Accel {
@@ -132,7 +135,18 @@ fn default_strategy(truck: Truck, strategy: Option<Strategy>) -> Strategy {
 fn main() {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     if let Err(e) = run(Cli::parse()) {
-        eprintln!("error: {e:#}");
+        // Our error messages already quote their causes; print each cause only once.
+        let mut shown = String::new();
+        for cause in e.chain().map(|c| c.to_string()) {
+            if !shown.contains(&cause) {
+                shown = if shown.is_empty() {
+                    cause
+                } else {
+                    format!("{shown}: {cause}")
+                };
+            }
+        }
+        eprintln!("error: {shown}");
         std::process::exit(1);
     }
 }
@@ -166,6 +180,7 @@ fn run(cli: Cli) -> Result<()> {
             output,
             fmu_dir,
             overrides,
+            json,
         } => {
             let spec = RunSpec {
                 truck,
@@ -180,6 +195,9 @@ fn run(cli: Cli) -> Result<()> {
             };
             let s = truck::run(&spec)?;
             report::print_run(&s);
+            if let Some(path) = json {
+                report::write_atomically(&path, serde_json::to_string_pretty(&s)?.as_bytes())?;
+            }
             Ok(())
         }
         Command::Accel { step, fmu_dir } => {

@@ -280,7 +280,7 @@ pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
 
 /// Writes through a temporary file in the same folder and renames it, so a reader never sees
 /// a half-written summary.
-fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
+pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     let mut tmp = tempfile::NamedTempFile::new_in(dir)
         .with_context(|| format!("writing {}", path.display()))?;

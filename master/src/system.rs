@@ -20,10 +20,13 @@ pub enum SystemError {
     #[error("component \"{component}\": {source}")]
     Import {
         component: String,
-        source: ImportError,
+        source: Box<ImportError>,
     },
     #[error("component \"{component}\": {source}")]
-    Fmi { component: String, source: FmiError },
+    Fmi {
+        component: String,
+        source: Box<FmiError>,
+    },
     #[error("connection {connection}: {why}")]
     Connection { connection: String, why: String },
     #[error("component \"{component}\", parameter \"{parameter}\": {why}")]
@@ -94,20 +97,19 @@ impl System {
             let fmu = match fmus.get(&path) {
                 Some(f) => f.clone(),
                 None => {
-                    let f = Arc::new(Fmu::load(&path).map_err(|source| SystemError::Import {
+                    let f = Arc::new(Fmu::load(&path).map_err(|e| SystemError::Import {
                         component: def.name.clone(),
-                        source,
+                        source: Box::new(e),
                     })?);
                     fmus.insert(path, f.clone());
                     f
                 }
             };
-            let instance = Instance::new(fmu.clone(), &def.name, logging).map_err(|source| {
-                SystemError::Fmi {
+            let instance =
+                Instance::new(fmu.clone(), &def.name, logging).map_err(|e| SystemError::Fmi {
                     component: def.name.clone(),
-                    source,
-                }
-            })?;
+                    source: Box::new(e),
+                })?;
             let parameters = def
                 .parameters
                 .iter()

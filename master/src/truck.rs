@@ -470,7 +470,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             launch_time = Some(sim.time - launch_start);
         }
         if let Some(r) = recorder.as_mut() {
-            if k % interval == 0 {
+            if k.is_multiple_of(interval) {
                 r.record(&sim)?;
             }
         }
@@ -606,7 +606,7 @@ impl Progress {
     }
 
     fn tick(&mut self, k: u64) {
-        if !self.enabled || k % 1000 != 0 {
+        if !self.enabled || !k.is_multiple_of(1000) {
             return;
         }
         match &self.bar {

@@ -25,6 +25,12 @@ enum Task {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+    /// The main job: pack the FMUs, then run `hevesim table1` (the paper's Table 1).
+    Table1 {
+        /// Arguments passed on to `hevesim table1`.
+        #[arg(trailing_var_arg = true)]
+        args: Vec<String>,
+    },
 }
 
 /// One FMU crate: its package name, .fmu file name, identifier and model description.
@@ -108,27 +114,53 @@ fn build(root: &Path, fmus: &[FmuCrate]) -> Result<()> {
     Ok(())
 }
 
+/// Builds and packs every FMU into `out` (default target/fmu).
+fn pack_all(out: Option<PathBuf>) -> Result<PathBuf> {
+    if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
+        bail!("packaging supports linux64 binaries only");
+    }
+    let root = workspace_root();
+    let target = target_dir(&root);
+    let out = out.unwrap_or_else(|| target.join("fmu"));
+    let fmus = crates();
+    build(&root, &fmus)?;
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    for f in &fmus {
+        let library = target
+            .join("release")
+            .join(format!("lib{}.so", f.package.replace('-', "_")));
+        let path = out.join(format!("{}.fmu", f.file_stem));
+        package::write_fmu(&path, f, &library, &root.join("data"))?;
+        println!("{}", path.display());
+    }
+    Ok(out)
+}
+
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.task {
-        Task::Fmus { out } => {
-            if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
-                bail!("packaging supports linux64 binaries only");
-            }
-            let root = workspace_root();
-            let target = target_dir(&root);
-            let out = out.unwrap_or_else(|| target.join("fmu"));
-            let fmus = crates();
-            build(&root, &fmus)?;
-            std::fs::create_dir_all(&out)
-                .with_context(|| format!("cannot create {}", out.display()))?;
-            for f in &fmus {
-                let library = target
-                    .join("release")
-                    .join(format!("lib{}.so", f.package.replace('-', "_")));
-                let path = out.join(format!("{}.fmu", f.file_stem));
-                package::write_fmu(&path, f, &library, &root.join("data"))?;
-                println!("{}", path.display());
+        Task::Fmus { out } => pack_all(out).map(|_| ()),
+        Task::Table1 { args } => {
+            let dir = pack_all(None)?;
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let status = Command::new(cargo)
+                .current_dir(workspace_root())
+                .args([
+                    "run",
+                    "--quiet",
+                    "--release",
+                    "-p",
+                    "master",
+                    "--",
+                    "table1",
+                    "--fmu-dir",
+                ])
+                .arg(&dir)
+                .args(&args)
+                .status()
+                .context("cannot run cargo")?;
+            if !status.success() {
+                bail!("hevesim table1 failed ({status})");
             }
             Ok(())
         }

@@ -1,0 +1,124 @@
+"""The hevesim master: another exporter's FMU, an fmpy-driven co-simulation of the whole truck
+for comparison, Table 1 and the launches."""
+
+import json
+import os
+import subprocess
+import sys
+import sysconfig
+import textwrap
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+
+from conftest import FMU_DIR, ROOT
+
+HEVESIM = ROOT / "target" / "release" / "hevesim"
+
+
+def hevesim(*args, **kwargs):
+    out = subprocess.run([str(HEVESIM), *map(str, args)], capture_output=True, text=True, env=kwargs.get("env"))
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+@pytest.fixture(scope="module")
+def lag_fmu(tmp_path_factory):
+    """A first-order lag of sin(t) made with pythonfmu, another exporter."""
+    d = tmp_path_factory.mktemp("pythonfmu")
+    script = d / "lag.py"
+    script.write_text(textwrap.dedent('''
+        import math
+        from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+        class Lag(Fmi2Slave):
+            author = "hevesim tests"
+            description = "first-order lag of sin(t)"
+
+            def __init__(self, **kwargs):
+                super().__init__(**kwargs)
+                self.tau = 1.0
+                self.u = 0.0
+                self.y = 0.0
+                self.register_variable(Real("tau", causality=Fmi2Causality.parameter, variability=Fmi2Variability.fixed))
+                self.register_variable(Real("u", causality=Fmi2Causality.output))
+                self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+            def do_step(self, current_time, step_size):
+                self.u = math.sin(current_time + step_size)
+                self.y += (self.u - self.y) * step_size / self.tau
+                return True
+    '''))
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(d)], check=True, capture_output=True)
+    return d / "Lag.fmu"
+
+
+def test_the_master_runs_an_fmu_from_another_exporter_like_fmpy(lag_fmu, tmp_path):
+    ssd = tmp_path / "lag.ssd"
+    ssd.write_text(f'''<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+  xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" version="1.0" name="lag">
+  <ssd:System name="s"><ssd:Elements>
+    <ssd:Component name="lag" source="{lag_fmu}">
+      <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues><ssv:ParameterSet version="1.0" name="p">
+        <ssv:Parameters><ssv:Parameter name="tau"><ssv:Real value="0.5"/></ssv:Parameter></ssv:Parameters>
+      </ssv:ParameterSet></ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+    </ssd:Component>
+  </ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>''')
+    env = dict(os.environ)
+    env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]
+    # pythonfmu binaries take the Python C API from their host; a non-Python host preloads it.
+    env["LD_PRELOAD"] = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LDLIBRARY"))
+    csv = tmp_path / "lag.csv"
+    hevesim("run", ssd, "--stop", 5, "--step", 0.01, "--interval", 0.01, "--output", csv, "--vars", "lag.y,lag.u", env=env)
+    ours = np.genfromtxt(csv, delimiter=",", names=True)
+    ref = simulate_fmu(str(lag_fmu), stop_time=5, step_size=0.01, output_interval=0.01, start_values={"tau": 0.5}, output=["y"])
+    common = np.intersect1d(np.round(ours["time"], 6), np.round(ref["time"], 6))
+    assert len(common) > 400
+    y_ours = np.interp(common, ours["time"], ours["lagy"])
+    y_ref = np.interp(common, ref["time"], ref["y"])
+    assert np.max(np.abs(y_ours - y_ref)) < 1e-9
+    assert abs(y_ours[-1]) > 0.1, "the lag really moved"
+
+
+def test_an_fmpy_co_simulation_of_the_hybrid_agrees_with_the_master(tmp_path):
+    sys.path.insert(0, str(ROOT / "tests"))
+    import cosim_fmpy
+
+    ssp = tmp_path / "hybrid.ssp"
+    hevesim("pack-ssp", "--truck", "hybrid", ssp, "--fmu-dir", FMU_DIR)
+    summary = tmp_path / "hybrid.json"
+    hevesim("fuds", "--truck", "hybrid", "--step", 0.02, "--json", summary, "--fmu-dir", FMU_DIR)
+    ours = json.loads(summary.read_text())
+    order = ["controller", "engine", "motor", "driveline", "vehicle", "battery"]
+    values, _ = cosim_fmpy.run(ssp, 0.02, order, probes=["engine.fuel_used", "vehicle.distance"])
+    assert values["engine.fuel_used"] == pytest.approx(ours["fuel_kg"], rel=5e-3)
+    assert values["vehicle.distance"] / 1609.344 == pytest.approx(ours["miles"], rel=5e-3)
+
+
+def test_table1_prints_every_row_and_sane_figures(tmp_path):
+    out = hevesim("table1", "--out", tmp_path, "--fmu-dir", FMU_DIR)
+    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "energy audit residual"]:
+        assert row in out, out
+    t = json.loads((tmp_path / "table1.json").read_text())
+    conv, rb = t["conventional"], t["rule_based"]
+    assert 6.0 < conv["mpg"] < 14.0
+    assert 8.0 < rb["mpg"] < 18.0 and rb["mpg"] > conv["mpg"]
+    assert abs(rb["soc_end"] - rb["soc_start"]) < 1e-3, "charge sustaining"
+    for s in (conv, rb):
+        assert abs(s["audit"]["residual_fraction"]) < 5e-3
+        assert s["miles"] == pytest.approx(7.45, rel=0.01)
+        assert s["max_tracked_error_mph"] < 1.0
+    assert (tmp_path / "fuds_rule_based.csv").stat().st_size > 100_000
+
+
+def test_launch_times_are_physically_sane(tmp_path):
+    out = hevesim("accel", "--fmu-dir", FMU_DIR)
+    rows = {line.split()[0]: line.split()[1:] for line in out.splitlines()[1:]}
+    conv, hyb = map(float, rows["0-60"][1:3])
+    assert 15.0 < conv < 60.0 and 15.0 < hyb < 60.0
+    assert hyb <= conv, "the paper's hybrid reaches 60 mph no later than the conventional truck"
+    c30, h30 = map(float, rows["30-50"][1:3])
+    assert 4.0 < c30 < 30.0 and 4.0 < h30 < 30.0
