@@ -590,4 +590,37 @@ mod tests {
         assert_eq!(d.gear(), 2);
         assert!(d.shift_loss_energy() > 0.0);
     }
+
+    #[test]
+    fn a_20_ms_communication_step_is_stable_and_matches_1_ms() {
+        // A launch in first gear with the motor assisting and the wheel speed rising, stepped at
+        // 20 ms and at 1 ms communication steps: same trajectory, no blow-up.
+        let run = |h: f64| {
+            let mut d = Driveline::new(DrivelineParams::default(), converter(), 0.0, 1).unwrap();
+            let mut axle = Vec::new();
+            let every = (0.2 / h).round() as usize;
+            for k in 0..(4.0 / h).round() as usize {
+                let t = k as f64 * h;
+                let u = DrivelineInputs {
+                    engine_speed: 150.0 + 20.0 * t,
+                    motor_torque: 150.0,
+                    wheel_speed: 1.5 * t,
+                    gear_command: 1,
+                };
+                d.step(&u, h);
+                if (k + 1) % every == 0 {
+                    axle.push(d.flows(&u).axle_torque);
+                }
+            }
+            axle
+        };
+        let (coarse, fine) = (run(0.02), run(0.001));
+        assert_eq!(coarse.len(), fine.len());
+        for (c, f) in coarse.iter().zip(&fine).skip(2) {
+            assert!(
+                (c - f).abs() < 0.01 * f.abs().max(100.0),
+                "20 ms {c} vs 1 ms {f}"
+            );
+        }
+    }
 }
