@@ -1,0 +1,275 @@
+//! Deterministic dynamic programming over a discrete mode (a gear, a graph node) and one gridded
+//! continuous state (a state of charge), with a final-state constraint.
+//!
+//! The backward pass stores, for every stage, mode and grid point, the cost-to-go `J` and a
+//! level set `L`: the least final-constraint violation still reachable (`L ≤ 0` means the final
+//! constraint can be met). `L` is continuous and finite, so it interpolates without the leak of a
+//! plain penalty: an infinite terminal cost spreads infeasibility to every neighbour of the
+//! boundary, and a large finite one drags the optimum off the constraint through interpolation.
+//! At each state the controls whose successor has `L ≤ 0` compete on cost; only when none has,
+//! the control that comes closest to feasibility wins (DynaProg's level-set option, after
+//! Sundström & Guzzella's DPM). The forward pass re-optimizes at the actual, off-grid state.
+
+use rayon::prelude::*;
+
+/// A uniform grid of the continuous state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    pub min: f64,
+    pub max: f64,
+    pub points: usize,
+}
+
+impl Grid {
+    /// Spacing between grid points.
+    pub fn spacing(&self) -> f64 {
+        (self.max - self.min) / (self.points - 1) as f64
+    }
+
+    /// The value of grid point `j`.
+    pub fn value(&self, j: usize) -> f64 {
+        self.min + j as f64 * self.spacing()
+    }
+
+    /// Linear interpolation of `values` (one per grid point) at `x`; `None` outside the grid.
+    #[inline]
+    pub fn interpolate(&self, values: &[f32], x: f64) -> Option<f64> {
+        let s = (x - self.min) / self.spacing();
+        if !(0.0..=(self.points - 1) as f64).contains(&s) {
+            return None;
+        }
+        let j = (s as usize).min(self.points - 2);
+        let f = s - j as f64;
+        Some(values[j] as f64 + f * (values[j + 1] as f64 - values[j] as f64))
+    }
+}
+
+/// A problem: `stages` steps, `modes` discrete modes, `controls` continuous control levels.
+pub trait Problem: Sync {
+    fn stages(&self) -> usize;
+    fn modes(&self) -> usize;
+    fn controls(&self) -> usize;
+    /// Modes reachable from `mode` at the start of a stage, with the cost of switching.
+    fn successors(&self, mode: usize) -> &[(usize, f64)];
+    /// With mode `mode` during stage `k` and control `u`, the next continuous state and the
+    /// stage cost from `x`; `None` if infeasible.
+    fn step(&self, k: usize, mode: usize, u: usize, x: f64) -> Option<(f64, f64)>;
+}
+
+/// The final constraint: the continuous state must end in `[lo, hi]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Target {
+    pub lo: f64,
+    pub hi: f64,
+}
+
+impl Target {
+    /// Violation of the constraint (≤ 0 when met).
+    pub fn violation(&self, x: f64) -> f64 {
+        (self.lo - x).max(x - self.hi)
+    }
+}
+
+/// True if a candidate (total cost, level) beats the incumbent: feasible beats infeasible,
+/// among feasible the cheaper wins, among infeasible the one closer to feasibility.
+#[inline]
+fn beats(candidate: (f64, f64), incumbent: Option<(f64, f64)>) -> bool {
+    let Some((bc, bl)) = incumbent else {
+        return true;
+    };
+    let (c, l) = candidate;
+    match (l <= 0.0, bl <= 0.0) {
+        (true, false) => true,
+        (false, true) => false,
+        (true, true) => c < bc,
+        (false, false) => l < bl,
+    }
+}
+
+/// Level set of states with no feasible control at all (finite, so it interpolates).
+const NO_CONTROL: f32 = 1e3;
+
+/// Cost-to-go and level set of every stage, mode and grid point.
+pub struct Solution {
+    pub grid: Grid,
+    /// `cost[k][m * points + j]`, stages 0..=N.
+    cost: Vec<Vec<f32>>,
+    level: Vec<Vec<f32>>,
+}
+
+/// One decision: the mode switched to, the control, the next state and the stage cost
+/// (switching cost included).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Decision {
+    pub mode: usize,
+    pub control: usize,
+    pub next: f64,
+    pub cost: f64,
+    /// The successor can still meet the final constraint.
+    pub feasible: bool,
+}
+
+impl Solution {
+    fn row(&self, k: usize, m: usize) -> (&[f32], &[f32]) {
+        let n = self.grid.points;
+        (
+            &self.cost[k][m * n..(m + 1) * n],
+            &self.level[k][m * n..(m + 1) * n],
+        )
+    }
+
+    /// Cost-to-go from stage `k` in mode `m` at `x` (interpolated), `None` outside the grid.
+    pub fn cost_to_go(&self, k: usize, m: usize, x: f64) -> Option<f64> {
+        self.grid.interpolate(self.row(k, m).0, x)
+    }
+
+    /// The level set at stage `k`, mode `m`, state `x`.
+    pub fn level(&self, k: usize, m: usize, x: f64) -> Option<f64> {
+        self.grid.interpolate(self.row(k, m).1, x)
+    }
+
+    /// The best decision at stage `k` from mode `m` and state `x` (any `x`, on the grid or not).
+    pub fn decide(&self, problem: &impl Problem, k: usize, m: usize, x: f64) -> Option<Decision> {
+        best_decision(problem, self, k, m, x).map(|(d, _)| d)
+    }
+
+    /// The optimal trajectory from (`m0`, `x0`): one decision per stage.
+    pub fn trajectory(&self, problem: &impl Problem, m0: usize, x0: f64) -> Vec<Decision> {
+        let mut out = Vec::with_capacity(problem.stages());
+        let (mut m, mut x) = (m0, x0);
+        for k in 0..problem.stages() {
+            let Some(d) = self.decide(problem, k, m, x) else {
+                break;
+            };
+            out.push(d);
+            m = d.mode;
+            x = d.next;
+        }
+        out
+    }
+}
+
+/// The best decision and its level set value, given stage `k + 1` of `solution`.
+fn best_decision(
+    problem: &impl Problem,
+    solution: &Solution,
+    k: usize,
+    m: usize,
+    x: f64,
+) -> Option<(Decision, f64)> {
+    let mut best: Option<(Decision, f64, f64)> = None; // decision, level, total cost
+    for &(m_next, switch) in problem.successors(m) {
+        let (cost_row, level_row) = solution.row(k + 1, m_next);
+        for u in 0..problem.controls() {
+            let Some((next, stage)) = problem.step(k, m_next, u, x) else {
+                continue;
+            };
+            let (Some(j), Some(l)) = (
+                solution.grid.interpolate(cost_row, next),
+                solution.grid.interpolate(level_row, next),
+            ) else {
+                continue;
+            };
+            let total = j + stage + switch;
+            if beats((total, l), best.map(|(_, bl, bc)| (bc, bl))) {
+                let d = Decision {
+                    mode: m_next,
+                    control: u,
+                    next,
+                    cost: stage + switch,
+                    feasible: l <= 0.0,
+                };
+                best = Some((d, l, total));
+            }
+        }
+    }
+    best.map(|(d, l, _)| (d, l))
+}
+
+/// The best control in mode `m_next` from `x`: (cost incl. cost-to-go, level, feasible).
+#[inline]
+fn best_control(
+    problem: &impl Problem,
+    cost_row: &[f32],
+    level_row: &[f32],
+    grid: &Grid,
+    k: usize,
+    m_next: usize,
+    x: f64,
+) -> Option<(f64, f64)> {
+    let mut best: Option<(f64, f64)> = None; // (total cost, level)
+    for u in 0..problem.controls() {
+        let Some((next, stage)) = problem.step(k, m_next, u, x) else {
+            continue;
+        };
+        let (Some(j), Some(l)) = (
+            grid.interpolate(cost_row, next),
+            grid.interpolate(level_row, next),
+        ) else {
+            continue;
+        };
+        if beats((j + stage, l), best) {
+            best = Some((j + stage, l));
+        }
+    }
+    best
+}
+
+/// The backward pass over all stages, in parallel over the grid. For each stage the best
+/// control is found once per next mode and grid point; the mode switch is then a cheap second
+/// minimization, since the stage does not depend on the mode it was entered from.
+pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
+    let (n, modes, stages) = (grid.points, problem.modes(), problem.stages());
+    let mut solution = Solution {
+        grid,
+        cost: vec![Vec::new(); stages + 1],
+        level: vec![Vec::new(); stages + 1],
+    };
+    solution.cost[stages] = vec![0.0; modes * n];
+    solution.level[stages] = (0..modes * n)
+        .map(|i| target.violation(grid.value(i % n)) as f32)
+        .collect();
+    for k in (0..stages).rev() {
+        let by_next: Vec<Option<(f64, f64)>> = (0..modes * n)
+            .into_par_iter()
+            .map(|i| {
+                let (m_next, j) = (i / n, i % n);
+                let (cost_row, level_row) = solution.row(k + 1, m_next);
+                best_control(
+                    problem,
+                    cost_row,
+                    level_row,
+                    &grid,
+                    k,
+                    m_next,
+                    grid.value(j),
+                )
+            })
+            .collect();
+        let mut cost = vec![0.0f32; modes * n];
+        let mut level = vec![NO_CONTROL; modes * n];
+        for m in 0..modes {
+            for j in 0..n {
+                let mut best: Option<(f64, f64)> = None;
+                for &(m_next, switch) in problem.successors(m) {
+                    let Some((c, l)) = by_next[m_next * n + j] else {
+                        continue;
+                    };
+                    if beats((c + switch, l), best) {
+                        best = Some((c + switch, l));
+                    }
+                }
+                if let Some((c, l)) = best {
+                    cost[m * n + j] = c as f32;
+                    level[m * n + j] = l as f32;
+                }
+            }
+        }
+        solution.cost[k] = cost;
+        solution.level[k] = level;
+    }
+    solution
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,218 @@
+use super::*;
+
+/// x' = x + u, cost x² + u², free end: the discrete Riccati recursion gives the optimum.
+struct Lq {
+    controls: Vec<f64>,
+    successors: Vec<(usize, f64)>,
+}
+
+impl Problem for Lq {
+    fn stages(&self) -> usize {
+        20
+    }
+    fn modes(&self) -> usize {
+        1
+    }
+    fn controls(&self) -> usize {
+        self.controls.len()
+    }
+    fn successors(&self, _: usize) -> &[(usize, f64)] {
+        &self.successors
+    }
+    fn step(&self, _: usize, _: usize, u: usize, x: f64) -> Option<(f64, f64)> {
+        let u = self.controls[u];
+        Some((x + u, x * x + u * u))
+    }
+}
+
+#[test]
+fn linear_quadratic_matches_riccati() {
+    let lq = Lq {
+        controls: (0..=240).map(|k| -1.0 + k as f64 * 0.005).collect(),
+        successors: vec![(0, 0.0)],
+    };
+    let grid = Grid {
+        min: -0.5,
+        max: 1.5,
+        points: 801,
+    };
+    let sol = solve(
+        &lq,
+        grid,
+        Target {
+            lo: -10.0,
+            hi: 10.0,
+        },
+    );
+    let mut p = 0.0;
+    for _ in 0..20 {
+        p = 1.0 + p - p * p / (1.0 + p);
+    }
+    let exact = p * 1.0 * 1.0;
+    let dp = sol.cost_to_go(0, 0, 1.0).unwrap();
+    assert!(
+        (dp - exact).abs() < 0.01 * exact,
+        "DP {dp} vs Riccati {exact}"
+    );
+    let traj = sol.trajectory(&lq, 0, 1.0);
+    let realized: f64 = traj.iter().map(|d| d.cost).sum();
+    assert!(
+        (realized - exact).abs() < 0.01 * exact,
+        "forward pass {realized} vs {exact}"
+    );
+}
+
+/// A graph: the modes are nodes, switching follows edges; x is 1 once the destination is reached.
+struct Graph {
+    edges: Vec<Vec<(usize, f64)>>,
+    destination: usize,
+}
+
+impl Problem for Graph {
+    fn stages(&self) -> usize {
+        6
+    }
+    fn modes(&self) -> usize {
+        self.edges.len()
+    }
+    fn controls(&self) -> usize {
+        1
+    }
+    fn successors(&self, m: usize) -> &[(usize, f64)] {
+        &self.edges[m]
+    }
+    fn step(&self, _: usize, m: usize, _: usize, x: f64) -> Option<(f64, f64)> {
+        Some((if m == self.destination { 1.0 } else { x }, 0.0))
+    }
+}
+
+#[test]
+fn shortest_path_on_a_small_graph() {
+    // 0→1 (4), 0→2 (1), 2→1 (2), 1→3 (1), 2→3 (5), 3→4 (3); staying put costs nothing.
+    let mut edges: Vec<Vec<(usize, f64)>> = (0..5).map(|m| vec![(m, 0.0)]).collect();
+    for (a, b, c) in [
+        (0, 1, 4.0),
+        (0, 2, 1.0),
+        (2, 1, 2.0),
+        (1, 3, 1.0),
+        (2, 3, 5.0),
+        (3, 4, 3.0),
+    ] {
+        edges[a].push((b, c));
+    }
+    let g = Graph {
+        edges,
+        destination: 4,
+    };
+    let sol = solve(
+        &g,
+        Grid {
+            min: 0.0,
+            max: 1.0,
+            points: 2,
+        },
+        Target { lo: 1.0, hi: 1.0 },
+    );
+    // 0 → 2 → 1 → 3 → 4 costs 1 + 2 + 1 + 3 = 7 (0 → 1 → 3 → 4 costs 8, 0 → 2 → 3 → 4 costs 9).
+    assert_eq!(sol.cost_to_go(0, 0, 0.0), Some(7.0));
+    let mut path: Vec<usize> = std::iter::once(0)
+        .chain(sol.trajectory(&g, 0, 0.0).iter().map(|d| d.mode))
+        .collect();
+    path.dedup(); // waiting is free, so the optimum may wait; the route is what counts
+    assert_eq!(path, [0, 2, 1, 3, 4]);
+    assert!(sol.level(0, 0, 0.0).unwrap() <= 0.0);
+}
+
+/// x' = x + 0.013·u + 0.004 with u ∈ {−1, 0, 1} and cost |u|: ten stages of drift must be
+/// cancelled to end within ±0.0015 of 0.5 — a band narrower than the grid spacing (0.01).
+struct Drift {
+    successors: Vec<(usize, f64)>,
+}
+
+impl Problem for Drift {
+    fn stages(&self) -> usize {
+        10
+    }
+    fn modes(&self) -> usize {
+        1
+    }
+    fn controls(&self) -> usize {
+        3
+    }
+    fn successors(&self, _: usize) -> &[(usize, f64)] {
+        &self.successors
+    }
+    fn step(&self, _: usize, _: usize, u: usize, x: f64) -> Option<(f64, f64)> {
+        let u = u as f64 - 1.0;
+        Some((x + 0.013 * u + 0.004, u.abs()))
+    }
+}
+
+#[test]
+fn the_level_set_meets_a_narrow_final_constraint_where_a_plain_penalty_fails() {
+    let problem = Drift {
+        successors: vec![(0, 0.0)],
+    };
+    let grid = Grid {
+        min: 0.3,
+        max: 0.7,
+        points: 41,
+    };
+    let target = Target {
+        lo: 0.4985,
+        hi: 0.5015,
+    };
+
+    // Naive: terminal cost 0 inside the band, infinite outside, interpolated like any cost.
+    let mut j: Vec<f64> = (0..grid.points)
+        .map(|i| {
+            if target.violation(grid.value(i)) <= 0.0 {
+                0.0
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    for k in (0..problem.stages()).rev() {
+        j = (0..grid.points)
+            .map(|i| {
+                (0..3)
+                    .filter_map(|u| {
+                        let (next, c) = problem.step(k, 0, u, grid.value(i))?;
+                        let s = (next - grid.min) / grid.spacing();
+                        if !(0.0..(grid.points - 1) as f64).contains(&s) {
+                            return None;
+                        }
+                        let (a, f) = (s as usize, s.fract());
+                        let v = j[a] + f * (j[a + 1] - j[a]);
+                        Some(if v.is_nan() { f64::INFINITY } else { v + c })
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+    }
+    assert!(
+        j[20].is_infinite(),
+        "the penalty leaks: every start looks infeasible ({})",
+        j[20]
+    );
+
+    // The level set on the same coarse grid meets the constraint.
+    let sol = solve(&problem, grid, target);
+    let traj = sol.trajectory(&problem, 0, 0.5);
+    let end = traj.last().unwrap().next;
+    assert!(target.violation(end) <= 1e-12, "ends at {end}");
+    // On a grid fine enough to resolve the 0.013 moves, it also finds the optimum: three
+    // downward corrections cancel ten stages of drift.
+    let fine = solve(
+        &problem,
+        Grid {
+            points: 4001,
+            ..grid
+        },
+        target,
+    );
+    let traj = fine.trajectory(&problem, 0, 0.5);
+    assert!(target.violation(traj.last().unwrap().next) <= 1e-12);
+    assert_eq!(traj.iter().map(|d| d.cost).sum::<f64>(), 3.0);
+}
