@@ -151,11 +151,11 @@ def test_a_bad_cycle_file_is_an_error_at_initialization(instance, tmp_path):
     assert fmu.logged("negative speed") and fmu.logged("bad.csv")
 
 
-def test_dp_policy_is_a_clear_error_until_it_exists(instance):
+def test_dp_policy_without_a_policy_file_is_a_clear_error(instance):
     fmu = instance("controller")
     fmu.slave.setupExperiment(startTime=0.0)
     fmu.set(strategy=3)
     fmu.slave.enterInitializationMode()
     with pytest.raises(FMICallException):
         fmu.slave.exitInitializationMode()
-    assert fmu.logged("dp_policy needs a dynamic-programming policy")
+    assert fmu.logged("strategy dp_policy needs a policy")

@@ -100,7 +100,7 @@ def test_an_fmpy_co_simulation_of_the_hybrid_agrees_with_the_master(tmp_path):
 
 def test_table1_prints_every_row_and_sane_figures(tmp_path):
     out = hevesim("table1", "--out", tmp_path, "--fmu-dir", FMU_DIR)
-    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "energy audit residual"]:
+    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "DP's own prediction", "energy audit residual"]:
         assert row in out, out
     t = json.loads((tmp_path / "table1.json").read_text())
     conv, rb = t["conventional"], t["rule_based"]
@@ -112,6 +112,10 @@ def test_table1_prints_every_row_and_sane_figures(tmp_path):
         assert s["miles"] == pytest.approx(7.45, rel=0.01)
         assert s["max_tracked_error_mph"] < 1.0
     assert (tmp_path / "fuds_rule_based.csv").stat().st_size > 100_000
+    dp, plan = t["dp"], t["dp_prediction"]
+    assert 6.0 < dp["mpg"] < 20.0 and abs(dp["audit"]["residual_fraction"]) < 5e-3
+    assert abs(plan["soc_end"] - 0.6) <= 1e-3 + 1e-9, "the DP's own plan is charge sustaining"
+    assert plan["mpg"] > rb["mpg"], "on its own model the optimum beats the rules"
 
 
 def test_launch_times_are_physically_sane(tmp_path):

@@ -188,6 +188,16 @@ impl Battery {
         self.params.modules as f64
     }
 
+    /// The same pack at rest at another SOC, for quasi-static evaluations.
+    pub fn with_soc(&self, soc: f64) -> Battery {
+        Battery {
+            soc: soc.clamp(0.0, 1.0),
+            v_polarization: 0.0,
+            v_incipient: 0.0,
+            ..self.clone()
+        }
+    }
+
     /// State of charge (fraction).
     pub fn soc(&self) -> f64 {
         self.soc

@@ -66,6 +66,7 @@ pub struct ControllerFmu {
     driver_mode: i32,
     ratio_set: i32,
     cycle: String,
+    dp_policy_file: String,
     m: Measurements,
     controller: Option<Controller>,
     cycle_duration: f64,
@@ -156,6 +157,9 @@ impl FmuModel for ControllerFmu {
             d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
                 .parameter("udds")
                 .rw(|m| &m.cycle, |m, v| m.cycle = v.to_owned()),
+            d.string("dp_policy_file", "Policy file written by `hevesim dp --policy`, for strategy dp_policy")
+                .parameter("")
+                .rw(|m| &m.dp_policy_file, |m, v| m.dp_policy_file = v.to_owned()),
             d.enumeration("ratio_set", "Gear ratios the shift schedule reads input speed with (as the driveline's)", RATIO_SETS)
                 .parameter(1)
                 .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
@@ -205,6 +209,7 @@ impl FmuModel for ControllerFmu {
             driver_mode: 1,
             ratio_set: 1,
             cycle: String::new(),
+            dp_policy_file: String::new(),
             m: Measurements::default(),
             controller: None,
             cycle_duration: 0.0,
@@ -229,6 +234,13 @@ impl FmuModel for ControllerFmu {
             _ => Strategy::Conventional,
         };
         self.params.external_driver = self.driver_mode == 2;
+        self.params.dp_policy = if self.strategy == 3 && !self.dp_policy_file.is_empty() {
+            Some(std::sync::Arc::new(crate::policy::DpPolicy::read(
+                std::path::Path::new(&self.dp_policy_file),
+            )?))
+        } else {
+            None
+        };
         self.params.ratios = if self.ratio_set == 2 {
             RatioSet::Hybrid
         } else {

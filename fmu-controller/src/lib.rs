@@ -6,6 +6,7 @@ mod cycle;
 mod driver;
 mod fmu;
 mod model;
+mod policy;
 mod rule_based;
 mod shift;
 pub mod thresholds;
@@ -14,6 +15,7 @@ pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
 pub use driver::{Driver, DriverCommand, DriverParams};
 pub use fmu::ControllerFmu;
 pub use model::{Clip, Commands, Controller, ControllerParams, Measurements, Strategy};
+pub use policy::{DpPolicy, PolicyCommand};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 pub use shift::{ShiftSchedule, Shifter};
 

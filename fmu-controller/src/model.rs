@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 pub enum Strategy {
     Conventional = 1,
     RuleBased = 2,
-    /// Reserved for the dynamic-programming policy (not available yet).
+    /// A dynamic-programming policy table (from `hevesim dp`), replayed in closed loop.
     DpPolicy = 3,
 }
 
@@ -46,6 +46,8 @@ pub struct ControllerParams {
     pub external_driver: bool,
     /// Engine idle speed: a started engine delivers once it turns at 90 % of it [rad/s].
     pub idle_speed: f64,
+    /// The policy the dp_policy strategy replays.
+    pub dp_policy: Option<std::sync::Arc<crate::policy::DpPolicy>>,
 }
 
 impl Default for ControllerParams {
@@ -62,6 +64,7 @@ impl Default for ControllerParams {
             min_conversion_speed: 10.0,
             external_driver: false,
             idle_speed: 800.0 * std::f64::consts::PI / 30.0,
+            dp_policy: None,
         }
     }
 }
@@ -124,6 +127,9 @@ pub struct Controller {
     charge_flag: ChargeFlag,
     engine_on_since: Option<f64>,
     launched: bool,
+    /// The gear the DP policy is in (its state, kept while the engine is off) and its engine state.
+    dp_gear: u8,
+    dp_engine_on: bool,
 }
 
 fn clip(value: f64, lower: f64, upper: f64) -> (f64, Clip) {
@@ -144,8 +150,8 @@ impl Controller {
         schedule: ShiftSchedule,
         cycle: DriveCycle,
     ) -> Result<Self, String> {
-        if params.strategy == Strategy::DpPolicy {
-            return Err("strategy dp_policy needs a dynamic-programming policy table, which this version does not provide yet; use conventional or rule_based".into());
+        if params.strategy == Strategy::DpPolicy && params.dp_policy.is_none() {
+            return Err("strategy dp_policy needs a policy: set dp_policy_file to a file written by `hevesim dp --policy`".into());
         }
         let t = &params.thresholds;
         let ordered = t.soc_min < t.soc_max && t.p_e_on < t.p_m_a && t.p_m_min <= 0.0;
@@ -160,6 +166,8 @@ impl Controller {
             charge_flag: ChargeFlag(false),
             engine_on_since: None,
             launched: false,
+            dp_gear: 1,
+            dp_engine_on: false,
         })
     }
 
@@ -229,6 +237,7 @@ impl Controller {
         let wheel_brake = brake_force * self.params.wheel_radius;
         match self.params.strategy {
             Strategy::RuleBased => self.rule_based(t, m, driver, gear, wheel_brake),
+            Strategy::DpPolicy => self.dp_policy(t, m, driver, wheel_brake),
             _ => self.conventional(m, driver, gear, wheel_brake),
         }
     }
@@ -278,6 +287,26 @@ impl Controller {
         }
     }
 
+    /// The power request from the driver: pedal × (P_e_max + P_m_max), or the brake's wheel
+    /// torque as a negative power; and the motor's power window now.
+    fn request(
+        &self,
+        m: &Measurements,
+        driver: DriverCommand,
+        wheel_brake: f64,
+    ) -> (f64, f64, f64) {
+        let th = &self.params.thresholds;
+        let p_req = if driver.brake > 0.0 {
+            -wheel_brake * self.wheel_speed(m)
+        } else {
+            driver.pedal * (th.p_e_max + th.p_m_max)
+        };
+        let w_m = m.motor_speed.max(self.params.min_conversion_speed);
+        let p_m_max = th.p_m_max.min(m.motor_max_torque * w_m);
+        let p_m_min = th.p_m_min.max(m.motor_min_torque * m.motor_speed.max(0.0));
+        (p_req, p_m_max, p_m_min)
+    }
+
     fn rule_based(
         &mut self,
         t: f64,
@@ -286,34 +315,103 @@ impl Controller {
         gear: u8,
         wheel_brake: f64,
     ) -> Commands {
-        let p = &self.params;
-        let th = &p.thresholds;
-        let w_min = p.min_conversion_speed;
-        let p_req = if driver.brake > 0.0 {
-            -wheel_brake * self.wheel_speed(m)
-        } else {
-            driver.pedal * (th.p_e_max + th.p_m_max)
-        };
-        let charging = self.charge_flag.update(m.soc, th);
-        let w_m = m.motor_speed.max(w_min);
-        let p_m_max = th.p_m_max.min(m.motor_max_torque * w_m);
-        let p_m_min = th.p_m_min.max(m.motor_min_torque * m.motor_speed.max(0.0));
-        let s = split(p_req, charging, th, p_m_max, p_m_min);
-
+        let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
+        let charging = self.charge_flag.update(m.soc, &self.params.thresholds);
+        let s = split(p_req, charging, &self.params.thresholds, p_m_max, p_m_min);
         // The engine runs while the rules give it power, and at least engine_min_on_time once started.
         let wanted = s.p_e > 0.0;
         let on = match self.engine_on_since {
-            Some(since) if !wanted && t - since >= p.engine_min_on_time => None,
+            Some(since) if !wanted && t - since >= self.params.engine_min_on_time => None,
             Some(since) => Some(since),
             None if wanted => Some(t),
             None => None,
         };
         self.engine_on_since = on;
         let engine_on = on.is_some();
+        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
+        let mut c = self.actuate(
+            m,
+            driver,
+            s,
+            engine_on,
+            s.p_e / w_e,
+            gear,
+            p_m_max,
+            wheel_brake,
+        );
+        c.charge_flag = charging;
+        c
+    }
 
+    /// The dynamic-programming policy in closed loop: engine torque, on/off and gear from the
+    /// policy at the actual time, SOC and gear; the motor supplies the rest of the driver's
+    /// request; braking as in the rule table (the paper: both strategies brake alike).
+    fn dp_policy(
+        &mut self,
+        t: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        wheel_brake: f64,
+    ) -> Commands {
+        let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
+        let policy = self
+            .params
+            .dp_policy
+            .clone()
+            .expect("checked when the controller was built");
+        let cmd = policy.command(t, self.dp_gear, self.dp_engine_on, m.soc);
+        self.dp_gear = cmd.gear;
+        self.dp_engine_on = cmd.engine_on;
+        let s = if p_req < 0.0 || !cmd.engine_on {
+            split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
+        } else {
+            let p_e = cmd.engine_torque * m.engine_speed;
+            Split {
+                p_req,
+                p_tot: p_req,
+                p_e,
+                p_m: p_req - p_e,
+                p_b: 0.0,
+                mode: Mode::Normal,
+                row: Row::Coast,
+            }
+        };
+        let engine_on = cmd.engine_on && p_req >= 0.0;
+        let s = if engine_on {
+            s
+        } else {
+            Split { p_e: 0.0, ..s }
+        };
+        self.actuate(
+            m,
+            driver,
+            s,
+            engine_on,
+            cmd.engine_torque,
+            cmd.gear,
+            p_m_max,
+            wheel_brake,
+        )
+    }
+
+    /// Turns a power split into actuator commands: the engine's torque, the motor's torque from
+    /// its power through the shaft speed, the friction brake's share, all within the limits.
+    #[allow(clippy::too_many_arguments)]
+    fn actuate(
+        &self,
+        m: &Measurements,
+        driver: DriverCommand,
+        s: Split,
+        engine_on: bool,
+        engine_torque: f64,
+        gear: u8,
+        p_m_max: f64,
+        wheel_brake: f64,
+    ) -> Commands {
+        let w_min = self.params.min_conversion_speed;
         // A started engine delivers only once it runs at idle and its gear is in; until then the
         // motor covers the request within its limit (the paper's launch: motor first, engine soon).
-        let engine_ready = m.engine_speed >= 0.9 * p.idle_speed && m.gear > 0;
+        let engine_ready = m.engine_speed >= 0.9 * self.params.idle_speed && m.gear > 0;
         let s = if engine_on && !engine_ready && s.p_req > 0.0 {
             Split {
                 p_m: s.p_req.min(p_m_max),
@@ -322,16 +420,16 @@ impl Controller {
         } else {
             s
         };
-        let w_e = m.engine_speed.max(w_min);
         let (engine_torque, engine_clip) = if engine_on {
             clip(
-                s.p_e / w_e,
+                engine_torque,
                 m.engine_closed_throttle_torque,
                 m.engine_max_torque,
             )
         } else {
             (m.engine_closed_throttle_torque, Clip::None)
         };
+        let w_m = m.motor_speed.max(w_min);
         let (motor_torque, motor_clip) = clip(s.p_m / w_m, m.motor_min_torque, m.motor_max_torque);
         let brake_torque = -s.p_b / self.wheel_speed(m).max(w_min / 10.0);
         let brake_torque = if s.row == Row::C2 || s.row == Row::C1 {
@@ -353,7 +451,7 @@ impl Controller {
             brake_torque,
             split: s,
             driver,
-            charge_flag: charging,
+            charge_flag: false,
             engine_clip,
             motor_clip,
         }

@@ -13,7 +13,8 @@ const DEFAULT_COAST: &str = "torque_converter_jdm_coast.csv";
 
 /// The converter capacity scale: stall K = 0.535 × 15.12 = 8.09 rad/s/√(N·m), so the 7.3 L stalls
 /// near 2000 rpm at full load (docs/assumptions.md).
-const K_SCALE: f64 = 0.535;
+pub const CONVERTER_K_SCALE: f64 = 0.535;
+const K_SCALE: f64 = CONVERTER_K_SCALE;
 
 const RATIO_SETS: Enumeration = Enumeration {
     type_name: "RatioSet",

@@ -9,7 +9,7 @@ mod gearbox;
 mod model;
 mod torque_converter;
 
-pub use fmu::DrivelineFmu;
+pub use fmu::{DrivelineFmu, CONVERTER_K_SCALE};
 pub use gearbox::{GearboxParams, RatioSet};
 pub use model::{Driveline, DrivelineInputs, DrivelineParams, Losses, Shift};
 pub use torque_converter::TorqueConverter;

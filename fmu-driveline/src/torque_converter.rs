@@ -69,6 +69,26 @@ impl TorqueConverter {
         (t_pump, self.torque_ratio.eval(sr) * t_pump)
     }
 
+    /// The pump speed at which the converter carries `pump_torque` (> 0, drive) with the turbine
+    /// at `turbine` ≥ 0 [rad/s], by bisection on the monotonic drive characteristic; `None` if it
+    /// would exceed `max_pump`. For quasi-static models (dynamic programming).
+    pub fn pump_speed(&self, turbine: f64, pump_torque: f64, max_pump: f64) -> Option<f64> {
+        let carried = |w: f64| self.torques(w, turbine).0;
+        if pump_torque <= 0.0 || carried(max_pump) < pump_torque {
+            return None;
+        }
+        let (mut lo, mut hi) = (turbine.max(STOPPED), max_pump);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if carried(mid) < pump_torque {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        Some(hi)
+    }
+
     /// Stall capacity K = ω_p/√T_p at SR = 0 [rad/s/√(N·m)].
     pub fn stall_k(&self) -> f64 {
         1.0 / self.capacity.eval(0.0).sqrt()

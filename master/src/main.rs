@@ -108,6 +108,20 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
+    /// Dynamic-programming power management over FUDS on the simplified hybrid model.
+    Dp {
+        #[arg(long, default_value_t = 1001)]
+        soc_points: usize,
+        #[arg(long, default_value_t = 41)]
+        torque_levels: usize,
+        #[arg(long, default_value_t = 0.6)]
+        soc0: f64,
+        /// Write the policy table (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`).
+        #[arg(long)]
+        policy: Option<PathBuf>,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
     /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
     PackSsp {
         #[arg(long, value_enum)]
@@ -198,6 +212,18 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(path) = json {
                 report::write_atomically(&path, serde_json::to_string_pretty(&s)?.as_bytes())?;
             }
+            Ok(())
+        }
+        Command::Dp {
+            soc_points,
+            torque_levels,
+            soc0,
+            policy,
+            fmu_dir,
+        } => {
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let (r, _) = report::dp(&dir, soc0, soc_points, torque_levels, policy.as_deref())?;
+            println!("{}", serde_json::to_string_pretty(&r)?);
             Ok(())
         }
         Command::Accel { step, fmu_dir } => {

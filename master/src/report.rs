@@ -96,6 +96,29 @@ fn spec(
     }
 }
 
+/// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
+/// resources), optionally writing the policy; returns its summary and SOC trajectory.
+pub fn dp(
+    dir: &Path,
+    soc0: f64,
+    soc_points: usize,
+    levels: usize,
+    policy: Option<&Path>,
+) -> Result<(master::optimal::DpResult, Vec<f64>)> {
+    let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
+    let cycles = tempfile::tempdir()?;
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(dir.join("controller.fmu"))?)?;
+    let mut entry = zip.by_name("resources/cycle_udds_1hz.csv")?;
+    std::io::copy(
+        &mut entry,
+        &mut std::fs::File::create(cycles.path().join("cycle_udds_1hz.csv"))?,
+    )?;
+    let cycle =
+        fmu_controller::DriveCycle::load("udds", cycles.path()).map_err(anyhow::Error::msg)?;
+    master::optimal::solve(&model, &cycle, soc0, soc_points, levels, policy)
+        .map_err(anyhow::Error::msg)
+}
+
 pub fn accel(dir: &Path, step: f64) -> Result<()> {
     println!(
         "{:<14} {:>16} {:>16}",
@@ -146,70 +169,75 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
         Some(out.join("fuds_rule_based.csv")),
     );
     let (rb_first, rb, runs) = truck::charge_sustaining(&rb_spec, CS_TOLERANCE, 8)?;
-    let gain = |s: &Summary| 100.0 * (s.mpg / conv.mpg - 1.0);
-    println!("Table 1 — FUDS fuel economy (paper values in brackets)");
-    println!(
-        "{:<34} {:>18} {:>18} {:>10}",
-        "", "conventional", "rule-based", "DP"
+    let policy = out.join("dp_policy.bin");
+    let (dp_prediction, dp_socs) = dp(dir, 0.6, 1001, 41, Some(&policy))?;
+    let mut dp_spec = spec(
+        dir,
+        Truck::Hybrid,
+        Strategy::Dp,
+        "udds",
+        step,
+        Some(out.join("fuds_dp.csv")),
     );
-    let row = |label: &str, c: String, r: String, d: String| {
-        println!("{label:<34} {c:>18} {r:>18} {d:>10}")
+    dp_spec.overrides = vec![format!("controller.dp_policy_file={}", policy.display())];
+    let dpr = truck::run(&dp_spec)?;
+    let gain = |s: &Summary| 100.0 * (s.mpg / conv.mpg - 1.0);
+    let sustained = |s: &Summary| {
+        if (s.soc_end - s.soc_start).abs() < CS_TOLERANCE {
+            "yes"
+        } else {
+            "no"
+        }
     };
+
+    println!("Table 1 — FUDS fuel economy (paper values in brackets)");
+    let row = |label: &str, c: String, r: String, d: String| {
+        println!("{label:<34} {c:>18} {r:>20} {d:>20}")
+    };
+    row("", "conventional".into(), "rule-based".into(), "DP".into());
     row(
         "MPG",
         format!("{:.2} [{:.2}]", conv.mpg, PAPER_CONVENTIONAL.0),
         format!("{:.2} [{:.2}]", rb.mpg, PAPER_RULE_BASED.0),
-        format!("[{:.2}]", PAPER_DP.0),
+        format!("{:.2} [{:.2}]", dpr.mpg, PAPER_DP.0),
     );
     row(
         "fuel [gal]",
         format!("{:.4} [{:.4}]", conv.fuel_gal, PAPER_CONVENTIONAL.1),
         format!("{:.4} [{:.4}]", rb.fuel_gal, PAPER_RULE_BASED.1),
-        format!("[{:.4}]", PAPER_DP.1),
+        format!("{:.4} [{:.4}]", dpr.fuel_gal, PAPER_DP.1),
     );
     row(
         "gain over conventional [%]",
         "—".into(),
         format!("{:+.1} [+21.8]", gain(&rb)),
-        "[+33.3]".into(),
+        format!("{:+.1} [+33.3]", gain(&dpr)),
     );
     row(
         "miles driven / in the trace",
         format!("{:.3} / {:.3}", conv.miles, conv.cycle_miles),
         format!("{:.3} / {:.3}", rb.miles, rb.cycle_miles),
-        "[7.28]".into(),
+        format!("{:.3} / {:.3}", dpr.miles, dpr.cycle_miles),
     );
+    let err = |s: &Summary| {
+        format!(
+            "{:.2} / {:.2}",
+            s.max_speed_error_mph, s.rms_speed_error_mph
+        )
+    };
     row(
         "max / RMS speed error [mph]",
-        format!(
-            "{:.2} / {:.2}",
-            conv.max_speed_error_mph, conv.rms_speed_error_mph
-        ),
-        format!(
-            "{:.2} / {:.2}",
-            rb.max_speed_error_mph, rb.rms_speed_error_mph
-        ),
-        "".into(),
+        err(&conv),
+        err(&rb),
+        err(&dpr),
     );
+    let soc = |s: &Summary| format!("{:.4} -> {:.4}", s.soc_start, s.soc_end);
+    row("SOC start -> end", "—".into(), soc(&rb), soc(&dpr));
     row(
-        "SOC start -> end",
+        "charge sustaining (|dSOC| < 0.001)",
         "—".into(),
-        format!("{:.4} -> {:.4}", rb.soc_start, rb.soc_end),
-        "".into(),
-    );
-    row(
-        "charge sustaining",
-        "—".into(),
-        format!(
-            "{} ({} runs)",
-            if (rb.soc_end - rb.soc_start).abs() < CS_TOLERANCE {
-                "yes"
-            } else {
-                "no"
-            },
-            runs
-        ),
-        "".into(),
+        format!("{} ({runs} runs)", sustained(&rb)),
+        sustained(&dpr).into(),
     );
     row(
         "first run from SOC 0.6: MPG",
@@ -217,19 +245,31 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
         format!("{:.2} (end {:.4})", rb_first.mpg, rb_first.soc_end),
         "".into(),
     );
+    let dp_end = dp_socs.last().copied().unwrap_or(0.6);
+    row(
+        "DP's own prediction (simplified model)",
+        "".into(),
+        "".into(),
+        format!("{:.2} MPG, end {dp_end:.4}", dp_prediction.mpg),
+    );
+    let audit = |s: &Summary| format!("{:.3}", 100.0 * s.audit.residual_fraction);
     row(
         "energy audit residual [% fuel]",
-        format!("{:.3}", 100.0 * conv.audit.residual_fraction),
-        format!("{:.3}", 100.0 * rb.audit.residual_fraction),
-        "".into(),
+        audit(&conv),
+        audit(&rb),
+        audit(&dpr),
     );
     row(
         "wall time [s]",
         format!("{:.2}", conv.wall_seconds),
-        format!("{:.2}", rb.wall_seconds),
-        "".into(),
+        format!("{:.2} per run", rb.wall_seconds),
+        format!(
+            "{:.2} + DP {:.2}",
+            dpr.wall_seconds, dp_prediction.solve_seconds
+        ),
     );
-    println!("DP: not computed in this version (the dynamic-programming issue adds it).");
+    println!("DP: solved on the simplified model (1001 SOC points x 4 gears x 41 torque levels), replayed in closed loop through the six FMUs.");
+
     let json = serde_json::json!({
         "paper": {"conventional": {"mpg": PAPER_CONVENTIONAL.0, "gal": PAPER_CONVENTIONAL.1},
                   "rule_based": {"mpg": PAPER_RULE_BASED.0, "gal": PAPER_RULE_BASED.1},
@@ -239,6 +279,9 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
         "rule_based_first_run": rb_first,
         "charge_sustaining_runs": runs,
         "gain_percent": gain(&rb),
+        "dp": dpr,
+        "dp_prediction": dp_prediction,
+        "dp_gain_percent": gain(&dpr),
     });
     let path = out.join("table1.json");
     write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;

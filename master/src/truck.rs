@@ -25,6 +25,8 @@ pub enum Truck {
 pub enum Strategy {
     Conventional,
     RuleBased,
+    /// Replays a dynamic-programming policy (controller.dp_policy_file).
+    Dp,
 }
 
 impl Strategy {
@@ -32,6 +34,7 @@ impl Strategy {
         match self {
             Strategy::Conventional => "conventional",
             Strategy::RuleBased => "rule_based",
+            Strategy::Dp => "dp_policy",
         }
     }
 }

@@ -1,0 +1,97 @@
+//! A dynamic-programming policy as the controller replays it: for every stage, gear and SOC
+//! grid point, the engine brake torque (0 = engine off) and the gear to be in.
+
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// u*(stage, gear, engine state, SOC) on a uniform SOC grid.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DpPolicy {
+    /// Stage length [s].
+    pub dt: f64,
+    pub soc_min: f64,
+    pub soc_max: f64,
+    pub soc_points: usize,
+    pub stages: usize,
+    /// Engine brake torque [N·m] at `[(stage * 8 + 2 * gear_index + engine_on) * soc_points + j]`;
+    /// 0 = engine off.
+    pub engine_torque: Vec<f32>,
+    /// Gear (1–4) to be in, same layout.
+    pub gear: Vec<u8>,
+}
+
+/// What the policy says at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PolicyCommand {
+    pub engine_on: bool,
+    pub engine_torque: f64,
+    pub gear: u8,
+}
+
+/// Tag and version at the start of a policy file.
+const TAG: &[u8] = b"hevesim-dp-policy-1\0";
+
+impl DpPolicy {
+    /// Writes the policy (tag + postcard).
+    pub fn write(&self, path: &Path) -> Result<(), String> {
+        let mut bytes = TAG.to_vec();
+        bytes = postcard::to_extend(self, bytes)
+            .map_err(|e| format!("cannot encode the policy: {e}"))?;
+        std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+    }
+
+    /// Reads and checks a policy file.
+    pub fn read(path: &Path) -> Result<DpPolicy, String> {
+        let bytes =
+            std::fs::read(path).map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
+        let body = bytes
+            .strip_prefix(TAG)
+            .ok_or_else(|| format!("dp_policy_file {}: not a hevesim DP policy", path.display()))?;
+        let p: DpPolicy = postcard::from_bytes(body)
+            .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
+        let n = p.stages * 8 * p.soc_points;
+        if p.soc_points < 2
+            || p.engine_torque.len() != n
+            || p.gear.len() != n
+            || p.soc_min.is_nan()
+            || p.soc_min >= p.soc_max
+            || p.dt.is_nan()
+            || p.dt <= 0.0
+        {
+            return Err(format!(
+                "dp_policy_file {}: inconsistent sizes",
+                path.display()
+            ));
+        }
+        Ok(p)
+    }
+
+    /// The decision at time `t` in `gear` (1–4) with the engine `on` at `soc`: engine torque
+    /// interpolated linearly in SOC, the discrete parts (on/off, gear) from the nearest point.
+    pub fn command(&self, t: f64, gear: u8, on: bool, soc: f64) -> PolicyCommand {
+        let k = ((t / self.dt) as usize).min(self.stages - 1);
+        let g = 2 * (gear.clamp(1, 4) as usize - 1) + on as usize;
+        let s = ((soc - self.soc_min) / (self.soc_max - self.soc_min)
+            * (self.soc_points - 1) as f64)
+            .clamp(0.0, (self.soc_points - 1) as f64);
+        let j = (s as usize).min(self.soc_points - 2);
+        let f = s - j as f64;
+        let base = (k * 8 + g) * self.soc_points;
+        let nearest = base + j + (f >= 0.5) as usize;
+        let on = self.engine_torque[nearest] > 0.0;
+        let (a, b) = (
+            self.engine_torque[base + j] as f64,
+            self.engine_torque[base + j + 1] as f64,
+        );
+        let torque = if on {
+            a.max(0.0) + f * (b.max(0.0) - a.max(0.0))
+        } else {
+            0.0
+        };
+        PolicyCommand {
+            engine_on: on,
+            engine_torque: torque.max(if on { 1.0 } else { 0.0 }),
+            gear: self.gear[nearest],
+        }
+    }
+}
