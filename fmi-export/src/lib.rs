@@ -24,6 +24,18 @@ pub use model::{FmuModel, ModelInfo, StepError};
 pub use state::State;
 pub use variables::{Declare, Enumeration, Variable};
 
+/// Where a data-file parameter points: a file of that name in the FMU's resources folder if
+/// there is one, else the value taken as a path. The one convention every FMU's table
+/// parameters follow.
+pub fn resource_path(resources: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let in_resources = resources.join(name);
+    if in_resources.is_file() {
+        in_resources
+    } else {
+        std::path::PathBuf::from(name)
+    }
+}
+
 /// The model description of `M` as XML, with its GUID: what the packager writes to the FMU.
 pub fn model_description_xml<M: FmuModel>() -> Result<String, String> {
     Catalog::<M>::get()?

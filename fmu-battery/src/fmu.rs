@@ -41,12 +41,7 @@ pub struct BatteryFmu {
 impl BatteryFmu {
     /// The module maps named by `module_table`: a file in the resources folder, or a path.
     fn load_maps(&self) -> Result<ModuleMaps, String> {
-        let in_resources = self.resources.join(&self.module_table);
-        let path = if in_resources.is_file() {
-            in_resources
-        } else {
-            PathBuf::from(&self.module_table)
-        };
+        let path = fmi_export::resource_path(&self.resources, &self.module_table);
         ModuleMaps::read(&path).map_err(|e| format!("module_table: {e}"))
     }
 

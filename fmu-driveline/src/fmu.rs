@@ -62,15 +62,6 @@ pub struct DrivelineFmu {
 }
 
 impl DrivelineFmu {
-    fn resolve(&self, name: &str) -> PathBuf {
-        let in_resources = self.resources.join(name);
-        if in_resources.is_file() {
-            in_resources
-        } else {
-            PathBuf::from(name)
-        }
-    }
-
     fn inputs(&self) -> DrivelineInputs {
         DrivelineInputs {
             gear_command: self.gear_command.clamp(0, 4) as u8,
@@ -286,8 +277,8 @@ impl FmuModel for DrivelineFmu {
 
     fn initialize(&mut self, _start_time: f64, _log: &LogSink) -> Result<(), String> {
         let tc = TorqueConverter::read(
-            &self.resolve(&self.converter_drive_table),
-            &self.resolve(&self.converter_coast_table),
+            &fmi_export::resource_path(&self.resources, &self.converter_drive_table),
+            &fmi_export::resource_path(&self.resources, &self.converter_coast_table),
             self.converter_k_scale,
         )
         .map_err(|e| e.to_string())?;

@@ -55,15 +55,6 @@ pub struct EngineFmu {
 }
 
 impl EngineFmu {
-    fn resolve(&self, name: &str) -> PathBuf {
-        let in_resources = self.resources.join(name);
-        if in_resources.is_file() {
-            in_resources
-        } else {
-            PathBuf::from(name)
-        }
-    }
-
     fn update_outputs(&mut self) {
         let Some(e) = &self.engine else { return };
         let s = e.state();
@@ -236,8 +227,8 @@ impl FmuModel for EngineFmu {
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         let data = MapData::read(
-            &self.resolve(&self.fuel_map_table),
-            &self.resolve(&self.torque_curve_table),
+            &fmi_export::resource_path(&self.resources, &self.fuel_map_table),
+            &fmi_export::resource_path(&self.resources, &self.torque_curve_table),
             self.map_cylinders as u32,
         )
         .map_err(|e| e.to_string())?;

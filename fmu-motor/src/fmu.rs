@@ -45,15 +45,6 @@ pub struct MotorFmu {
 
 impl MotorFmu {
     /// A file in the resources folder, or a path.
-    fn resolve(&self, name: &str) -> PathBuf {
-        let in_resources = self.resources.join(name);
-        if in_resources.is_file() {
-            in_resources
-        } else {
-            PathBuf::from(name)
-        }
-    }
-
     fn update_outputs(&mut self, limits: TorqueLimits) {
         let Some(m) = &self.motor else { return };
         let (t, w) = (m.torque(), self.u.speed);
@@ -200,8 +191,8 @@ impl FmuModel for MotorFmu {
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         if self.efficiency_table != DEFAULT_EFFICIENCY || self.limits_table != DEFAULT_LIMITS {
             self.maps = MotorMaps::read(
-                &self.resolve(&self.efficiency_table),
-                &self.resolve(&self.limits_table),
+                &fmi_export::resource_path(&self.resources, &self.efficiency_table),
+                &fmi_export::resource_path(&self.resources, &self.limits_table),
             )
             .map_err(|e| e.to_string())?;
             log.event(|| {

@@ -163,6 +163,18 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
     }
 }
 
+/// The driveline's loss outputs, summed in the energy audit.
+const DRIVELINE_LOSSES: [&str; 8] = [
+    "driveline.converter_loss_power",
+    "driveline.gear_loss_power",
+    "driveline.churning_loss_power",
+    "driveline.charging_pump_loss_power",
+    "driveline.coupling_loss_power",
+    "driveline.differential_loss_power",
+    "driveline.axle_churning_loss_power",
+    "driveline.damping_loss_power",
+];
+
 /// Energy over a run [J], each term integrated from the FMUs' power outputs.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Audit {
@@ -324,18 +336,11 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         "driveline.engine_power",
         "driveline.motor_power",
         "driveline.axle_power",
-        "driveline.converter_loss_power",
-        "driveline.gear_loss_power",
-        "driveline.churning_loss_power",
-        "driveline.charging_pump_loss_power",
-        "driveline.coupling_loss_power",
-        "driveline.differential_loss_power",
-        "driveline.axle_churning_loss_power",
-        "driveline.damping_loss_power",
         "driveline.shift_loss_energy",
         "driveline.stored_energy",
         "driveline.gear",
     ];
+    names.extend(DRIVELINE_LOSSES);
     if hybrid {
         names.extend([
             "motor.electrical_power",
@@ -368,16 +373,6 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         &format!("{:?} {:?} {}", spec.truck, spec.strategy, spec.cycle),
     );
 
-    let loss_names = [
-        "driveline.converter_loss_power",
-        "driveline.gear_loss_power",
-        "driveline.churning_loss_power",
-        "driveline.charging_pump_loss_power",
-        "driveline.coupling_loss_power",
-        "driveline.differential_loss_power",
-        "driveline.axle_churning_loss_power",
-        "driveline.damping_loss_power",
-    ];
     let powers = |sim: &Simulation| -> [f64; 12] {
         let g = |n| p.get(sim, n);
         let (motor_e, motor_m, batt_chem, batt_l) = if hybrid {
@@ -391,7 +386,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             (0.0, 0.0, 0.0, 0.0)
         };
         [
-            loss_names.iter().map(|n| g(n)).sum(),
+            DRIVELINE_LOSSES.iter().map(|n| g(n)).sum(),
             motor_e - motor_m,
             batt_chem,
             batt_l,
