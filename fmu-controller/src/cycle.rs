@@ -14,6 +14,30 @@ pub struct Launch {
     pub start: f64,
     /// Speed at which the test ends and the pedal is released [m/s].
     pub target: f64,
+    /// End of the run, long enough for the slower truck to reach the target [s].
+    pub end: f64,
+}
+
+impl Launch {
+    /// The paper's launch tests by cycle name: `accel_0_60` (standstill 2 s, then full pedal to
+    /// 60 mph) and `accel_30_50` (30 mph for 40 s, then full pedal to 50 mph).
+    pub fn builtin(name: &str) -> Option<Launch> {
+        match name {
+            "accel_0_60" => Some(Launch {
+                hold_speed: 0.0,
+                start: 2.0,
+                target: 60.0 * MPH,
+                end: 60.0,
+            }),
+            "accel_30_50" => Some(Launch {
+                hold_speed: 30.0 * MPH,
+                start: 40.0,
+                target: 50.0 * MPH,
+                end: 80.0,
+            }),
+            _ => None,
+        }
+    }
 }
 
 /// What the driver follows.
@@ -59,20 +83,16 @@ impl DriveCycle {
     /// A built-in cycle by name (see [`BUILT_IN`]), or a user CSV by path with columns
     /// `time_s` and `speed_m_s` (or `speed_mph`).
     pub fn load(name_or_path: &str, resources: &Path) -> Result<Self, String> {
-        let launch = |name: &str, hold: f64, start: f64, target: f64, duration: f64| DriveCycle {
-            name: name.into(),
-            schedule: Schedule::Launch(Launch {
-                hold_speed: hold,
-                start,
-                target,
-            }),
-            duration,
-        };
+        if let Some(l) = Launch::builtin(name_or_path) {
+            return Ok(DriveCycle {
+                name: name_or_path.into(),
+                schedule: Schedule::Launch(l),
+                duration: l.end,
+            });
+        }
         match name_or_path {
             "udds" | "fuds" => Self::from_csv(&resources.join("cycle_udds_1hz.csv"), "udds"),
             "udds_hdv" => Self::from_csv(&resources.join("cycle_udds_hdv_1hz.csv"), "udds_hdv"),
-            "accel_0_60" => Ok(launch("accel_0_60", 0.0, 2.0, 60.0 * MPH, 60.0)),
-            "accel_30_50" => Ok(launch("accel_30_50", 30.0 * MPH, 40.0, 50.0 * MPH, 80.0)),
             path => {
                 let p = Path::new(path);
                 if !p.is_file() {

@@ -277,29 +277,184 @@ pub fn default_outputs(truck: Truck) -> Vec<String> {
     v.into_iter().map(str::to_owned).collect()
 }
 
-struct Probes {
-    names: Vec<&'static str>,
-    probes: Vec<Probe>,
+/// The truck variables a run reads after every step, resolved to probes once.
+struct TruckProbes {
+    cycle_speed: Probe,
+    cycle_duration: Probe,
+    saturated: Probe,
+    engine_on: Probe,
+    speed: Probe,
+    distance: Probe,
+    gear: Probe,
+    fuel_used: Probe,
+    brake_work: Probe,
+    starter_work: Probe,
+    shift_loss: Probe,
+    /// Stored energies: engine kinetic, driveline kinetic + strain, vehicle kinetic [J].
+    stored: [Probe; 3],
+    driveline_losses: [Probe; 8],
+    /// Wheel power in, aero, rolling, grade, brakes, then bearing + slip + heave damping.
+    vehicle: [Probe; 6],
+    vehicle_dissipation: [Probe; 3],
+    hybrid: Option<HybridProbes>,
 }
 
-impl Probes {
-    fn new(sim: &mut Simulation, names: &[&'static str]) -> Result<Probes, RunError> {
-        Ok(Probes {
-            names: names.to_vec(),
-            probes: names
-                .iter()
-                .map(|n| sim.probe(n))
-                .collect::<Result<_, _>>()?,
+/// The motor and battery variables of the hybrid.
+struct HybridProbes {
+    motor_electrical: Probe,
+    motor_mechanical: Probe,
+    chemical: Probe,
+    losses: [Probe; 2],
+    soc: Probe,
+}
+
+impl TruckProbes {
+    fn new(sim: &mut Simulation, hybrid: bool) -> Result<TruckProbes, RunError> {
+        let mut p = |n: &str| sim.probe(n);
+        let mut each = |names: &[&str]| -> Result<Vec<Probe>, RunError> {
+            names.iter().map(|n| p(n)).collect()
+        };
+        let fixed = |v: Vec<Probe>| -> [Probe; 8] { v.try_into().expect("eight") };
+        let vehicle = each(&[
+            "vehicle.axle_power",
+            "vehicle.aero_power",
+            "vehicle.rolling_power",
+            "vehicle.grade_power",
+            "vehicle.brake_power",
+            "vehicle.kinetic_energy",
+        ])?;
+        let dissipation = each(&[
+            "vehicle.bearing_power",
+            "vehicle.slip_power",
+            "vehicle.heave_damping_power",
+        ])?;
+        let stored = each(&[
+            "engine.kinetic_energy",
+            "driveline.stored_energy",
+            "vehicle.kinetic_energy",
+        ])?;
+        let losses = fixed(each(&DRIVELINE_LOSSES)?);
+        let hybrid = if hybrid {
+            let h = each(&[
+                "motor.electrical_power",
+                "motor.mechanical_power",
+                "battery.chemical_power",
+                "battery.loss_power",
+                "battery.coulombic_loss_power",
+                "battery.soc",
+            ])?;
+            Some(HybridProbes {
+                motor_electrical: h[0],
+                motor_mechanical: h[1],
+                chemical: h[2],
+                losses: [h[3], h[4]],
+                soc: h[5],
+            })
+        } else {
+            None
+        };
+        let scalars = each(&[
+            "controller.cycle_speed",
+            "controller.cycle_duration",
+            "controller.tracking_saturated",
+            "controller.engine_on",
+            "vehicle.speed",
+            "vehicle.distance",
+            "driveline.gear",
+            "engine.fuel_used",
+            "engine.brake_work",
+            "engine.starter_work",
+            "driveline.shift_loss_energy",
+        ])?;
+        Ok(TruckProbes {
+            cycle_speed: scalars[0],
+            cycle_duration: scalars[1],
+            saturated: scalars[2],
+            engine_on: scalars[3],
+            speed: scalars[4],
+            distance: scalars[5],
+            gear: scalars[6],
+            fuel_used: scalars[7],
+            brake_work: scalars[8],
+            starter_work: scalars[9],
+            shift_loss: scalars[10],
+            stored: [stored[0], stored[1], stored[2]],
+            driveline_losses: losses,
+            vehicle: [
+                vehicle[0], vehicle[1], vehicle[2], vehicle[3], vehicle[4], vehicle[5],
+            ],
+            vehicle_dissipation: [dissipation[0], dissipation[1], dissipation[2]],
+            hybrid,
         })
     }
 
-    fn get(&self, sim: &Simulation, name: &str) -> f64 {
-        let k = self
-            .names
-            .iter()
-            .position(|n| *n == name)
-            .expect("probe declared");
-        sim.value(self.probes[k])
+    /// The powers the audit integrates, at the present communication point.
+    fn flows(&self, sim: &Simulation) -> Flows {
+        let v = |p: Probe| sim.value(p);
+        let (motor_losses, battery_chemical, battery_losses) = match &self.hybrid {
+            Some(h) => (
+                v(h.motor_electrical) - v(h.motor_mechanical),
+                v(h.chemical),
+                h.losses.iter().map(|&p| v(p)).sum(),
+            ),
+            None => (0.0, 0.0, 0.0),
+        };
+        Flows {
+            driveline_losses: self.driveline_losses.iter().map(|&p| v(p)).sum(),
+            motor_losses,
+            battery_chemical,
+            battery_losses,
+            wheel: v(self.vehicle[0]),
+            aero: v(self.vehicle[1]),
+            rolling: v(self.vehicle[2]),
+            grade: v(self.vehicle[3]),
+            brakes: v(self.vehicle[4]),
+            wheel_losses: self.vehicle_dissipation.iter().map(|&p| v(p)).sum(),
+            cycle_speed: v(self.cycle_speed),
+        }
+    }
+
+    fn stored(&self, sim: &Simulation) -> [f64; 3] {
+        self.stored.map(|p| sim.value(p))
+    }
+
+    fn soc(&self, sim: &Simulation) -> f64 {
+        self.hybrid.as_ref().map_or(f64::NAN, |h| sim.value(h.soc))
+    }
+}
+
+/// Powers at one communication point, or their integrals over a run [W or J].
+#[derive(Debug, Clone, Copy, Default)]
+struct Flows {
+    driveline_losses: f64,
+    motor_losses: f64,
+    battery_chemical: f64,
+    battery_losses: f64,
+    wheel: f64,
+    aero: f64,
+    rolling: f64,
+    grade: f64,
+    brakes: f64,
+    wheel_losses: f64,
+    /// The cycle's speed, whose integral is the trace's distance [m/s].
+    cycle_speed: f64,
+}
+
+impl Flows {
+    /// Adds the trapezoid of `a` and `b` over `h` to every field.
+    fn add_trapezoid(&mut self, a: &Flows, b: &Flows, h: f64) {
+        let t = |x: f64, y: f64| 0.5 * h * (x + y);
+        self.driveline_losses += t(a.driveline_losses, b.driveline_losses);
+        self.motor_losses += t(a.motor_losses, b.motor_losses);
+        self.battery_chemical += t(a.battery_chemical, b.battery_chemical);
+        self.battery_losses += t(a.battery_losses, b.battery_losses);
+        self.wheel += t(a.wheel, b.wheel);
+        self.aero += t(a.aero, b.aero);
+        self.rolling += t(a.rolling, b.rolling);
+        self.grade += t(a.grade, b.grade);
+        self.brakes += t(a.brakes, b.brakes);
+        self.wheel_losses += t(a.wheel_losses, b.wheel_losses);
+        self.cycle_speed += t(a.cycle_speed, b.cycle_speed);
     }
 }
 
@@ -312,46 +467,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         .map_err(RunError::Invalid)?;
     let system = System::build(&ssd, &spec.fmu_dir, false)?;
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
-    let hybrid = spec.truck == Truck::Hybrid;
-    let mut names = vec![
-        "controller.cycle_speed",
-        "controller.cycle_duration",
-        "controller.tracking_saturated",
-        "controller.engine_on",
-        "vehicle.speed",
-        "vehicle.distance",
-        "vehicle.axle_power",
-        "vehicle.aero_power",
-        "vehicle.rolling_power",
-        "vehicle.grade_power",
-        "vehicle.brake_power",
-        "vehicle.bearing_power",
-        "vehicle.slip_power",
-        "vehicle.heave_damping_power",
-        "vehicle.kinetic_energy",
-        "engine.fuel_used",
-        "engine.brake_work",
-        "engine.starter_work",
-        "engine.kinetic_energy",
-        "driveline.engine_power",
-        "driveline.motor_power",
-        "driveline.axle_power",
-        "driveline.shift_loss_energy",
-        "driveline.stored_energy",
-        "driveline.gear",
-    ];
-    names.extend(DRIVELINE_LOSSES);
-    if hybrid {
-        names.extend([
-            "motor.electrical_power",
-            "motor.mechanical_power",
-            "battery.chemical_power",
-            "battery.loss_power",
-            "battery.coulombic_loss_power",
-            "battery.soc",
-        ]);
-    }
-    let p = Probes::new(&mut sim, &names)?;
+    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid)?;
     let mut recorder = match &spec.output {
         Some((path, _)) => Some(Recorder::create(
             path,
@@ -361,8 +477,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         None => None,
     };
     sim.initialize(None)?;
-    let duration = p.get(&sim, "controller.cycle_duration");
-    let steps = (duration / spec.step).round() as usize;
+    let steps = (sim.value(p.cycle_duration) / spec.step).round() as usize;
     let interval = spec
         .output
         .as_ref()
@@ -373,99 +488,51 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         &format!("{:?} {:?} {}", spec.truck, spec.strategy, spec.cycle),
     );
 
-    let powers = |sim: &Simulation| -> [f64; 12] {
-        let g = |n| p.get(sim, n);
-        let (motor_e, motor_m, batt_chem, batt_l) = if hybrid {
-            (
-                g("motor.electrical_power"),
-                g("motor.mechanical_power"),
-                g("battery.chemical_power"),
-                g("battery.loss_power") + g("battery.coulombic_loss_power"),
-            )
-        } else {
-            (0.0, 0.0, 0.0, 0.0)
-        };
-        [
-            DRIVELINE_LOSSES.iter().map(|n| g(n)).sum(),
-            motor_e - motor_m,
-            batt_chem,
-            batt_l,
-            g("vehicle.axle_power"),
-            g("vehicle.aero_power"),
-            g("vehicle.rolling_power"),
-            g("vehicle.grade_power"),
-            g("vehicle.brake_power"),
-            g("vehicle.bearing_power") + g("vehicle.slip_power") + g("vehicle.heave_damping_power"),
-            (g("controller.cycle_speed") - g("vehicle.speed")).abs(),
-            g("controller.cycle_speed"),
-        ]
-    };
-    let start_values = |sim: &Simulation| {
-        [
-            p.get(sim, "engine.kinetic_energy"),
-            p.get(sim, "driveline.stored_energy"),
-            p.get(sim, "vehicle.kinetic_energy"),
-        ]
-    };
-    let start = start_values(&sim);
-    let soc_start = if hybrid {
-        p.get(&sim, "battery.soc")
-    } else {
-        f64::NAN
-    };
-    let mut integral = [0.0; 12];
-    let mut previous = powers(&sim);
+    let start = p.stored(&sim);
+    let soc_start = p.soc(&sim);
+    let mut integral = Flows::default();
+    let mut previous = p.flows(&sim);
     let (mut max_err, mut max_tracked, mut sq_err) = (0.0f64, 0.0f64, 0.0);
     let (mut shifts, mut starts) = (0u32, 0u32);
-    let mut gear = p.get(&sim, "driveline.gear");
-    let mut engine_on = p.get(&sim, "controller.engine_on");
+    let mut gear = sim.value(p.gear);
+    let mut engine_on = sim.value(p.engine_on);
     let mut launch_time = None;
     if let Some(r) = recorder.as_mut() {
         r.record(&sim)?;
     }
-    let launch = spec.cycle.starts_with("accel");
-    let (launch_start, launch_target) = match spec.cycle.as_str() {
-        "accel_0_60" => (2.0, 60.0 * MPH),
-        "accel_30_50" => (40.0, 50.0 * MPH),
-        _ => (0.0, f64::INFINITY),
-    };
+    let launch = fmu_controller::Launch::builtin(&spec.cycle);
     for k in 1..=steps {
-        let failed = sim.advance();
-        if let Err(e) = failed {
+        if let Err(e) = sim.advance() {
             if let Some(r) = recorder.as_mut() {
                 r.flush()?;
             }
             return Err(e.into());
         }
-        let now = powers(&sim);
-        for i in 0..12 {
-            integral[i] += 0.5 * spec.step * (previous[i] + now[i]);
-        }
+        let now = p.flows(&sim);
+        integral.add_trapezoid(&previous, &now, spec.step);
         previous = now;
-        let err = now[10];
+        let err = (now.cycle_speed - sim.value(p.speed)).abs();
         max_err = max_err.max(err);
-        if p.get(&sim, "controller.tracking_saturated") == 0.0 {
+        if sim.value(p.saturated) == 0.0 {
             max_tracked = max_tracked.max(err);
         }
         sq_err += err * err * spec.step;
-        let g = p.get(&sim, "driveline.gear");
+        let g = sim.value(p.gear);
         if g != gear && g != 0.0 {
             shifts += 1;
         }
         if g != 0.0 {
             gear = g;
         }
-        let on = p.get(&sim, "controller.engine_on");
+        let on = sim.value(p.engine_on);
         if on > engine_on {
             starts += 1;
         }
         engine_on = on;
-        if launch
-            && launch_time.is_none()
-            && sim.time > launch_start
-            && p.get(&sim, "vehicle.speed") >= launch_target
-        {
-            launch_time = Some(sim.time - launch_start);
+        if let Some(l) = launch.filter(|_| launch_time.is_none()) {
+            if sim.time > l.start && sim.value(p.speed) >= l.target {
+                launch_time = Some(sim.time - l.start);
+            }
         }
         if let Some(r) = recorder.as_mut() {
             if k.is_multiple_of(interval) {
@@ -478,27 +545,28 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     if let Some(r) = recorder.as_mut() {
         r.flush()?;
     }
-    let end = start_values(&sim);
-    let fuel_kg = p.get(&sim, "engine.fuel_used");
+    let end = p.stored(&sim);
+    let fuel_kg = sim.value(p.fuel_used);
     let fuel_gal = fuel_kg / FUEL_DENSITY / LITRES_PER_GALLON;
-    let miles = p.get(&sim, "vehicle.distance") / METRES_PER_MILE;
+    let miles = sim.value(p.distance) / METRES_PER_MILE;
+    let i = &integral;
     let mut audit = Audit {
         fuel_energy: fuel_kg * FUEL_LHV,
-        starter_work: p.get(&sim, "engine.starter_work"),
-        battery_energy_out: integral[2],
-        engine_losses: fuel_kg * FUEL_LHV - p.get(&sim, "engine.brake_work"),
+        starter_work: sim.value(p.starter_work),
+        battery_energy_out: i.battery_chemical,
+        engine_losses: fuel_kg * FUEL_LHV - sim.value(p.brake_work),
         engine_kinetic_change: end[0] - start[0],
-        driveline_losses: integral[0],
-        shift_losses: p.get(&sim, "driveline.shift_loss_energy"),
+        driveline_losses: i.driveline_losses,
+        shift_losses: sim.value(p.shift_loss),
         driveline_stored_change: end[1] - start[1],
-        motor_losses: integral[1],
-        battery_losses: integral[3],
-        wheel_work: integral[4],
-        aero: integral[5],
-        rolling: integral[6],
-        grade: integral[7],
-        brakes: integral[8],
-        wheel_losses: integral[9],
+        motor_losses: i.motor_losses,
+        battery_losses: i.battery_losses,
+        wheel_work: i.wheel,
+        aero: i.aero,
+        rolling: i.rolling,
+        grade: i.grade,
+        brakes: i.brakes,
+        wheel_losses: i.wheel_losses,
         vehicle_kinetic_change: end[2] - start[2],
         residual_fraction: 0.0,
     };
@@ -528,17 +596,13 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         fuel_kg,
         fuel_gal,
         miles,
-        cycle_miles: integral[11] / METRES_PER_MILE,
+        cycle_miles: integral.cycle_speed / METRES_PER_MILE,
         mpg: miles / fuel_gal,
         max_speed_error_mph: max_err / MPH,
         max_tracked_error_mph: max_tracked / MPH,
         rms_speed_error_mph: (sq_err / t).sqrt() / MPH,
         soc_start,
-        soc_end: if hybrid {
-            p.get(&sim, "battery.soc")
-        } else {
-            f64::NAN
-        },
+        soc_end: p.soc(&sim),
         shifts,
         engine_starts: starts,
         wall_seconds: wall.elapsed().as_secs_f64(),
