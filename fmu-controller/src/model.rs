@@ -55,7 +55,7 @@ impl Default for ControllerParams {
         ControllerParams {
             strategy: Strategy::Conventional,
             thresholds: Thresholds::default(),
-            ratios: [3.45, 2.24, 1.41, 1.0],
+            ratios: fmu_driveline::RatioSet::Conventional.ratios(),
             engine_rated_power: 210.0 * 745.7,
             driveline_efficiency: 0.85,
             max_tractive_force: 0.7 * 9.80665 * 4503.0,

@@ -38,7 +38,7 @@ impl Default for EngineParams {
             cylinders: 8,
             bore: 0.1044,
             stroke: 0.1062,
-            inertia: 1.70 + 0.109,
+            inertia: V8_ENGINE_INERTIA + PUMP_INERTIA,
             firing_speed: 300.0 * std::f64::consts::PI / 30.0,
             starter_torque: 250.0,
             fuel_lhv: 43.0e6,
@@ -48,7 +48,23 @@ impl Default for EngineParams {
     }
 }
 
+/// Inertia of the 7.3 L V8's crank, pistons and flywheel (ADVISOR's estimate) [kg·m²].
+const V8_ENGINE_INERTIA: f64 = 1.70;
+/// Inertia of the torque-converter pump, turning with the engine [kg·m²].
+const PUMP_INERTIA: f64 = 0.109;
+
 impl EngineParams {
+    /// The V8 with `cylinders` of its 8 cylinders firing: the engine's inertia scales with them,
+    /// the converter pump's does not.
+    pub fn with_cylinders(cylinders: u32) -> EngineParams {
+        let inertia = V8_ENGINE_INERTIA * cylinders as f64 / 8.0 + PUMP_INERTIA;
+        EngineParams {
+            cylinders,
+            inertia,
+            ..Default::default()
+        }
+    }
+
     /// Swept volume [m³].
     pub fn displacement(&self) -> f64 {
         self.cylinders as f64 * std::f64::consts::FRAC_PI_4 * self.bore * self.bore * self.stroke

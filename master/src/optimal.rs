@@ -63,11 +63,7 @@ impl HybridModel {
             8,
         )
         .map_err(err)?;
-        let engine_params = EngineParams {
-            cylinders: 6,
-            inertia: 0.75 * 1.70 + 0.109,
-            ..Default::default()
-        };
+        let engine_params = EngineParams::with_cylinders(6);
         let engine = Engine::new(engine_params, CylinderMap::from_data(&data)?, 100.0)?;
         let maps = MotorMaps::read(
             &r("motor.fmu", "motor_pm49_efficiency_map.csv")?,

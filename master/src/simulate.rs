@@ -49,7 +49,7 @@ struct Wiring {
 pub struct Simulation {
     pub system: System,
     wiring: Vec<Wiring>,
-    slots: Vec<((usize, u32), ValueKind)>,
+    slots: Vec<((usize, u32), Probe)>,
     real: Vec<f64>,
     int: Vec<i32>,
     boolean: Vec<i32>,
@@ -58,14 +58,6 @@ pub struct Simulation {
     pub time: f64,
     pub step: f64,
     initialized: bool,
-}
-
-fn family(kind: ValueKind) -> ValueKind {
-    if kind == ValueKind::Enumeration {
-        ValueKind::Integer
-    } else {
-        kind
-    }
 }
 
 impl Simulation {
@@ -95,7 +87,7 @@ impl Simulation {
         for l in &links {
             let slot = sim.slot(l.from.component, l.from.vr, l.from.kind);
             let w = &mut sim.wiring[l.to.component];
-            let list = match family(l.to.kind) {
+            let list = match l.to.kind.access() {
                 ValueKind::Real => &mut w.set_real,
                 ValueKind::Boolean => &mut w.set_bool,
                 _ => &mut w.set_int,
@@ -108,55 +100,45 @@ impl Simulation {
 
     /// The cache slot of an output, created (and read after every step) on first use.
     fn slot(&mut self, component: usize, vr: u32, kind: ValueKind) -> Probe {
-        let kind = family(kind);
-        if let Some(p) = self
+        let kind = kind.access();
+        if let Some(&(_, p)) = self
             .slots
             .iter()
-            .position(|&(key, k)| key == (component, vr) && k == kind)
+            .find(|(key, p)| *key == (component, vr) && p.kind == kind)
         {
-            let slot = self.slots[..p].iter().filter(|s| s.1 == kind).count();
-            return Probe { kind, slot };
+            return p;
         }
-        let store = match kind {
+        let w = &mut self.wiring[component];
+        let (list, slot) = match kind {
             ValueKind::Real => {
                 self.real.push(0.0);
-                (&mut self.wiring[component].get_real, self.real.len() - 1)
+                (&mut w.get_real, self.real.len() - 1)
             }
             ValueKind::Boolean => {
                 self.boolean.push(0);
-                (&mut self.wiring[component].get_bool, self.boolean.len() - 1)
+                (&mut w.get_bool, self.boolean.len() - 1)
             }
             _ => {
                 self.int.push(0);
-                (&mut self.wiring[component].get_int, self.int.len() - 1)
+                (&mut w.get_int, self.int.len() - 1)
             }
         };
-        let (list, slot) = store;
         list.0.push(vr);
         list.1.push(slot);
-        self.slots.push(((component, vr), kind));
-        let n = self
-            .wiring
-            .iter()
-            .map(|w| w.set_real.0.len().max(w.get_real.0.len()))
-            .max()
-            .unwrap_or(0);
-        self.scratch_real.resize(n, 0.0);
-        let n = self
-            .wiring
-            .iter()
-            .map(|w| {
-                w.set_int
-                    .0
-                    .len()
-                    .max(w.get_int.0.len())
-                    .max(w.set_bool.0.len())
-                    .max(w.get_bool.0.len())
-            })
-            .max()
-            .unwrap_or(0);
-        self.scratch_int.resize(n, 0);
-        Probe { kind, slot }
+        let probe = Probe { kind, slot };
+        self.slots.push(((component, vr), probe));
+        probe
+    }
+
+    /// Sizes the get/set buffers for the longest list of any component, once all probes exist.
+    fn size_scratch(&mut self) {
+        let longest =
+            |f: fn(&Wiring) -> [usize; 2]| self.wiring.iter().flat_map(f).max().unwrap_or(0);
+        let real = longest(|w| [w.set_real.0.len(), w.get_real.0.len()]);
+        let int = longest(|w| [w.set_int.0.len(), w.get_int.0.len()])
+            .max(longest(|w| [w.set_bool.0.len(), w.get_bool.0.len()]));
+        self.scratch_real.resize(real, 0.0);
+        self.scratch_int.resize(int, 0);
     }
 
     /// A probe on `component.variable`; must be made before [`Self::initialize`].
@@ -252,6 +234,7 @@ impl Simulation {
     /// Sets parameters, enters initialization, propagates initial outputs along the
     /// connections (twice, in stepping order) and leaves initialization.
     pub fn initialize(&mut self, stop: Option<f64>) -> Result<(), RunError> {
+        self.size_scratch();
         let start = self.time;
         for c in &mut self.system.components {
             for (vr, v) in &c.parameters {

@@ -307,7 +307,7 @@ impl Ssd {
                 x.push_str(&format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", escape(&c.name)));
                 for (n, v) in &c.parameters {
                     let (tag, value) = match v {
-                        ParameterValue::Real(r) => ("Real", model_description_double(*r)),
+                        ParameterValue::Real(r) => ("Real", model_description::double(*r)),
                         ParameterValue::Integer(i) => ("Integer", i.to_string()),
                         ParameterValue::Boolean(b) => ("Boolean", b.to_string()),
                         ParameterValue::String(s) => ("String", s.clone()),
@@ -391,14 +391,6 @@ impl Ssd {
             source,
         })?;
         Ok(())
-    }
-}
-
-fn model_description_double(x: f64) -> String {
-    if x == 0.0 || (1e-4..1e15).contains(&x.abs()) {
-        format!("{x}")
-    } else {
-        format!("{x:e}")
     }
 }
 

@@ -71,14 +71,6 @@ pub struct System {
     pub order: Vec<usize>,
 }
 
-fn family(kind: ValueKind) -> ValueKind {
-    if kind == ValueKind::Enumeration {
-        ValueKind::Integer
-    } else {
-        kind
-    }
-}
-
 impl System {
     /// Loads every component's FMU (sources relative to `base`), instantiates it, binds its
     /// parameters and checks the connections.
@@ -255,7 +247,7 @@ fn link(
     };
     let (from, from_unit) = port(&c.start_element, &c.start_connector, Causality::Output)?;
     let (to, to_unit) = port(&c.end_element, &c.end_connector, Causality::Input)?;
-    if family(from.kind) != family(to.kind) {
+    if from.kind.access() != to.kind.access() {
         return Err(fail(format!(
             "types differ: {:?} to {:?}",
             from.kind, to.kind

@@ -74,7 +74,10 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
                 // 6 of 8 cylinders; the engine's part of the inertia scales with them, the pump's not.
                 vec![
                     ("cylinders", Integer(6)),
-                    ("inertia", Real(0.75 * 1.70 + 0.109)),
+                    (
+                        "inertia",
+                        Real(fmu_engine::EngineParams::with_cylinders(6).inertia),
+                    ),
                 ]
             } else {
                 vec![]

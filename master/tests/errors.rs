@@ -297,3 +297,34 @@ fn a_failing_run_keeps_its_rows() {
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
     assert_eq!(rows, 1 + 10, "header and the ten rows up to t = 1 s");
 }
+
+#[test]
+fn an_output_fanned_out_to_several_inputs_steps_without_probes() {
+    use master::simulate::Simulation;
+    // One battery output drives two motor inputs: the motor sets more values than any
+    // component gets, and no probe is made, so only the wiring sizes the exchange buffers.
+    let system = ssd(
+        &[("battery", "battery.fmu"), ("motor", "motor.fmu")],
+        &[
+            (
+                "battery",
+                "max_discharge_power",
+                "motor",
+                "max_discharge_power",
+            ),
+            (
+                "battery",
+                "max_discharge_power",
+                "motor",
+                "max_charge_power",
+            ),
+        ],
+    );
+    let mut sim =
+        Simulation::new(System::build(&system, &fmu_dir(), false).unwrap(), 0.0, 0.1).unwrap();
+    sim.initialize(None).unwrap();
+    for _ in 0..10 {
+        sim.advance().unwrap();
+    }
+    assert!((sim.time - 1.0).abs() < 1e-9);
+}

@@ -7,6 +7,7 @@
 mod format;
 mod types;
 
+pub use format::double;
 pub use types::*;
 
 /// Why a model description could not be read or written.

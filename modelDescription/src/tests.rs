@@ -84,7 +84,14 @@ fn writes_children_in_xsd_order_and_reads_back_identically() {
     assert!(positions.windows(2).all(|w| w[0] < w[1]), "{xml}");
     let outputs_at = xml.find("<Outputs").unwrap();
     assert!(outputs_at < xml.find("<InitialUnknowns").unwrap());
-    assert!(!xml.contains("=\"\" ") || xml.contains("dependencies=\"\""));
+    // The only attribute written empty is `dependencies` ("depends on nothing").
+    for (at, _) in xml.match_indices("=\"\"") {
+        assert!(
+            xml[..at].ends_with("dependencies"),
+            "empty attribute at {at}: {}",
+            &xml[at.saturating_sub(30)..at + 3]
+        );
+    }
     assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
 }
 

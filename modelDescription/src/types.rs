@@ -454,13 +454,12 @@ pub enum ValueKind {
 }
 
 impl ValueKind {
-    /// True when two kinds travel through the same Get/Set functions (Integer and Enumeration).
-    pub fn same_access(self, other: ValueKind) -> bool {
-        let family = |k| match k {
+    /// The Get/Set function family this kind travels through: Enumeration uses Integer's.
+    pub fn access(self) -> ValueKind {
+        match self {
             ValueKind::Enumeration => ValueKind::Integer,
             k => k,
-        };
-        family(self) == family(other)
+        }
     }
 }
 
