@@ -56,7 +56,14 @@ pub trait Problem: Sync {
     fn step(&self, k: usize, mode: usize, u: usize, x: f64) -> Option<(f64, f64)>;
 }
 
-/// The final constraint: the continuous state must end in `[lo, hi]`.
+/// The final constraint: the continuous state must end in `[lo, hi]`; `hi = ∞` makes it
+/// one-sided.
+///
+/// Prefer one-sided targets where the other bound never binds (a final SOC "at least the
+/// initial"): their level set `lo − x` is linear and interpolates exactly. A two-sided band
+/// only a few grid points wide has a V-shaped level set whose kink, interpolated at off-grid
+/// states stage after stage, creeps upwards until feasible starts look infeasible (measured on
+/// FUDS at 1001 points: a 0.001-wide band gave 30 % more fuel than the one-sided target).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Target {
     pub lo: f64,

@@ -216,3 +216,55 @@ fn the_level_set_meets_a_narrow_final_constraint_where_a_plain_penalty_fails() {
     assert!(target.violation(traj.last().unwrap().next) <= 1e-12);
     assert_eq!(traj.iter().map(|d| d.cost).sum::<f64>(), 3.0);
 }
+
+/// x' = x − 0.37·h + u·0.74·h (h = grid spacing, u ∈ {0, 1}, cost u) for 1000 stages: the
+/// state falls between grid points at every stage and must be pushed up to end at 0.5 or above.
+struct OffGrid {
+    h: f64,
+    successors: Vec<(usize, f64)>,
+}
+
+impl Problem for OffGrid {
+    fn stages(&self) -> usize {
+        1000
+    }
+    fn modes(&self) -> usize {
+        1
+    }
+    fn controls(&self) -> usize {
+        2
+    }
+    fn successors(&self, _: usize) -> &[(usize, f64)] {
+        &self.successors
+    }
+    fn step(&self, _: usize, _: usize, u: usize, x: f64) -> Option<(f64, f64)> {
+        Some((x - 0.37 * self.h + u as f64 * 0.74 * self.h, u as f64))
+    }
+}
+
+#[test]
+fn a_one_sided_target_stays_exact_over_a_thousand_off_grid_stages() {
+    let grid = Grid {
+        min: 0.4,
+        max: 0.6,
+        points: 501,
+    };
+    let h = grid.spacing();
+    let problem = OffGrid {
+        h,
+        successors: vec![(0, 0.0)],
+    };
+    // "End at least at 0.5": the level set is linear, so interpolating it is exact however the
+    // state falls between grid points, and the optimum (push on every other stage, 500 in all)
+    // is found.
+    let one_sided = Target {
+        lo: 0.5,
+        hi: f64::INFINITY,
+    };
+    let sol = solve(&problem, grid, one_sided);
+    assert!(sol.level(0, 0, 0.5).unwrap() <= 0.0);
+    let traj = sol.trajectory(&problem, 0, 0.5);
+    let end = traj.last().unwrap().next;
+    assert!(end >= 0.5 - 1e-12 && end < 0.5 + h, "ends at {end}");
+    assert_eq!(traj.iter().map(|d| d.cost).sum::<f64>(), 500.0);
+}
