@@ -100,7 +100,7 @@ def test_an_fmpy_co_simulation_of_the_hybrid_agrees_with_the_master(tmp_path):
 
 def test_table1_prints_every_row_and_sane_figures(tmp_path):
     out = hevesim("table1", "--out", tmp_path, "--fmu-dir", FMU_DIR)
-    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "DP's own prediction", "energy audit residual"]:
+    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "simplified model, from 0.6", "simplified model, at the rules' SOC", "energy audit residual"]:
         assert row in out, out
     t = json.loads((tmp_path / "table1.json").read_text())
     conv, rb = t["conventional"], t["rule_based"]
@@ -112,10 +112,16 @@ def test_table1_prints_every_row_and_sane_figures(tmp_path):
         assert s["miles"] == pytest.approx(7.45, rel=0.01)
         assert s["max_tracked_error_mph"] < 1.0
     assert (tmp_path / "fuds_rule_based.csv").stat().st_size > 100_000
-    dp, plan = t["dp"], t["dp_prediction"]
+    dp, study = t["dp"], t["dp_prediction"]
     assert 6.0 < dp["mpg"] < 20.0 and abs(dp["audit"]["residual_fraction"]) < 5e-3
-    assert abs(plan["soc_end"] - 0.6) <= 1e-3 + 1e-9, "the DP's own plan is charge sustaining"
-    assert plan["mpg"] > rb["mpg"], "on its own model the optimum beats the rules"
+    assert abs(dp["soc_end"] - dp["soc_start"]) < 1e-3, "the replay is charge sustaining"
+    assert dp["mpg"] > rb["mpg"], "replayed on the full truck, the DP beats the rules"
+    plan = study["dp"]
+    assert 0.6 <= plan["soc_end"] < 0.6 + 4e-4, "the DP's own plan ends at least where it began"
+    rules, like = study["rules"], study["dp_at_rules_soc"]
+    assert like["soc_end"] >= rules["soc_end"] - 1e-9
+    assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"
+    assert (tmp_path / "dp_plan.csv").stat().st_size > 10_000
 
 
 def test_launch_times_are_physically_sane(tmp_path):

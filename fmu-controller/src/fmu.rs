@@ -25,7 +25,7 @@ const STRATEGIES: Enumeration = Enumeration {
         ),
         (
             "dp_policy",
-            "dynamic-programming policy (not available yet: selecting it is an error)",
+            "a dynamic-programming policy table (dp_policy_file), replayed in closed loop",
         ),
     ],
 };
@@ -160,6 +160,10 @@ impl FmuModel for ControllerFmu {
             d.string("dp_policy_file", "Policy file written by `hevesim dp --policy`, for strategy dp_policy")
                 .parameter("")
                 .rw(|m| &m.dp_policy_file, |m, v| m.dp_policy_file = v.to_owned()),
+            d.real("dp_soc_gain", "W", "dp_policy: engine power added per unit SOC below the DP's planned SOC [W]")
+                .parameter(ControllerParams::default().dp_soc_gain)
+                .min(0.0)
+                .rw(|m| m.params.dp_soc_gain, |m, v| m.params.dp_soc_gain = v),
             d.enumeration("ratio_set", "Gear ratios the shift schedule reads input speed with (as the driveline's)", RATIO_SETS)
                 .parameter(1)
                 .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),

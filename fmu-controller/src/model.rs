@@ -48,6 +48,9 @@ pub struct ControllerParams {
     pub idle_speed: f64,
     /// The policy the dp_policy strategy replays.
     pub dp_policy: Option<std::sync::Arc<crate::policy::DpPolicy>>,
+    /// Engine power added per unit of SOC below the DP's planned SOC while the engine runs
+    /// [W]: pulls the full model back onto the plan its simplified model could not foresee.
+    pub dp_soc_gain: f64,
 }
 
 impl Default for ControllerParams {
@@ -65,6 +68,7 @@ impl Default for ControllerParams {
             external_driver: false,
             idle_speed: 800.0 * std::f64::consts::PI / 30.0,
             dp_policy: None,
+            dp_soc_gain: 1.0e7,
         }
     }
 }
@@ -362,10 +366,15 @@ impl Controller {
         let cmd = policy.command(t, self.dp_gear, self.dp_engine_on, m.soc);
         self.dp_gear = cmd.gear;
         self.dp_engine_on = cmd.engine_on;
-        let s = if p_req < 0.0 || !cmd.engine_on {
+        let s = if p_req < 0.0 {
             split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
         } else {
-            let p_e = cmd.engine_torque * m.engine_speed;
+            let p_e = if cmd.engine_on {
+                let behind = policy.planned_soc(t) - m.soc;
+                (cmd.engine_torque * m.engine_speed + self.params.dp_soc_gain * behind).max(0.0)
+            } else {
+                0.0
+            };
             Split {
                 p_req,
                 p_tot: p_req,
@@ -376,18 +385,21 @@ impl Controller {
                 row: Row::Coast,
             }
         };
-        let engine_on = cmd.engine_on && p_req >= 0.0;
-        let s = if engine_on {
-            s
+        // Braking with the engine on (the driver's brake may come a moment before or after the
+        // DP's braking stage): the engine stays on at closed throttle and the policy alone
+        // decides when it stops.
+        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
+        let engine_torque = if p_req < 0.0 {
+            m.engine_closed_throttle_torque
         } else {
-            Split { p_e: 0.0, ..s }
+            s.p_e / w_e
         };
         self.actuate(
             m,
             driver,
             s,
-            engine_on,
-            cmd.engine_torque,
+            cmd.engine_on,
+            engine_torque,
             cmd.gear,
             p_m_max,
             wheel_brake,
@@ -420,7 +432,11 @@ impl Controller {
         } else {
             s
         };
-        let (engine_torque, engine_clip) = if engine_on {
+        // Until then the engine idles: torque in neutral would only race it and be lost in
+        // the shift clutch when the gear locks.
+        let (engine_torque, engine_clip) = if engine_on && !engine_ready {
+            (0.0, Clip::None)
+        } else if engine_on {
             clip(
                 engine_torque,
                 m.engine_closed_throttle_torque,
@@ -455,5 +471,98 @@ impl Controller {
             engine_clip,
             motor_clip,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::DpPolicy;
+    use std::sync::Arc;
+
+    /// A controller driven by external pedals, with the engine at idle and the motor free.
+    fn controller(strategy: Strategy, policy: Option<DpPolicy>) -> (Controller, Measurements) {
+        let params = ControllerParams {
+            strategy,
+            external_driver: true,
+            dp_policy: policy.map(Arc::new),
+            ..Default::default()
+        };
+        let cycle = DriveCycle::load("udds", std::path::Path::new("../data")).unwrap();
+        let c = Controller::new(
+            params,
+            DriverParams::default(),
+            ShiftSchedule::default(),
+            cycle,
+        )
+        .unwrap();
+        let m = Measurements {
+            vehicle_speed: 10.0,
+            engine_speed: 150.0,
+            engine_max_torque: 500.0,
+            engine_closed_throttle_torque: -40.0,
+            output_speed: 100.0,
+            gear: 2,
+            motor_speed: 300.0,
+            soc: 0.6,
+            motor_max_torque: 200.0,
+            motor_min_torque: -200.0,
+            ..Default::default()
+        };
+        (c, m)
+    }
+
+    /// Engine on at 100 N·m in every stage, gear and SOC; the plan's SOC is 0.6 throughout.
+    fn always_on() -> DpPolicy {
+        let (stages, n) = (2, 3);
+        DpPolicy {
+            dt: 1.0,
+            soc_min: 0.4,
+            soc_max: 0.8,
+            soc_points: n,
+            stages,
+            engine_torque: vec![100.0; stages * 8 * n],
+            gear: vec![2; stages * 8 * n],
+            planned_soc: vec![0.6; stages + 1],
+        }
+    }
+
+    #[test]
+    fn a_started_engine_idles_until_its_gear_is_in_while_the_motor_covers() {
+        let (mut c, mut m) = controller(Strategy::RuleBased, None);
+        m.pedal = 0.5;
+        m.gear = 0;
+        let shifting = c.step(0.0, 0.01, &m);
+        assert!(shifting.engine_on);
+        assert_eq!(shifting.engine_torque_demand, 0.0);
+        assert_eq!(shifting.split.p_m, shifting.split.p_req.min(49_000.0));
+        m.gear = 2;
+        let engaged = c.step(0.01, 0.01, &m);
+        assert!(engaged.engine_torque_demand > 100.0);
+        assert!(engaged.split.p_m < shifting.split.p_m);
+    }
+
+    #[test]
+    fn the_dp_replay_keeps_a_running_engine_on_through_a_brake_touch() {
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
+        m.brake = 0.05;
+        let cmd = c.step(0.5, 0.01, &m);
+        assert!(cmd.engine_on, "the policy, not the brake, stops the engine");
+        assert_eq!(cmd.engine_torque_demand, m.engine_closed_throttle_torque);
+        assert!(cmd.motor_torque_request < 0.0, "the motor regenerates");
+    }
+
+    #[test]
+    fn the_dp_replay_adds_engine_power_in_proportion_to_the_soc_behind_plan() {
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
+        m.pedal = 0.3;
+        let on_plan = c.step(0.5, 0.01, &m);
+        // The plan's SOC is stored as f32: 0.6 is 0.6 + 2.4e-8, worth 0.24 W.
+        assert!((on_plan.engine_torque_demand - 100.0).abs() < 1e-2);
+        m.soc = 0.599;
+        let behind = c.step(0.51, 0.01, &m);
+        let extra = (behind.engine_torque_demand - 100.0) * m.engine_speed;
+        assert!((extra - 1e7 * 0.001).abs() < 1.0, "{extra} W");
+        assert!(behind.split.p_m < on_plan.split.p_m, "the motor takes less");
     }
 }

@@ -1,5 +1,6 @@
 //! A dynamic-programming policy as the controller replays it: for every stage, gear and SOC
-//! grid point, the engine brake torque (0 = engine off) and the gear to be in.
+//! grid point, the engine brake torque (0 = engine off) and the gear to be in; and the SOC the
+//! DP planned, which the replay may track.
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -18,6 +19,8 @@ pub struct DpPolicy {
     pub engine_torque: Vec<f32>,
     /// Gear (1–4) to be in, same layout.
     pub gear: Vec<u8>,
+    /// SOC of the DP's own trajectory at every stage boundary (`stages + 1` values) [1].
+    pub planned_soc: Vec<f32>,
 }
 
 /// What the policy says at one instant.
@@ -29,7 +32,7 @@ pub struct PolicyCommand {
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-1\0";
+const TAG: &[u8] = b"hevesim-dp-policy-2\0";
 
 impl DpPolicy {
     /// Writes the policy (tag + postcard).
@@ -53,6 +56,7 @@ impl DpPolicy {
         if p.soc_points < 2
             || p.engine_torque.len() != n
             || p.gear.len() != n
+            || p.planned_soc.len() != p.stages + 1
             || p.soc_min.is_nan()
             || p.soc_min >= p.soc_max
             || p.dt.is_nan()
@@ -64,6 +68,14 @@ impl DpPolicy {
             ));
         }
         Ok(p)
+    }
+
+    /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
+    pub fn planned_soc(&self, t: f64) -> f64 {
+        let s = (t / self.dt).clamp(0.0, self.stages as f64);
+        let k = (s as usize).min(self.stages - 1);
+        let (a, b) = (self.planned_soc[k] as f64, self.planned_soc[k + 1] as f64);
+        a + (s - k as f64) * (b - a)
     }
 
     /// The decision at time `t` in `gear` (1–4) with the engine `on` at `soc`: engine torque

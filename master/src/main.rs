@@ -119,6 +119,9 @@ enum Command {
         /// Write the policy table (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`).
         #[arg(long)]
         policy: Option<PathBuf>,
+        /// Write the planned trajectory (one row per 1 s stage) as CSV.
+        #[arg(long)]
+        trajectory: Option<PathBuf>,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -219,10 +222,18 @@ fn run(cli: Cli) -> Result<()> {
             torque_levels,
             soc0,
             policy,
+            trajectory,
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
-            let (r, _) = report::dp(&dir, soc0, soc_points, torque_levels, policy.as_deref())?;
+            let r = report::dp(
+                &dir,
+                soc0,
+                soc_points,
+                torque_levels,
+                policy.as_deref(),
+                trajectory.as_deref(),
+            )?;
             println!("{}", serde_json::to_string_pretty(&r)?);
             Ok(())
         }

@@ -97,14 +97,16 @@ fn spec(
 }
 
 /// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
-/// resources), optionally writing the policy; returns its summary and SOC trajectory.
+/// resources), optionally writing the policy and the planned trajectory (CSV); returns the
+/// summary.
 pub fn dp(
     dir: &Path,
     soc0: f64,
     soc_points: usize,
     levels: usize,
     policy: Option<&Path>,
-) -> Result<(master::optimal::DpResult, Vec<f64>)> {
+    trajectory: Option<&Path>,
+) -> Result<master::optimal::DpStudy> {
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
     let cycles = tempfile::tempdir()?;
     let mut zip = zip::ZipArchive::new(std::fs::File::open(dir.join("controller.fmu"))?)?;
@@ -115,8 +117,17 @@ pub fn dp(
     )?;
     let cycle =
         fmu_controller::DriveCycle::load("udds", cycles.path()).map_err(anyhow::Error::msg)?;
-    master::optimal::solve(&model, &cycle, soc0, soc_points, levels, policy)
-        .map_err(anyhow::Error::msg)
+    let (result, planned) =
+        master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
+            .map_err(anyhow::Error::msg)?;
+    if let Some(path) = trajectory {
+        let mut w = csv::Writer::from_path(path).with_context(|| path.display().to_string())?;
+        for stage in &planned {
+            w.serialize(stage)?;
+        }
+        w.flush()?;
+    }
+    Ok(result)
 }
 
 pub fn accel(dir: &Path, step: f64) -> Result<()> {
@@ -170,7 +181,14 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
     );
     let (rb_first, rb, runs) = truck::charge_sustaining(&rb_spec, CS_TOLERANCE, 8)?;
     let policy = out.join("dp_policy.bin");
-    let (dp_prediction, dp_socs) = dp(dir, 0.6, 1001, 41, Some(&policy))?;
+    let dp_prediction = dp(
+        dir,
+        0.6,
+        1001,
+        41,
+        Some(&policy),
+        Some(&out.join("dp_plan.csv")),
+    )?;
     let mut dp_spec = spec(
         dir,
         Truck::Hybrid,
@@ -245,12 +263,24 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
         format!("{:.2} (end {:.4})", rb_first.mpg, rb_first.soc_end),
         "".into(),
     );
-    let dp_end = dp_socs.last().copied().unwrap_or(0.6);
+    let study = &dp_prediction;
     row(
-        "DP's own prediction (simplified model)",
+        "simplified model, from 0.6 [MPG]",
         "".into(),
         "".into(),
-        format!("{:.2} MPG, end {dp_end:.4}", dp_prediction.mpg),
+        format!("{:.2} (end {:.4})", study.dp.mpg, study.dp.soc_end),
+    );
+    row(
+        "simplified model, at the rules' SOC",
+        "".into(),
+        format!(
+            "{:.2} ({:.4} -> {:.4})",
+            study.rules.mpg, study.rules.soc_start, study.rules.soc_end
+        ),
+        format!(
+            "{:.2} (end {:.4})",
+            study.dp_at_rules_soc.mpg, study.dp_at_rules_soc.soc_end
+        ),
     );
     let audit = |s: &Summary| format!("{:.3}", 100.0 * s.audit.residual_fraction);
     row(
@@ -265,7 +295,7 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
         format!("{:.2} per run", rb.wall_seconds),
         format!(
             "{:.2} + DP {:.2}",
-            dpr.wall_seconds, dp_prediction.solve_seconds
+            dpr.wall_seconds, dp_prediction.dp.solve_seconds
         ),
     );
     println!("DP: solved on the simplified model (1001 SOC points x 4 gears x 41 torque levels), replayed in closed loop through the six FMUs.");

@@ -44,6 +44,11 @@ pub const FUEL_DENSITY: f64 = 0.843;
 pub const FUEL_LHV: f64 = 43.0e6;
 const LITRES_PER_GALLON: f64 = 3.785_411_784;
 const METRES_PER_MILE: f64 = 1609.344;
+
+/// Miles per US gallon of `fuel_kg` of diesel over `distance` [m].
+pub fn mpg(distance: f64, fuel_kg: f64) -> f64 {
+    distance / METRES_PER_MILE / (fuel_kg / FUEL_DENSITY / LITRES_PER_GALLON)
+}
 const MPH: f64 = 0.44704;
 
 /// The truck as an SSD whose FMU sources are `<name>.fmu` in the FMU folder.

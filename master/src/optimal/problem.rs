@@ -1,102 +1,11 @@
-//! Dynamic-programming power management on the paper's simplified hybrid: states SOC and gear,
-//! controls engine torque (or engine off) and the shift command, the cycle's speed and
-//! acceleration followed exactly, cost = fuel plus a shift penalty, final SOC = initial SOC.
-//!
-//! The quasi-static model is built from the very component code of the FMUs (their crates'
-//! library side) with the maps the packed FMUs ship: the V6 engine's steady fuel, the torque
-//! converter solved for the pump speed that carries the engine's torque, the gearbox's
-//! efficiency and churning, the differential and axle losses, the motor's envelope and
-//! electrical power, and the battery's open-circuit voltage, resistances and power limits.
-//! Everything that does not depend on SOC is computed once per stage, gear and control; the
-//! SOC loop only solves the battery's quadratic for the current.
+//! The DP problem: per stage, gear and control, what the simplified model does, independent of SOC;
+//! the SOC step solves the battery's quadratic for the current.
 
-use dp::{Grid, Problem, Solution, Target};
-use fmu_battery::{Battery, BatteryParams, ModuleMaps};
-use fmu_controller::DpPolicy;
+use super::HybridModel;
+use dp::{Grid, Problem};
 use fmu_controller::DriveCycle;
-use fmu_driveline::{DrivelineParams, GearboxParams, RatioSet, TorqueConverter, CONVERTER_K_SCALE};
-use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
-use fmu_motor::{Motor, MotorMaps, MotorParams};
-use fmu_vehicle::VehicleParams;
-use rayon::prelude::*;
-use std::io::Read;
-use std::path::{Path, PathBuf};
 
 const GRAVITY: f64 = 9.80665;
-
-/// The hybrid's components as Rust models.
-pub struct HybridModel {
-    pub engine: Engine,
-    pub motor: Motor,
-    pub battery: Battery,
-    pub converter: TorqueConverter,
-    pub driveline: DrivelineParams,
-    pub vehicle: VehicleParams,
-}
-
-/// Copies `file` out of the resources of `fmu` into `dir`.
-fn resource(fmu: &Path, file: &str, dir: &Path) -> Result<PathBuf, String> {
-    let archive = std::fs::File::open(fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut zip = zip::ZipArchive::new(archive).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut entry = zip
-        .by_name(&format!("resources/{file}"))
-        .map_err(|e| format!("{}: resources/{file}: {e}", fmu.display()))?;
-    let mut bytes = Vec::new();
-    entry
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let path = dir.join(file);
-    std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
-}
-
-impl HybridModel {
-    /// The hybrid truck of the paper (V6, hybrid ratios, 49 kW motor, 25 × PB25), with the maps
-    /// of the FMUs in `fmu_dir`.
-    pub fn load(fmu_dir: &Path) -> Result<HybridModel, String> {
-        let tmp = tempfile::tempdir().map_err(|e| e.to_string())?;
-        let r = |fmu: &str, file: &str| resource(&fmu_dir.join(fmu), file, tmp.path());
-        let err = |e: lookup::DataError| e.to_string();
-        let data = MapData::read(
-            &r("engine.fmu", "engine_7p3L_fuel_map.csv")?,
-            &r("engine.fmu", "engine_7p3L_max_torque.csv")?,
-            8,
-        )
-        .map_err(err)?;
-        let engine_params = EngineParams::with_cylinders(6);
-        let engine = Engine::new(engine_params, CylinderMap::from_data(&data)?, 100.0)?;
-        let maps = MotorMaps::read(
-            &r("motor.fmu", "motor_pm49_efficiency_map.csv")?,
-            &r("motor.fmu", "motor_pm49_torque_limits.csv")?,
-        )
-        .map_err(err)?;
-        let motor = Motor::new(MotorParams::default(), maps)?;
-        let modules =
-            ModuleMaps::read(&r("battery.fmu", "battery_module_pb25.csv")?).map_err(err)?;
-        let battery = Battery::new(BatteryParams::default(), modules, 0.6)?;
-        let converter = TorqueConverter::read(
-            &r("driveline.fmu", "torque_converter_jdm_auto4.csv")?,
-            &r("driveline.fmu", "torque_converter_jdm_coast.csv")?,
-            CONVERTER_K_SCALE,
-        )
-        .map_err(err)?;
-        let driveline = DrivelineParams {
-            gearbox: GearboxParams {
-                ratios: RatioSet::Hybrid.ratios(),
-                ..Default::default()
-            },
-            ..Default::default()
-        };
-        Ok(HybridModel {
-            engine,
-            motor,
-            battery,
-            converter,
-            driveline,
-            vehicle: VehicleParams::default(),
-        })
-    }
-}
 
 /// What a control does during one stage, independent of SOC.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,6 +48,56 @@ pub struct HybridDp {
     coulombic_efficiency: f64,
     /// Distance of the cycle [m].
     pub distance: f64,
+    /// What the cycle asks of the powertrain in each stage.
+    pub demand: Vec<Demand>,
+    penalties: Penalties,
+}
+
+/// Fuel-equivalent costs of drivability events [kg].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Penalties {
+    pub shift: f64,
+    pub start: f64,
+}
+
+impl Default for Penalties {
+    fn default() -> Self {
+        Penalties {
+            shift: SHIFT_PENALTY,
+            start: START_PENALTY,
+        }
+    }
+}
+
+/// The modes each mode may go to (one gear up or down, engine on or off) and what that costs.
+fn successors(p: &Penalties) -> Vec<Vec<(usize, f64)>> {
+    (0..MODES)
+        .map(|m| {
+            let (g, on) = (m / 2, m % 2 == 1);
+            let mut next = Vec::new();
+            for g2 in [g.wrapping_sub(1), g, g + 1].into_iter().filter(|&n| n < 4) {
+                for on2 in [false, true] {
+                    let cost = if g2 == g { 0.0 } else { p.shift }
+                        + if on2 && !on { p.start } else { 0.0 };
+                    next.push((mode(g2, on2), cost));
+                }
+            }
+            next
+        })
+        .collect()
+}
+
+/// The cycle's demand in one stage, as the powertrain sees it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Demand {
+    /// Mean vehicle speed [m/s].
+    pub speed: f64,
+    /// Transmission output (pinion) speed [rad/s].
+    pub output_speed: f64,
+    /// Motor speed [rad/s].
+    pub motor_speed: f64,
+    /// Power the pinion must deliver, negative when braking [W].
+    pub pinion_power: f64,
 }
 
 /// Fuel-equivalent cost of one gear shift [kg]: keeps the DP from shifting for grams.
@@ -150,9 +109,9 @@ pub const SHIFT_PENALTY: f64 = 0.5e-3;
 pub const START_PENALTY: f64 = 1.5e-3;
 
 /// Modes: gear index 0–3 times engine off/on.
-const MODES: usize = 8;
+pub(super) const MODES: usize = 8;
 
-fn mode(gear: usize, on: bool) -> usize {
+pub(super) fn mode(gear: usize, on: bool) -> usize {
     2 * gear + on as usize
 }
 
@@ -160,7 +119,28 @@ fn mode(gear: usize, on: bool) -> usize {
 /// about four times what the engine spends on a joule, so falling short is never a saving.
 pub const SHORTFALL_PENALTY: f64 = 1e-7;
 
+/// The SOC window the DP searches [1]: wide enough never to bind on FUDS.
+pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
+
+/// Stage length of the DP [s]: the cycle's own sampling.
+pub const STAGE: f64 = 1.0;
+
 impl HybridDp {
+    /// The problem of `cycle` at 1 s stages on `soc_points` points over [`SOC_WINDOW`].
+    pub fn for_cycle(
+        model: &HybridModel,
+        cycle: &DriveCycle,
+        soc_points: usize,
+        levels: usize,
+    ) -> HybridDp {
+        let grid = Grid {
+            min: SOC_WINDOW.0,
+            max: SOC_WINDOW.1,
+            points: soc_points,
+        };
+        HybridDp::new(model, cycle, STAGE, levels, grid)
+    }
+
     /// Precomputes every stage, gear and control of `cycle` at steps of `dt`.
     pub fn new(
         model: &HybridModel,
@@ -180,6 +160,7 @@ impl HybridDp {
         let governed = model.engine.params().governor.governed_speed;
         let mut actions = Vec::with_capacity(stages * 4 * levels);
         let mut distance = 0.0;
+        let mut demand = Vec::with_capacity(stages);
         for k in 0..stages {
             let (v0, v1) = (cycle.speed(k as f64 * dt), cycle.speed((k + 1) as f64 * dt));
             let speed = 0.5 * (v0 + v1);
@@ -206,6 +187,12 @@ impl HybridDp {
             let w_o = i_d * w_w;
             let w_m = d.motor_ratio * w_o;
             let standing = speed < 0.05 && wheel.abs() < 1.0;
+            demand.push(Demand {
+                speed,
+                output_speed: w_o,
+                motor_speed: w_m,
+                pinion_power: pinion * w_o,
+            });
             for g in 1..=4u8 {
                 for u in 0..levels {
                     let engine = if u == 0 {
@@ -259,20 +246,8 @@ impl HybridDp {
                 }
             }
         }
-        let successors = (0..MODES)
-            .map(|m| {
-                let (g, on) = (m / 2, m % 2 == 1);
-                let mut next = Vec::new();
-                for g2 in [g.wrapping_sub(1), g, g + 1].into_iter().filter(|&n| n < 4) {
-                    for on2 in [false, true] {
-                        let cost = if g2 == g { 0.0 } else { SHIFT_PENALTY }
-                            + if on2 && !on { START_PENALTY } else { 0.0 };
-                        next.push((mode(g2, on2), cost));
-                    }
-                }
-                next
-            })
-            .collect();
+        let penalties = Penalties::default();
+        let successors = successors(&penalties);
         let pack = (0..grid.points)
             .map(|j| {
                 let b = model.battery.with_soc(grid.value(j));
@@ -297,12 +272,29 @@ impl HybridDp {
             capacity_coulombs: 3600.0 * p.capacity_ah,
             coulombic_efficiency: p.coulombic_efficiency,
             distance,
+            demand,
+            penalties,
         }
+    }
+
+    /// Changes the drivability penalties of the objective.
+    pub fn set_penalties(&mut self, penalties: Penalties) {
+        self.successors = successors(&penalties);
+        self.penalties = penalties;
+    }
+
+    /// The drivability penalties in the objective.
+    pub fn penalties(&self) -> Penalties {
+        self.penalties
+    }
+
+    /// Number of controls: engine off, then the engine torque levels.
+    pub fn levels(&self) -> usize {
+        self.levels
     }
 
     /// The action of control `u` in gear index `g` (0–3) at stage `k`.
     pub fn action(&self, k: usize, g: usize, u: usize) -> Option<&Action> {
-        let g = g % 4;
         self.actions[(k * 4 + g) * self.levels + u].as_ref()
     }
 
@@ -348,12 +340,17 @@ impl Problem for HybridDp {
         }
         let a = self.action(k, mode / 2, u)?;
         let b = self.pack_at(soc);
+        // Braking: friction takes what the battery cannot. Driving beyond the battery's
+        // discharge limit: the motor gives what it can and the truck falls short, at the
+        // shortfall penalty, as in the full model, whose motor limits include the battery's.
         let power = if a.braking {
             a.electrical_power.max(-b.max_charge)
         } else {
             a.electrical_power
         };
-        if power > b.max_discharge || -power > b.max_charge {
+        let unmet = (power - b.max_discharge).max(0.0);
+        let power = power - unmet;
+        if -power > b.max_charge {
             return None;
         }
         let r = if power >= 0.0 {
@@ -371,131 +368,7 @@ impl Problem for HybridDp {
         } else {
             current
         };
-        Some((soc - stored * self.dt / self.capacity_coulombs, a.cost))
+        let cost = a.cost + SHORTFALL_PENALTY * unmet * self.dt;
+        Some((soc - stored * self.dt / self.capacity_coulombs, cost))
     }
-}
-
-/// The result of a DP over a cycle.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct DpResult {
-    pub soc_points: usize,
-    pub torque_levels: usize,
-    pub fuel_kg: f64,
-    pub mpg: f64,
-    pub soc_end: f64,
-    pub shifts: usize,
-    pub engine_starts: usize,
-    pub engine_on_stages: usize,
-    /// Stages where the truck could not deliver the cycle's demand.
-    pub short_stages: usize,
-    pub solve_seconds: f64,
-    /// Stage-model evaluations in the backward pass per second (4 gears × torque levels × SOC
-    /// points per stage).
-    pub evaluations_per_second: f64,
-}
-
-/// The policy table u*(stage, gear, SOC grid point) the controller replays.
-pub fn policy(problem: &HybridDp, solution: &Solution) -> DpPolicy {
-    let (n, stages) = (problem.grid.points, problem.stages());
-    let decisions: Vec<(f32, u8)> = (0..stages * MODES * n)
-        .into_par_iter()
-        .map(|i| {
-            let (k, m, j) = (i / (MODES * n), (i / n) % MODES, i % n);
-            match solution.decide(problem, k, m, problem.grid.value(j)) {
-                Some(d) => (
-                    problem
-                        .action(k, d.mode / 2, d.control)
-                        .map_or(0.0, |a| a.engine_torque as f32),
-                    (d.mode / 2) as u8 + 1,
-                ),
-                None => (0.0, (m / 2) as u8 + 1),
-            }
-        })
-        .collect();
-    DpPolicy {
-        dt: problem.dt,
-        soc_min: problem.grid.min,
-        soc_max: problem.grid.max,
-        soc_points: n,
-        stages,
-        engine_torque: decisions.iter().map(|d| d.0).collect(),
-        gear: decisions.iter().map(|d| d.1).collect(),
-    }
-}
-
-/// Solves the DP for `cycle` from `soc0` back to `soc0` (±0.001), runs its forward pass, and
-/// writes the policy to `policy_file` if given. Returns the summary and the SOC trajectory.
-pub fn solve(
-    model: &HybridModel,
-    cycle: &DriveCycle,
-    soc0: f64,
-    soc_points: usize,
-    levels: usize,
-    policy_file: Option<&Path>,
-) -> Result<(DpResult, Vec<f64>), String> {
-    let grid = Grid {
-        min: 0.4,
-        max: 0.8,
-        points: soc_points,
-    };
-    let problem = HybridDp::new(model, cycle, 1.0, levels, grid);
-    let start = std::time::Instant::now();
-    let solution = dp::solve(
-        &problem,
-        grid,
-        Target {
-            lo: soc0 - 1e-3,
-            hi: soc0 + 1e-3,
-        },
-    );
-    let solve_seconds = start.elapsed().as_secs_f64();
-    let trajectory = solution.trajectory(&problem, 0, soc0);
-    if let Some(path) = policy_file {
-        policy(&problem, &solution).write(path)?;
-    }
-    let socs: Vec<f64> = std::iter::once(soc0)
-        .chain(trajectory.iter().map(|d| d.next))
-        .collect();
-    let fuel: f64 = trajectory
-        .iter()
-        .enumerate()
-        .map(|(k, d)| problem.action(k, d.mode, d.control).map_or(0.0, |a| a.fuel))
-        .sum();
-    let shifts = trajectory
-        .windows(2)
-        .filter(|w| w[0].mode / 2 != w[1].mode / 2)
-        .count();
-    let starts = trajectory
-        .windows(2)
-        .filter(|w| w[0].mode % 2 == 0 && w[1].mode % 2 == 1)
-        .count();
-    let engine_on_stages = trajectory.iter().filter(|d| d.control > 0).count();
-    let short_stages = trajectory
-        .iter()
-        .enumerate()
-        .filter(|(k, d)| {
-            problem
-                .action(*k, d.mode, d.control)
-                .is_some_and(|a| a.short)
-        })
-        .count();
-    // Engine-on modes try every torque level, engine-off modes only "off".
-    let evaluations = (problem.stages() * 4 * levels * soc_points) as f64;
-    let gallons = fuel / crate::truck::FUEL_DENSITY / 3.785_411_784;
-    Ok((
-        DpResult {
-            soc_points,
-            torque_levels: levels,
-            fuel_kg: fuel,
-            mpg: problem.distance / 1609.344 / gallons,
-            soc_end: trajectory.last().map_or(soc0, |d| d.next),
-            shifts,
-            engine_starts: starts,
-            engine_on_stages,
-            short_stages,
-            solve_seconds,
-            evaluations_per_second: evaluations / solve_seconds,
-        },
-        socs,
-    ))
 }

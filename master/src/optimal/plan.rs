@@ -1,0 +1,236 @@
+//! Solving the DP over a cycle: the summary, the planned trajectory and the policy table.
+
+use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun, MODES};
+use dp::{Problem, Solution, Target};
+use fmu_controller::{DpPolicy, DriveCycle};
+use rayon::prelude::*;
+use std::path::Path;
+
+/// The result of a DP over a cycle.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DpResult {
+    pub soc_points: usize,
+    pub torque_levels: usize,
+    pub fuel_kg: f64,
+    /// The objective: fuel plus the shift, start and shortfall penalties [kg].
+    pub cost_kg: f64,
+    pub mpg: f64,
+    pub soc_end: f64,
+    pub shifts: usize,
+    pub engine_starts: usize,
+    pub engine_on_stages: usize,
+    /// Stages where the truck could not deliver the cycle's demand.
+    pub short_stages: usize,
+    pub solve_seconds: f64,
+    /// Stage-model evaluations in the backward pass per second (4 gears × torque levels × SOC
+    /// points per stage).
+    pub evaluations_per_second: f64,
+}
+
+/// The policy table u*(stage, gear, SOC grid point) the controller replays.
+pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage]) -> DpPolicy {
+    let (n, stages) = (problem.grid.points, problem.stages());
+    let decisions: Vec<(f32, u8)> = (0..stages * MODES * n)
+        .into_par_iter()
+        .map(|i| {
+            let (k, m, j) = (i / (MODES * n), (i / n) % MODES, i % n);
+            match solution.decide(problem, k, m, problem.grid.value(j)) {
+                Some(d) => (
+                    problem
+                        .action(k, d.mode / 2, d.control)
+                        .map_or(0.0, |a| a.engine_torque as f32),
+                    (d.mode / 2) as u8 + 1,
+                ),
+                None => (0.0, (m / 2) as u8 + 1),
+            }
+        })
+        .collect();
+    DpPolicy {
+        dt: problem.dt,
+        soc_min: problem.grid.min,
+        soc_max: problem.grid.max,
+        soc_points: n,
+        stages,
+        engine_torque: decisions.iter().map(|d| d.0).collect(),
+        gear: decisions.iter().map(|d| d.1).collect(),
+        planned_soc: planned
+            .iter()
+            .map(|p| p.soc as f32)
+            .chain(std::iter::once(
+                planned.last().map_or(0.0, |p| p.soc_next) as f32
+            ))
+            .collect(),
+    }
+}
+
+/// One stage of the DP's planned trajectory, as `hevesim dp --trajectory` writes it.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct PlannedStage {
+    /// Stage start [s].
+    pub time_s: f64,
+    /// SOC at the stage start and end [1].
+    pub soc: f64,
+    pub soc_next: f64,
+    /// Gear during the stage (1–4).
+    pub gear: u8,
+    pub engine_on: bool,
+    pub engine_torque_nm: f64,
+    pub engine_speed_rad_s: f64,
+    /// Fuel burnt in the stage [kg].
+    pub fuel_kg: f64,
+    /// Motor electrical power, negative when generating [W].
+    pub motor_electrical_power_w: f64,
+}
+
+/// Solves the DP from `soc0` back to at least `soc0`, runs its forward pass, and
+/// writes the policy to `policy_file` if given. Returns the summary and the planned trajectory.
+pub fn solve(
+    problem: &HybridDp,
+    soc0: f64,
+    policy_file: Option<&Path>,
+) -> Result<(DpResult, Vec<PlannedStage>), String> {
+    let at_least_initial = Target {
+        lo: soc0,
+        hi: f64::INFINITY,
+    };
+    solve_to(problem, soc0, at_least_initial, policy_file)
+}
+
+/// Solves the DP from `soc0` to a final SOC within `target`; see [`solve`].
+pub fn solve_to(
+    problem: &HybridDp,
+    soc0: f64,
+    target: Target,
+    policy_file: Option<&Path>,
+) -> Result<(DpResult, Vec<PlannedStage>), String> {
+    let (grid, levels, soc_points) = (problem.grid, problem.levels(), problem.grid.points);
+    let start = std::time::Instant::now();
+    let solution = dp::solve(problem, grid, target);
+    let solve_seconds = start.elapsed().as_secs_f64();
+    let trajectory = solution.trajectory(problem, 0, soc0);
+    let mut soc = soc0;
+    let planned: Vec<PlannedStage> = trajectory
+        .iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let a = problem.action(k, d.mode / 2, d.control);
+            let stage = PlannedStage {
+                time_s: k as f64 * problem.dt,
+                soc,
+                soc_next: d.next,
+                gear: (d.mode / 2) as u8 + 1,
+                engine_on: d.mode % 2 == 1,
+                engine_torque_nm: a.map_or(0.0, |a| a.engine_torque),
+                engine_speed_rad_s: a.map_or(0.0, |a| a.engine_speed),
+                fuel_kg: a.map_or(0.0, |a| a.fuel),
+                motor_electrical_power_w: a.map_or(0.0, |a| a.electrical_power),
+            };
+            soc = d.next;
+            stage
+        })
+        .collect();
+    if planned.len() != problem.stages() {
+        return Err(format!(
+            "the DP found no charge-sustaining trajectory from SOC {soc0} (stopped at stage {})",
+            planned.len()
+        ));
+    }
+    if let Some(path) = policy_file {
+        policy(problem, &solution, &planned).write(path)?;
+    }
+    let fuel: f64 = planned.iter().map(|p| p.fuel_kg).sum();
+    let shifts = planned
+        .windows(2)
+        .filter(|w| w[0].gear != w[1].gear)
+        .count();
+    let starts = planned
+        .windows(2)
+        .filter(|w| !w[0].engine_on && w[1].engine_on)
+        .count();
+    let engine_on_stages = planned.iter().filter(|p| p.engine_on).count();
+    let short_stages = trajectory
+        .iter()
+        .enumerate()
+        .filter(|(k, d)| {
+            problem
+                .action(*k, d.mode / 2, d.control)
+                .is_some_and(|a| a.short)
+        })
+        .count();
+    // Engine-on modes try every torque level, engine-off modes only "off".
+    let evaluations = (problem.stages() * 4 * levels * soc_points) as f64;
+    Ok((
+        DpResult {
+            soc_points,
+            torque_levels: levels,
+            fuel_kg: fuel,
+            cost_kg: trajectory.iter().map(|d| d.cost).sum(),
+            mpg: crate::truck::mpg(problem.distance, fuel),
+            soc_end: soc,
+            shifts,
+            engine_starts: starts,
+            engine_on_stages,
+            short_stages,
+            solve_seconds,
+            evaluations_per_second: evaluations / solve_seconds,
+        },
+        planned,
+    ))
+}
+
+/// The DP beside the paper's rules on the very same simplified model.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DpStudy {
+    /// The DP from the requested SOC back to it (the policy the full model replays).
+    pub dp: DpResult,
+    /// The rules from the same initial SOC (their final SOC is wherever their charge flag
+    /// leaves it).
+    pub rules: SimplifiedRun,
+    /// The DP from the rules' initial SOC to at least their final SOC: the like-for-like
+    /// comparison on the objective (fuel + drivability penalties).
+    pub dp_at_rules_soc: DpResult,
+    /// The same without drivability penalties: the least fuel the model allows.
+    pub dp_fuel_only: DpResult,
+}
+
+/// Solves the DP of `cycle` from `soc0` (writing the policy to `policy_file` if given), runs the
+/// rules on the same model, and solves the DP again between the rules' initial and final SOC,
+/// with and without the drivability penalties.
+pub fn study(
+    model: &HybridModel,
+    cycle: &DriveCycle,
+    soc0: f64,
+    soc_points: usize,
+    levels: usize,
+    policy_file: Option<&Path>,
+) -> Result<(DpStudy, Vec<PlannedStage>), String> {
+    let mut problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
+    let (dp, planned) = solve(&problem, soc0, policy_file)?;
+    let controller = fmu_controller::ControllerParams::default();
+    let rules = rule_based(
+        &problem,
+        model,
+        &controller.thresholds,
+        controller.engine_min_on_time,
+        soc0,
+    );
+    let no_worse = Target {
+        lo: rules.soc_end,
+        hi: f64::INFINITY,
+    };
+    let (dp_at_rules_soc, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
+    problem.set_penalties(Penalties {
+        shift: 0.0,
+        start: 0.0,
+    });
+    let (dp_fuel_only, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
+    Ok((
+        DpStudy {
+            dp,
+            rules,
+            dp_at_rules_soc,
+            dp_fuel_only,
+        },
+        planned,
+    ))
+}
