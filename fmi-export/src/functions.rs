@@ -149,7 +149,7 @@ fn resource_dir(location: &str) -> Result<PathBuf, String> {
 }
 
 /// Writes every declared start value into a fresh model.
-fn apply_starts<M>(model: &mut M, variables: &[Variable<M>]) {
+pub(crate) fn apply_starts<M>(model: &mut M, variables: &[Variable<M>]) {
     for v in variables {
         match &v.access {
             Access::Real {

@@ -12,6 +12,7 @@
 pub mod abi;
 mod catalog;
 pub mod functions;
+mod in_process;
 mod instance;
 mod model;
 mod state;
@@ -19,6 +20,7 @@ pub mod units;
 pub mod variables;
 
 pub use catalog::{Catalog, LOG_CATEGORIES};
+pub use in_process::InProcess;
 pub use instance::{Category, LogSink};
 pub use model::{FmuModel, ModelInfo, StepError};
 pub use state::State;

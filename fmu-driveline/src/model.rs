@@ -419,6 +419,8 @@ impl Driveline {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
         let scale = State::from([100.0, 100.0, 1e-3, 100.0, 1e-3]);
+        // One Jacobian per communication step and gear state: the inputs are held.
+        let mut stepper: Option<(Option<u8>, ode::Stepper<5>)> = None;
         for _ in 0..substeps as usize {
             if let Shift::Shifting { to, remaining } = self.shift {
                 if remaining <= 0.5 * h {
@@ -432,7 +434,13 @@ impl Driveline {
             }
             let engaged = self.engaged();
             let f = |x: &State| self.evaluate(x, engaged, u).0;
-            let mut x = ode::step(&f, &self.x, h, &scale);
+            if stepper.as_ref().is_none_or(|(g, _)| *g != engaged) {
+                stepper = Some((engaged, ode::Stepper::new(&f, &self.x, h, &scale)));
+            }
+            let mut x = match &stepper {
+                Some((_, w)) => w.step(&f, &self.x),
+                None => ode::step(&f, &self.x, h, &scale),
+            };
             if let Some(g) = engaged {
                 x[0] = self.params.gearbox.ratio(g) * x[1];
             }

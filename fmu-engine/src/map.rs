@@ -68,9 +68,10 @@ struct Row {
 pub struct CylinderMap {
     speeds: Vec<f64>,
     rows: Vec<Row>,
-    /// For each pair of adjacent speeds, the union of both rows' fuel breakpoints, so the
-    /// speed-interpolated torque curve can be inverted exactly.
-    merged: Vec<Vec<f64>>,
+    /// For each pair of adjacent speeds, the union of both rows' fuel breakpoints with both
+    /// rows' torques there, `(fuel, torque low row, torque high row)`: between them the
+    /// speed-interpolated torque is linear in fuel, so it inverts exactly by bisection.
+    merged: Vec<Vec<(f64, f64, f64)>>,
     wot_torque: Table1D,
     friction: Table1D,
     /// (speed [rad/s], torque [N·m, whole engine]) of the map points merged by the monotone fit.
@@ -143,7 +144,12 @@ impl CylinderMap {
                     .collect();
                 x.sort_by(f64::total_cmp);
                 x.dedup();
-                x
+                x.into_iter()
+                    .map(|m| {
+                        let (lo, hi) = (&pair[0].torque_of_fuel, &pair[1].torque_of_fuel);
+                        (m, lo.eval(m), hi.eval(m))
+                    })
+                    .collect()
             })
             .collect();
         let per_cyl = |t: &Table1D| t.scaled(1.0 / n);
@@ -179,25 +185,17 @@ impl CylinderMap {
     /// [`Self::torque`], 0 below the motoring torque, the map's top beyond it.
     pub fn fuel_for_torque(&self, speed: f64, torque: f64) -> f64 {
         let (i, f) = locate(&self.speeds, speed);
-        let g = |m: f64| {
-            let a = self.rows[i].torque_of_fuel.eval(m);
-            a + f * (self.rows[i + 1].torque_of_fuel.eval(m) - a)
-        };
-        let x = &self.merged[i];
-        if torque <= g(x[0]) {
-            return x[0];
-        }
-        let mut lo = x[0];
-        let mut g_lo = g(lo);
-        for &hi in &x[1..] {
-            let g_hi = g(hi);
-            if torque <= g_hi {
-                return lo + (hi - lo) * (torque - g_lo) / (g_hi - g_lo);
+        let g = |p: &(f64, f64, f64)| p.1 + f * (p.2 - p.1);
+        let points = &self.merged[i];
+        // The torque rises strictly with fuel, so the first point at or above it bounds it.
+        match points.partition_point(|p| g(p) < torque) {
+            0 => points[0].0,
+            k if k == points.len() => points[k - 1].0,
+            k => {
+                let (lo, hi) = (&points[k - 1], &points[k]);
+                lo.0 + (hi.0 - lo.0) * (torque - g(lo)) / (g(hi) - g(lo))
             }
-            lo = hi;
-            g_lo = g_hi;
         }
-        lo
     }
 
     /// Full-load (wide-open-throttle) torque of one cylinder at `speed` [N·m].

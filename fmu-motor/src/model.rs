@@ -204,8 +204,8 @@ impl Motor {
         }
         let (t_min, t_max) = self.envelope(speed);
         let drawn = |t: f64| self.electrical_power(t, speed);
-        let (max, max_by) = self.battery_bound(t_max, |t| drawn(t) <= max_discharge);
-        let (min, min_by) = self.battery_bound(t_min, |t| -drawn(t) <= max_charge);
+        let (max, max_by) = self.battery_bound(t_max, |t| drawn(t) - max_discharge);
+        let (min, min_by) = self.battery_bound(t_min, |t| -drawn(t) - max_charge);
         TorqueLimits {
             max,
             min,
@@ -214,19 +214,40 @@ impl Motor {
         }
     }
 
-    /// The torque of largest magnitude between 0 and `edge` that `fits`, by bisection
-    /// (electrical power is monotonic in torque at fixed speed).
-    fn battery_bound(&self, edge: f64, fits: impl Fn(f64) -> bool) -> (f64, Limit) {
-        if fits(edge) {
+    /// The torque of largest magnitude between 0 and `edge` whose `excess` power is ≤ 0
+    /// (electrical power is monotonic in torque at fixed speed): regula falsi with the
+    /// Illinois modification on the bracket [fits, does not fit], to 1e-9 of `edge`, returning
+    /// the side that fits.
+    fn battery_bound(&self, edge: f64, excess: impl Fn(f64) -> f64) -> (f64, Limit) {
+        let e_edge = excess(edge);
+        if e_edge <= 0.0 {
             return (edge, Limit::Envelope);
         }
-        let (mut inside, mut outside) = (0.0, edge);
-        for _ in 0..48 {
-            let mid = 0.5 * (inside + outside);
-            if fits(mid) {
-                inside = mid;
+        let (mut inside, mut e_in) = (0.0, excess(0.0));
+        let (mut outside, mut e_out) = (edge, e_edge);
+        if e_in > 0.0 {
+            return (0.0, Limit::Battery);
+        }
+        let tolerance = 1e-9 * edge.abs();
+        let mut last_side = 0;
+        for _ in 0..100 {
+            if (outside - inside).abs() <= tolerance {
+                break;
+            }
+            let t = outside - e_out * (outside - inside) / (e_out - e_in);
+            let e = excess(t);
+            if e <= 0.0 {
+                (inside, e_in) = (t, e);
+                if last_side == -1 {
+                    e_out *= 0.5;
+                }
+                last_side = -1;
             } else {
-                outside = mid;
+                (outside, e_out) = (t, e);
+                if last_side == 1 {
+                    e_in *= 0.5;
+                }
+                last_side = 1;
             }
         }
         (inside, Limit::Battery)

@@ -278,9 +278,11 @@ impl Vehicle {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
         let scale = State::from([10.0, 10.0, 1e-2, 1e-1, 1e-2, 1e-1]);
+        // One Jacobian per communication step: the inputs are held, the state moves little.
+        let stepper = ode::Stepper::new(&|x: &State| self.evaluate(x, u).0, &self.x, h, &scale);
         for _ in 0..substeps as usize {
             let f = |x: &State| self.evaluate(x, u).0;
-            let next = ode::step(&f, &self.x, h, &scale);
+            let next = stepper.step(&f, &self.x);
             self.distance += 0.5 * h * (self.x[0] + next[0]);
             self.x = next;
         }

@@ -2,6 +2,7 @@
 //! systems, Gauss–Seidel stepping along the causal chain, streamed results, and the truck runs.
 
 pub mod importer;
+pub mod in_process;
 pub mod optimal;
 pub mod simulate;
 pub mod ssp;

@@ -76,6 +76,10 @@ enum Command {
         /// Also write the summary as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
+        /// Run the six models in this process instead of through their FMUs (same code, no FMI
+        /// boundary; their data files still come from the FMUs).
+        #[arg(long)]
+        in_process: bool,
     },
     /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
     Accel {
@@ -198,6 +202,7 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
             overrides,
             json,
+            in_process,
         } => {
             let spec = RunSpec {
                 truck,
@@ -209,6 +214,7 @@ fn run(cli: Cli) -> Result<()> {
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
                 overrides,
+                in_process,
             };
             let s = truck::run(&spec)?;
             report::print_run(&s);

@@ -93,6 +93,7 @@ fn spec(
         output: csv.map(|p| (p, 0.1)),
         progress: true,
         overrides: Vec::new(),
+        in_process: false,
     }
 }
 

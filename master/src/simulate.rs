@@ -150,8 +150,8 @@ impl Simulation {
             .system
             .component(comp)
             .ok_or_else(|| RunError::Invalid(format!("no component \"{comp}\" (in \"{name}\")")))?;
-        let fmu = self.system.components[k].instance.fmu().clone();
-        let (v, kind) = fmu.variable(var).ok_or_else(|| {
+        let md = self.system.components[k].instance.description();
+        let (v, kind) = crate::system::variable(md, var).ok_or_else(|| {
             RunError::Invalid(format!("component \"{comp}\" has no variable \"{var}\""))
         })?;
         if kind == ValueKind::String {

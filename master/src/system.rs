@@ -7,9 +7,9 @@
 //! input an output of the receiving FMU depends on, by its ModelStructure) runs upstream first.
 //! A cycle made only of direct-feedthrough paths is an algebraic loop and is refused by name.
 
-use crate::importer::{FmiError, Fmu, ImportError, Instance, Value};
-use crate::ssp::{ConnectionDef, ParameterValue, Ssd};
-use model_description::{Causality, ValueKind};
+use crate::importer::{FmiError, Fmu, ImportError, Instance, Unit, Value};
+use crate::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
+use model_description::{Causality, ModelDescription, ValueKind};
 use std::collections::{HashMap, VecDeque};
 use std::path::Path;
 use std::sync::Arc;
@@ -60,7 +60,7 @@ pub struct Link {
 /// One instance of the system with the parameter values bound to it.
 pub struct Component {
     pub name: String,
-    pub instance: Instance,
+    pub instance: Box<dyn Unit>,
     pub parameters: Vec<(u32, Value)>,
 }
 
@@ -75,16 +75,8 @@ impl System {
     /// Loads every component's FMU (sources relative to `base`), instantiates it, binds its
     /// parameters and checks the connections.
     pub fn build(ssd: &Ssd, base: &Path, logging: bool) -> Result<System, SystemError> {
-        let mut components = Vec::new();
-        let mut index = HashMap::new();
         let mut fmus: HashMap<std::path::PathBuf, Arc<Fmu>> = HashMap::new();
-        for def in &ssd.components {
-            if index.insert(def.name.clone(), components.len()).is_some() {
-                return Err(SystemError::Invalid(format!(
-                    "two components are named \"{}\"",
-                    def.name
-                )));
-            }
+        System::assemble(ssd, |def| {
             let path = base.join(&def.source);
             let fmu = match fmus.get(&path) {
                 Some(f) => f.clone(),
@@ -98,14 +90,34 @@ impl System {
                 }
             };
             let instance =
-                Instance::new(fmu.clone(), &def.name, logging).map_err(|e| SystemError::Fmi {
+                Instance::new(fmu, &def.name, logging).map_err(|e| SystemError::Fmi {
                     component: def.name.clone(),
                     source: Box::new(e),
                 })?;
+            Ok(Box::new(instance))
+        })
+    }
+
+    /// The system of `ssd` with each component made by `make`: binds the parameters, checks
+    /// the connections and finds the stepping order.
+    pub fn assemble(
+        ssd: &Ssd,
+        mut make: impl FnMut(&ComponentDef) -> Result<Box<dyn Unit>, SystemError>,
+    ) -> Result<System, SystemError> {
+        let mut components = Vec::new();
+        let mut index = HashMap::new();
+        for def in &ssd.components {
+            if index.insert(def.name.clone(), components.len()).is_some() {
+                return Err(SystemError::Invalid(format!(
+                    "two components are named \"{}\"",
+                    def.name
+                )));
+            }
+            let instance = make(def)?;
             let parameters = def
                 .parameters
                 .iter()
-                .map(|(n, v)| bind(&fmu, &def.name, n, v))
+                .map(|(n, v)| bind(instance.description(), &def.name, n, v))
                 .collect::<Result<_, _>>()?;
             components.push(Component {
                 name: def.name.clone(),
@@ -141,8 +153,17 @@ impl System {
     }
 }
 
+/// The variable `name` of `md` with its kind.
+pub fn variable<'a>(
+    md: &'a ModelDescription,
+    name: &str,
+) -> Option<(&'a model_description::ScalarVariable, ValueKind)> {
+    let v = md.variable(name)?;
+    Some((v, v.value_kind().ok()?))
+}
+
 fn bind(
-    fmu: &Fmu,
+    md: &ModelDescription,
     component: &str,
     name: &str,
     value: &ParameterValue,
@@ -152,9 +173,8 @@ fn bind(
         parameter: name.into(),
         why,
     };
-    let (v, kind) = fmu
-        .variable(name)
-        .ok_or_else(|| err(format!("{} has no such variable", fmu.name())))?;
+    let (v, kind) =
+        variable(md, name).ok_or_else(|| err(format!("{} has no such variable", md.model_name)))?;
     if !matches!(v.causality, Causality::Parameter | Causality::Input) {
         return Err(err(format!(
             "is a {:?}, only parameters and inputs can be given values",
@@ -179,11 +199,7 @@ fn bind(
                 .as_ref()
                 .map(|e| e.declared_type.as_str())
                 .unwrap_or_default();
-            let types = fmu
-                .description
-                .type_definitions
-                .iter()
-                .flat_map(|t| &t.simple_types);
+            let types = md.type_definitions.iter().flat_map(|t| &t.simple_types);
             let items = types
                 .filter(|t| t.name == declared)
                 .flat_map(|t| t.enumeration.iter().flat_map(|e| &e.items));
@@ -218,11 +234,11 @@ fn link(
         let &k = index
             .get(element)
             .ok_or_else(|| fail(format!("there is no component \"{element}\"")))?;
-        let fmu = components[k].instance.fmu();
-        let (v, kind) = fmu.variable(connector).ok_or_else(|| {
+        let md = components[k].instance.description();
+        let (v, kind) = variable(md, connector).ok_or_else(|| {
             fail(format!(
                 "component \"{element}\" ({}) has no variable \"{connector}\"",
-                fmu.name()
+                md.model_name
             ))
         })?;
         if v.causality != want {
@@ -267,7 +283,7 @@ fn link(
 /// Inputs of component `k` that some output depends on directly (None in the model
 /// description means "may depend on all inputs").
 fn feedthrough_inputs(component: &Component) -> Vec<(u32, u32)> {
-    let md = &component.instance.fmu().description;
+    let md = component.instance.description();
     let vars = &md.model_variables.variables;
     let inputs: Vec<u32> = (1..=vars.len() as u32)
         .filter(|&i| vars[i as usize - 1].causality == Causality::Input)
@@ -310,8 +326,7 @@ fn stepping_order(components: &[Component], links: &[Link]) -> Result<Vec<usize>
             let c = &components[k];
             let v = c
                 .instance
-                .fmu()
-                .description
+                .description()
                 .model_variables
                 .variables
                 .iter()

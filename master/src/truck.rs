@@ -248,6 +248,8 @@ pub struct RunSpec {
     pub progress: bool,
     /// `component.parameter=value` overrides.
     pub overrides: Vec<String>,
+    /// Run the models in process (no FMI boundary) instead of loading the FMUs.
+    pub in_process: bool,
 }
 
 /// The variables recorded by default.
@@ -473,7 +475,12 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let mut ssd = system(spec.truck, spec.strategy, &spec.cycle, spec.soc_initial);
     ssd.set_parameters(&spec.overrides)
         .map_err(RunError::Invalid)?;
-    let system = System::build(&ssd, &spec.fmu_dir, false)?;
+    let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
+    let system = if spec.in_process {
+        crate::in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())?
+    } else {
+        System::build(&ssd, &spec.fmu_dir, false)?
+    };
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
     let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid)?;
     let mut recorder = match &spec.output {

@@ -124,6 +124,7 @@ fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
         output: Some((results.clone(), 1.0)),
         progress: false,
         overrides: vec![format!("controller.dp_policy_file={}", policy.display())],
+        in_process: false,
     };
     let run = truck::run(&spec).unwrap();
     let mut reader = csv::Reader::from_path(&results).unwrap();

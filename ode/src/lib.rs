@@ -57,6 +57,44 @@ where
     }
 }
 
+/// Linearly implicit Euler steps of one size `h` that share the factorized `I − h·J` of the
+/// first state (a W-method): later steps cost one evaluation of `f` instead of `N + 1`. Still
+/// first order and, for a Jacobian that changes little over the shared steps, as stable;
+/// steady states stay exact whatever the Jacobian.
+pub struct Stepper<const N: usize>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    h: f64,
+    lu: Option<nalgebra::LU<f64, Const<N>, Const<N>>>,
+}
+
+impl<const N: usize> Stepper<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    /// Factorizes `I − h·J(x)`.
+    pub fn new(f: &impl System<N>, x: &SVector<f64, N>, h: f64, scale: &SVector<f64, N>) -> Self {
+        let fx = f.derivative(x);
+        let j = jacobian(f, x, &fx, scale);
+        let a = SMatrix::<f64, N, N>::identity() - j * h;
+        let lu = a.lu();
+        Stepper {
+            h,
+            lu: lu.is_invertible().then_some(lu),
+        }
+    }
+
+    /// One step from `x` with the shared factorization.
+    pub fn step(&self, f: &impl System<N>, x: &SVector<f64, N>) -> SVector<f64, N> {
+        let fx = f.derivative(x);
+        match self.lu.as_ref().and_then(|lu| lu.solve(&fx)) {
+            Some(dx) => x + dx * self.h,
+            None => x + fx * self.h,
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

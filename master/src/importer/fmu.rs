@@ -1,8 +1,7 @@
 //! Unpacking and loading an FMU.
 
 use super::binary::Functions;
-use model_description::{ModelDescription, ValueKind};
-use std::collections::HashMap;
+use model_description::ModelDescription;
 use std::path::{Path, PathBuf};
 
 /// Why an FMU could not be imported; every variant names the FMU.
@@ -38,7 +37,6 @@ pub struct Fmu {
     pub path: PathBuf,
     pub description: ModelDescription,
     pub(super) functions: Functions,
-    by_name: HashMap<String, usize>,
     /// Keeps the library loaded while instances exist; dropped before the folder.
     _library: libloading::Library,
     dir: tempfile::TempDir,
@@ -106,18 +104,10 @@ impl Fmu {
                 source,
             })?;
         let functions = unsafe { Functions::resolve(&library) }.map_err(invalid)?;
-        let by_name = description
-            .model_variables
-            .variables
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v.name.clone(), i))
-            .collect();
         Ok(Fmu {
             path: fmu,
             description,
             functions,
-            by_name,
             _library: library,
             dir,
         })
@@ -129,12 +119,6 @@ impl Fmu {
         url::Url::from_directory_path(&resources)
             .map(String::from)
             .unwrap_or_else(|_| format!("file://{}/", resources.display()))
-    }
-
-    /// The variable named `name`, with its value reference and kind.
-    pub fn variable(&self, name: &str) -> Option<(&model_description::ScalarVariable, ValueKind)> {
-        let v = &self.description.model_variables.variables[*self.by_name.get(name)?];
-        Some((v, v.value_kind().ok()?))
     }
 
     /// The model name, for messages.

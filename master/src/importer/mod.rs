@@ -3,12 +3,15 @@
 //! [`Fmu`] owns the unpacked folder (a private temporary directory, removed when the last
 //! instance is gone) and the loaded library; [`Instance`] is one instantiation whose methods
 //! follow the FMI state machine and turn every non-OK status into an error naming the
-//! instance, the function, the time and the FMU's own message.
+//! instance, the function, the time and the FMU's own message. [`Unit`] is what the master
+//! steps: an [`Instance`], or any other implementation of the same calls.
 
 mod binary;
 mod fmu;
 mod instance;
 mod logger;
+mod unit;
 
 pub use fmu::{Fmu, ImportError};
 pub use instance::{FmiError, Instance, Value};
+pub use unit::Unit;

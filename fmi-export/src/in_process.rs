@@ -1,0 +1,157 @@
+//! A model driven from Rust the way the FMI functions drive it — declared start values
+//! applied, variables by value reference, initialization, then steps — without the C boundary
+//! or the glue's argument checks: the baseline an importer's cost is measured against, and a
+//! way to run the very same models inside a Rust program.
+
+use crate::catalog::Catalog;
+use crate::functions::apply_starts;
+use crate::model::{FmuModel, StepError};
+use crate::variables::Access;
+use crate::LogSink;
+use std::path::Path;
+
+/// One instance of `M`, in this process.
+pub struct InProcess<M: FmuModel> {
+    model: M,
+    catalog: &'static Catalog<M>,
+    log: LogSink,
+    /// In initialization mode (from `enter_initialization` to `exit_initialization`).
+    initializing: bool,
+    /// Values were set since the outputs were last computed (as the glue's `init_dirty`).
+    dirty: bool,
+    start_time: f64,
+}
+
+impl<M: FmuModel> InProcess<M> {
+    /// Instantiates `M` with its data files from `resources` and applies the start values.
+    pub fn new(resources: &Path, name: &str) -> Result<Self, String> {
+        let catalog = Catalog::<M>::get()?;
+        let mut model = M::instantiate(resources)?;
+        apply_starts(&mut model, &catalog.variables);
+        Ok(InProcess {
+            model,
+            catalog,
+            log: LogSink::new(None, name, false),
+            initializing: false,
+            dirty: true,
+            start_time: 0.0,
+        })
+    }
+
+    /// The model description the FMU of `M` carries.
+    pub fn description(&self) -> &'static model_description::ModelDescription {
+        &self.catalog.description
+    }
+
+    fn access(&self, vr: u32) -> Option<&'static Access<M>> {
+        self.catalog.variables.get(vr as usize).map(|v| &v.access)
+    }
+
+    /// The Real at `vr`; `None` if there is no Real there.
+    #[inline]
+    pub fn get_real(&self, vr: u32) -> Option<f64> {
+        match self.access(vr)? {
+            Access::Real { get, .. } => Some(get(&self.model)),
+            _ => None,
+        }
+    }
+
+    /// The Integer (or Enumeration) at `vr`.
+    #[inline]
+    pub fn get_integer(&self, vr: u32) -> Option<i32> {
+        match self.access(vr)? {
+            Access::Integer { get, .. } => Some(get(&self.model)),
+            _ => None,
+        }
+    }
+
+    /// The Boolean at `vr`.
+    #[inline]
+    pub fn get_boolean(&self, vr: u32) -> Option<bool> {
+        match self.access(vr)? {
+            Access::Boolean { get, .. } => Some(get(&self.model)),
+            _ => None,
+        }
+    }
+
+    /// Sets the Real at `vr`; false if it is not a settable Real.
+    #[inline]
+    pub fn set_real(&mut self, vr: u32, x: f64) -> bool {
+        match self.access(vr) {
+            Some(Access::Real { set: Some(set), .. }) => {
+                set(&mut self.model, x);
+                self.dirty = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Sets the Integer (or Enumeration) at `vr`.
+    #[inline]
+    pub fn set_integer(&mut self, vr: u32, x: i32) -> bool {
+        match self.access(vr) {
+            Some(Access::Integer { set: Some(set), .. }) => {
+                set(&mut self.model, x);
+                self.dirty = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Sets the Boolean at `vr`.
+    #[inline]
+    pub fn set_boolean(&mut self, vr: u32, x: bool) -> bool {
+        match self.access(vr) {
+            Some(Access::Boolean { set: Some(set), .. }) => {
+                set(&mut self.model, x);
+                self.dirty = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Sets the String at `vr`.
+    pub fn set_string(&mut self, vr: u32, x: &str) -> bool {
+        match self.access(vr) {
+            Some(Access::String { set: Some(set), .. }) => {
+                set(&mut self.model, x);
+                self.dirty = true;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// Enters initialization mode at `start_time`.
+    pub fn enter_initialization(&mut self, start_time: f64) {
+        self.start_time = start_time;
+        self.initializing = true;
+        self.dirty = true;
+    }
+
+    /// In initialization mode, rebuilds the physics and outputs from the values set since the
+    /// last time, as the FMI getters do; otherwise nothing.
+    #[inline]
+    pub fn refresh(&mut self) -> Result<(), String> {
+        if self.initializing && self.dirty {
+            self.model.initialize(self.start_time, &self.log)?;
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// Leaves initialization mode with the physics built from the final parameters.
+    pub fn exit_initialization(&mut self) -> Result<(), String> {
+        self.refresh()?;
+        self.initializing = false;
+        Ok(())
+    }
+
+    /// Advances from `t` to `t + h`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
+        self.model.do_step(t, h, &self.log)
+    }
+}

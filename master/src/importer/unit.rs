@@ -1,0 +1,73 @@
+//! What the master steps: anything with an FMI 2.0 co-simulation interface and a model
+//! description — an imported FMU's [`Instance`], or a model running in this process.
+
+use super::instance::{FmiError, Instance, Value};
+use model_description::ModelDescription;
+
+/// One steppable component, with the FMI 2.0 co-simulation calls the master makes.
+pub trait Unit: Send {
+    /// The instance name.
+    fn name(&self) -> &str;
+    /// Its model description (variables, units, structure).
+    fn description(&self) -> &ModelDescription;
+    fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), FmiError>;
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError>;
+    /// Integers and Enumerations.
+    fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError>;
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError>;
+    fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    /// Sets one value of any type.
+    fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError>;
+    /// Sets up the experiment and enters initialization mode.
+    fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError>;
+    fn exit_initialization(&mut self) -> Result<(), FmiError>;
+    /// One communication step of `h` from the unit's current time.
+    fn do_step(&mut self, h: f64) -> Result<(), FmiError>;
+}
+
+impl Unit for Instance {
+    fn name(&self) -> &str {
+        Instance::name(self)
+    }
+    fn description(&self) -> &ModelDescription {
+        &self.fmu().description
+    }
+    #[inline]
+    fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
+        Instance::get_real(self, vr, out)
+    }
+    #[inline]
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        Instance::set_real(self, vr, values)
+    }
+    #[inline]
+    fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        Instance::get_integer(self, vr, out)
+    }
+    #[inline]
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        Instance::set_integer(self, vr, values)
+    }
+    #[inline]
+    fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        Instance::get_boolean(self, vr, out)
+    }
+    #[inline]
+    fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        Instance::set_boolean(self, vr, values)
+    }
+    fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
+        Instance::set(self, vr, value)
+    }
+    fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError> {
+        Instance::enter_initialization(self, start, stop)
+    }
+    fn exit_initialization(&mut self) -> Result<(), FmiError> {
+        Instance::exit_initialization(self)
+    }
+    #[inline]
+    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+        Instance::do_step(self, h)
+    }
+}

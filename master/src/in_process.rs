@@ -1,0 +1,226 @@
+//! The six truck models as [`Unit`]s running in this process: the same Rust types the FMUs wrap,
+//! driven through their declared variables with no FMI boundary. A system of them steps
+//! exactly as the system of FMUs does, so comparing the two measures what the boundary costs.
+
+use crate::importer::{FmiError, Unit, Value};
+use crate::ssp::{ComponentDef, Ssd};
+use crate::system::{System, SystemError};
+use fmi_export::{FmuModel, InProcess, StepError};
+use model_description::ModelDescription;
+use std::io::Read;
+use std::path::Path;
+
+/// A model of type `M` as a [`Unit`].
+struct Local<M: FmuModel> {
+    name: String,
+    model: InProcess<M>,
+    time: f64,
+}
+
+impl<M: FmuModel> Local<M> {
+    fn fail(&self, function: &'static str, why: String) -> FmiError {
+        FmiError {
+            instance: self.name.clone(),
+            fmu: format!("in-process {}", self.model.description().model_name),
+            function,
+            status: "fmi2Error",
+            time: self.time,
+            message: Some(why),
+        }
+    }
+
+    fn refused(&self, function: &'static str, vr: u32) -> FmiError {
+        self.fail(function, format!("value reference {vr} cannot take that"))
+    }
+}
+
+impl<M: FmuModel> Unit for Local<M> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn description(&self) -> &ModelDescription {
+        self.model.description()
+    }
+
+    #[inline]
+    fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), FmiError> {
+        self.model
+            .refresh()
+            .map_err(|why| self.fail("fmi2GetValues", why))?;
+        for (&r, o) in vr.iter().zip(out) {
+            *o = self
+                .model
+                .get_real(r)
+                .ok_or_else(|| self.refused("fmi2GetReal", r))?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        for (&r, &v) in vr.iter().zip(values) {
+            if !self.model.set_real(r, v) {
+                return Err(self.refused("fmi2SetReal", r));
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        self.model
+            .refresh()
+            .map_err(|why| self.fail("fmi2GetValues", why))?;
+        for (&r, o) in vr.iter().zip(out) {
+            *o = self
+                .model
+                .get_integer(r)
+                .ok_or_else(|| self.refused("fmi2GetInteger", r))?;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        for (&r, &v) in vr.iter().zip(values) {
+            if !self.model.set_integer(r, v) {
+                return Err(self.refused("fmi2SetInteger", r));
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError> {
+        self.model
+            .refresh()
+            .map_err(|why| self.fail("fmi2GetValues", why))?;
+        for (&r, o) in vr.iter().zip(out) {
+            *o = self
+                .model
+                .get_boolean(r)
+                .ok_or_else(|| self.refused("fmi2GetBoolean", r))? as i32;
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        for (&r, &v) in vr.iter().zip(values) {
+            if !self.model.set_boolean(r, v != 0) {
+                return Err(self.refused("fmi2SetBoolean", r));
+            }
+        }
+        Ok(())
+    }
+
+    fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
+        let done = match value {
+            Value::Real(v) => self.model.set_real(vr, *v),
+            Value::Integer(v) => self.model.set_integer(vr, *v),
+            Value::Boolean(v) => self.model.set_boolean(vr, *v),
+            Value::String(v) => self.model.set_string(vr, v),
+        };
+        if done {
+            Ok(())
+        } else {
+            Err(self.refused("fmi2Set", vr))
+        }
+    }
+
+    fn enter_initialization(&mut self, start: f64, _stop: Option<f64>) -> Result<(), FmiError> {
+        self.time = start;
+        self.model.enter_initialization(start);
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), FmiError> {
+        self.model
+            .exit_initialization()
+            .map_err(|why| self.fail("fmi2ExitInitializationMode", why))
+    }
+
+    #[inline]
+    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+        match self.model.do_step(self.time, h) {
+            Ok(()) => {
+                self.time += h;
+                Ok(())
+            }
+            Err(StepError::Discard(why) | StepError::Error(why)) => {
+                Err(self.fail("fmi2DoStep", why))
+            }
+        }
+    }
+}
+
+fn local<M: FmuModel>(def: &ComponentDef, resources: &Path) -> Result<Box<dyn Unit>, SystemError> {
+    let model = InProcess::<M>::new(resources, &def.name)
+        .map_err(|why| SystemError::Invalid(format!("component \"{}\": {why}", def.name)))?;
+    Ok(Box::new(Local {
+        name: def.name.clone(),
+        model,
+        time: 0.0,
+    }))
+}
+
+/// The in-process unit of a component whose source is one of the six truck FMUs (by file
+/// name: `engine.fmu`, …), with its data files from `resources`.
+pub fn truck_unit(def: &ComponentDef, resources: &Path) -> Result<Box<dyn Unit>, SystemError> {
+    let stem = Path::new(&def.source)
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or_default();
+    match stem {
+        "battery" => local::<fmu_battery::BatteryFmu>(def, resources),
+        "motor" => local::<fmu_motor::MotorFmu>(def, resources),
+        "engine" => local::<fmu_engine::EngineFmu>(def, resources),
+        "driveline" => local::<fmu_driveline::DrivelineFmu>(def, resources),
+        "vehicle" => local::<fmu_vehicle::VehicleFmu>(def, resources),
+        "controller" => local::<fmu_controller::ControllerFmu>(def, resources),
+        _ => Err(SystemError::Invalid(format!(
+            "component \"{}\": {} is not one of the truck's models",
+            def.name, def.source
+        ))),
+    }
+}
+
+/// Copies the `resources/` files of the FMU at `fmu` into `dir`.
+pub fn unpack_resources(fmu: &Path, dir: &Path) -> Result<(), String> {
+    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", fmu.display());
+    let file = std::fs::File::open(fmu).map_err(|e| fail(&e))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| fail(&e))?;
+    std::fs::create_dir_all(dir).map_err(|e| fail(&e))?;
+    for i in 0..zip.len() {
+        let mut entry = zip.by_index(i).map_err(|e| fail(&e))?;
+        let Some(name) = entry
+            .enclosed_name()
+            .and_then(|p| p.strip_prefix("resources").ok().map(Path::to_owned))
+        else {
+            continue;
+        };
+        if entry.is_dir() || name.as_os_str().is_empty() {
+            continue;
+        }
+        let mut bytes = Vec::new();
+        entry.read_to_end(&mut bytes).map_err(|e| fail(&e))?;
+        let path = dir.join(&name);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| fail(&e))?;
+        }
+        std::fs::write(&path, bytes).map_err(|e| fail(&e))?;
+    }
+    Ok(())
+}
+
+/// The truck system of `ssd` with every component in process, reading its data files from
+/// the resources of the FMU it replaces (in `fmu_dir`), unpacked into `scratch`.
+pub fn truck_system(ssd: &Ssd, fmu_dir: &Path, scratch: &Path) -> Result<System, SystemError> {
+    System::assemble(ssd, |def| {
+        let resources = scratch.join(&def.name);
+        unpack_resources(&fmu_dir.join(&def.source), &resources)
+            .map_err(|why| SystemError::Invalid(format!("component \"{}\": {why}", def.name)))?;
+        truck_unit(def, &resources)
+    })
+}
