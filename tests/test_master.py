@@ -132,3 +132,16 @@ def test_launch_times_are_physically_sane(tmp_path):
     assert hyb <= conv, "the paper's hybrid reaches 60 mph no later than the conventional truck"
     c30, h30 = map(float, rows["30-50"][1:3])
     assert 4.0 < c30 < 30.0 and 4.0 < h30 < 30.0
+
+
+def test_bench_writes_every_row_and_target(tmp_path):
+    out = tmp_path / "BENCHMARKS.md"
+    hevesim("bench", "--runs", 1, "--fmpy-runs", 0, "--output", out, "--fmu-dir", FMU_DIR)
+    text = out.read_text()
+    for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step", "DP solve", "FUDS × 16", "two hybrid FUDS runs at once"]:
+        assert row in text, row
+    targets = text.split("| target |")[1]
+    assert targets.count("\n|") >= 7 and "met" in targets
+    # The figures are measurements, not placeholders: every ratio cell holds a number.
+    ratio = float(text.split("master / in process = ")[1].split()[0])
+    assert 0.5 < ratio < 5.0

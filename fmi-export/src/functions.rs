@@ -13,7 +13,7 @@ use crate::catalog::Catalog;
 use crate::instance::{Instance, LogSink, Snapshot};
 use crate::model::{FmuModel, StepError};
 use crate::state::{Call, State};
-use crate::variables::{Access, Variable};
+use crate::variables::{Access, Family, Variable};
 use std::ffi::{c_char, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::PathBuf;
@@ -337,16 +337,17 @@ pub unsafe extern "C" fn reset<M: FmuModel>(c: Component) -> Status {
 fn lookup<M: FmuModel>(
     catalog: &'static Catalog<M>,
     vr: ValueReference,
-    family: &str,
+    family: Family,
 ) -> Result<&'static Variable<M>, String> {
     let v = catalog
         .variable(vr)
         .ok_or_else(|| format!("unknown value reference {vr}"))?;
-    if v.type_name() != family {
+    if v.family() != family {
         return Err(format!(
-            "value reference {vr} (\"{}\") is a {}, not a {family}",
+            "value reference {vr} (\"{}\") is a {}, not a {}",
             v.name,
-            v.type_name()
+            v.type_name(),
+            family.name()
         ));
     }
     Ok(v)
@@ -355,7 +356,7 @@ fn lookup<M: FmuModel>(
 unsafe fn get_values<M: FmuModel, T>(
     c: Component,
     name: &'static str,
-    family: &'static str,
+    family: Family,
     vr: *const ValueReference,
     nvr: usize,
     value: *mut T,
@@ -386,7 +387,7 @@ unsafe fn get_values<M: FmuModel, T>(
 unsafe fn set_values<M: FmuModel, T: Copy>(
     c: Component,
     name: &'static str,
-    family: &'static str,
+    family: Family,
     vr: *const ValueReference,
     nvr: usize,
     value: *const T,
@@ -445,7 +446,7 @@ pub unsafe extern "C" fn get_real<M: FmuModel>(
         get_values::<M, Real>(
             c,
             "fmi2GetReal",
-            "Real",
+            Family::Real,
             vr,
             nvr,
             value,
@@ -467,7 +468,7 @@ pub unsafe extern "C" fn get_integer<M: FmuModel>(
         get_values::<M, Integer>(
             c,
             "fmi2GetInteger",
-            "Integer",
+            Family::Integer,
             vr,
             nvr,
             value,
@@ -489,7 +490,7 @@ pub unsafe extern "C" fn get_boolean<M: FmuModel>(
         get_values::<M, Boolean>(
             c,
             "fmi2GetBoolean",
-            "Boolean",
+            Family::Boolean,
             vr,
             nvr,
             value,
@@ -517,7 +518,7 @@ pub unsafe extern "C" fn get_string<M: FmuModel>(
         get_values::<M, FmiString>(
             c,
             "fmi2GetString",
-            "String",
+            Family::String,
             vr,
             nvr,
             value,
@@ -539,7 +540,7 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
     value: *const Real,
 ) -> Status {
     unsafe {
-        set_values::<M, Real>(c, "fmi2SetReal", "Real", vr, nvr, value, |m, v, x| {
+        set_values::<M, Real>(c, "fmi2SetReal", Family::Real, vr, nvr, value, |m, v, x| {
             if !x.is_finite() {
                 return Err(format!("{x} is not a finite number"));
             }
@@ -562,21 +563,29 @@ pub unsafe extern "C" fn set_integer<M: FmuModel>(
     value: *const Integer,
 ) -> Status {
     unsafe {
-        set_values::<M, Integer>(c, "fmi2SetInteger", "Integer", vr, nvr, value, |m, v, x| {
-            check_range(v, x as f64)?;
-            if let Some(e) = v.enumeration {
-                if x < 1 || x as usize > e.items.len() {
-                    return Err(format!("{x} is not an item of enumeration {}", e.type_name));
+        set_values::<M, Integer>(
+            c,
+            "fmi2SetInteger",
+            Family::Integer,
+            vr,
+            nvr,
+            value,
+            |m, v, x| {
+                check_range(v, x as f64)?;
+                if let Some(e) = v.enumeration {
+                    if x < 1 || x as usize > e.items.len() {
+                        return Err(format!("{x} is not an item of enumeration {}", e.type_name));
+                    }
                 }
-            }
-            match v.access {
-                Access::Integer { set: Some(set), .. } => {
-                    set(m, x);
-                    Ok(())
+                match v.access {
+                    Access::Integer { set: Some(set), .. } => {
+                        set(m, x);
+                        Ok(())
+                    }
+                    _ => unreachable!("settable variables have setters"),
                 }
-                _ => unreachable!("settable variables have setters"),
-            }
-        })
+            },
+        )
     }
 }
 
@@ -590,7 +599,7 @@ pub unsafe extern "C" fn set_boolean<M: FmuModel>(
         set_values::<M, Boolean>(
             c,
             "fmi2SetBoolean",
-            "Boolean",
+            Family::Boolean,
             vr,
             nvr,
             value,
@@ -612,16 +621,24 @@ pub unsafe extern "C" fn set_string<M: FmuModel>(
     value: *const FmiString,
 ) -> Status {
     unsafe {
-        set_values::<M, FmiString>(c, "fmi2SetString", "String", vr, nvr, value, |m, v, x| {
-            let s = text(x, "the value")?;
-            match v.access {
-                Access::String { set: Some(set), .. } => {
-                    set(m, s);
-                    Ok(())
+        set_values::<M, FmiString>(
+            c,
+            "fmi2SetString",
+            Family::String,
+            vr,
+            nvr,
+            value,
+            |m, v, x| {
+                let s = text(x, "the value")?;
+                match v.access {
+                    Access::String { set: Some(set), .. } => {
+                        set(m, s);
+                        Ok(())
+                    }
+                    _ => unreachable!("settable variables have setters"),
                 }
-                _ => unreachable!("settable variables have setters"),
-            }
-        })
+            },
+        )
     }
 }
 

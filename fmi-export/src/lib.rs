@@ -24,7 +24,7 @@ pub use in_process::InProcess;
 pub use instance::{Category, LogSink};
 pub use model::{FmuModel, ModelInfo, StepError};
 pub use state::State;
-pub use variables::{Declare, Enumeration, Variable};
+pub use variables::{Declare, Enumeration, Family, Variable};
 
 /// Where a data-file parameter points: a file of that name in the FMU's resources folder if
 /// there is one, else the value taken as a path. The one convention every FMU's table

@@ -74,11 +74,38 @@ impl<M> Variable<M> {
 
     /// "Real", "Integer", "Boolean" or "String", for messages.
     pub fn type_name(&self) -> &'static str {
+        self.family().name()
+    }
+
+    /// Which of the four FMI value families the variable belongs to.
+    #[inline]
+    pub fn family(&self) -> Family {
         match self.access {
-            Access::Real { .. } => "Real",
-            Access::Integer { .. } => "Integer",
-            Access::Boolean { .. } => "Boolean",
-            Access::String { .. } => "String",
+            Access::Real { .. } => Family::Real,
+            Access::Integer { .. } => Family::Integer,
+            Access::Boolean { .. } => Family::Boolean,
+            Access::String { .. } => Family::String,
+        }
+    }
+}
+
+/// The FMI 2.0 value families a get or set function serves (Enumerations are Integers).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Family {
+    Real,
+    Integer,
+    Boolean,
+    String,
+}
+
+impl Family {
+    /// The XML element name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Real => "Real",
+            Family::Integer => "Integer",
+            Family::Boolean => "Boolean",
+            Family::String => "String",
         }
     }
 }

@@ -167,10 +167,21 @@ pub struct Driveline {
     x: State,
     shift: Shift,
     shift_loss_energy: f64,
+    /// The factorized step, kept while the gear state holds (see [`JACOBIAN_AGE`]).
+    #[serde(default)]
+    stepper: ode::CachedStepper<5>,
+    /// The gear state the stepper was built for.
+    #[serde(default)]
+    stepper_gear: Option<u8>,
 }
 
-/// Internal step: resolves the shaft modes (≈ 150–200 rad/s) and shift timing to 1 ms.
-const MAX_SUBSTEP: f64 = 1e-3;
+/// Longest use of one Jacobian [s]: the shafts' stiff part is linear and constant per gear;
+/// the converter and losses change slowly.
+const JACOBIAN_AGE: f64 = 0.1;
+
+/// Internal step: resolves the shaft modes (≈ 150–200 rad/s, ω·h ≤ 0.4) and the shift timing
+/// to 2 ms; 1 ms changes the hybrid's FUDS fuel by 0.03 %.
+const MAX_SUBSTEP: f64 = 2e-3;
 
 impl Driveline {
     /// A driveline at rest relative to the wheels (no twist), in `gear` (0 = neutral).
@@ -225,6 +236,8 @@ impl Driveline {
             x,
             shift,
             shift_loss_energy: 0.0,
+            stepper: Default::default(),
+            stepper_gear: None,
         })
     }
 
@@ -419,8 +432,6 @@ impl Driveline {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
         let scale = State::from([100.0, 100.0, 1e-3, 100.0, 1e-3]);
-        // One Jacobian per communication step and gear state: the inputs are held.
-        let mut stepper: Option<(Option<u8>, ode::Stepper<5>)> = None;
         for _ in 0..substeps as usize {
             if let Shift::Shifting { to, remaining } = self.shift {
                 if remaining <= 0.5 * h {
@@ -433,14 +444,14 @@ impl Driveline {
                 }
             }
             let engaged = self.engaged();
+            let changed = engaged != self.stepper_gear;
+            let mut cache = std::mem::take(&mut self.stepper);
             let f = |x: &State| self.evaluate(x, engaged, u).0;
-            if stepper.as_ref().is_none_or(|(g, _)| *g != engaged) {
-                stepper = Some((engaged, ode::Stepper::new(&f, &self.x, h, &scale)));
-            }
-            let mut x = match &stepper {
-                Some((_, w)) => w.step(&f, &self.x),
-                None => ode::step(&f, &self.x, h, &scale),
-            };
+            let mut x = cache
+                .get(&f, &self.x, h, &scale, JACOBIAN_AGE, changed)
+                .step(&f, &self.x);
+            self.stepper = cache;
+            self.stepper_gear = engaged;
             if let Some(g) = engaged {
                 x[0] = self.params.gearbox.ratio(g) * x[1];
             }

@@ -92,6 +92,8 @@ pub struct FuelCommand {
     pub fuel: f64,
     /// What bounded it.
     pub limit: FuelLimit,
+    /// Fuel per cycle at full load at this speed [kg]: the turbo's load reference.
+    pub full_load_fuel: f64,
 }
 
 /// Controller state: the idle governor's integral and the boost.
@@ -101,16 +103,20 @@ pub struct FuelController {
     pub turbo: TurboParams,
     integral: f64,
     boost: f64,
+    /// Largest governor integral: half the full-load fuel at idle [kg].
+    integral_limit: f64,
 }
 
 impl FuelController {
-    /// A controller with the boost at ambient and the governor integral empty.
-    pub fn new(governor: GovernorParams, turbo: TurboParams) -> Self {
+    /// A controller for `map` with the boost at ambient and the governor integral empty.
+    pub fn new(governor: GovernorParams, turbo: TurboParams, map: &CylinderMap) -> Self {
+        let integral_limit = 0.5 * map.wot_fuel(governor.idle_speed);
         FuelController {
             governor,
             turbo,
             integral: 0.0,
             boost: 1.0,
+            integral_limit,
         }
     }
 
@@ -121,7 +127,11 @@ impl FuelController {
 
     /// Highest fuel per cycle the limiters allow now at `speed` [kg], and which limit it is.
     pub fn fuel_ceiling(&self, map: &CylinderMap, speed: f64) -> (f64, FuelLimit) {
-        let wot = map.wot_fuel(speed);
+        self.ceiling(map.wot_fuel(speed), speed)
+    }
+
+    /// The ceiling of [`Self::fuel_ceiling`] given the full-load fuel `wot` at `speed`.
+    fn ceiling(&self, wot: f64, speed: f64) -> (f64, FuelLimit) {
         let g = &self.governor;
         let droop =
             ((g.high_idle_speed - speed) / (g.high_idle_speed - g.governed_speed)).clamp(0.0, 1.0);
@@ -157,13 +167,15 @@ impl FuelController {
             return FuelCommand {
                 fuel: 0.0,
                 limit: FuelLimit::Off,
+                full_load_fuel: map.wot_fuel(speed),
             };
         }
         let g = &self.governor;
         let error = g.idle_speed - speed;
         let demand = map.fuel_for_torque(speed, torque_demand);
         let governor = g.idle_gain * error + self.integral;
-        let (ceiling, ceiling_limit) = self.fuel_ceiling(map, speed);
+        let wot = map.wot_fuel(speed);
+        let (ceiling, ceiling_limit) = self.ceiling(wot, speed);
         let (wanted, wanted_limit) = if governor > demand {
             (governor, FuelLimit::IdleGovernor)
         } else {
@@ -178,24 +190,26 @@ impl FuelController {
         } else {
             self.integral * (-h / g.idle_integral_time).exp()
         };
-        self.integral = self.integral.clamp(0.0, 0.5 * map.wot_fuel(g.idle_speed));
+        self.integral = self.integral.clamp(0.0, self.integral_limit);
         if wanted > ceiling {
             FuelCommand {
                 fuel: ceiling,
                 limit: ceiling_limit,
+                full_load_fuel: wot,
             }
         } else {
             FuelCommand {
                 fuel: wanted.max(0.0),
                 limit: wanted_limit,
+                full_load_fuel: wot,
             }
         }
     }
 
     /// Moves the boost toward its nominal value for this speed and load through the turbo lag
     /// (exactly, for a load held over `h`).
-    pub fn update_boost(&mut self, map: &CylinderMap, speed: f64, fuel: f64, h: f64) {
-        let load = (fuel / map.wot_fuel(speed)).clamp(0.0, 1.0);
+    pub fn update_boost(&mut self, speed: f64, fuel: f64, full_load_fuel: f64, h: f64) {
+        let load = (fuel / full_load_fuel).clamp(0.0, 1.0);
         let nominal = 1.0 + (self.turbo.full_load_boost.eval(speed) - 1.0) * load;
         self.boost = nominal + (self.boost - nominal) * (-h / self.turbo.time_constant).exp();
     }
@@ -203,6 +217,6 @@ impl FuelController {
     /// Sets the boost to its steady value for this operating point (initial conditions).
     pub fn settle_boost(&mut self, map: &CylinderMap, speed: f64, fuel: f64) {
         self.boost = 1.0;
-        self.update_boost(map, speed, fuel, f64::INFINITY);
+        self.update_boost(speed, fuel, map.wot_fuel(speed), f64::INFINITY);
     }
 }

@@ -97,8 +97,9 @@ pub struct Engine {
     state: EngineState,
 }
 
-/// Internal integration step: the governor loop (≈ 0.2 s) and turbo lag are resolved well.
-const MAX_SUBSTEP: f64 = 1e-3;
+/// Internal integration step: resolves the governor loop (≈ 0.2 s) and turbo lag (0.5 s);
+/// 1 ms changes the hybrid's FUDS fuel by less than 0.03 %.
+const MAX_SUBSTEP: f64 = 5e-3;
 
 impl Engine {
     /// An engine turning at `speed` with the boost and governor settled for idle.
@@ -121,7 +122,8 @@ impl Engine {
         if speed.is_nan() || speed < 0.0 {
             return Err(format!("initial speed {speed} must be >= 0"));
         }
-        let mut controller = FuelController::new(params.governor.clone(), params.turbo.clone());
+        let mut controller =
+            FuelController::new(params.governor.clone(), params.turbo.clone(), &map);
         controller.settle_boost(&map, speed, 0.0);
         Ok(Engine {
             params,
@@ -226,7 +228,8 @@ impl Engine {
             self.fuel_used += fuel_rate * h;
             self.brake_work += brake * w * h;
             self.starter_work += starter * w * h;
-            self.controller.update_boost(&self.map, w, command.fuel, h);
+            self.controller
+                .update_boost(w, command.fuel, command.full_load_fuel, h);
             let net = brake + starter - load_torque;
             self.speed = (w + h * net / self.params.inertia).max(0.0);
             // At standstill, friction only balances what would turn the shaft backwards.

@@ -160,8 +160,15 @@ impl Motor {
 
     /// Electrical power drawn from the bus [W] (negative when generating), eq. (3) × e.
     pub fn electrical_power(&self, torque: f64, speed: f64) -> f64 {
+        let at_speed = self.maps.efficiency.at_x(speed.abs());
+        self.power_at(&at_speed, torque, speed)
+    }
+
+    /// [`Self::electrical_power`] with the efficiency map already located at `speed`.
+    #[inline]
+    fn power_at(&self, at_speed: &lookup::AtX, torque: f64, speed: f64) -> f64 {
         let mechanical = torque * speed;
-        let eta = self.efficiency(torque, speed);
+        let eta = at_speed.eval(torque / self.params.scale);
         if mechanical > 0.0 {
             mechanical / eta
         } else {
@@ -203,7 +210,8 @@ impl Motor {
             };
         }
         let (t_min, t_max) = self.envelope(speed);
-        let drawn = |t: f64| self.electrical_power(t, speed);
+        let at_speed = self.maps.efficiency.at_x(speed.abs());
+        let drawn = |t: f64| self.power_at(&at_speed, t, speed);
         let (max, max_by) = self.battery_bound(t_max, |t| drawn(t) - max_discharge);
         let (min, min_by) = self.battery_bound(t_min, |t| -drawn(t) - max_charge);
         TorqueLimits {

@@ -140,8 +140,10 @@ const SLIP_SPEED: f64 = 0.5;
 /// Speed scale over which rolling resistance and the brake build up from standstill [m/s], [rad/s].
 const ROLLING_SPEED: f64 = 0.05;
 const BRAKE_SPEED: f64 = 0.01;
-/// Internal step: resolves the heave modes (16 and 107 rad/s) and slip transients to 1 ms.
-const MAX_SUBSTEP: f64 = 1e-3;
+/// Internal step: resolves the heave modes (16 and 107 rad/s, ω·h ≤ 0.54) and the slip
+/// transients; 1 ms changes the hybrid's FUDS fuel by less than 0.01 % (10 ms is too coarse:
+/// the energy audit then misses 3 %).
+const MAX_SUBSTEP: f64 = 5e-3;
 
 /// The vehicle and its states.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -278,11 +280,9 @@ impl Vehicle {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
         let scale = State::from([10.0, 10.0, 1e-2, 1e-1, 1e-2, 1e-1]);
-        // One Jacobian per communication step: the inputs are held, the state moves little.
-        let stepper = ode::Stepper::new(&|x: &State| self.evaluate(x, u).0, &self.x, h, &scale);
         for _ in 0..substeps as usize {
             let f = |x: &State| self.evaluate(x, u).0;
-            let next = stepper.step(&f, &self.x);
+            let next = ode::step(&f, &self.x, h, &scale);
             self.distance += 0.5 * h * (self.x[0] + next[0]);
             self.x = next;
         }

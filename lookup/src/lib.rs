@@ -8,4 +8,4 @@ mod data_file;
 mod table;
 
 pub use data_file::{DataError, DataFile};
-pub use table::{locate, Table1D, Table2D, TableError};
+pub use table::{locate, AtX, Table1D, Table2D, TableError};

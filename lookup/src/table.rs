@@ -99,6 +99,32 @@ impl Table1D {
     }
 }
 
+/// A [`Table2D`] at one x: the x segment and fraction found once.
+#[derive(Debug, Clone, Copy)]
+pub struct AtX<'a> {
+    table: &'a Table2D,
+    i: usize,
+    fx: f64,
+}
+
+impl AtX<'_> {
+    /// z(x, qy), exactly as [`Table2D::eval`] computes it.
+    #[inline]
+    pub fn eval(&self, qy: f64) -> f64 {
+        let t = self.table;
+        let ny = t.y.len();
+        let (i, fx) = (self.i, self.fx);
+        let (j, fy) = locate(&t.y, qy);
+        let z00 = t.z[i * ny + j];
+        let z01 = t.z[i * ny + j + 1];
+        let z10 = t.z[(i + 1) * ny + j];
+        let z11 = t.z[(i + 1) * ny + j + 1];
+        let low = z00 + fy * (z01 - z00);
+        let high = z10 + fy * (z11 - z10);
+        low + fx * (high - low)
+    }
+}
+
 /// z(x, y) by bilinear interpolation on a rectangular grid, clamped at the edges.
 /// Values are stored row-major: `z[i * ny + j]` belongs to `(x[i], y[j])`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -138,16 +164,15 @@ impl Table2D {
     /// The interpolated value at `(qx, qy)`.
     #[inline]
     pub fn eval(&self, qx: f64, qy: f64) -> f64 {
-        let ny = self.y.len();
+        self.at_x(qx).eval(qy)
+    }
+
+    /// The table at a fixed `qx`, located once: for many look-ups at one x (a motor's
+    /// efficiency at one speed over several torques).
+    #[inline]
+    pub fn at_x(&self, qx: f64) -> AtX<'_> {
         let (i, fx) = locate(&self.x, qx);
-        let (j, fy) = locate(&self.y, qy);
-        let z00 = self.z[i * ny + j];
-        let z01 = self.z[i * ny + j + 1];
-        let z10 = self.z[(i + 1) * ny + j];
-        let z11 = self.z[(i + 1) * ny + j + 1];
-        let low = z00 + fy * (z01 - z00);
-        let high = z10 + fy * (z11 - z10);
-        low + fx * (high - low)
+        AtX { table: self, i, fx }
     }
 
     /// The first axis.

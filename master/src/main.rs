@@ -1,5 +1,6 @@
 //! `hevesim`: run FMI 2.0 co-simulation systems, and the paper's trucks.
 
+mod bench;
 mod report;
 
 use anyhow::{Context, Result};
@@ -129,6 +130,23 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
+    /// Benchmarks side by side (master vs in process vs fmpy, FMI call cost, DP, growth,
+    /// parallel runs), written as Markdown.
+    Bench {
+        /// Runs per figure.
+        #[arg(long, default_value_t = 5)]
+        runs: usize,
+        /// Runs of the (slow) fmpy script; 0 skips it.
+        #[arg(long, default_value_t = 3)]
+        fmpy_runs: usize,
+        /// Python with fmpy (tests/run makes .venv).
+        #[arg(long, default_value = ".venv/bin/python")]
+        python: PathBuf,
+        #[arg(long, default_value = "BENCHMARKS.md")]
+        output: PathBuf,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
     /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
     PackSsp {
         #[arg(long, value_enum)]
@@ -243,6 +261,19 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&r)?);
             Ok(())
         }
+        Command::Bench {
+            runs,
+            fmpy_runs,
+            python,
+            output,
+            fmu_dir,
+        } => bench::bench(
+            &truck::fmu_dir(fmu_dir.as_deref())?,
+            runs,
+            fmpy_runs,
+            &python,
+            &output,
+        ),
         Command::Accel { step, fmu_dir } => {
             report::accel(&truck::fmu_dir(fmu_dir.as_deref())?, step)
         }

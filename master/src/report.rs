@@ -97,6 +97,14 @@ fn spec(
     }
 }
 
+/// FUDS as the controller FMU in `dir` ships it.
+pub fn fuds(dir: &Path) -> Result<fmu_controller::DriveCycle> {
+    let resources = tempfile::tempdir()?;
+    master::in_process::unpack_resources(&dir.join("controller.fmu"), resources.path())
+        .map_err(anyhow::Error::msg)?;
+    fmu_controller::DriveCycle::load("udds", resources.path()).map_err(anyhow::Error::msg)
+}
+
 /// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
 /// resources), optionally writing the policy and the planned trajectory (CSV); returns the
 /// summary.
@@ -109,15 +117,7 @@ pub fn dp(
     trajectory: Option<&Path>,
 ) -> Result<master::optimal::DpStudy> {
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycles = tempfile::tempdir()?;
-    let mut zip = zip::ZipArchive::new(std::fs::File::open(dir.join("controller.fmu"))?)?;
-    let mut entry = zip.by_name("resources/cycle_udds_1hz.csv")?;
-    std::io::copy(
-        &mut entry,
-        &mut std::fs::File::create(cycles.path().join("cycle_udds_1hz.csv"))?,
-    )?;
-    let cycle =
-        fmu_controller::DriveCycle::load("udds", cycles.path()).map_err(anyhow::Error::msg)?;
+    let cycle = fuds(dir)?;
     let (result, planned) =
         master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
             .map_err(anyhow::Error::msg)?;

@@ -7,6 +7,7 @@
 //! states exact, so power balances and static deflections come out right whatever the step.
 
 use nalgebra::{Const, DimMin, SMatrix, SVector};
+use serde::{Deserialize, Serialize};
 
 /// A right-hand side `dx/dt = f(x)` of `N` states (inputs held over the step).
 pub trait System<const N: usize> {
@@ -57,16 +58,15 @@ where
     }
 }
 
-/// Linearly implicit Euler steps of one size `h` that share the factorized `I − h·J` of the
+/// Linearly implicit Euler steps of one size `h` that share the inverted `I − h·J` of the
 /// first state (a W-method): later steps cost one evaluation of `f` instead of `N + 1`. Still
 /// first order and, for a Jacobian that changes little over the shared steps, as stable;
 /// steady states stay exact whatever the Jacobian.
-pub struct Stepper<const N: usize>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Stepper<const N: usize> {
     h: f64,
-    lu: Option<nalgebra::LU<f64, Const<N>, Const<N>>>,
+    /// `(I − h·J)⁻¹`: a shared step is then one evaluation and one matrix-vector product.
+    inverse: Option<SMatrix<f64, N, N>>,
 }
 
 impl<const N: usize> Stepper<N>
@@ -78,20 +78,58 @@ where
         let fx = f.derivative(x);
         let j = jacobian(f, x, &fx, scale);
         let a = SMatrix::<f64, N, N>::identity() - j * h;
-        let lu = a.lu();
         Stepper {
             h,
-            lu: lu.is_invertible().then_some(lu),
+            inverse: a.try_inverse(),
         }
     }
 
     /// One step from `x` with the shared factorization.
+    #[inline]
     pub fn step(&self, f: &impl System<N>, x: &SVector<f64, N>) -> SVector<f64, N> {
         let fx = f.derivative(x);
-        match self.lu.as_ref().and_then(|lu| lu.solve(&fx)) {
-            Some(dx) => x + dx * self.h,
+        match &self.inverse {
+            Some(inv) => x + inv * fx * self.h,
             None => x + fx * self.h,
         }
+    }
+}
+
+/// A [`Stepper`] kept from one call to the next and rebuilt when the step size changes, the
+/// caller reports a change of the system (a gear engaged), or it is `max_age` of simulated time
+/// old: for systems whose stiff part is linear and constant (shaft stiffness and damping), the
+/// Jacobian of the rest only needs to be roughly right for the method to stay first order.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct CachedStepper<const N: usize> {
+    stepper: Option<Stepper<N>>,
+    /// Simulated time since the stepper was built [s].
+    age: f64,
+}
+
+impl<const N: usize> CachedStepper<N>
+where
+    Const<N>: DimMin<Const<N>, Output = Const<N>>,
+{
+    /// The stepper for a step of `h` from `x`, rebuilt if `changed`, too old or of another size;
+    /// counts the step towards its age.
+    pub fn get(
+        &mut self,
+        f: &impl System<N>,
+        x: &SVector<f64, N>,
+        h: f64,
+        scale: &SVector<f64, N>,
+        max_age: f64,
+        changed: bool,
+    ) -> &Stepper<N> {
+        let stale =
+            changed || self.age >= max_age || self.stepper.as_ref().is_some_and(|s| s.h != h);
+        if stale {
+            self.stepper = None;
+            self.age = 0.0;
+        }
+        self.age += h;
+        self.stepper
+            .get_or_insert_with(|| Stepper::new(f, x, h, scale))
     }
 }
 
@@ -133,5 +171,27 @@ mod tests {
             x = step(&f, &x, 1e-3, &SVector::<f64, 1>::new(1.0));
         }
         assert!((x[0] - 6f64.sqrt()).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_shared_jacobian_tracks_fresh_steps_and_keeps_steady_states() {
+        let f = |x: &SVector<f64, 1>| SVector::<f64, 1>::new(3.0 - 0.5 * x[0] * x[0]);
+        let scale = SVector::<f64, 1>::new(1.0);
+        let (mut shared, mut fresh) = (SVector::<f64, 1>::new(0.0), SVector::<f64, 1>::new(0.0));
+        for k in 0..1000 {
+            // Ten 1 ms steps per Jacobian, as in a 10 ms communication step.
+            let s = Stepper::new(&f, &shared, 1e-3, &scale);
+            for _ in 0..10 {
+                shared = s.step(&f, &shared);
+                fresh = step(&f, &fresh, 1e-3, &scale);
+            }
+            if k < 200 {
+                assert!(
+                    (shared[0] - fresh[0]).abs() < 1e-4,
+                    "{k}: {shared} vs {fresh}"
+                );
+            }
+        }
+        assert!((shared[0] - 6f64.sqrt()).abs() < 1e-9, "{}", shared[0]);
     }
 }

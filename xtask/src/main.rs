@@ -31,6 +31,30 @@ enum Task {
         #[arg(trailing_var_arg = true)]
         args: Vec<String>,
     },
+    /// Pack the FMUs, then run `hevesim bench`, which writes BENCHMARKS.md.
+    Bench {
+        /// Arguments passed on to `hevesim bench`.
+        #[arg(trailing_var_arg = true)]
+        args: Vec<String>,
+    },
+}
+
+/// Packs the FMUs, then runs `hevesim <command> --fmu-dir target/fmu <args>` in release.
+fn hevesim(command: &str, args: &[String]) -> Result<()> {
+    let dir = pack_all(None)?;
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(workspace_root())
+        .args(["run", "--quiet", "--release", "-p", "master", "--", command])
+        .arg("--fmu-dir")
+        .arg(&dir)
+        .args(args)
+        .status()
+        .context("cannot run cargo")?;
+    if !status.success() {
+        bail!("hevesim {command} failed ({status})");
+    }
+    Ok(())
 }
 
 /// One FMU crate: its package name, .fmu file name, identifier and model description.
@@ -140,29 +164,7 @@ fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.task {
         Task::Fmus { out } => pack_all(out).map(|_| ()),
-        Task::Table1 { args } => {
-            let dir = pack_all(None)?;
-            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-            let status = Command::new(cargo)
-                .current_dir(workspace_root())
-                .args([
-                    "run",
-                    "--quiet",
-                    "--release",
-                    "-p",
-                    "master",
-                    "--",
-                    "table1",
-                    "--fmu-dir",
-                ])
-                .arg(&dir)
-                .args(&args)
-                .status()
-                .context("cannot run cargo")?;
-            if !status.success() {
-                bail!("hevesim table1 failed ({status})");
-            }
-            Ok(())
-        }
+        Task::Table1 { args } => hevesim("table1", &args),
+        Task::Bench { args } => hevesim("bench", &args),
     }
 }
