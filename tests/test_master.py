@@ -2,11 +2,13 @@
 for comparison, Table 1 and the launches."""
 
 import json
+import xml.etree.ElementTree as ET
 import os
 import subprocess
 import sys
 import sysconfig
 import textwrap
+import zipfile
 
 import numpy as np
 import pytest
@@ -122,6 +124,20 @@ def test_table1_prints_every_row_and_sane_figures(tmp_path):
     assert like["soc_end"] >= rules["soc_end"] - 1e-9
     assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"
     assert (tmp_path / "dp_plan.csv").stat().st_size > 10_000
+    figures = sorted((tmp_path / "figures").iterdir())
+    stems = {"fig10_11_launch", "fig12_fuds", "fig13_rule_based_430_540", "fig14_dp_vs_rules_690_765", "fig15_bsfc_operating_points"}
+    assert {f.stem for f in figures} == stems
+    for stem in stems:
+        png = (tmp_path / "figures" / f"{stem}.png").read_bytes()
+        assert png[:8] == b"\x89PNG\r\n\x1a\n" and png[12:16] == b"IHDR"
+        width, height = int.from_bytes(png[16:20], "big"), int.from_bytes(png[20:24], "big")
+        assert width >= 800 and height >= 600, (stem, width, height)
+        assert len(png) > 50_000, "a figure with curves, labels and legends, not a blank canvas"
+        svg = ET.parse(tmp_path / "figures" / f"{stem}.svg").getroot()
+        assert svg.tag.endswith("svg") and len(list(svg.iter())) > 100
+    report = (tmp_path / "report.md").read_text()
+    assert "Table 1" in report and "0–60 mph" in report and "Energy audits" in report
+    assert all(f"figures/{stem}.png" in report for stem in stems)
 
 
 def test_launch_times_are_physically_sane(tmp_path):
@@ -145,3 +161,23 @@ def test_bench_writes_every_row_and_target(tmp_path):
     # The figures are measurements, not placeholders: every ratio cell holds a number.
     ratio = float(text.split("master / in process = ")[1].split()[0])
     assert 0.5 < ratio < 5.0
+
+
+@pytest.mark.parametrize("truck", ["conventional", "hybrid"])
+def test_the_ssp_runs_in_osp_libcosim_like_in_our_master(truck, tmp_path):
+    """libcosim steps Jacobi-style (every FMU on the previous step's values) at 10 ms, our master
+    Gauss-Seidel at 10 ms; over FUDS fuel and distance agree within 1 %."""
+    ssp = tmp_path / f"{truck}.ssp"
+    hevesim("pack-ssp", "--truck", truck, ssp, "--fmu-dir", FMU_DIR)
+    unpacked = tmp_path / truck
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(unpacked)
+    summary = tmp_path / f"{truck}.json"
+    hevesim("fuds", "--truck", truck, "--step", 0.01, "--json", summary, "--fmu-dir", FMU_DIR)
+    ours = json.loads(summary.read_text())
+    # In a subprocess: libcosim aborts the process on some errors.
+    out = subprocess.run([sys.executable, str(ROOT / "tests" / "cosim_libcosim.py"), str(unpacked), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    theirs = json.loads(out.stdout.strip().splitlines()[-1])
+    assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)
+    assert theirs["distance_m"] / 1609.344 == pytest.approx(ours["miles"], rel=0.01)

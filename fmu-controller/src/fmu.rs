@@ -7,53 +7,10 @@ use crate::driver::DriverParams;
 use crate::model::{Commands, Controller, ControllerParams, Measurements, Strategy};
 use crate::rule_based::Thresholds;
 use crate::shift::ShiftSchedule;
-use fmi_export::{Declare, Enumeration, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use fmu_driveline::RatioSet;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-
-const STRATEGIES: Enumeration = Enumeration {
-    type_name: "Strategy",
-    items: &[
-        (
-            "conventional",
-            "pedal = engine torque between closed throttle and full load; brake = friction brake",
-        ),
-        (
-            "rule_based",
-            "the paper's rule-based power management (normal, charging, braking modes)",
-        ),
-        (
-            "dp_policy",
-            "a dynamic-programming policy table (dp_policy_file), replayed in closed loop",
-        ),
-    ],
-};
-
-const DRIVERS: Enumeration = Enumeration {
-    type_name: "Driver",
-    items: &[
-        ("cycle", "the IVS follows the drive cycle"),
-        (
-            "external",
-            "pedal_input and brake_input drive (another driver model, a human, a test)",
-        ),
-    ],
-};
-
-const RATIO_SETS: Enumeration = Enumeration {
-    type_name: "RatioSet",
-    items: &[
-        (
-            "conventional",
-            "3.45 / 2.24 / 1.41 / 1.00 (paper Table 2, 7.3 L V8)",
-        ),
-        (
-            "hybrid",
-            "2.59 / 1.68 / 1.06 / 0.75 (paper Table 2, hybrid V6)",
-        ),
-    ],
-};
 
 /// FMU state: parameters, inputs, the controller once built, and the outputs.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -150,9 +107,15 @@ impl FmuModel for ControllerFmu {
             d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
             d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
             d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
-            d.enumeration("strategy", "Power management strategy", STRATEGIES).parameter(1).rw(|m| m.strategy, |m, v| m.strategy = v),
-            d.enumeration("driver", "Who drives: the cycle-following IVS or external pedal inputs", DRIVERS)
+            d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop)")
                 .parameter(1)
+                .min(1.0)
+                .max(3.0)
+                .rw(|m| m.strategy, |m, v| m.strategy = v),
+            d.integer("driver", "Who drives: 1 cycle (the IVS follows the drive cycle), 2 external (pedal_input and brake_input: another driver model, a human, a test)")
+                .parameter(1)
+                .min(1.0)
+                .max(2.0)
                 .rw(|m| m.driver_mode, |m, v| m.driver_mode = v),
             d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
                 .parameter("udds")
@@ -164,8 +127,10 @@ impl FmuModel for ControllerFmu {
                 .parameter(ControllerParams::default().dp_soc_gain)
                 .min(0.0)
                 .rw(|m| m.params.dp_soc_gain, |m, v| m.params.dp_soc_gain = v),
-            d.enumeration("ratio_set", "Gear ratios the shift schedule reads input speed with (as the driveline's)", RATIO_SETS)
+            d.integer("ratio_set", "Gear ratios the shift schedule reads input speed with, as the driveline's: 1 conventional (3.45 / 2.24 / 1.41 / 1.00), 2 hybrid (2.59 / 1.68 / 1.06 / 0.75)")
                 .parameter(1)
+                .min(1.0)
+                .max(2.0)
                 .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
             d.real("p_e_on", "W", "Rule-based 'engine on' power line P_e_on [W]").parameter(t.p_e_on).min(0.0).rw(|m| m.params.thresholds.p_e_on, |m, v| m.params.thresholds.p_e_on = v),
             d.real("p_m_a", "W", "Rule-based 'motor assist' power line P_m_a [W]").parameter(t.p_m_a).min(0.0).rw(|m| m.params.thresholds.p_m_a, |m, v| m.params.thresholds.p_m_a = v),

@@ -4,7 +4,7 @@
 use crate::gearbox::RatioSet;
 use crate::model::{Driveline, DrivelineInputs, DrivelineParams, Flows, Shift};
 use crate::torque_converter::TorqueConverter;
-use fmi_export::{Declare, Enumeration, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -15,20 +15,6 @@ const DEFAULT_COAST: &str = "torque_converter_jdm_coast.csv";
 /// near 2000 rpm at full load (docs/assumptions.md).
 pub const CONVERTER_K_SCALE: f64 = 0.535;
 const K_SCALE: f64 = CONVERTER_K_SCALE;
-
-const RATIO_SETS: Enumeration = Enumeration {
-    type_name: "RatioSet",
-    items: &[
-        (
-            "conventional",
-            "3.45 / 2.24 / 1.41 / 1.00 (paper Table 2, 7.3 L V8)",
-        ),
-        (
-            "hybrid",
-            "2.59 / 1.68 / 1.06 / 0.75 (paper Table 2, hybrid V6)",
-        ),
-    ],
-};
 
 /// Outputs, refreshed at initialization and at the end of every step.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
@@ -173,8 +159,10 @@ impl FmuModel for DrivelineFmu {
             d.real("stored_energy", "J", "Kinetic energy of the rotating parts plus shaft strain energy [J]")
                 .output()
                 .ro(|m| m.out.stored_energy),
-            d.enumeration("ratio_set", "Gear ratios: the paper's conventional or hybrid set", RATIO_SETS)
+            d.integer("ratio_set", "Gear ratios (paper Table 2): 1 conventional (3.45 / 2.24 / 1.41 / 1.00, 7.3 L V8), 2 hybrid (2.59 / 1.68 / 1.06 / 0.75, hybrid V6)")
                 .parameter(1)
+                .min(1.0)
+                .max(2.0)
                 .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
             d.real("shift_time", "s", "Time without torque while a shift is made [s]")
                 .parameter(p.gearbox.shift_time)

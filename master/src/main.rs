@@ -1,6 +1,7 @@
 //! `hevesim`: run FMI 2.0 co-simulation systems, and the paper's trucks.
 
 mod bench;
+mod figures;
 mod report;
 
 use anyhow::{Context, Result};
@@ -147,6 +148,17 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
+    /// The paper's figures (PNG and SVG) and report.md from the Table 1 results in --out, and
+    /// fresh 0-60 mph launches.
+    Report {
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        /// The folder `hevesim table1` wrote; figures go to its figures/ subfolder.
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
     /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
     PackSsp {
         #[arg(long, value_enum)]
@@ -274,6 +286,15 @@ fn run(cli: Cli) -> Result<()> {
             &python,
             &output,
         ),
+        Command::Report { step, out, fmu_dir } => {
+            let files = figures::report(&truck::fmu_dir(fmu_dir.as_deref())?, &out, step)?;
+            println!(
+                "{} figures and {}",
+                files.len(),
+                out.join("report.md").display()
+            );
+            Ok(())
+        }
         Command::Accel { step, fmu_dir } => {
             report::accel(&truck::fmu_dir(fmu_dir.as_deref())?, step)
         }

@@ -317,6 +317,13 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
     let path = out.join("table1.json");
     write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;
     println!("summary: {}", path.display());
+    let figures = crate::figures::report(dir, out, step)?;
+    println!(
+        "report: {} ({} figures in {})",
+        out.join("report.md").display(),
+        figures.len(),
+        out.join("figures").display()
+    );
     Ok(())
 }
 

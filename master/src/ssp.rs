@@ -5,6 +5,7 @@
 //! private folder and written with the FMUs inside.
 
 use quick_xml::events::{BytesStart, Event};
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -283,6 +284,16 @@ impl Ssd {
 
     /// The SSD as SSP 1.0 XML.
     pub fn to_xml(&self) -> String {
+        self.xml(&HashMap::new())
+    }
+
+    /// The SSD as XML, declaring for each component the `connectors` given (name, kind
+    /// `input`/`output`, SSC type element) — what masters such as libcosim require of every
+    /// connected variable.
+    fn xml(
+        &self,
+        connectors: &HashMap<String, Vec<(String, &'static str, &'static str)>>,
+    ) -> String {
         use quick_xml::escape::escape;
         let mut x = String::new();
         x.push_str("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
@@ -302,6 +313,16 @@ impl Ssd {
                 escape(&c.name),
                 escape(&c.source)
             ));
+            if let Some(list) = connectors.get(&c.name).filter(|l| !l.is_empty()) {
+                x.push_str("        <ssd:Connectors>\n");
+                for (name, kind, ty) in list {
+                    x.push_str(&format!(
+                        "          <ssd:Connector name=\"{}\" kind=\"{kind}\"><ssc:{ty}/></ssd:Connector>\n",
+                        escape(name)
+                    ));
+                }
+                x.push_str("        </ssd:Connectors>\n");
+            }
             if !c.parameters.is_empty() {
                 x.push_str("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n");
                 x.push_str(&format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", escape(&c.name)));
@@ -355,6 +376,7 @@ impl Ssd {
             source,
         };
         let mut packed = self.clone();
+        let connectors = packed.portable(path, &fmu_path)?;
         let file = std::fs::File::create(path).map_err(io)?;
         let mut zip = zip::ZipWriter::new(file);
         let options = zip::write::SimpleFileOptions::default()
@@ -385,12 +407,73 @@ impl Ssd {
                 file: path.to_owned(),
                 source,
             })?;
-        zip.write_all(packed.to_xml().as_bytes()).map_err(io)?;
+        zip.write_all(packed.xml(&connectors).as_bytes())
+            .map_err(io)?;
         zip.finish().map_err(|source| SspError::Zip {
             file: path.to_owned(),
             source,
         })?;
         Ok(())
+    }
+}
+
+type Connectors = HashMap<String, Vec<(String, &'static str, &'static str)>>;
+
+impl Ssd {
+    /// Prepares the SSD for masters we did not write: enumeration parameters become their
+    /// integer values (libcosim reads no ssv:Enumeration), and returns the connectors each
+    /// component must declare, typed from its FMU's model description.
+    fn portable(
+        &mut self,
+        ssp: &Path,
+        fmu_path: &impl Fn(&ComponentDef) -> PathBuf,
+    ) -> Result<Connectors, SspError> {
+        let mut connectors: Connectors = HashMap::new();
+        let invalid = |what: String| SspError::Invalid {
+            file: ssp.to_owned(),
+            what,
+        };
+        for c in &mut self.components {
+            let md = crate::importer::read_description(&fmu_path(c))
+                .map_err(|e| invalid(format!("component \"{}\": {e}", c.name)))?;
+            for (name, value) in &mut c.parameters {
+                if let ParameterValue::Enumeration(item) = value {
+                    let v = md.variable(name).ok_or_else(|| {
+                        invalid(format!("component \"{}\" has no parameter {name}", c.name))
+                    })?;
+                    let n = crate::system::enumeration_value(&md, v, item)
+                        .map_err(|e| invalid(format!("{}.{name}: {e}", c.name)))?;
+                    *value = ParameterValue::Integer(n);
+                }
+            }
+            let mut list = Vec::new();
+            for conn in &self.connections {
+                let ends = [
+                    (&conn.start_element, &conn.start_connector, "output"),
+                    (&conn.end_element, &conn.end_connector, "input"),
+                ];
+                for (element, connector, kind) in ends {
+                    if *element != c.name || list.iter().any(|(n, _, _)| n == connector) {
+                        continue;
+                    }
+                    let v = md.variable(connector).ok_or_else(|| {
+                        invalid(format!(
+                            "component \"{}\" has no variable {connector}",
+                            c.name
+                        ))
+                    })?;
+                    let ty = match v.value_kind().map_err(invalid)? {
+                        model_description::ValueKind::Real => "Real",
+                        model_description::ValueKind::Boolean => "Boolean",
+                        model_description::ValueKind::String => "String",
+                        _ => "Integer",
+                    };
+                    list.push((connector.clone(), kind, ty));
+                }
+            }
+            connectors.insert(c.name.clone(), list);
+        }
+        Ok(connectors)
     }
 }
 

@@ -30,11 +30,12 @@ pub enum Strategy {
 }
 
 impl Strategy {
-    fn item(self) -> &'static str {
+    /// The controller FMU's `strategy` value.
+    fn value(self) -> i32 {
         match self {
-            Strategy::Conventional => "conventional",
-            Strategy::RuleBased => "rule_based",
-            Strategy::Dp => "dp_policy",
+            Strategy::Conventional => 1,
+            Strategy::RuleBased => 2,
+            Strategy::Dp => 3,
         }
     }
 }
@@ -55,7 +56,7 @@ const MPH: f64 = 0.44704;
 pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -> Ssd {
     use ParameterValue::*;
     let hybrid = truck == Truck::Hybrid;
-    let ratio_set = Enumeration(if hybrid { "hybrid" } else { "conventional" }.into());
+    let ratio_set = Integer(if hybrid { 2 } else { 1 });
     let c = |name: &str, parameters: Vec<(&str, ParameterValue)>| ComponentDef {
         name: name.into(),
         source: format!("{name}.fmu"),
@@ -68,7 +69,7 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
         c(
             "controller",
             vec![
-                ("strategy", Enumeration(strategy.item().into())),
+                ("strategy", Integer(strategy.value())),
                 ("cycle", String(cycle.into())),
                 ("ratio_set", ratio_set.clone()),
             ],

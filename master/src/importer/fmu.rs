@@ -42,6 +42,34 @@ pub struct Fmu {
     dir: tempfile::TempDir,
 }
 
+/// The model description of the FMU at `path`, read from the archive without unpacking it.
+pub fn read_description(path: &Path) -> Result<ModelDescription, ImportError> {
+    let fmu = path.to_owned();
+    let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
+        fmu: fmu.clone(),
+        source,
+    })?;
+    let mut archive = zip::ZipArchive::new(file).map_err(|source| ImportError::NotZip {
+        fmu: fmu.clone(),
+        source,
+    })?;
+    let mut xml = String::new();
+    std::io::Read::read_to_string(
+        &mut archive
+            .by_name("modelDescription.xml")
+            .map_err(|source| ImportError::NotZip {
+                fmu: fmu.clone(),
+                source,
+            })?,
+        &mut xml,
+    )
+    .map_err(|e| ImportError::Invalid {
+        fmu: fmu.clone(),
+        what: format!("no readable modelDescription.xml ({e})"),
+    })?;
+    ModelDescription::from_xml(&xml).map_err(|source| ImportError::Description { fmu, source })
+}
+
 impl Fmu {
     /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
     /// loads `binaries/linux64/<modelIdentifier>.so`.

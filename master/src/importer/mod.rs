@@ -12,6 +12,6 @@ mod instance;
 mod logger;
 mod unit;
 
-pub use fmu::{Fmu, ImportError};
+pub use fmu::{read_description, Fmu, ImportError};
 pub use instance::{FmiError, Instance, Value};
 pub use unit::Unit;

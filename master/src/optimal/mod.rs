@@ -19,7 +19,7 @@ pub use model::HybridModel;
 pub use plan::{policy, solve, solve_to, study, DpResult, DpStudy, PlannedStage};
 use problem::MODES;
 pub use problem::{
-    Action, Demand, HybridDp, Penalties, SHIFT_PENALTY, SHORTFALL_PENALTY, SOC_WINDOW, STAGE,
-    START_PENALTY,
+    wheel_torque, Action, Demand, HybridDp, Penalties, SHIFT_PENALTY, SHORTFALL_PENALTY,
+    SOC_WINDOW, STAGE, START_PENALTY,
 };
 pub use rules::{rule_based, SimplifiedRun};

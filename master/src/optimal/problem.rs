@@ -4,6 +4,7 @@
 use super::HybridModel;
 use dp::{Grid, Problem};
 use fmu_controller::DriveCycle;
+use fmu_vehicle::VehicleParams;
 
 const GRAVITY: f64 = 9.80665;
 
@@ -119,6 +120,19 @@ pub(super) fn mode(gear: usize, on: bool) -> usize {
 /// about four times what the engine spends on a joule, so falling short is never a saving.
 pub const SHORTFALL_PENALTY: f64 = 1e-7;
 
+/// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a level road: inertia
+/// of the truck and its wheels, aero and rolling resistance, bearing drag [N·m].
+pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
+    let r = v.wheel_radius;
+    let road = v.aero_coefficient * speed * speed
+        + if speed > 0.0 {
+            v.rolling_resistance * v.mass() * GRAVITY
+        } else {
+            0.0
+        };
+    r * (v.mass() * accel + road) + v.wheel_inertia * accel / r + v.bearing_damping * speed / r
+}
+
 /// The SOC window the DP searches [1]: wide enough never to bind on FUDS.
 pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 
@@ -167,15 +181,7 @@ impl HybridDp {
             distance += speed * dt;
             let accel = (v1 - v0) / dt;
             let w_w = speed / r;
-            let road = v.aero_coefficient * speed * speed
-                + if speed > 0.0 {
-                    v.rolling_resistance * v.mass() * GRAVITY
-                } else {
-                    0.0
-                };
-            let wheel = r * (v.mass() * accel + road)
-                + v.wheel_inertia * accel / r
-                + v.bearing_damping * w_w;
+            let wheel = wheel_torque(v, speed, accel);
             let axle =
                 wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
             let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
