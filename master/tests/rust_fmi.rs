@@ -1,0 +1,57 @@
+//! Every FMU loads, initializes and steps in rust-fmi's importer (the `fmi` crate), an FMI 2.0
+//! importer we did not write, with its start values: outputs finite, every call fmi2OK.
+
+use fmi::fmi2::import::Fmi2Import;
+use fmi::fmi2::instance::{CoSimulation, Common};
+use std::path::{Path, PathBuf};
+
+fn fmu_dir() -> PathBuf {
+    let dir = std::env::var_os("HEVESIM_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
+    assert!(
+        dir.join("engine.fmu").is_file(),
+        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
+        dir.display()
+    );
+    dir
+}
+
+#[test]
+fn every_fmu_steps_in_rust_fmi() {
+    for name in [
+        "battery",
+        "motor",
+        "engine",
+        "driveline",
+        "vehicle",
+        "controller",
+    ] {
+        let path = fmu_dir().join(format!("{name}.fmu"));
+        let md = master::importer::read_description(&path).unwrap();
+        let outputs: Vec<u32> = md
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| {
+                v.causality == model_description::Causality::Output
+                    && v.value_kind().ok() == Some(model_description::ValueKind::Real)
+            })
+            .map(|v| v.value_reference)
+            .collect();
+        assert!(!outputs.is_empty(), "{name} has no Real outputs");
+        let import: Fmi2Import = fmi::import::from_path(&path).unwrap();
+        let mut inst = import.instantiate_cs(name, false, false).unwrap();
+        inst.setup_experiment(None, 0.0, None).unwrap();
+        inst.enter_initialization_mode().unwrap();
+        inst.exit_initialization_mode().unwrap();
+        for k in 0..100 {
+            inst.do_step(k as f64 * 0.01, 0.01, true)
+                .unwrap_or_else(|e| panic!("{name}: doStep {k}: {e:?}"));
+        }
+        let mut values = vec![f64::NAN; outputs.len()];
+        inst.get_real(&outputs, &mut values).unwrap();
+        assert!(values.iter().all(|v| v.is_finite()), "{name}: {values:?}");
+        inst.terminate().unwrap();
+    }
+}
