@@ -181,3 +181,21 @@ def test_the_ssp_runs_in_osp_libcosim_like_in_our_master(truck, tmp_path):
     theirs = json.loads(out.stdout.strip().splitlines()[-1])
     assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)
     assert theirs["distance_m"] / 1609.344 == pytest.approx(ours["miles"], rel=0.01)
+
+
+def test_batch_runs_in_parallel_match_single_runs_and_name_the_failures(tmp_path):
+    runs = [
+        {"name": "hybrid", "truck": "hybrid", "cycle": "accel_0_60"},
+        {"name": "conventional", "truck": "conventional", "cycle": "accel_0_60"},
+        {"name": "broken", "truck": "hybrid", "cycle": "accel_0_60", "set": ["controller.no_such_parameter=1"]},
+    ]
+    spec = tmp_path / "runs.json"
+    spec.write_text(json.dumps(runs))
+    out = subprocess.run([str(HEVESIM), "batch", str(spec), "--jobs", "2", "--out", str(tmp_path / "b"), "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
+    assert out.returncode == 1
+    assert "1 of 3 runs failed" in out.stderr and "broken" in out.stderr and "no_such_parameter" in out.stderr
+    done = json.loads((tmp_path / "b" / "batch.json").read_text())
+    assert set(done) == {"hybrid", "conventional"}
+    single = tmp_path / "single.json"
+    hevesim("fuds", "--truck", "hybrid", "--cycle", "accel_0_60", "--json", single, "--fmu-dir", FMU_DIR)
+    assert json.loads(single.read_text())["fuel_kg"] == done["hybrid"]["fuel_kg"]

@@ -1,5 +1,6 @@
 //! `hevesim`: run FMI 2.0 co-simulation systems, and the paper's trucks.
 
+mod batch;
 mod bench;
 mod figures;
 mod report;
@@ -128,6 +129,18 @@ enum Command {
         /// Write the planned trajectory (one row per 1 s stage) as CSV.
         #[arg(long)]
         trajectory: Option<PathBuf>,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Independent truck runs from a JSON list, in parallel; a summary per run and batch.json.
+    Batch {
+        /// JSON list of runs: {"name", "truck", optional "strategy", "cycle", "soc0", "step", "set"}.
+        runs: PathBuf,
+        /// Threads; 0 = one per core.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        #[arg(long, default_value = "batch")]
+        out: PathBuf,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -271,6 +284,17 @@ fn run(cli: Cli) -> Result<()> {
                 trajectory.as_deref(),
             )?;
             println!("{}", serde_json::to_string_pretty(&r)?);
+            Ok(())
+        }
+        Command::Batch {
+            runs,
+            jobs,
+            out,
+            fmu_dir,
+        } => {
+            let list = batch::read(&runs)?;
+            let done = batch::run(&list, &truck::fmu_dir(fmu_dir.as_deref())?, &out, jobs)?;
+            println!("{} runs; summaries in {}", done.len(), out.display());
             Ok(())
         }
         Command::Bench {

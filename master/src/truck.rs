@@ -7,12 +7,12 @@
 use crate::simulate::{Probe, Recorder, RunError, Simulation};
 use crate::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
 use crate::system::System;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Which truck.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Truck {
     Conventional,
@@ -20,7 +20,7 @@ pub enum Truck {
 }
 
 /// Which power management.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     Conventional,

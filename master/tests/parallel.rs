@@ -1,0 +1,61 @@
+//! Instances of the same FMUs on several threads of one process give exactly the serial results:
+//! the FMUs and the master keep no global state between instances.
+
+use master::truck::{self, RunSpec, Strategy, Truck};
+use std::path::{Path, PathBuf};
+
+fn fmu_dir() -> PathBuf {
+    let dir = std::env::var_os("HEVESIM_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
+    assert!(
+        dir.join("engine.fmu").is_file(),
+        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
+        dir.display()
+    );
+    dir
+}
+
+fn launch(truck: Truck, soc: f64) -> RunSpec {
+    RunSpec {
+        truck,
+        strategy: match truck {
+            Truck::Conventional => Strategy::Conventional,
+            Truck::Hybrid => Strategy::RuleBased,
+        },
+        cycle: "accel_0_60".into(),
+        soc_initial: soc,
+        step: 0.01,
+        fmu_dir: fmu_dir(),
+        output: None,
+        progress: false,
+        overrides: Vec::new(),
+        in_process: false,
+    }
+}
+
+#[test]
+fn four_runs_on_four_threads_equal_the_same_runs_in_series() {
+    let specs = [
+        launch(Truck::Hybrid, 0.6),
+        launch(Truck::Hybrid, 0.55),
+        launch(Truck::Conventional, 0.6),
+        launch(Truck::Hybrid, 0.6),
+    ];
+    let serial: Vec<_> = specs.iter().map(|s| truck::run(s).unwrap()).collect();
+    let parallel: Vec<_> = std::thread::scope(|scope| {
+        let handles: Vec<_> = specs
+            .iter()
+            .map(|s| scope.spawn(move || truck::run(s).unwrap()))
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for (a, b) in serial.iter().zip(&parallel) {
+        assert_eq!(a.fuel_kg.to_bits(), b.fuel_kg.to_bits());
+        assert_eq!(a.soc_end.to_bits(), b.soc_end.to_bits());
+        assert_eq!(a.launch_time, b.launch_time);
+    }
+    // The runs differ from each other, so equal results are not a coincidence.
+    assert_ne!(serial[0].fuel_kg, serial[1].fuel_kg);
+    assert_eq!(serial[0].fuel_kg.to_bits(), serial[3].fuel_kg.to_bits());
+}
