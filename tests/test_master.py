@@ -199,3 +199,8 @@ def test_batch_runs_in_parallel_match_single_runs_and_name_the_failures(tmp_path
     single = tmp_path / "single.json"
     hevesim("fuds", "--truck", "hybrid", "--cycle", "accel_0_60", "--json", single, "--fmu-dir", FMU_DIR)
     assert json.loads(single.read_text())["fuel_kg"] == done["hybrid"]["fuel_kg"]
+
+
+def test_output_into_a_closed_pipe_ends_quietly():
+    out = subprocess.run(f"'{HEVESIM}' accel --fmu-dir '{FMU_DIR}' | head -c 1", shell=True, capture_output=True, text=True)
+    assert "panicked" not in out.stderr and "Broken pipe" not in out.stderr, out.stderr

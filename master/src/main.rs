@@ -197,6 +197,12 @@ fn default_strategy(truck: Truck, strategy: Option<Strategy>) -> Strategy {
 }
 
 fn main() {
+    // Output piped into `head` and closed early ends the program quietly, as other command-line
+    // tools do, instead of a panic in println!. SAFETY: restoring a default signal disposition
+    // before any thread exists.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     if let Err(e) = run(Cli::parse()) {
         // Our error messages already quote their causes; print each cause only once.
