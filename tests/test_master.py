@@ -156,8 +156,11 @@ def test_bench_writes_every_row_and_target(tmp_path):
     text = out.read_text()
     for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step", "DP solve", "FUDS × 16", "two hybrid FUDS runs at once"]:
         assert row in text, row
-    targets = text.split("| target |")[1]
-    assert targets.count("\n|") >= 7 and "met" in targets
+    rows = [r for r in text.split("| target |")[1].splitlines() if r.startswith("|") and not r.startswith("|---")]
+    assert len(rows) == 6, rows
+    # Every target carries a verdict computed from its figure; only the skipped fmpy run has none.
+    judged = [r for r in rows if not ("fmpy" in r and r.endswith("| not run | |"))]
+    assert len(judged) == 5 and all(r.endswith(("| met |", "| not met |")) for r in judged), rows
     # The figures are measurements, not placeholders: every ratio cell holds a number.
     ratio = float(text.split("master / in process = ")[1].split()[0])
     assert 0.5 < ratio < 5.0
