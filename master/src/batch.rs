@@ -35,7 +35,7 @@ fn soc0() -> f64 {
     0.6
 }
 fn step() -> f64 {
-    crate::DEFAULT_STEP
+    master::truck::DEFAULT_STEP
 }
 
 /// Reads and checks the batch file: a JSON list of runs with distinct names.
@@ -67,16 +67,11 @@ pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec
         runs.par_iter()
             .map(|r| {
                 let spec = RunSpec {
-                    truck: r.truck,
                     strategy: crate::default_strategy(r.truck, r.strategy),
-                    cycle: r.cycle.clone(),
                     soc_initial: r.soc0,
                     step: r.step,
-                    fmu_dir: dir.to_owned(),
-                    output: None,
-                    progress: false,
                     overrides: r.set.clone(),
-                    in_process: false,
+                    ..RunSpec::new(r.truck, &r.cycle, dir)
                 };
                 let summary = truck::run(&spec)
                     .map_err(anyhow::Error::from)

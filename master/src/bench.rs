@@ -9,7 +9,7 @@ use master::in_process;
 use master::optimal::{solve, HybridDp, HybridModel};
 use master::ssp::ComponentDef;
 use master::system::System;
-use master::truck::{self, RunSpec, Strategy, Truck};
+use master::truck::{self, RunSpec, Strategy, Truck, DEFAULT_STEP};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -66,19 +66,8 @@ fn alternate(
 
 fn spec(dir: &Path, truck: Truck, cycle: &str, in_process: bool) -> RunSpec {
     RunSpec {
-        truck,
-        strategy: match truck {
-            Truck::Conventional => Strategy::Conventional,
-            Truck::Hybrid => Strategy::RuleBased,
-        },
-        cycle: cycle.into(),
-        soc_initial: 0.6,
-        step: crate::DEFAULT_STEP,
-        fmu_dir: dir.to_owned(),
-        output: None,
-        progress: false,
-        overrides: Vec::new(),
         in_process,
+        ..RunSpec::new(truck, cycle, dir)
     }
 }
 
@@ -170,7 +159,7 @@ pub fn bench(
             let status = std::process::Command::new(python)
                 .arg(&script)
                 .arg(&ssp)
-                .arg(crate::DEFAULT_STEP.to_string())
+                .arg(DEFAULT_STEP.to_string())
                 .args([
                     "controller",
                     "engine",
@@ -257,7 +246,7 @@ pub fn bench(
          communication step, {runs} runs per figure: median (min–max). Regenerate with \
          `cargo xtask bench`.\n",
         std::env::consts::ARCH,
-        crate::DEFAULT_STEP * 1e3
+        DEFAULT_STEP * 1e3
     )?;
     writeln!(md, "| what | wall time | ratio |\n|---|---|---|")?;
     for (truck, fmi, direct) in &fuds {

@@ -296,16 +296,10 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             format!("{truck:?}").to_lowercase()
         ));
         let s = truck::run(&RunSpec {
-            truck,
             strategy,
-            cycle: "accel_0_60".into(),
-            soc_initial: 0.6,
             step,
-            fmu_dir: dir.to_owned(),
             output: Some((csv.clone(), 0.1)),
-            progress: false,
-            overrides: Vec::new(),
-            in_process: false,
+            ..RunSpec::new(truck, "accel_0_60", dir)
         })?;
         launches.push((truck, s, Columns::read(&csv)?));
     }

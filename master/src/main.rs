@@ -13,8 +13,7 @@ use master::system::System;
 use master::truck::{self, RunSpec, Strategy, Truck};
 use std::path::{Path, PathBuf};
 
-/// Default communication step [s], from the convergence study in the README.
-const DEFAULT_STEP: f64 = 0.01;
+use master::truck::DEFAULT_STEP;
 
 #[derive(Parser)]
 #[command(
@@ -56,16 +55,8 @@ enum Command {
     },
     /// Run a truck over the FUDS (or another cycle).
     Fuds {
-        #[arg(long, value_enum)]
-        truck: Truck,
-        /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
-        #[arg(long, value_enum)]
-        strategy: Option<Strategy>,
-        #[arg(long, default_value = "udds")]
-        cycle: String,
-        /// Initial battery SOC (hybrid).
-        #[arg(long, default_value_t = 0.6)]
-        soc0: f64,
+        #[command(flatten)]
+        the: TruckArgs,
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
         /// Results CSV (every 0.1 s).
@@ -174,14 +165,8 @@ enum Command {
     },
     /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
     PackSsp {
-        #[arg(long, value_enum)]
-        truck: Truck,
-        #[arg(long, value_enum)]
-        strategy: Option<Strategy>,
-        #[arg(long, default_value = "udds")]
-        cycle: String,
-        #[arg(long, default_value_t = 0.6)]
-        soc0: f64,
+        #[command(flatten)]
+        the: TruckArgs,
         /// The .ssp to write.
         output: PathBuf,
         #[arg(long)]
@@ -189,11 +174,23 @@ enum Command {
     },
 }
 
+/// Which truck, strategy, cycle and initial SOC: the arguments `fuds` and `pack-ssp` share.
+#[derive(clap::Args)]
+struct TruckArgs {
+    #[arg(long, value_enum)]
+    truck: Truck,
+    /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
+    #[arg(long, value_enum)]
+    strategy: Option<Strategy>,
+    #[arg(long, default_value = "udds")]
+    cycle: String,
+    /// Initial battery SOC (hybrid).
+    #[arg(long, default_value_t = 0.6)]
+    soc0: f64,
+}
+
 fn default_strategy(truck: Truck, strategy: Option<Strategy>) -> Strategy {
-    strategy.unwrap_or(match truck {
-        Truck::Conventional => Strategy::Conventional,
-        Truck::Hybrid => Strategy::RuleBased,
-    })
+    strategy.unwrap_or(truck.paper_strategy())
 }
 
 fn main() {
@@ -242,10 +239,13 @@ fn run(cli: Cli) -> Result<()> {
             cli.fmu_logging,
         ),
         Command::Fuds {
-            truck,
-            strategy,
-            cycle,
-            soc0,
+            the:
+                TruckArgs {
+                    truck,
+                    strategy,
+                    cycle,
+                    soc0,
+                },
             step,
             output,
             fmu_dir,
@@ -337,10 +337,13 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
         } => report::convergence(&truck::fmu_dir(fmu_dir.as_deref())?, truck, &steps),
         Command::PackSsp {
-            truck,
-            strategy,
-            cycle,
-            soc0,
+            the:
+                TruckArgs {
+                    truck,
+                    strategy,
+                    cycle,
+                    soc0,
+                },
             output,
             fmu_dir,
         } => {

@@ -84,16 +84,11 @@ fn spec(
     csv: Option<std::path::PathBuf>,
 ) -> RunSpec {
     RunSpec {
-        truck,
         strategy,
-        cycle: cycle.into(),
-        soc_initial: 0.6,
         step,
-        fmu_dir: dir.to_owned(),
         output: csv.map(|p| (p, 0.1)),
         progress: true,
-        overrides: Vec::new(),
-        in_process: false,
+        ..RunSpec::new(truck, cycle, dir)
     }
 }
 

@@ -19,6 +19,19 @@ pub enum Truck {
     Hybrid,
 }
 
+impl Truck {
+    /// The strategy the paper runs this truck with: conventional, or the rules for the hybrid.
+    pub fn paper_strategy(self) -> Strategy {
+        match self {
+            Truck::Conventional => Strategy::Conventional,
+            Truck::Hybrid => Strategy::RuleBased,
+        }
+    }
+}
+
+/// Default communication step [s], from the convergence study in the README.
+pub const DEFAULT_STEP: f64 = 0.01;
+
 /// Which power management.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
@@ -251,6 +264,25 @@ pub struct RunSpec {
     pub overrides: Vec<String>,
     /// Run the models in process (no FMI boundary) instead of loading the FMUs.
     pub in_process: bool,
+}
+
+impl RunSpec {
+    /// `truck` over `cycle` with the paper's strategy, from SOC 0.6 at [`DEFAULT_STEP`], no
+    /// results file, no progress bar, through the FMUs in `fmu_dir`; change fields for the rest.
+    pub fn new(truck: Truck, cycle: &str, fmu_dir: &Path) -> RunSpec {
+        RunSpec {
+            truck,
+            strategy: truck.paper_strategy(),
+            cycle: cycle.into(),
+            soc_initial: 0.6,
+            step: DEFAULT_STEP,
+            fmu_dir: fmu_dir.to_owned(),
+            output: None,
+            progress: false,
+            overrides: Vec::new(),
+            in_process: false,
+        }
+    }
 }
 
 /// The variables recorded by default.

@@ -1,35 +1,16 @@
 //! The energy audit closes whatever the communication step: the FMUs' internal integration must
 //! not leak or invent energy when the master steps coarsely.
 
-use master::truck::{self, RunSpec, Strategy, Truck};
-use std::path::{Path, PathBuf};
+mod common;
 
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("engine.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
+use master::truck::{self, RunSpec, Truck};
 
 #[test]
 fn the_hybrid_fuds_audit_closes_at_40_and_20_ms_steps() {
     for step in [0.04, 0.02] {
         let s = truck::run(&RunSpec {
-            truck: Truck::Hybrid,
-            strategy: Strategy::RuleBased,
-            cycle: "udds".into(),
-            soc_initial: 0.6,
             step,
-            fmu_dir: fmu_dir(),
-            output: None,
-            progress: false,
-            overrides: Vec::new(),
-            in_process: false,
+            ..common::run_spec(Truck::Hybrid, "udds")
         })
         .unwrap();
         assert!(

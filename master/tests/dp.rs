@@ -1,20 +1,11 @@
 //! The truck DP on the simplified model, from the packed FMUs' own data.
 
+mod common;
+use common::fmu_dir;
+
 use master::optimal::{rule_based, solve, solve_to, HybridDp, HybridModel, Penalties};
 use master::truck::{self, RunSpec, Strategy, Truck};
 use std::path::{Path, PathBuf};
-
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("engine.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
 
 /// The first 300 s of FUDS (the first hill, to 56 mph, and back) as a cycle file in `dir`.
 fn first_300_s_file(dir: &Path) -> PathBuf {
@@ -115,16 +106,10 @@ fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
     .unwrap();
     let results = tmp.path().join("replay.csv");
     let spec = RunSpec {
-        truck: Truck::Hybrid,
         strategy: Strategy::Dp,
-        cycle: cycle_file.display().to_string(),
-        soc_initial: 0.6,
-        step: 0.01,
-        fmu_dir: dir,
         output: Some((results.clone(), 1.0)),
-        progress: false,
         overrides: vec![format!("controller.dp_policy_file={}", policy.display())],
-        in_process: false,
+        ..RunSpec::new(Truck::Hybrid, &cycle_file.display().to_string(), &dir)
     };
     let run = truck::run(&spec).unwrap();
     let mut reader = csv::Reader::from_path(&results).unwrap();

@@ -1,22 +1,13 @@
 //! Bad input to the master gets a clear error naming the culprit, never a panic.
 
+mod common;
+use common::fmu_dir;
+
 use master::importer::Fmu;
 use master::ssp::{ComponentDef, ConnectionDef, Ssd};
 use master::system::{System, SystemError};
 use std::io::{Read, Write};
-use std::path::{Path, PathBuf};
-
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("battery.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
+use std::path::Path;
 
 /// Copies an FMU, letting `edit` drop (None) or change each entry.
 fn rewrite(src: &Path, dst: &Path, edit: impl Fn(&str, Vec<u8>) -> Option<Vec<u8>>) {

@@ -1,33 +1,15 @@
 //! The master through the FMI boundary and the same models in process give identical runs:
 //! the importer passes every value through untouched, in the same order.
 
-use master::truck::{self, RunSpec, Strategy, Truck};
-use std::path::{Path, PathBuf};
+mod common;
 
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("engine.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
+use master::truck::{self, RunSpec, Strategy, Truck};
 
 fn launch(in_process: bool, truck: Truck, strategy: Strategy) -> truck::Summary {
     truck::run(&RunSpec {
-        truck,
         strategy,
-        cycle: "accel_0_60".into(),
-        soc_initial: 0.6,
-        step: 0.01,
-        fmu_dir: fmu_dir(),
-        output: None,
-        progress: false,
-        overrides: Vec::new(),
         in_process,
+        ..common::run_spec(truck, "accel_0_60")
     })
     .unwrap()
 }

@@ -1,36 +1,14 @@
 //! Instances of the same FMUs on several threads of one process give exactly the serial results:
 //! the FMUs and the master keep no global state between instances.
 
-use master::truck::{self, RunSpec, Strategy, Truck};
-use std::path::{Path, PathBuf};
+mod common;
 
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("engine.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
+use master::truck::{self, RunSpec, Truck};
 
 fn launch(truck: Truck, soc: f64) -> RunSpec {
     RunSpec {
-        truck,
-        strategy: match truck {
-            Truck::Conventional => Strategy::Conventional,
-            Truck::Hybrid => Strategy::RuleBased,
-        },
-        cycle: "accel_0_60".into(),
         soc_initial: soc,
-        step: 0.01,
-        fmu_dir: fmu_dir(),
-        output: None,
-        progress: false,
-        overrides: Vec::new(),
-        in_process: false,
+        ..common::run_spec(truck, "accel_0_60")
     }
 }
 

@@ -1,21 +1,11 @@
 //! Every FMU loads, initializes and steps in rust-fmi's importer (the `fmi` crate), an FMI 2.0
 //! importer we did not write, with its start values: outputs finite, every call fmi2OK.
 
+mod common;
+use common::fmu_dir;
+
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
-use std::path::{Path, PathBuf};
-
-fn fmu_dir() -> PathBuf {
-    let dir = std::env::var_os("HEVESIM_FMU_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
-    assert!(
-        dir.join("engine.fmu").is_file(),
-        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
-        dir.display()
-    );
-    dir
-}
 
 #[test]
 fn every_fmu_steps_in_rust_fmi() {

@@ -42,32 +42,44 @@ pub struct Fmu {
     dir: tempfile::TempDir,
 }
 
+/// The FMU file at `path` as a zip archive.
+fn open_archive(path: &Path) -> Result<zip::ZipArchive<std::fs::File>, ImportError> {
+    let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
+        fmu: path.to_owned(),
+        source,
+    })?;
+    zip::ZipArchive::new(file).map_err(|source| ImportError::NotZip {
+        fmu: path.to_owned(),
+        source,
+    })
+}
+
+/// The model description in `xml`, read from the FMU at `path`.
+fn parse_description(path: &Path, xml: &str) -> Result<ModelDescription, ImportError> {
+    ModelDescription::from_xml(xml).map_err(|source| ImportError::Description {
+        fmu: path.to_owned(),
+        source,
+    })
+}
+
 /// The model description of the FMU at `path`, read from the archive without unpacking it.
 pub fn read_description(path: &Path) -> Result<ModelDescription, ImportError> {
-    let fmu = path.to_owned();
-    let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
-        fmu: fmu.clone(),
-        source,
-    })?;
-    let mut archive = zip::ZipArchive::new(file).map_err(|source| ImportError::NotZip {
-        fmu: fmu.clone(),
-        source,
-    })?;
+    let mut archive = open_archive(path)?;
     let mut xml = String::new();
     std::io::Read::read_to_string(
         &mut archive
             .by_name("modelDescription.xml")
             .map_err(|source| ImportError::NotZip {
-                fmu: fmu.clone(),
+                fmu: path.to_owned(),
                 source,
             })?,
         &mut xml,
     )
     .map_err(|e| ImportError::Invalid {
-        fmu: fmu.clone(),
+        fmu: path.to_owned(),
         what: format!("no readable modelDescription.xml ({e})"),
     })?;
-    ModelDescription::from_xml(&xml).map_err(|source| ImportError::Description { fmu, source })
+    parse_description(path, &xml)
 }
 
 impl Fmu {
@@ -79,14 +91,7 @@ impl Fmu {
             fmu: fmu.clone(),
             what,
         };
-        let file = std::fs::File::open(path).map_err(|source| ImportError::Io {
-            fmu: fmu.clone(),
-            source,
-        })?;
-        let mut archive = zip::ZipArchive::new(file).map_err(|source| ImportError::NotZip {
-            fmu: fmu.clone(),
-            source,
-        })?;
+        let mut archive = open_archive(path)?;
         let dir = tempfile::Builder::new()
             .prefix("hevesim-fmu-")
             .tempdir()
@@ -102,11 +107,7 @@ impl Fmu {
             })?;
         let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
             .map_err(|e| invalid(format!("no readable modelDescription.xml ({e})")))?;
-        let description =
-            ModelDescription::from_xml(&xml).map_err(|source| ImportError::Description {
-                fmu: fmu.clone(),
-                source,
-            })?;
+        let description = parse_description(path, &xml)?;
         let identifier = description
             .co_simulation_identifier()
             .ok_or_else(|| invalid("the FMU has no Co-Simulation interface".into()))?

@@ -1,0 +1,23 @@
+//! What the master's integration tests share: the packed FMUs and runs over them.
+
+use master::truck::{RunSpec, Truck};
+use std::path::{Path, PathBuf};
+
+/// The packed FMUs: `$HEVESIM_FMU_DIR` (tests/run sets it) or target/fmu.
+pub fn fmu_dir() -> PathBuf {
+    let dir = std::env::var_os("HEVESIM_FMU_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu"));
+    assert!(
+        dir.join("engine.fmu").is_file(),
+        "{} has no FMUs: run `cargo xtask fmus` first (tests/run does)",
+        dir.display()
+    );
+    dir
+}
+
+/// `truck` over `cycle` with the paper's strategy through the packed FMUs.
+#[allow(dead_code)] // not every test binary runs trucks
+pub fn run_spec(truck: Truck, cycle: &str) -> RunSpec {
+    RunSpec::new(truck, cycle, &fmu_dir())
+}
