@@ -197,6 +197,9 @@ pub unsafe extern "C" fn instantiate<M: FmuModel>(
             logging_on != FALSE,
         );
         let result = (|| {
+            if callbacks.is_none() {
+                return Err("functions (the callback struct) is NULL".to_string());
+            }
             let name = name?;
             if name.is_empty() {
                 return Err("instanceName is empty".into());

@@ -79,13 +79,7 @@ const READABLE: Mask = Mask::of(&[
 /// Where values can be written (which variables, per state, is decided per variable).
 const WRITABLE: Mask = Mask::of(&[Instantiated, InitializationMode, StepComplete]);
 /// Where the asynchronous-status functions may be asked.
-const STATUS: Mask = Mask::of(&[
-    StepComplete,
-    StepInProgress,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-]);
+const STATUS: Mask = Mask::of(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
 /// The FMI function being called, with the states it is allowed in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -461,6 +461,82 @@ fn a_discarded_step_is_reported() {
     );
 }
 
+/// From stepFailed the standard allows reading, terminating, the status queries and the FMU
+/// state calls; writing and stepping are refused. (The master's misuse suite cannot reach
+/// this state: the truck FMUs never discard.)
+#[test]
+fn step_failed_allows_diagnosis_and_terminate_only() {
+    let failed = || {
+        let fmu = Fmu::new("failed");
+        fmu.start(None);
+        fmu.set(U, 1e7);
+        assert_eq!(fmu.step(0.0, 0.1), DISCARD);
+        fmu
+    };
+    let fmu = failed();
+    assert_eq!(fmu.get(Y).0, OK);
+    let mut t = f64::NAN;
+    assert_eq!(
+        unsafe { f::get_real_status::<M>(fmu.c, LAST_SUCCESSFUL_TIME, &mut t) },
+        OK
+    );
+    assert_eq!(t, 0.0, "the discarded step did not succeed");
+    let mut state: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut state) }, OK);
+    assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut state) }, OK);
+    assert_eq!(unsafe { f::terminate::<M>(fmu.c) }, OK);
+
+    let fmu = failed();
+    assert_eq!(fmu.set(U, 1.0), ERROR);
+    assert!(fmu.logged("fmi2SetReal is not allowed in state stepFailed"));
+    let fmu = failed();
+    assert_eq!(unsafe { f::exit_initialization_mode::<M>(fmu.c) }, ERROR);
+    assert!(fmu.logged("fmi2ExitInitializationMode is not allowed in state stepFailed"));
+}
+
+/// After a fatal error every call with the instance is refused, naming the fatal error, and
+/// the instance stays fatal (an error does not demote it to the recoverable error state).
+#[test]
+fn fatal_refuses_every_call() {
+    let fmu = Fmu::new("fatal");
+    fmu.start(None);
+    assert_eq!(
+        unsafe { f::set_boolean::<M>(fmu.c, &EXPLODE, 1, &TRUE) },
+        OK
+    );
+    assert_eq!(fmu.step(0.0, 0.1), FATAL);
+    let c = fmu.c;
+    let mut state: FmuState = std::ptr::null_mut();
+    let (mut r, mut i, mut b, mut size) = (0.0, 0, 0, 0usize);
+    let mut text: FmiString = std::ptr::null();
+    let statuses = unsafe {
+        [
+            f::set_debug_logging::<M>(c, TRUE, 0, std::ptr::null()),
+            f::setup_experiment::<M>(c, FALSE, 0.0, 0.0, FALSE, 0.0),
+            f::enter_initialization_mode::<M>(c),
+            f::exit_initialization_mode::<M>(c),
+            f::terminate::<M>(c),
+            f::get_real::<M>(c, &Y, 1, &mut r),
+            f::get_integer::<M>(c, &STEPS, 1, &mut i),
+            f::get_boolean::<M>(c, &EXPLODE, 1, &mut b),
+            f::get_string::<M>(c, &LABEL, 1, &mut text),
+            f::set_real::<M>(c, &U, 1, &1.0),
+            f::set_integer::<M>(c, std::ptr::null(), 0, std::ptr::null()),
+            f::set_boolean::<M>(c, &EXPLODE, 1, &FALSE),
+            f::set_string::<M>(c, std::ptr::null(), 0, std::ptr::null()),
+            f::get_fmu_state::<M>(c, &mut state),
+            f::serialized_fmu_state_size::<M>(c, state, &mut size),
+            f::do_step::<M>(c, 0.0, 0.1, TRUE),
+            f::get_real_status::<M>(c, LAST_SUCCESSFUL_TIME, &mut r),
+            f::get_boolean_status::<M>(c, TERMINATED, &mut b),
+            f::reset::<M>(c),
+        ]
+    };
+    assert!(statuses.iter().all(|&s| s == ERROR), "{statuses:?}");
+    assert!(state.is_null());
+    assert!(fmu.logged("fmi2Reset: the instance had a fatal error and can only be freed"));
+}
+
 fn run(fmu: &Fmu, from: f64, n: usize) -> Vec<u64> {
     (0..n)
         .map(|k| {

@@ -150,6 +150,14 @@ impl Fmu {
             .unwrap_or_else(|_| format!("file://{}/", resources.display()))
     }
 
+    /// The library's raw FMI entry points, for callers that must step outside [`Instance`]'s
+    /// state machine: the misuse suite drives FMUs into forbidden calls through them.
+    ///
+    /// [`Instance`]: super::Instance
+    pub fn functions(&self) -> &Functions {
+        &self.functions
+    }
+
     /// The model name, for messages.
     pub fn name(&self) -> &str {
         &self.description.model_name

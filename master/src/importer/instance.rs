@@ -1,10 +1,10 @@
 //! One FMU instance behind a safe type that follows the FMI 2.0 state machine.
 
 use super::fmu::Fmu;
-use super::logger::{hevesim_fmi2_logger, InstanceLog};
+use super::logger::InstanceLog;
 use fmi_export::abi::{self, CallbackFunctions, Component, Status};
 use std::ffi::{CStr, CString};
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// A non-OK FMI status, with everything needed to find the cause.
 #[derive(Debug, thiserror::Error)]
@@ -65,17 +65,8 @@ fn status_name(s: Status) -> &'static str {
 impl Instance {
     /// Instantiates `fmu` for co-simulation under `name`, with a real logger.
     pub fn new(fmu: Arc<Fmu>, name: &str, logging_on: bool) -> Result<Instance, FmiError> {
-        let log = Box::new(InstanceLog {
-            name: name.to_owned(),
-            last_error: Mutex::new(None),
-        });
-        let callbacks = Box::new(CallbackFunctions {
-            logger: Some(hevesim_fmi2_logger),
-            allocate_memory: Some(calloc),
-            free_memory: Some(free),
-            step_finished: None,
-            component_environment: &*log as *const InstanceLog as *mut std::ffi::c_void,
-        });
+        let log = InstanceLog::new(name);
+        let callbacks = Box::new(log.callbacks());
         let c_name = CString::new(name).unwrap_or_default();
         let guid = CString::new(fmu.description.guid.as_str()).unwrap_or_default();
         let uri = CString::new(fmu.resource_uri()).unwrap_or_default();
@@ -117,12 +108,7 @@ impl Instance {
     }
 
     fn error(&self, function: &'static str, status: Status) -> FmiError {
-        let message = self
-            .log
-            .last_error
-            .lock()
-            .unwrap_or_else(|p| p.into_inner())
-            .take();
+        let message = self.log.take_last_error();
         FmiError {
             instance: self.log.name.clone(),
             fmu: self.fmu.path.display().to_string(),
@@ -318,10 +304,4 @@ impl Drop for Instance {
             unsafe { (self.fmu.functions.free_instance)(self.c) };
         }
     }
-}
-
-unsafe extern "C" {
-    /// The C library's allocator, offered to FMUs that use the memory callbacks.
-    fn calloc(n: usize, size: usize) -> *mut std::ffi::c_void;
-    fn free(p: *mut std::ffi::c_void);
 }

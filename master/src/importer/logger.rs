@@ -1,7 +1,7 @@
 //! Where FMU log messages go: the master's log, under the instance's name, and the instance's
 //! last error, which error reports quote.
 
-use fmi_export::abi::{ComponentEnvironment, FmiString, Status};
+use fmi_export::abi::{CallbackFunctions, ComponentEnvironment, FmiString, Status};
 use std::ffi::{c_char, c_uint, c_void, CStr};
 use std::sync::Mutex;
 
@@ -9,6 +9,42 @@ use std::sync::Mutex;
 pub struct InstanceLog {
     pub name: String,
     pub last_error: Mutex<Option<String>>,
+}
+
+impl InstanceLog {
+    /// A sink for the instance `name`, boxed so its address stays fixed while the FMU holds it.
+    pub fn new(name: &str) -> Box<InstanceLog> {
+        Box::new(InstanceLog {
+            name: name.to_owned(),
+            last_error: Mutex::new(None),
+        })
+    }
+
+    /// The callbacks to pass to fmi2Instantiate: this sink's logger and the C allocator. They
+    /// point at `self`, which must outlive the instance.
+    pub fn callbacks(&self) -> CallbackFunctions {
+        CallbackFunctions {
+            logger: Some(hevesim_fmi2_logger),
+            allocate_memory: Some(calloc),
+            free_memory: Some(free),
+            step_finished: None,
+            component_environment: self as *const InstanceLog as *mut c_void,
+        }
+    }
+
+    /// The message of the last Discard, Error or Fatal the FMU logged, taken.
+    pub fn take_last_error(&self) -> Option<String> {
+        self.last_error
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .take()
+    }
+}
+
+unsafe extern "C" {
+    /// The C library's allocator, offered to FMUs that use the memory callbacks.
+    fn calloc(n: usize, size: usize) -> *mut c_void;
+    fn free(p: *mut c_void);
 }
 
 unsafe extern "C" {

@@ -12,6 +12,8 @@ mod instance;
 mod logger;
 mod unit;
 
+pub use binary::Functions;
 pub use fmu::{read_description, Fmu, ImportError};
 pub use instance::{FmiError, Instance, Value};
+pub use logger::InstanceLog;
 pub use unit::Unit;
