@@ -4,6 +4,10 @@ import ctypes
 import os
 import pathlib
 import shutil
+import subprocess
+import sys
+import sysconfig
+import textwrap
 
 import pytest
 from fmpy import extract, read_model_description
@@ -23,6 +27,26 @@ TABLES = {
     "vehicle": set(),
 }
 FMUS = list(TABLES)
+
+
+HEVESIM = ROOT / "target" / "release" / "hevesim"
+
+
+def build_pythonfmu(folder: pathlib.Path, source: str) -> pathlib.Path:
+    """An FMU made with pythonfmu, another exporter, from the slave class in `source`."""
+    script = folder / "slave.py"
+    script.write_text(textwrap.dedent(source))
+    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(folder)], check=True, capture_output=True)
+    return next(folder.glob("*.fmu"))
+
+
+def pythonfmu_host_env() -> dict:
+    """The environment a non-Python host needs to run pythonfmu FMUs: they take the Python C
+    API from their host, so it preloads libpython, and they import from our site-packages."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]
+    env["LD_PRELOAD"] = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LDLIBRARY"))
+    return env
 
 
 def read_data(name: str) -> dict:

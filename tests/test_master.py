@@ -3,20 +3,15 @@ for comparison, Table 1 and the launches."""
 
 import json
 import xml.etree.ElementTree as ET
-import os
 import subprocess
 import sys
-import sysconfig
-import textwrap
 import zipfile
 
 import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import FMU_DIR, ROOT
-
-HEVESIM = ROOT / "target" / "release" / "hevesim"
+from conftest import FMU_DIR, HEVESIM, ROOT, build_pythonfmu, pythonfmu_host_env
 
 
 def hevesim(*args, **kwargs):
@@ -28,9 +23,7 @@ def hevesim(*args, **kwargs):
 @pytest.fixture(scope="module")
 def lag_fmu(tmp_path_factory):
     """A first-order lag of sin(t) made with pythonfmu, another exporter."""
-    d = tmp_path_factory.mktemp("pythonfmu")
-    script = d / "lag.py"
-    script.write_text(textwrap.dedent('''
+    return build_pythonfmu(tmp_path_factory.mktemp("pythonfmu"), '''
         import math
         from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
 
@@ -51,9 +44,7 @@ def lag_fmu(tmp_path_factory):
                 self.u = math.sin(current_time + step_size)
                 self.y += (self.u - self.y) * step_size / self.tau
                 return True
-    '''))
-    subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(d)], check=True, capture_output=True)
-    return d / "Lag.fmu"
+    ''')
 
 
 def test_the_master_runs_an_fmu_from_another_exporter_like_fmpy(lag_fmu, tmp_path):
@@ -69,12 +60,8 @@ def test_the_master_runs_an_fmu_from_another_exporter_like_fmpy(lag_fmu, tmp_pat
     </ssd:Component>
   </ssd:Elements></ssd:System>
 </ssd:SystemStructureDescription>''')
-    env = dict(os.environ)
-    env["PYTHONPATH"] = sysconfig.get_paths()["purelib"]
-    # pythonfmu binaries take the Python C API from their host; a non-Python host preloads it.
-    env["LD_PRELOAD"] = os.path.join(sysconfig.get_config_var("LIBDIR"), sysconfig.get_config_var("LDLIBRARY"))
     csv = tmp_path / "lag.csv"
-    hevesim("run", ssd, "--stop", 5, "--step", 0.01, "--interval", 0.01, "--output", csv, "--vars", "lag.y,lag.u", env=env)
+    hevesim("run", ssd, "--stop", 5, "--step", 0.01, "--interval", 0.01, "--output", csv, "--vars", "lag.y,lag.u", env=pythonfmu_host_env())
     ours = np.genfromtxt(csv, delimiter=",", names=True)
     ref = simulate_fmu(str(lag_fmu), stop_time=5, step_size=0.01, output_interval=0.01, start_values={"tau": 0.5}, output=["y"])
     common = np.intersect1d(np.round(ours["time"], 6), np.round(ref["time"], 6))

@@ -35,12 +35,10 @@ pub struct PolicyCommand {
 const TAG: &[u8] = b"hevesim-dp-policy-2\0";
 
 impl DpPolicy {
-    /// Writes the policy (tag + postcard).
-    pub fn write(&self, path: &Path) -> Result<(), String> {
-        let mut bytes = TAG.to_vec();
-        bytes = postcard::to_extend(self, bytes)
-            .map_err(|e| format!("cannot encode the policy: {e}"))?;
-        std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+    /// The policy file's bytes (tag + postcard), for the writer to store atomically.
+    pub fn to_bytes(&self) -> Result<Vec<u8>, String> {
+        postcard::to_extend(self, TAG.to_vec())
+            .map_err(|e| format!("cannot encode the policy: {e}"))
     }
 
     /// Reads and checks a policy file.

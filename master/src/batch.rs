@@ -1,8 +1,8 @@
 //! `hevesim batch`: independent truck runs from a JSON list, in parallel on every core, each
 //! summary written atomically as it finishes and all of them gathered in `batch.json`.
 
-use crate::report::write_atomically;
 use anyhow::{Context, Result};
+use master::output::write_atomically;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use rayon::prelude::*;
 use serde::Deserialize;

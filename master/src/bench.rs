@@ -365,7 +365,7 @@ pub fn bench(
         "| independent runs use both cores | pair / single {both:.2} | {} |",
         met(both <= 1.3)
     )?;
-    report::write_atomically(output, md.as_bytes())?;
+    master::output::write_atomically(output, md.as_bytes())?;
     print!("{md}");
     Ok(())
 }

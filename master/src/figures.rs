@@ -584,7 +584,10 @@ fn write_markdown(
     if files.is_empty() {
         bail!("no figures were drawn");
     }
-    crate::report::write_atomically(&out.join("report.md"), md.as_bytes())
+    Ok(master::output::write_atomically(
+        &out.join("report.md"),
+        md.as_bytes(),
+    )?)
 }
 
 /// Registers the embedded font under the family name the figures use.

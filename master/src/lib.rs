@@ -3,7 +3,9 @@
 
 pub mod importer;
 pub mod in_process;
+pub mod interrupt;
 pub mod optimal;
+pub mod output;
 pub mod simulate;
 pub mod ssp;
 pub mod system;

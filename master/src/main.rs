@@ -7,7 +7,7 @@ mod report;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use master::simulate::{Recorder, Simulation};
+use master::simulate::{Recorder, RunError, Simulation};
 use master::ssp::{unpack_ssp, Ssd};
 use master::system::System;
 use master::truck::{self, RunSpec, Strategy, Truck};
@@ -201,6 +201,9 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    if let Err(e) = master::interrupt::install() {
+        log::warn!("runs cannot be stopped cleanly by a signal: {e}");
+    }
     if let Err(e) = run(Cli::parse()) {
         // Our error messages already quote their causes; print each cause only once.
         let mut shown = String::new();
@@ -214,7 +217,11 @@ fn main() {
             }
         }
         eprintln!("error: {shown}");
-        std::process::exit(1);
+        // A run stopped by a signal exits as the shell reports a process the signal killed.
+        let signal = e
+            .chain()
+            .find_map(|c| c.downcast_ref::<RunError>().and_then(RunError::signal));
+        std::process::exit(signal.map_or(1, |s| 128 + s));
     }
 }
 
@@ -268,7 +275,10 @@ fn run(cli: Cli) -> Result<()> {
             let s = truck::run(&spec)?;
             report::print_run(&s);
             if let Some(path) = json {
-                report::write_atomically(&path, serde_json::to_string_pretty(&s)?.as_bytes())?;
+                master::output::write_atomically(
+                    &path,
+                    serde_json::to_string_pretty(&s)?.as_bytes(),
+                )?;
             }
             Ok(())
         }
@@ -404,12 +414,7 @@ fn run_system(
     let every = ((interval / step).round() as usize).max(1);
     for k in 1..=steps {
         if let Err(e) = sim.advance() {
-            recorder.flush()?;
-            return Err(anyhow::Error::new(e).context(format!(
-                "the run stopped at t = {} s; {} holds the results up to there",
-                sim.time,
-                output.display()
-            )));
+            return Err(recorder.stopped(sim.time, e).into());
         }
         if k % every == 0 || k == steps {
             recorder.record(&sim)?;

@@ -1,8 +1,8 @@
 //! What the truck commands print and write.
 
 use anyhow::{Context, Result};
+use master::output::write_atomically;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
-use std::io::Write;
 use std::path::Path;
 
 /// The paper's Table 1 (FUDS): (MPG, gallons).
@@ -117,11 +117,11 @@ pub fn dp(
         master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
             .map_err(anyhow::Error::msg)?;
     if let Some(path) = trajectory {
-        let mut w = csv::Writer::from_path(path).with_context(|| path.display().to_string())?;
+        let mut w = csv::Writer::from_writer(Vec::new());
         for stage in &planned {
             w.serialize(stage)?;
         }
-        w.flush()?;
+        write_atomically(path, &w.into_inner()?)?;
     }
     Ok(result)
 }
@@ -351,17 +351,5 @@ pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
         );
         previous = Some(s.fuel_kg);
     }
-    Ok(())
-}
-
-/// Writes through a temporary file in the same folder and renames it, so a reader never sees
-/// a half-written summary.
-pub fn write_atomically(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("writing {}", path.display()))?;
-    tmp.write_all(bytes)?;
-    tmp.persist(path)
-        .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }

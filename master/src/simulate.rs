@@ -32,6 +32,27 @@ pub enum RunError {
     },
     #[error("{0}")]
     Invalid(String),
+    /// A stopping signal arrived (see [`crate::interrupt`]).
+    #[error("interrupted by {} at t = {time:.3} s", crate::interrupt::name(*.signal))]
+    Interrupted { signal: i32, time: f64 },
+    /// A run cut short after it had started writing results, which are kept.
+    #[error("{source}; {} holds every row up to there", results.display())]
+    Stopped {
+        time: f64,
+        results: PathBuf,
+        source: Box<RunError>,
+    },
+}
+
+impl RunError {
+    /// The signal that interrupted the run, looking through a [`RunError::Stopped`].
+    pub fn signal(&self) -> Option<i32> {
+        match self {
+            RunError::Interrupted { signal, .. } => Some(*signal),
+            RunError::Stopped { source, .. } => source.signal(),
+            _ => None,
+        }
+    }
 }
 
 /// Per component: what it reads and writes, as value references and cache slots.
@@ -257,8 +278,15 @@ impl Simulation {
         Ok(())
     }
 
-    /// One communication step of every component, in order.
-    pub fn advance(&mut self) -> Result<(), FmiError> {
+    /// One communication step of every component, in order; refused once a stopping signal
+    /// has arrived.
+    pub fn advance(&mut self) -> Result<(), RunError> {
+        if let Some(signal) = crate::interrupt::requested() {
+            return Err(RunError::Interrupted {
+                signal,
+                time: self.time,
+            });
+        }
         for i in 0..self.system.order.len() {
             let k = self.system.order[i];
             self.write_inputs(k)?;
@@ -315,7 +343,9 @@ impl Recorder {
         self.row.clear();
         self.row.push(format!("{:.6}", sim.time));
         for &p in &self.probes {
-            self.row.push(format!("{}", sim.value(p)));
+            // Shortest round-trip form, with an exponent for tiny and huge values (Display
+            // would spell 1e-300 with 300 zeros).
+            self.row.push(format!("{:?}", sim.value(p)));
         }
         self.writer
             .write_record(&self.row)
@@ -339,6 +369,24 @@ impl Recorder {
                 path: self.path.clone(),
                 source,
             })
+    }
+}
+
+impl Recorder {
+    /// Ends a run that failed with `cause` at `time`: flushes the rows so far and says where
+    /// they are. If even the flush fails, that is the error (the file is not to be trusted).
+    pub fn stopped(&mut self, time: f64, cause: RunError) -> RunError {
+        match self.flush() {
+            Ok(()) => RunError::Stopped {
+                time,
+                results: self.path.clone(),
+                source: Box::new(cause),
+            },
+            Err(e) => {
+                log::error!("the run stopped at t = {time} s: {cause}");
+                e
+            }
+        }
     }
 }
 

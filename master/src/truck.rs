@@ -551,10 +551,10 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let launch = fmu_controller::Launch::builtin(&spec.cycle);
     for k in 1..=steps {
         if let Err(e) = sim.advance() {
-            if let Some(r) = recorder.as_mut() {
-                r.flush()?;
-            }
-            return Err(e.into());
+            return Err(match recorder.as_mut() {
+                Some(r) => r.stopped(sim.time, e),
+                None => e,
+            });
         }
         let now = p.flows(&sim);
         integral.add_trapezoid(&previous, &now, spec.step);
