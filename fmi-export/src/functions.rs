@@ -856,6 +856,17 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
                     "fmi2DoStep: communicationStepSize {h} must be a positive number"
                 ));
             }
+            if h > M::MAX_COMMUNICATION_STEP {
+                inst.log.status(
+                    DISCARD,
+                    &format!(
+                        "fmi2DoStep: communicationStepSize {h} s is longer than this FMU's limit of {} s; take shorter steps",
+                        M::MAX_COMMUNICATION_STEP
+                    ),
+                );
+                inst.state = State::StepFailed;
+                return DISCARD;
+            }
             if !t.is_finite() || (t - inst.clock.time).abs() > eps {
                 return inst.fail(&format!(
                     "fmi2DoStep: currentCommunicationPoint {t} is not the FMU's current time {}",

@@ -37,6 +37,12 @@ pub enum StepError {
 /// fmi2SerializeFMUstate. Inputs and parameters are fields the declared variables write;
 /// outputs are fields the model updates in `initialize` and `do_step`.
 pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
+    /// The longest communication step the model takes in one call [s]. A model that sub-steps
+    /// at a fixed size sets it so one fmi2DoStep stays a bounded amount of work: the glue
+    /// refuses a longer step (fmi2Discard, the master may retry smaller) instead of hanging
+    /// the importer for hours.
+    const MAX_COMMUNICATION_STEP: f64 = f64::INFINITY;
+
     /// Names, texts and data files.
     fn info() -> ModelInfo;
 

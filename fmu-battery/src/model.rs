@@ -311,7 +311,11 @@ impl Battery {
     /// Returns true if SOC had to be held at 0 or 1 (the pack was driven past empty or full).
     pub fn step(&mut self, current: f64, dt: f64) -> bool {
         let rate = self.soc_rate(current);
-        let substeps = ((rate * dt).abs() / MAX_SOC_PER_SUBSTEP).ceil().max(1.0);
+        // A step that sweeps the SOC range twice saturates whatever the sub-steps; more would
+        // change nothing but the time (and a huge rate or step would never finish).
+        let substeps = ((rate * dt).abs() / MAX_SOC_PER_SUBSTEP)
+            .ceil()
+            .clamp(1.0, 2.0 / MAX_SOC_PER_SUBSTEP);
         let h = dt / substeps;
         let mut saturated = false;
         for _ in 0..substeps as usize {

@@ -50,22 +50,51 @@ impl DpPolicy {
             .ok_or_else(|| format!("dp_policy_file {}: not a hevesim DP policy", path.display()))?;
         let p: DpPolicy = postcard::from_bytes(body)
             .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
-        let n = p.stages * 8 * p.soc_points;
-        if p.soc_points < 2
-            || p.engine_torque.len() != n
-            || p.gear.len() != n
-            || p.planned_soc.len() != p.stages + 1
-            || p.soc_min.is_nan()
-            || p.soc_min >= p.soc_max
-            || p.dt.is_nan()
-            || p.dt <= 0.0
-        {
+        p.check()
+            .map_err(|why| format!("dp_policy_file {}: {why}", path.display()))?;
+        Ok(p)
+    }
+
+    /// Everything the replay relies on: sizes that match the grid, finite numbers, real gears.
+    fn check(&self) -> Result<(), String> {
+        let n = self
+            .stages
+            .checked_mul(8)
+            .and_then(|m| m.checked_mul(self.soc_points))
+            .ok_or("the grid size overflows")?;
+        if self.stages == 0 || self.soc_points < 2 {
             return Err(format!(
-                "dp_policy_file {}: inconsistent sizes",
-                path.display()
+                "{} stages and {} SOC points: need at least 1 and 2",
+                self.stages, self.soc_points
             ));
         }
-        Ok(p)
+        if self.engine_torque.len() != n
+            || self.gear.len() != n
+            || self.planned_soc.len() != self.stages + 1
+        {
+            return Err("inconsistent sizes".into());
+        }
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(format!("stage length {} s must be positive", self.dt));
+        }
+        if !(self.soc_min.is_finite() && self.soc_max.is_finite() && self.soc_min < self.soc_max) {
+            return Err(format!(
+                "SOC grid [{}, {}] is not an interval",
+                self.soc_min, self.soc_max
+            ));
+        }
+        if !self
+            .engine_torque
+            .iter()
+            .chain(&self.planned_soc)
+            .all(|v| v.is_finite())
+        {
+            return Err("non-finite torque or SOC".into());
+        }
+        if let Some(g) = self.gear.iter().find(|g| !(1..=4).contains(*g)) {
+            return Err(format!("gear {g} does not exist (1-4)"));
+        }
+        Ok(())
     }
 
     /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
@@ -102,6 +131,58 @@ impl DpPolicy {
             engine_on: on,
             engine_torque: torque.max(if on { 1.0 } else { 0.0 }),
             gear: self.gear[nearest],
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn small() -> DpPolicy {
+        let (stages, soc_points) = (2, 3);
+        let n = stages * 8 * soc_points;
+        DpPolicy {
+            dt: 1.0,
+            soc_min: 0.4,
+            soc_max: 0.8,
+            soc_points,
+            stages,
+            engine_torque: vec![50.0; n],
+            gear: vec![2; n],
+            planned_soc: vec![0.6; stages + 1],
+        }
+    }
+
+    fn read_back(p: &DpPolicy) -> Result<DpPolicy, String> {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("p.bin");
+        std::fs::write(&file, p.to_bytes().unwrap()).unwrap();
+        DpPolicy::read(&file)
+    }
+
+    #[test]
+    fn a_policy_reads_back_and_bad_ones_are_refused() {
+        assert_eq!(read_back(&small()).unwrap(), small());
+        let bad: [(&str, fn(&mut DpPolicy)); 7] = [
+            ("at least 1", |p| {
+                p.stages = 0;
+                p.engine_torque.clear();
+                p.gear.clear();
+                p.planned_soc.truncate(1);
+            }),
+            ("overflows", |p| p.stages = usize::MAX / 4),
+            ("inconsistent sizes", |p| p.soc_points = 4),
+            ("must be positive", |p| p.dt = f64::INFINITY),
+            ("not an interval", |p| p.soc_max = f64::NAN),
+            ("non-finite", |p| p.engine_torque[3] = f32::NAN),
+            ("gear 0 does not exist", |p| p.gear[5] = 0),
+        ];
+        for (why, spoil) in bad {
+            let mut p = small();
+            spoil(&mut p);
+            let e = read_back(&p).unwrap_err();
+            assert!(e.contains(why), "{why}: {e}");
         }
     }
 }

@@ -76,6 +76,9 @@ impl DrivelineFmu {
 }
 
 impl FmuModel for DrivelineFmu {
+    /// Ten minutes of 2 ms sub-steps bound the work of one call.
+    const MAX_COMMUNICATION_STEP: f64 = 600.0;
+
     fn info() -> ModelInfo {
         ModelInfo {
             model_name: "hevesim.Driveline",

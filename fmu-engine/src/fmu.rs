@@ -79,6 +79,9 @@ impl EngineFmu {
 }
 
 impl FmuModel for EngineFmu {
+    /// Ten minutes of 5 ms sub-steps bound the work of one call.
+    const MAX_COMMUNICATION_STEP: f64 = 600.0;
+
     fn info() -> ModelInfo {
         ModelInfo {
             model_name: "hevesim.Engine",

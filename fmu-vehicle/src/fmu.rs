@@ -45,6 +45,9 @@ impl VehicleFmu {
 }
 
 impl FmuModel for VehicleFmu {
+    /// Ten minutes of 5 ms sub-steps bound the work of one call.
+    const MAX_COMMUNICATION_STEP: f64 = 600.0;
+
     fn info() -> ModelInfo {
         ModelInfo {
             model_name: "hevesim.Vehicle",

@@ -1,9 +1,64 @@
-//! The parsers of untrusted input — modelDescription.xml, SSP .ssd, and the data and cycle CSVs —
-//! fed mutated copies of the committed seed corpus (tests/fuzz-corpus): each returns a value or
-//! an error, never panics, and answers quickly. Bounded: a few thousand cases in all.
+//! The parsers of untrusted input — modelDescription.xml, SSP .ssd, the data and cycle CSVs and
+//! DP policy files — fed mutated copies of the committed seed corpus (tests/fuzz-corpus, and a
+//! policy made here): each returns a value or an error, never panics, answers within a second
+//! and allocates at most 1 MiB plus 256 bytes per input byte. Bounded: a few thousand cases.
 
 use proptest::prelude::*;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
+
+/// The system allocator, counting each thread's live bytes and their peak, so a parser that
+/// believes a length field and reserves gigabytes fails here instead of in a user's process.
+struct Counting;
+
+thread_local! {
+    static LIVE: Cell<isize> = const { Cell::new(0) };
+    static PEAK: Cell<isize> = const { Cell::new(0) };
+}
+
+fn track(delta: isize) {
+    let _ = LIVE.try_with(|live| {
+        let now = live.get() + delta;
+        live.set(now);
+        let _ = PEAK.try_with(|peak| peak.set(peak.get().max(now)));
+    });
+}
+
+// SAFETY: every call forwards to the system allocator unchanged; only counters are added.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            track(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            track(layout.size() as isize);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) };
+        track(-(layout.size() as isize));
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            track(new_size as isize - layout.size() as isize);
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
 
 fn corpus(suffix: &str) -> Vec<(PathBuf, Vec<u8>)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/fuzz-corpus");
@@ -92,11 +147,21 @@ fn mutated(suffix: &'static str) -> impl Strategy<Value = (PathBuf, String)> {
     })
 }
 
-fn quickly<T>(what: &str, f: impl FnOnce() -> T) -> T {
+/// Runs a parser on `len` bytes of input: it must answer within a second and allocate at most
+/// 1 MiB + 256 bytes per input byte at its peak.
+fn bounded<T>(what: &str, len: usize, f: impl FnOnce() -> T) -> T {
+    let base = LIVE.with(Cell::get);
+    PEAK.with(|p| p.set(base));
     let start = std::time::Instant::now();
     let out = f();
     let took = start.elapsed();
+    let peak = PEAK.with(Cell::get) - base;
     assert!(took.as_secs_f64() < 1.0, "{what} took {took:?}");
+    let limit = (1 << 20) + 256 * len as isize;
+    assert!(
+        peak <= limit,
+        "{what} of {len} bytes allocated {peak} bytes at its peak"
+    );
     out
 }
 
@@ -105,7 +170,7 @@ proptest! {
 
     #[test]
     fn model_descriptions_never_panic((_, text) in mutated(".modelDescription.xml")) {
-        if let Ok(md) = quickly("modelDescription.xml", || model_description::ModelDescription::from_xml(&text)) {
+        if let Ok(md) = bounded("modelDescription.xml", text.len(), || model_description::ModelDescription::from_xml(&text)) {
             // Whatever parses also writes back and re-reads.
             let xml = md.to_xml().unwrap();
             prop_assert!(model_description::ModelDescription::from_xml(&xml).is_ok());
@@ -114,14 +179,14 @@ proptest! {
 
     #[test]
     fn system_structures_never_panic((path, text) in mutated(".ssd")) {
-        if let Ok(ssd) = quickly("ssd", || master::ssp::Ssd::parse(&text, &path)) {
+        if let Ok(ssd) = bounded("ssd", text.len(), || master::ssp::Ssd::parse(&text, &path)) {
             prop_assert!(master::ssp::Ssd::parse(&ssd.to_xml(), &path).is_ok());
         }
     }
 
     #[test]
     fn data_tables_never_panic((path, text) in mutated(".csv")) {
-        let _ = quickly("csv", || lookup::DataFile::parse(&path, &text));
+        let _ = bounded("csv", text.len(), || lookup::DataFile::parse(&path, &text));
     }
 }
 
@@ -133,9 +198,48 @@ proptest! {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("cycle.csv");
         std::fs::write(&file, &text).unwrap();
-        if let Ok(c) = quickly("cycle", || fmu_controller::DriveCycle::from_csv(&file, "fuzz")) {
+        if let Ok(c) = bounded("cycle", text.len(), || fmu_controller::DriveCycle::from_csv(&file, "fuzz")) {
             prop_assert!(c.duration.is_finite() && c.duration >= 0.0);
             prop_assert!(c.speed(0.5 * c.duration).is_finite());
+        }
+    }
+}
+
+/// A small policy as `hevesim dp` writes it: 3 stages, 4 SOC points.
+fn policy_bytes() -> Vec<u8> {
+    let (stages, soc_points) = (3, 4);
+    let n = stages * 8 * soc_points;
+    fmu_controller::DpPolicy {
+        dt: 1.0,
+        soc_min: 0.4,
+        soc_max: 0.8,
+        soc_points,
+        stages,
+        engine_torque: (0..n).map(|i| (i % 7) as f32 * 40.0).collect(),
+        gear: (0..n).map(|i| (i % 4) as u8 + 1).collect(),
+        planned_soc: vec![0.6, 0.59, 0.6, 0.61],
+    }
+    .to_bytes()
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, failure_persistence: None, ..ProptestConfig::default() })]
+
+    #[test]
+    fn policy_files_never_panic(edits in prop::collection::vec(edit(), 0..4)) {
+        let bytes = apply(&policy_bytes(), &edits);
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("policy.bin");
+        std::fs::write(&file, &bytes).unwrap();
+        if let Ok(p) = bounded("policy", bytes.len(), || fmu_controller::DpPolicy::read(&file)) {
+            for t in [0.0, 1.5, 1e9, f64::NAN] {
+                prop_assert!(p.planned_soc(t).is_finite() || t.is_nan());
+                for soc in [0.0, 0.6, 2.0, f64::NAN] {
+                    let c = p.command(t, 2, true, soc);
+                    prop_assert!(c.engine_torque.is_finite() && (1..=4).contains(&c.gear));
+                }
+            }
         }
     }
 }

@@ -833,6 +833,19 @@ fn bad_steps() {
             let why = raw.error();
             assert!(why.contains(needle), "{name}: step ({t}, {h}): \"{why}\"");
         }
+        // A step of 30 years: refused by the FMUs that sub-step at a fixed size, taken at once
+        // by the others.
+        let mut raw = Raw::new(&fmu);
+        raw.drive_to(StepComplete);
+        let status = unsafe { (raw.f().do_step)(raw.c, H, 1e9, abi::TRUE) };
+        if ["engine", "driveline", "vehicle"].contains(&name) {
+            assert_eq!(status, abi::DISCARD, "{name}: a 1e9 s step");
+            assert!(raw
+                .error()
+                .contains("longer than this FMU's limit of 600 s"));
+        } else {
+            raw.ok("a 1e9 s step", status);
+        }
         let raw = Raw::new(&fmu);
         unsafe {
             let f = raw.f();
@@ -1155,4 +1168,61 @@ fn bad_cycle_and_policy_files() {
         let why = raw.error();
         assert!(why.contains(&format!("bad{i}.csv")), "{what}: \"{why}\"");
     }
+}
+
+/// Serialized states with one to four bytes overwritten, restored and stepped: refused at
+/// fmi2DeSerializeFMUstate, or restored and then stepping answers OK, Discard or Error (the
+/// state may hold nonsense) — never a panic, a crash or a hang. 300 per FMU, from a fixed seed.
+#[test]
+fn corrupted_serialized_states_never_crash_or_hang() {
+    let (done, finished) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut tally = [0usize; 2];
+        for name in FMUS {
+            let fmu = load(name);
+            let fixture = Fixture::new(&fmu);
+            let mut seed = 12345u64;
+            for case in 0..300 {
+                let mut bytes = fixture.bytes.clone();
+                for _ in 0..1 + case % 4 {
+                    seed = seed
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    let at = (seed >> 33) as usize % bytes.len();
+                    bytes[at] = (seed >> 13) as u8;
+                }
+                let raw = Raw::new(&fmu);
+                let f = raw.f();
+                let mut s: FmuState = null_mut();
+                let read = unsafe {
+                    (f.deserialize_fmu_state)(raw.c, bytes.as_ptr().cast(), bytes.len(), &mut s)
+                };
+                if read != abi::OK {
+                    assert_eq!(read, abi::ERROR, "{name} case {case}");
+                    tally[0] += 1;
+                    continue;
+                }
+                assert_eq!(unsafe { (f.set_fmu_state)(raw.c, s) }, abi::OK);
+                fixture.free(s);
+                let step = unsafe { (f.do_step)(raw.c, H, H, abi::TRUE) };
+                assert!(
+                    [abi::OK, abi::DISCARD, abi::ERROR].contains(&step),
+                    "{name} case {case}: step returned {step}: {}",
+                    raw.error()
+                );
+                tally[1] += 1;
+            }
+        }
+        done.send(tally).unwrap();
+    });
+    let [refused, stepped] = match finished.recv_timeout(std::time::Duration::from_secs(120)) {
+        Ok(tally) => tally,
+        Err(std::sync::mpsc::RecvTimeoutError::Timeout) => panic!("a corrupted state hung the FMU"),
+        Err(_) => panic!("a case failed (see the panic above)"),
+    };
+    assert_eq!(refused + stepped, 6 * 300);
+    assert!(
+        refused > 50 && stepped > 50,
+        "{refused} refused, {stepped} stepped"
+    );
 }
