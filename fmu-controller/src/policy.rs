@@ -164,7 +164,8 @@ mod tests {
     #[test]
     fn a_policy_reads_back_and_bad_ones_are_refused() {
         assert_eq!(read_back(&small()).unwrap(), small());
-        let bad: [(&str, fn(&mut DpPolicy)); 7] = [
+        type Spoil = fn(&mut DpPolicy);
+        let bad: [(&str, Spoil); 7] = [
             ("at least 1", |p| {
                 p.stages = 0;
                 p.engine_torque.clear();
