@@ -12,6 +12,7 @@ from conftest import FMUS, TABLES, Instance
 #: An input of each FMU to drive it with.
 DRIVE = {"battery": "current", "motor": "torque_request", "engine": "torque_demand", "driveline": "engine_speed", "vehicle": "axle_torque"}
 
+DISCARD = 2
 ERROR = 3
 
 
@@ -106,3 +107,16 @@ def test_a_missing_resource_fails_at_instantiate(name):
         fmu.slave.instantiate(callbacks=fmu.callbacks)
     assert fmu.logged("cannot read")
     shutil.rmtree(fmu.dir, ignore_errors=True)
+
+
+@pytest.mark.parametrize("name", ["engine", "driveline"])
+def test_a_step_beyond_the_sub_stepping_limit_is_discarded(name, instance):
+    fmu = instance(name)
+    fmu.start()
+    try:
+        status = fmu.slave.doStep(0.0, 1e9)
+    except FMICallException as e:
+        status = e.status
+    assert status == DISCARD
+    assert fmu.logged("longer than this FMU's limit of 600 s")
+    fmu.slave.terminate()
