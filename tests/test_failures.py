@@ -3,6 +3,7 @@ disk that fills up, an output that cannot be created — keeps every results row
 why and where in one message, writes no partial summary, and removes its temporary folders."""
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -127,3 +128,18 @@ def test_a_broken_fmu_folder_cleans_up(tmp_path):
     code, _, err = finish(proc, scratch)
     assert code == 1
     assert "battery.fmu" in err and "not a zip" in err, err
+
+
+def test_an_interrupted_batch_keeps_the_finished_runs_and_cleans_up(tmp_path):
+    runs = [{"name": f"run{k}", "truck": "hybrid", "step": 0.002} for k in range(4)]
+    spec = tmp_path / "runs.json"
+    spec.write_text(json.dumps(runs))
+    out = tmp_path / "batch"
+    proc, scratch = start(["batch", spec, "--jobs", 2, "--out", out, "--fmu-dir", FMU_DIR], tmp_path)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    code, _, err = finish(proc, scratch)
+    assert code == 128 + signal.SIGTERM, err
+    assert "runs failed" in err and "interrupted by SIGTERM" in err, err
+    done = json.loads((out / "batch.json").read_text())
+    assert len(done) < 4 and sorted(p.name for p in out.glob("run*.json")) == sorted(f"{n}.json" for n in done)

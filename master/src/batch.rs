@@ -3,6 +3,7 @@
 
 use anyhow::{Context, Result};
 use master::output::write_atomically;
+use master::simulate::RunError;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use rayon::prelude::*;
 use serde::Deserialize;
@@ -101,13 +102,23 @@ pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec
         serde_json::to_string_pretty(&all)?.as_bytes(),
     )?;
     if !failed.is_empty() {
-        anyhow::bail!(
+        let summary = format!(
             "{} of {} runs failed (the others are in {}): {}",
             failed.len(),
             runs.len(),
             out.display(),
             failed.join("; ")
         );
+        // An interrupted batch ends as an interrupted run does: its signal sets the exit code.
+        let interrupted = results.into_iter().find_map(|(_, r)| {
+            r.err()
+                .and_then(|e| e.downcast::<RunError>().ok())
+                .filter(|e| e.signal().is_some())
+        });
+        return Err(match interrupted {
+            Some(e) => anyhow::Error::new(e).context(summary),
+            None => anyhow::anyhow!(summary),
+        });
     }
     Ok(results.into_iter().filter_map(|(_, r)| r.ok()).collect())
 }
