@@ -857,15 +857,10 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
                 ));
             }
             if h > M::MAX_COMMUNICATION_STEP {
-                inst.log.status(
-                    DISCARD,
-                    &format!(
-                        "fmi2DoStep: communicationStepSize {h} s is longer than this FMU's limit of {} s; take shorter steps",
-                        M::MAX_COMMUNICATION_STEP
-                    ),
-                );
-                inst.state = State::StepFailed;
-                return DISCARD;
+                return inst.discard(&format!(
+                    "fmi2DoStep: communicationStepSize {h} s is longer than this FMU's limit of {} s; take shorter steps",
+                    M::MAX_COMMUNICATION_STEP
+                ));
             }
             if !t.is_finite() || (t - inst.clock.time).abs() > eps {
                 return inst.fail(&format!(
@@ -888,10 +883,7 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
                     OK
                 }
                 Err(StepError::Discard(why)) => {
-                    inst.log
-                        .status(DISCARD, &format!("fmi2DoStep at t={t}, h={h}: {why}"));
-                    inst.state = State::StepFailed;
-                    DISCARD
+                    inst.discard(&format!("fmi2DoStep at t={t}, h={h}: {why}"))
                 }
                 Err(StepError::Error(why)) => {
                     inst.fail(&format!("fmi2DoStep at t={t}, h={h}: {why}"))

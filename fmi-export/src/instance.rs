@@ -184,6 +184,14 @@ impl<M: FmuModel> Instance<M> {
         abi::ERROR
     }
 
+    /// Logs why a step was discarded and moves to stepFailed, as any fmi2Discard from
+    /// fmi2DoStep does.
+    pub fn discard(&mut self, text: &str) -> Status {
+        self.log.status(abi::DISCARD, text);
+        self.state = State::StepFailed;
+        abi::DISCARD
+    }
+
     /// Saves everything the standard calls the FMU state.
     pub fn snapshot(&self) -> Snapshot<M> {
         Snapshot {

@@ -432,27 +432,19 @@ fn set_refuses_what_the_declaration_forbids() {
     );
 }
 
-#[test]
-fn a_panic_becomes_fatal_and_the_instance_can_only_be_freed() {
-    let fmu = Fmu::new("panics");
-    fmu.start(None);
-    assert_eq!(
-        unsafe { f::set_boolean::<M>(fmu.c, &EXPLODE, 1, &TRUE) },
-        OK
-    );
-    assert_eq!(fmu.step(0.0, 0.1), FATAL);
-    assert!(fmu.logged("internal error: boom"));
-    assert_eq!(fmu.get(Y).0, ERROR);
-    assert_eq!(unsafe { f::reset::<M>(fmu.c) }, ERROR);
-}
-
-#[test]
-fn a_discarded_step_is_reported() {
-    let fmu = Fmu::new("discard");
+/// An instance whose first step the model discarded: in stepFailed.
+fn step_failed(name: &str) -> Fmu {
+    let fmu = Fmu::new(name);
     fmu.start(None);
     fmu.set(U, 1e7);
     assert_eq!(fmu.step(0.0, 0.1), DISCARD);
     assert!(fmu.logged("rate too large"));
+    fmu
+}
+
+#[test]
+fn a_discarded_step_is_reported() {
+    let fmu = step_failed("discard");
     assert_eq!(fmu.step(0.0, 0.1), ERROR, "no stepping from stepFailed");
     assert_eq!(
         unsafe { f::terminate::<M>(fmu.c) },
@@ -466,14 +458,7 @@ fn a_discarded_step_is_reported() {
 /// this state: the truck FMUs never discard.)
 #[test]
 fn step_failed_allows_diagnosis_and_terminate_only() {
-    let failed = || {
-        let fmu = Fmu::new("failed");
-        fmu.start(None);
-        fmu.set(U, 1e7);
-        assert_eq!(fmu.step(0.0, 0.1), DISCARD);
-        fmu
-    };
-    let fmu = failed();
+    let fmu = step_failed("failed");
     assert_eq!(fmu.get(Y).0, OK);
     let mut t = f64::NAN;
     assert_eq!(
@@ -486,25 +471,27 @@ fn step_failed_allows_diagnosis_and_terminate_only() {
     assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut state) }, OK);
     assert_eq!(unsafe { f::terminate::<M>(fmu.c) }, OK);
 
-    let fmu = failed();
+    let fmu = step_failed("failed");
     assert_eq!(fmu.set(U, 1.0), ERROR);
     assert!(fmu.logged("fmi2SetReal is not allowed in state stepFailed"));
-    let fmu = failed();
+    let fmu = step_failed("failed");
     assert_eq!(unsafe { f::exit_initialization_mode::<M>(fmu.c) }, ERROR);
     assert!(fmu.logged("fmi2ExitInitializationMode is not allowed in state stepFailed"));
 }
 
-/// After a fatal error every call with the instance is refused, naming the fatal error, and
-/// the instance stays fatal (an error does not demote it to the recoverable error state).
+/// A panic in the model becomes fmi2Fatal at the C boundary. After it every call with the
+/// instance is refused, naming the fatal error, and the instance stays fatal (an error does
+/// not demote it to the recoverable error state): it can only be freed.
 #[test]
-fn fatal_refuses_every_call() {
-    let fmu = Fmu::new("fatal");
+fn a_panic_becomes_fatal_and_the_instance_can_only_be_freed() {
+    let fmu = Fmu::new("panics");
     fmu.start(None);
     assert_eq!(
         unsafe { f::set_boolean::<M>(fmu.c, &EXPLODE, 1, &TRUE) },
         OK
     );
     assert_eq!(fmu.step(0.0, 0.1), FATAL);
+    assert!(fmu.logged("internal error: boom"));
     let c = fmu.c;
     let mut state: FmuState = std::ptr::null_mut();
     let (mut r, mut i, mut b, mut size) = (0.0, 0, 0, 0usize);
