@@ -119,6 +119,38 @@ impl<'a> Raw<'a> {
         assert_eq!(s, abi::OK, "{}: {what}: {}", self.fmu.name(), self.error());
     }
 
+    /// fmi2SetupExperiment from 0 (to `stop`, if given) and fmi2EnterInitializationMode,
+    /// both expected to succeed.
+    fn enter_initialization(&self, stop: Option<f64>) {
+        let f = self.f();
+        unsafe {
+            self.ok(
+                "setup",
+                (f.setup_experiment)(
+                    self.c,
+                    abi::FALSE,
+                    0.0,
+                    0.0,
+                    stop.is_some() as abi::Boolean,
+                    stop.unwrap_or(0.0),
+                ),
+            );
+            self.ok("enter", (f.enter_initialization_mode)(self.c));
+        }
+    }
+
+    /// fmi2ExitInitializationMode, where the FMUs read their data files.
+    fn exit_initialization(&self) -> Status {
+        unsafe { (self.f().exit_initialization_mode)(self.c) }
+    }
+
+    /// Sets the String at `vr`, expected to succeed.
+    fn set_string(&self, vr: u32, value: &str) {
+        let value = CString::new(value).unwrap();
+        let s = unsafe { (self.f().set_string)(self.c, &vr, 1, &value.as_ptr()) };
+        self.ok("set string", s);
+    }
+
     /// Drives a fresh instance to `state` along the allowed path.
     fn drive_to(&mut self, state: Reach) {
         let f = self.f();
@@ -126,16 +158,12 @@ impl<'a> Raw<'a> {
         if state == Instantiated {
             return;
         }
+        self.enter_initialization(None);
+        if state == InitializationMode {
+            return;
+        }
+        self.ok("exit", self.exit_initialization());
         unsafe {
-            self.ok(
-                "setup",
-                (f.setup_experiment)(c, abi::FALSE, 0.0, 0.0, abi::FALSE, 0.0),
-            );
-            self.ok("enter", (f.enter_initialization_mode)(c));
-            if state == InitializationMode {
-                return;
-            }
-            self.ok("exit", (f.exit_initialization_mode)(c));
             self.ok("step", (f.do_step)(c, 0.0, H, abi::TRUE));
             self.time = H;
             match state {
@@ -847,14 +875,10 @@ fn bad_steps() {
             raw.ok("a 1e9 s step", status);
         }
         let raw = Raw::new(&fmu);
+        raw.enter_initialization(Some(2.0 * H));
+        raw.ok("exit", raw.exit_initialization());
         unsafe {
             let f = raw.f();
-            raw.ok(
-                "setup",
-                (f.setup_experiment)(raw.c, abi::FALSE, 0.0, 0.0, abi::TRUE, 2.0 * H),
-            );
-            raw.ok("enter", (f.enter_initialization_mode)(raw.c));
-            raw.ok("exit", (f.exit_initialization_mode)(raw.c));
             raw.ok("step 1", (f.do_step)(raw.c, 0.0, H, abi::TRUE));
             raw.ok("step 2", (f.do_step)(raw.c, H, H, abi::TRUE));
             assert_eq!((f.do_step)(raw.c, 2.0 * H, H, abi::TRUE), abi::ERROR);
@@ -964,6 +988,14 @@ fn bad_resource_locations() {
     }
 }
 
+/// The unpacked resources folder of `fmu`.
+fn resources(fmu: &Fmu) -> std::path::PathBuf {
+    url::Url::parse(&fmu.resource_uri())
+        .unwrap()
+        .to_file_path()
+        .unwrap()
+}
+
 /// The data files each FMU reads: its table parameters (String parameters naming a CSV in
 /// resources/) and the file each names by default.
 fn tables(fmu: &Fmu) -> Vec<(&ScalarVariable, String)> {
@@ -1023,48 +1055,33 @@ fn replacement_tables_with_bad_rows() {
     let mut cases = 0;
     for name in FMUS {
         let fmu = load(name);
-        let resources = url::Url::parse(&fmu.resource_uri())
-            .unwrap()
-            .to_file_path()
-            .unwrap();
+        let resources = resources(&fmu);
         for (v, default) in tables(&fmu) {
             let good = std::fs::read_to_string(resources.join(&default)).unwrap();
             for (what, bytes) in corruptions(&good) {
                 cases += 1;
                 let path = dir.path().join(format!("{name}-{}.csv", cases));
                 std::fs::write(&path, bytes).unwrap();
-                let raw = Raw::new(&fmu);
-                let value = CString::new(path.to_str().unwrap()).unwrap();
-                let f = raw.f();
-                unsafe {
-                    raw.ok(
-                        "set table",
-                        (f.set_string)(raw.c, &v.value_reference, 1, &value.as_ptr()),
-                    );
-                    raw.ok(
-                        "setup",
-                        (f.setup_experiment)(raw.c, abi::FALSE, 0.0, 0.0, abi::FALSE, 0.0),
-                    );
-                    raw.ok("enter", (f.enter_initialization_mode)(raw.c));
-                    let status = (f.exit_initialization_mode)(raw.c);
-                    let why = raw.error();
-                    assert_eq!(
-                        status,
-                        abi::ERROR,
-                        "{name}: {} with {what} accepted",
-                        v.name
-                    );
-                    let file = path.file_name().unwrap().to_str().unwrap();
-                    assert!(
-                        why.contains(file),
-                        "{name}: {} with {what}: \"{why}\"",
-                        v.name
-                    );
-                    raw.ok("reset", (f.reset)(raw.c));
-                }
-                let mut again = raw;
-                again.drive_to(StepComplete);
-                again.run(10);
+                let mut raw = Raw::new(&fmu);
+                raw.set_string(v.value_reference, path.to_str().unwrap());
+                raw.enter_initialization(None);
+                let status = raw.exit_initialization();
+                let why = raw.error();
+                assert_eq!(
+                    status,
+                    abi::ERROR,
+                    "{name}: {} with {what} accepted",
+                    v.name
+                );
+                let file = path.file_name().unwrap().to_str().unwrap();
+                assert!(
+                    why.contains(file),
+                    "{name}: {} with {what}: \"{why}\"",
+                    v.name
+                );
+                raw.ok("reset", unsafe { (raw.f().reset)(raw.c) });
+                raw.drive_to(StepComplete);
+                raw.run(10);
             }
         }
     }
@@ -1079,10 +1096,7 @@ fn a_corrupt_resource_file() {
         let Some((_, default)) = tables(&fmu).into_iter().next() else {
             continue;
         };
-        let original = url::Url::parse(&fmu.resource_uri())
-            .unwrap()
-            .to_file_path()
-            .unwrap();
+        let original = resources(&fmu);
         let copy = tempfile::tempdir().unwrap();
         for entry in std::fs::read_dir(&original).unwrap() {
             let p = entry.unwrap().path();
@@ -1095,12 +1109,8 @@ fn a_corrupt_resource_file() {
         match Raw::with_resources(&fmu, Some(&uri)) {
             Err(why) => assert!(why.contains(&default), "{name}: \"{why}\""),
             Ok(raw) => {
-                let f = raw.f();
-                let status = unsafe {
-                    (f.setup_experiment)(raw.c, abi::FALSE, 0.0, 0.0, abi::FALSE, 0.0);
-                    (f.enter_initialization_mode)(raw.c);
-                    (f.exit_initialization_mode)(raw.c)
-                };
+                raw.enter_initialization(None);
+                let status = raw.exit_initialization();
                 assert_eq!(status, abi::ERROR, "{name}: corrupt {default} accepted");
                 let why = raw.error();
                 assert!(why.contains(&default), "{name}: \"{why}\"");
@@ -1147,24 +1157,13 @@ fn bad_cycle_and_policy_files() {
         let path = dir.path().join(format!("bad{i}.csv"));
         std::fs::write(&path, bytes).unwrap();
         let raw = Raw::new(&fmu);
-        let value = CString::new(path.to_str().unwrap()).unwrap();
-        let f = raw.f();
-        unsafe {
-            if let Some(s) = strategy {
-                raw.ok("strategy", (f.set_integer)(raw.c, &var("strategy"), 1, &s));
-            }
-            raw.ok("set file", (f.set_string)(raw.c, &vr, 1, &value.as_ptr()));
-            raw.ok(
-                "setup",
-                (f.setup_experiment)(raw.c, abi::FALSE, 0.0, 0.0, abi::FALSE, 0.0),
-            );
-            raw.ok("enter", (f.enter_initialization_mode)(raw.c));
-            assert_eq!(
-                (f.exit_initialization_mode)(raw.c),
-                abi::ERROR,
-                "{what} accepted"
-            );
+        if let Some(s) = strategy {
+            let set = unsafe { (raw.f().set_integer)(raw.c, &var("strategy"), 1, &s) };
+            raw.ok("strategy", set);
         }
+        raw.set_string(vr, path.to_str().unwrap());
+        raw.enter_initialization(None);
+        assert_eq!(raw.exit_initialization(), abi::ERROR, "{what} accepted");
         let why = raw.error();
         assert!(why.contains(&format!("bad{i}.csv")), "{what}: \"{why}\"");
     }
