@@ -9,6 +9,7 @@ use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
 use master::in_process::unpack_resources;
 use master::optimal::wheel_torque;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::collections::HashMap;
@@ -80,6 +81,25 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
+/// The axes of every chart here: f64 against f64.
+type Axes = Cartesian2d<RangedCoordf64, RangedCoordf64>;
+
+/// The legend every figure draws: white, framed, at `position`.
+fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Axes>,
+    position: SeriesLabelPosition,
+) -> Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, 14))
+        .position(position)
+        .draw()
+        .map_err(plot_err)?;
+    Ok(())
+}
+
 /// Draws `lines` over `x` in `area`, with axis labels (units included) and a legend.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
@@ -122,15 +142,7 @@ fn panel<DB: DrawingBackend>(
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(plot_err)?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)
 }
 
 /// A figure of panels stacked vertically, with a title.
@@ -259,15 +271,7 @@ fn bsfc_panel<DB: DrawingBackend>(
         .map_err(plot_err)?
         .label("operating points (1 s)")
         .legend(move |(x, y)| Circle::new((x + 9, y), 3, color.filled()));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(plot_err)?;
-    Ok(())
+    legend(&mut chart, SeriesLabelPosition::UpperRight)
 }
 
 /// Cumulative fuel [g] from the fuel_used column.

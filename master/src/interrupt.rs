@@ -13,7 +13,8 @@ use std::sync::{Arc, OnceLock};
 /// The signals that stop a run.
 const SIGNALS: [i32; 3] = [SIGINT, SIGTERM, SIGHUP];
 
-/// Set once a stopping signal arrived; the number of the last one.
+/// `which` holds the number of the last stopping signal (0: none yet); `any` is the same fact
+/// as a flag, which signal-hook's conditional default action reads.
 struct Flags {
     any: Arc<AtomicBool>,
     which: Arc<AtomicUsize>,
@@ -31,11 +32,10 @@ pub fn install() -> std::io::Result<()> {
         which: Arc::new(AtomicUsize::new(0)),
     };
     for signal in SIGNALS {
-        // Handlers run in this order: the first sees the flag as it was before this signal,
-        // and the signal's number is stored before the flag that announces it.
+        // The first handler sees `any` as it was before this signal: set means a second signal.
         signal_hook::flag::register_conditional_default(signal, Arc::clone(&flags.any))?;
-        signal_hook::flag::register_usize(signal, Arc::clone(&flags.which), signal as usize)?;
         signal_hook::flag::register(signal, Arc::clone(&flags.any))?;
+        signal_hook::flag::register_usize(signal, Arc::clone(&flags.which), signal as usize)?;
     }
     let _ = FLAGS.set(flags);
     Ok(())
@@ -44,20 +44,13 @@ pub fn install() -> std::io::Result<()> {
 /// The signal that asked the process to stop, if one did.
 #[inline]
 pub fn requested() -> Option<i32> {
-    let flags = FLAGS.get()?;
-    if flags.any.load(Ordering::Relaxed) {
-        Some(flags.which.load(Ordering::Relaxed) as i32)
-    } else {
-        None
+    match FLAGS.get()?.which.load(Ordering::Relaxed) {
+        0 => None,
+        signal => Some(signal as i32),
     }
 }
 
-/// The conventional name of a stopping signal, for messages.
+/// The signal's name (SIGTERM), for messages.
 pub fn name(signal: i32) -> &'static str {
-    match signal {
-        SIGINT => "SIGINT",
-        SIGTERM => "SIGTERM",
-        SIGHUP => "SIGHUP",
-        _ => "a signal",
-    }
+    signal_hook::low_level::signal_name(signal).unwrap_or("a signal")
 }

@@ -189,6 +189,13 @@ struct TruckArgs {
     soc0: f64,
 }
 
+impl TruckArgs {
+    /// The strategy asked for, else the paper's for this truck.
+    fn strategy(&self) -> Strategy {
+        default_strategy(self.truck, self.strategy)
+    }
+}
+
 fn default_strategy(truck: Truck, strategy: Option<Strategy>) -> Strategy {
     strategy.unwrap_or(truck.paper_strategy())
 }
@@ -246,13 +253,7 @@ fn run(cli: Cli) -> Result<()> {
             cli.fmu_logging,
         ),
         Command::Fuds {
-            the:
-                TruckArgs {
-                    truck,
-                    strategy,
-                    cycle,
-                    soc0,
-                },
+            the,
             step,
             output,
             fmu_dir,
@@ -261,10 +262,10 @@ fn run(cli: Cli) -> Result<()> {
             in_process,
         } => {
             let spec = RunSpec {
-                truck,
-                strategy: default_strategy(truck, strategy),
-                cycle,
-                soc_initial: soc0,
+                truck: the.truck,
+                strategy: the.strategy(),
+                cycle: the.cycle,
+                soc_initial: the.soc0,
                 step,
                 fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
                 output: output.map(|p| (p, 0.1)),
@@ -347,18 +348,12 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
         } => report::convergence(&truck::fmu_dir(fmu_dir.as_deref())?, truck, &steps),
         Command::PackSsp {
-            the:
-                TruckArgs {
-                    truck,
-                    strategy,
-                    cycle,
-                    soc0,
-                },
+            the,
             output,
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
-            let ssd = truck::system(truck, default_strategy(truck, strategy), &cycle, soc0);
+            let ssd = truck::system(the.truck, the.strategy(), &the.cycle, the.soc0);
             ssd.write_ssp(&output, |c| dir.join(&c.source))
                 .with_context(|| format!("writing {}", output.display()))?;
             println!("{}", output.display());

@@ -38,7 +38,6 @@ pub enum RunError {
     /// A run cut short after it had started writing results, which are kept.
     #[error("{source}; {} holds every row up to there", results.display())]
     Stopped {
-        time: f64,
         results: PathBuf,
         source: Box<RunError>,
     },
@@ -303,6 +302,7 @@ pub struct Recorder {
     path: PathBuf,
     writer: csv::Writer<std::io::BufWriter<std::fs::File>>,
     probes: Vec<Probe>,
+    /// The text of each column (time first), reused from row to row.
     row: Vec<String>,
 }
 
@@ -334,18 +334,22 @@ impl Recorder {
             path: path.to_owned(),
             writer,
             probes,
-            row: Vec::with_capacity(names.len() + 1),
+            row: vec![String::new(); names.len() + 1],
         })
     }
 
     /// Appends the current values as one row.
     pub fn record(&mut self, sim: &Simulation) -> Result<(), RunError> {
-        self.row.clear();
-        self.row.push(format!("{:.6}", sim.time));
-        for &p in &self.probes {
+        use std::fmt::Write;
+        // Each cell's text is rewritten in place: no allocation once the row has been seen.
+        let (time, values) = self.row.split_first_mut().expect("a time column");
+        time.clear();
+        let _ = write!(time, "{:.6}", sim.time);
+        for (cell, &p) in values.iter_mut().zip(&self.probes) {
+            cell.clear();
             // Shortest round-trip form, with an exponent for tiny and huge values (Display
             // would spell 1e-300 with 300 zeros).
-            self.row.push(format!("{:?}", sim.value(p)));
+            let _ = write!(cell, "{:?}", sim.value(p));
         }
         self.writer
             .write_record(&self.row)
@@ -378,7 +382,6 @@ impl Recorder {
     pub fn stopped(&mut self, time: f64, cause: RunError) -> RunError {
         match self.flush() {
             Ok(()) => RunError::Stopped {
-                time,
                 results: self.path.clone(),
                 source: Box::new(cause),
             },
