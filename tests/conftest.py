@@ -32,9 +32,10 @@ FMUS = list(TABLES)
 HEVESIM = ROOT / "target" / "release" / "hevesim"
 
 
-def build_pythonfmu(folder: pathlib.Path, source: str) -> pathlib.Path:
-    """An FMU made with pythonfmu, another exporter, from the slave class in `source`."""
-    script = folder / "slave.py"
+def build_pythonfmu(folder: pathlib.Path, source: str, module: str = "slave") -> pathlib.Path:
+    """An FMU made with pythonfmu, another exporter, from the slave class in `source`. FMUs
+    loaded into one process share one interpreter: give each a `module` name of its own."""
+    script = folder / f"{module}.py"
     script.write_text(textwrap.dedent(source))
     subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(script), "-d", str(folder)], check=True, capture_output=True)
     return next(folder.glob("*.fmu"))

@@ -93,7 +93,7 @@ def test_an_fmu_error_mid_run_keeps_the_rows_and_cleans_up(failing_fmu, tmp_path
     proc, scratch = start(["run", ssd, "--stop", 5, "--step", 0.1, "--interval", 0.1, "--output", results, "--vars", "f.clock"], tmp_path, pythonfmu_host_env())
     code, _, err = finish(proc, scratch)
     assert code == 1
-    assert "fmi2DoStep returned fmi2Discard at t = 0.99" in err and f"{results} holds every row up to there" in err, err
+    assert "fmi2DoStep returned fmi2Discard at t = 1 s" in err and f"{results} holds every row up to there" in err, err
     body = rows(results)
     assert [round(r[0], 6) for r in body] == [round(0.1 * k, 6) for k in range(11)], "rows up to t = 1 s"
     assert body[-1][1] == pytest.approx(1.0)

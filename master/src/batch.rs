@@ -2,8 +2,8 @@
 //! summary written atomically as it finishes and all of them gathered in `batch.json`.
 
 use anyhow::{Context, Result};
-use master::output::write_atomically;
-use master::simulate::RunError;
+use cosim::output::write_atomically;
+use cosim::simulate::RunError;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use rayon::prelude::*;
 use serde::Deserialize;

@@ -4,11 +4,11 @@
 
 use crate::report;
 use anyhow::{Context, Result};
-use master::importer::{Fmu, Instance, Unit};
+use cosim::importer::{Fmu, Instance, Unit};
+use cosim::ssp::ComponentDef;
+use cosim::system::System;
 use master::in_process;
 use master::optimal::{solve, HybridDp, HybridModel};
-use master::ssp::ComponentDef;
-use master::system::System;
 use master::truck::{self, RunSpec, Strategy, Truck, DEFAULT_STEP};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -108,7 +108,7 @@ fn unit_loop(unit: &mut dyn Unit, iterations: usize) -> Result<f64> {
         // ±40 A alternating every 1000 steps keeps the pack near its initial SOC.
         let i = if (k / 1000) % 2 == 0 { 40.0 } else { -40.0 };
         unit.set_real(&[current], &[i])?;
-        unit.do_step(0.01)?;
+        unit.do_step(k as f64 * 0.01, 0.01)?;
         unit.get_real(&outputs, &mut out)?;
     }
     let ns = start.elapsed().as_secs_f64() * 1e9 / iterations as f64;
@@ -365,7 +365,7 @@ pub fn bench(
         "| independent runs use both cores | pair / single {both:.2} | {} |",
         met(both <= 1.3)
     )?;
-    master::output::write_atomically(output, md.as_bytes())?;
+    cosim::output::write_atomically(output, md.as_bytes())?;
     print!("{md}");
     Ok(())
 }

@@ -588,7 +588,7 @@ fn write_markdown(
     if files.is_empty() {
         bail!("no figures were drawn");
     }
-    Ok(master::output::write_atomically(
+    Ok(cosim::output::write_atomically(
         &out.join("report.md"),
         md.as_bytes(),
     )?)

@@ -2,9 +2,9 @@
 //! driven through their declared variables with no FMI boundary. A system of them steps
 //! exactly as the system of FMUs does, so comparing the two measures what the boundary costs.
 
-use crate::importer::{FmiError, Unit, Value};
-use crate::ssp::{ComponentDef, Ssd};
-use crate::system::{System, SystemError};
+use cosim::importer::{FmiError, Unit, Value};
+use cosim::ssp::{ComponentDef, Ssd};
+use cosim::system::{System, SystemError};
 use fmi_export::{FmuModel, InProcess, StepError};
 use model_description::ModelDescription;
 use std::io::Read;
@@ -142,10 +142,11 @@ impl<M: FmuModel> Unit for Local<M> {
     }
 
     #[inline]
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
-        match self.model.do_step(self.time, h) {
+    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
+        self.time = time;
+        match self.model.do_step(time, h) {
             Ok(()) => {
-                self.time += h;
+                self.time = time + h;
                 Ok(())
             }
             Err(StepError::Discard(why) | StepError::Error(why)) => {

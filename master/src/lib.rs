@@ -1,12 +1,8 @@
-//! The hevesim co-simulation master: an FMI 2.0 importer for any co-simulation FMU, SSP 1.0
-//! systems, Gauss–Seidel stepping along the causal chain, streamed results, and the truck runs.
+//! hevesim: the paper's trucks on the [`cosim`] master — truck assembly and runs, the
+//! dynamic-programming power manager, the six models in process, and the summaries Table 1 is
+//! made of. The generic FMI importer and stepping live in [`cosim`]; nothing here is needed to
+//! run someone else's FMUs.
 
-pub mod importer;
 pub mod in_process;
-pub mod interrupt;
 pub mod optimal;
-pub mod output;
-pub mod simulate;
-pub mod ssp;
-pub mod system;
 pub mod truck;

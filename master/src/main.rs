@@ -7,9 +7,8 @@ mod report;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use master::simulate::{Recorder, RunError, Simulation};
-use master::ssp::{unpack_ssp, Ssd};
-use master::system::System;
+use cosim::run::SystemFile;
+use cosim::simulate::{Recorder, RunError, Simulation};
 use master::truck::{self, RunSpec, Strategy, Truck};
 use std::path::{Path, PathBuf};
 
@@ -208,7 +207,7 @@ fn main() {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
-    if let Err(e) = master::interrupt::install() {
+    if let Err(e) = cosim::interrupt::install() {
         log::warn!("runs cannot be stopped cleanly by a signal: {e}");
     }
     if let Err(e) = run(Cli::parse()) {
@@ -276,7 +275,7 @@ fn run(cli: Cli) -> Result<()> {
             let s = truck::run(&spec)?;
             report::print_run(&s);
             if let Some(path) = json {
-                master::output::write_atomically(
+                cosim::output::write_atomically(
                     &path,
                     serde_json::to_string_pretty(&s)?.as_bytes(),
                 )?;
@@ -373,49 +372,18 @@ fn run_system(
     vars: Vec<String>,
     logging: bool,
 ) -> Result<()> {
-    let is_ssp = path.extension().is_some_and(|e| e == "ssp");
-    let (ssd, base, _unpacked) = if is_ssp {
-        let u = unpack_ssp(path)?;
-        let base = u.dir.path().to_owned();
-        (u.ssd.clone(), base, Some(u))
-    } else {
-        let ssd = Ssd::read(path)?;
-        (
-            ssd,
-            path.parent().unwrap_or(Path::new(".")).to_owned(),
-            None,
-        )
-    };
+    let file = SystemFile::open(path)?;
     let stop = stop
-        .or(ssd.default_experiment.map(|(_, s)| s))
+        .or(file.ssd.default_experiment.map(|(_, s)| s))
         .context("no --stop given and the SSD has no DefaultExperiment stopTime")?;
-    let system = System::build(&ssd, &base, logging)?;
     let vars = if vars.is_empty() {
-        let mut v: Vec<String> = ssd
-            .connections
-            .iter()
-            .map(|c| format!("{}.{}", c.start_element, c.start_connector))
-            .collect();
-        v.dedup();
-        v
+        file.connected_outputs()
     } else {
         vars
     };
-    let mut sim = Simulation::new(system, start, step)?;
+    let mut sim = Simulation::new(file.build(logging)?, start, step)?;
     let mut recorder = Recorder::create(output, &mut sim, &vars)?;
-    sim.initialize(Some(stop))?;
-    recorder.record(&sim)?;
-    let steps = ((stop - start) / step).round() as usize;
-    let every = ((interval / step).round() as usize).max(1);
-    for k in 1..=steps {
-        if let Err(e) = sim.advance() {
-            return Err(recorder.stopped(sim.time, e).into());
-        }
-        if k % every == 0 || k == steps {
-            recorder.record(&sim)?;
-        }
-    }
-    recorder.flush()?;
+    let steps = cosim::run::run(&mut sim, stop, interval, &mut recorder)?;
     println!(
         "{} steps to t = {} s; results in {}",
         steps,

@@ -1,7 +1,7 @@
 //! What the truck commands print and write.
 
 use anyhow::{Context, Result};
-use master::output::write_atomically;
+use cosim::output::write_atomically;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use std::path::Path;
 

@@ -4,9 +4,9 @@
 //! cylinders (5.475 L), hybrid ratios, the 49 kW motor and the lead-acid pack. Both share the
 //! vehicle, the driver and the shift schedule (paper).
 
-use crate::simulate::{Probe, Recorder, RunError, Simulation};
-use crate::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
-use crate::system::System;
+use cosim::simulate::{Probe, Recorder, RunError, Simulation};
+use cosim::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
+use cosim::system::System;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use std::time::Instant;

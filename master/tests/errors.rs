@@ -3,9 +3,9 @@
 mod common;
 use common::fmu_dir;
 
-use master::importer::Fmu;
-use master::ssp::{ComponentDef, ConnectionDef, Ssd};
-use master::system::{System, SystemError};
+use cosim::importer::Fmu;
+use cosim::ssp::{ComponentDef, ConnectionDef, Ssd};
+use cosim::system::{System, SystemError};
 use std::io::{Read, Write};
 use std::path::Path;
 
@@ -262,7 +262,7 @@ fn the_truck_order_follows_the_causal_chain() {
 
 #[test]
 fn a_failing_run_keeps_its_rows() {
-    use master::simulate::{Recorder, Simulation};
+    use cosim::simulate::{Recorder, Simulation};
     // The FMU refuses a step past its stop time, so the run fails after t = 1 s.
     let dir = tempfile::tempdir().unwrap();
     let system =
@@ -291,7 +291,7 @@ fn a_failing_run_keeps_its_rows() {
 
 #[test]
 fn an_output_fanned_out_to_several_inputs_steps_without_probes() {
-    use master::simulate::Simulation;
+    use cosim::simulate::Simulation;
     // One battery output drives two motor inputs: the motor sets more values than any
     // component gets, and no probe is made, so only the wiring sizes the exchange buffers.
     let system = ssd(

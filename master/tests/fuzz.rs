@@ -179,8 +179,8 @@ proptest! {
 
     #[test]
     fn system_structures_never_panic((path, text) in mutated(".ssd")) {
-        if let Ok(ssd) = bounded("ssd", text.len(), || master::ssp::Ssd::parse(&text, &path)) {
-            prop_assert!(master::ssp::Ssd::parse(&ssd.to_xml(), &path).is_ok());
+        if let Ok(ssd) = bounded("ssd", text.len(), || cosim::ssp::Ssd::parse(&text, &path)) {
+            prop_assert!(cosim::ssp::Ssd::parse(&ssd.to_xml(), &path).is_ok());
         }
     }
 

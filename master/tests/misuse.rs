@@ -9,8 +9,8 @@
 
 mod common;
 
+use cosim::importer::{Fmu, Functions, InstanceLog};
 use fmi_export::abi::{self, CallbackFunctions, Component, FmuState, Status};
-use master::importer::{Fmu, Functions, InstanceLog};
 use model_description::{Causality, ScalarVariable, ValueKind, Variability};
 use std::ffi::CString;
 use std::ptr::{null, null_mut};

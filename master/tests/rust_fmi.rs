@@ -18,7 +18,7 @@ fn every_fmu_steps_in_rust_fmi() {
         "controller",
     ] {
         let path = fmu_dir().join(format!("{name}.fmu"));
-        let md = master::importer::read_description(&path).unwrap();
+        let md = cosim::importer::read_description(&path).unwrap();
         let outputs: Vec<u32> = md
             .model_variables
             .variables

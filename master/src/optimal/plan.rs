@@ -137,7 +137,7 @@ pub fn solve_to(
     }
     if let Some(path) = policy_file {
         let bytes = policy(problem, &solution, &planned).to_bytes()?;
-        crate::output::write_atomically(path, &bytes).map_err(|e| e.to_string())?;
+        cosim::output::write_atomically(path, &bytes).map_err(|e| e.to_string())?;
     }
     let fuel: f64 = planned.iter().map(|p| p.fuel_kg).sum();
     let shifts = planned

@@ -22,8 +22,8 @@ pub trait Unit: Send {
     /// Sets up the experiment and enters initialization mode.
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError>;
     fn exit_initialization(&mut self) -> Result<(), FmiError>;
-    /// One communication step of `h` from the unit's current time.
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError>;
+    /// One communication step from communication point `time` over `h`.
+    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError>;
 }
 
 impl Unit for Instance {
@@ -67,7 +67,7 @@ impl Unit for Instance {
         Instance::exit_initialization(self)
     }
     #[inline]
-    fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
-        Instance::do_step(self, h)
+    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
+        Instance::do_step(self, time, h)
     }
 }

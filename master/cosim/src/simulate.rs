@@ -75,8 +75,13 @@ pub struct Simulation {
     boolean: Vec<i32>,
     scratch_real: Vec<f64>,
     scratch_int: Vec<i32>,
+    /// The current communication point [s]: `origin + count · step`, never a running sum, so
+    /// 136 900 steps of 10 ms end at 1369 s exactly.
     pub time: f64,
+    /// The communication step [s].
     pub step: f64,
+    origin: f64,
+    count: u64,
     initialized: bool,
 }
 
@@ -101,6 +106,8 @@ impl Simulation {
             scratch_int: Vec::new(),
             time: start,
             step,
+            origin: start,
+            count: 0,
             initialized: false,
         };
         let links = sim.system.links.clone();
@@ -280,6 +287,46 @@ impl Simulation {
     /// One communication step of every component, in order; refused once a stopping signal
     /// has arrived.
     pub fn advance(&mut self) -> Result<(), RunError> {
+        self.step_all(self.step)?;
+        self.count += 1;
+        self.time = self.origin + self.count as f64 * self.step;
+        Ok(())
+    }
+
+    /// One step that ends exactly at `end`, no longer than a communication step: the last,
+    /// shorter step of a run whose stop time is not a multiple of the step. Every component
+    /// must declare canHandleVariableCommunicationStepSize (see [`Self::fixed_step_components`]).
+    pub fn advance_to(&mut self, end: f64) -> Result<(), RunError> {
+        let h = end - self.time;
+        if !(h > 0.0 && h <= self.step * (1.0 + 1e-9)) {
+            return Err(RunError::Invalid(format!(
+                "a step from t = {} s to {end} s is not within one communication step of {} s",
+                self.time, self.step
+            )));
+        }
+        self.step_all(h)?;
+        self.origin = end;
+        self.count = 0;
+        self.time = end;
+        Ok(())
+    }
+
+    /// The components that do not declare canHandleVariableCommunicationStepSize, and so
+    /// cannot take a shorter last step.
+    pub fn fixed_step_components(&self) -> Vec<&str> {
+        self.system
+            .components
+            .iter()
+            .filter(|c| {
+                let cs = c.instance.description().co_simulation.as_ref();
+                !cs.and_then(|cs| cs.can_handle_variable_communication_step_size)
+                    .unwrap_or(false)
+            })
+            .map(|c| c.name.as_str())
+            .collect()
+    }
+
+    fn step_all(&mut self, h: f64) -> Result<(), RunError> {
         if let Some(signal) = crate::interrupt::requested() {
             return Err(RunError::Interrupted {
                 signal,
@@ -289,10 +336,9 @@ impl Simulation {
         for i in 0..self.system.order.len() {
             let k = self.system.order[i];
             self.write_inputs(k)?;
-            self.system.components[k].instance.do_step(self.step)?;
+            self.system.components[k].instance.do_step(self.time, h)?;
             self.read_outputs(k)?;
         }
-        self.time += self.step;
         Ok(())
     }
 }

@@ -178,12 +178,13 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2DoStep from the instance's current time.
-    pub fn do_step(&mut self, h: f64) -> Result<(), FmiError> {
+    /// fmi2DoStep from communication point `time` over `h`.
+    pub fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
         self.require("fmi2DoStep", &[Phase::Stepping])?;
-        let s = unsafe { (self.fmu.functions.do_step)(self.c, self.time, h, abi::TRUE) };
+        self.time = time;
+        let s = unsafe { (self.fmu.functions.do_step)(self.c, time, h, abi::TRUE) };
         self.check("fmi2DoStep", s)?;
-        self.time += h;
+        self.time = time + h;
         Ok(())
     }
 

@@ -1,0 +1,57 @@
+//! cosim: a general FMI 2.0 co-simulation master. It runs anyone's co-simulation FMUs, not
+//! only hevesim's, and knows nothing of trucks.
+//!
+//! A run is four steps, each in its own module:
+//!
+//! 1. **load** — [`importer::Fmu::load`] unpacks an `.fmu`, reads its `modelDescription.xml` and
+//!    loads its binary; [`ssp::Ssd`] describes a system (read from an `.ssd`, unpacked from an
+//!    `.ssp` by [`run::SystemFile::open`], or built in code).
+//! 2. **connect** — [`system::System::build`] instantiates every component, binds its
+//!    parameters, checks each connection (names, causality, type, unit) and finds the stepping
+//!    order along the causal chain.
+//! 3. **step** — [`simulate::Simulation`] initializes the system and advances it by
+//!    fixed communication steps, Gauss–Seidel in that order.
+//! 4. **record** — [`simulate::Probe`] reads any variable after a step; [`simulate::Recorder`]
+//!    streams chosen variables to CSV, and what it wrote survives a failed run.
+//!
+//! [`run::run`] ties them together for a whole run. Every error names its culprit: the
+//! component, the FMI function, the time and the FMU's own message.
+//!
+//! ```no_run
+//! use cosim::ssp::{ComponentDef, ConnectionDef, Ssd};
+//! use cosim::{simulate::Simulation, system::System};
+//! # fn main() -> Result<(), Box<dyn std::error::Error>> {
+//! let component = |name: &str, source: &str| ComponentDef {
+//!     name: name.into(),
+//!     source: source.into(),
+//!     parameters: vec![],
+//! };
+//! let ssd = Ssd {
+//!     components: vec![component("source", "sine.fmu"), component("filter", "lag.fmu")],
+//!     connections: vec![ConnectionDef {
+//!         start_element: "source".into(),
+//!         start_connector: "y".into(),
+//!         end_element: "filter".into(),
+//!         end_connector: "u".into(),
+//!     }],
+//!     ..Ssd::default()
+//! };
+//! let system = System::build(&ssd, std::path::Path::new("."), false)?;
+//! let mut sim = Simulation::new(system, 0.0, 0.01)?;
+//! let y = sim.probe("filter.y")?;
+//! sim.initialize(Some(1.0))?;
+//! for _ in 0..100 {
+//!     sim.advance()?;
+//! }
+//! println!("filter.y = {} at t = {} s", sim.value(y), sim.time);
+//! # Ok(())
+//! # }
+//! ```
+
+pub mod importer;
+pub mod interrupt;
+pub mod output;
+pub mod run;
+pub mod simulate;
+pub mod ssp;
+pub mod system;

@@ -1,0 +1,107 @@
+//! A whole run of a system file: open it, build it, step it to its stop time, record.
+
+use crate::simulate::{Recorder, RunError, Simulation};
+use crate::ssp::{unpack_ssp, Ssd, SspError, UnpackedSsp};
+use crate::system::{System, SystemError};
+use std::path::{Path, PathBuf};
+
+/// A system read from an `.ssd` file or unpacked from an `.ssp` archive, with the folder its
+/// FMU sources are relative to (an unpacked archive lives as long as this value).
+pub struct SystemFile {
+    pub ssd: Ssd,
+    pub base: PathBuf,
+    _unpacked: Option<UnpackedSsp>,
+}
+
+impl SystemFile {
+    /// Opens `path`: an `.ssp` archive is unpacked, anything else is read as an SSD.
+    pub fn open(path: &Path) -> Result<SystemFile, SspError> {
+        if path.extension().is_some_and(|e| e == "ssp") {
+            let unpacked = unpack_ssp(path)?;
+            Ok(SystemFile {
+                ssd: unpacked.ssd.clone(),
+                base: unpacked.dir.path().to_owned(),
+                _unpacked: Some(unpacked),
+            })
+        } else {
+            Ok(SystemFile {
+                ssd: Ssd::read(path)?,
+                base: path.parent().unwrap_or(Path::new(".")).to_owned(),
+                _unpacked: None,
+            })
+        }
+    }
+
+    /// Loads and connects the system's FMUs.
+    pub fn build(&self, logging: bool) -> Result<System, SystemError> {
+        System::build(&self.ssd, &self.base, logging)
+    }
+
+    /// Every connected output as `component.variable`, in connection order, each once: what a
+    /// run records when not told otherwise.
+    pub fn connected_outputs(&self) -> Vec<String> {
+        let mut names: Vec<String> = Vec::new();
+        for c in &self.ssd.connections {
+            let name = format!("{}.{}", c.start_element, c.start_connector);
+            if !names.contains(&name) {
+                names.push(name);
+            }
+        }
+        names
+    }
+}
+
+/// Initializes `sim`, steps it to `stop`, and records a row at the start, every `interval`
+/// seconds and at the end. When `stop` is not a whole number of steps away, the last step is
+/// shorter and lands on `stop` exactly; that needs every component to handle a variable
+/// communication step, which is checked before anything runs. Returns the number of steps
+/// taken; a failed step flushes the rows so far and names the results file in its error.
+pub fn run(
+    sim: &mut Simulation,
+    stop: f64,
+    interval: f64,
+    recorder: &mut Recorder,
+) -> Result<usize, RunError> {
+    let span = stop - sim.time;
+    if !(span.is_finite() && span >= 0.0) {
+        return Err(RunError::Invalid(format!(
+            "stop time {stop} s is before the start time {} s",
+            sim.time
+        )));
+    }
+    // Steps within a millionth of a step of the stop time count as landing on it.
+    let full = (span / sim.step + 1e-6).floor() as usize;
+    let short = span - full as f64 * sim.step > 1e-6 * sim.step;
+    if short {
+        let fixed = sim.fixed_step_components();
+        if !fixed.is_empty() {
+            return Err(RunError::Invalid(format!(
+                "stop time {stop} s is not a whole number of {} s steps from {} s, and {} cannot \
+                 take a shorter last step (no canHandleVariableCommunicationStepSize): choose a \
+                 stop time or step that divides the run",
+                sim.step,
+                sim.time,
+                fixed.join(", ")
+            )));
+        }
+    }
+    sim.initialize(Some(stop))?;
+    recorder.record(sim)?;
+    let every = ((interval / sim.step).round() as usize).max(1);
+    for k in 1..=full {
+        if let Err(e) = sim.advance() {
+            return Err(recorder.stopped(sim.time, e));
+        }
+        if k % every == 0 || (k == full && !short) {
+            recorder.record(sim)?;
+        }
+    }
+    if short {
+        if let Err(e) = sim.advance_to(stop) {
+            return Err(recorder.stopped(sim.time, e));
+        }
+        recorder.record(sim)?;
+    }
+    recorder.flush()?;
+    Ok(full + short as usize)
+}
