@@ -139,16 +139,22 @@ def test_no_hunting_on_fuds_with_perfect_tracking(instance):
     assert not hunting, hunting[:5]
 
 
-def test_a_bad_cycle_file_is_an_error_at_initialization(instance, tmp_path):
+@pytest.mark.parametrize("text,why", [
+    ("time_s,speed_m_s\n0,0\n1,-3\n", 'line 3: column "speed_m_s": negative speed -3 m/s'),
+    ("# starts late\ntime_s,speed_m_s\n5,0\n6,1\n", 'line 3: column "time_s": the cycle starts at 5 s; it must start at 0 s'),
+    ("time_s,speed_m_s\n0,0\n1,500\n", 'line 3: column "speed_m_s": 500 m/s is above 50 m/s'),
+    ("time_s,speed_mph\n0,0\n1,10\n1,12\n", 'line 4: column "time_s": 1 s does not come after 1 s'),
+])
+def test_a_bad_cycle_file_is_refused_at_exit_initialization_naming_line_and_column(instance, tmp_path, text, why):
     bad = tmp_path / "bad.csv"
-    bad.write_text("time_s,speed_m_s\n0,0\n1,-3\n")
+    bad.write_text(text)
     fmu = instance("controller")
     fmu.slave.setupExperiment(startTime=0.0)
     fmu.set(cycle=str(bad))
     fmu.slave.enterInitializationMode()
     with pytest.raises(FMICallException):
         fmu.slave.exitInitializationMode()
-    assert fmu.logged("negative speed") and fmu.logged("bad.csv")
+    assert fmu.logged(why) and fmu.logged(str(bad)), why
 
 
 def test_dp_policy_without_a_policy_file_is_a_clear_error(instance):

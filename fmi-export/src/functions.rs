@@ -295,7 +295,9 @@ pub unsafe extern "C" fn enter_initialization_mode<M: FmuModel>(c: Component) ->
 /// Brings outputs up to date with the parameters and inputs set during initialization.
 fn initialize<M: FmuModel>(inst: &mut Instance<M>) -> Result<(), String> {
     if inst.init_dirty {
-        inst.model.initialize(inst.clock.start_time, &inst.log)?;
+        inst.model
+            .initialize(inst.clock.start_time, &inst.log)
+            .map_err(|why| format!("initialization failed: {why}"))?;
         inst.init_dirty = false;
     }
     Ok(())

@@ -59,6 +59,10 @@ pub struct DriveCycle {
 
 const MPH: f64 = 0.44704;
 
+/// The fastest speed a cycle may ask for [m/s] (180 km/h, 112 mph): above any road truck's,
+/// so a larger value is a unit mistake or a corrupt file, not a cycle.
+pub const MAX_SPEED: f64 = 50.0;
+
 /// The built-in cycles: (name, file in resources or launch, description).
 pub const BUILT_IN: &[(&str, &str)] = &[
     (
@@ -107,33 +111,66 @@ impl DriveCycle {
         }
     }
 
-    /// Reads a speed trace; time must start at or after 0 and rise strictly, speed be ≥ 0.
+    /// Reads a speed trace and checks it is one a truck can be asked to drive: time starts at
+    /// 0 s and rises strictly, speeds are finite, ≥ 0 and ≤ [`MAX_SPEED`]. A refusal names the
+    /// file, the 1-based line and the column by its header name.
     pub fn from_csv(path: &Path, name: &str) -> Result<Self, String> {
         let err = |e: DataError| format!("cycle: {e}");
         let f = DataFile::read(path).map_err(err)?;
         let time = f.column("time_s").map_err(err)?.to_vec();
-        let speed: Vec<f64> = match f.column("speed_m_s") {
-            Ok(s) => s.to_vec(),
-            Err(_) => f
-                .column("speed_mph")
-                .map_err(err)?
-                .iter()
-                .map(|v| v * MPH)
-                .collect(),
+        let (column, scale) = if f.has_column("speed_m_s") || !f.has_column("speed_mph") {
+            ("speed_m_s", 1.0)
+        } else {
+            ("speed_mph", MPH)
         };
-        if time[0] < 0.0 {
-            return Err(format!(
-                "cycle {}: time starts at {} s, before 0",
-                path.display(),
-                time[0]
+        let speed: Vec<f64> = f
+            .column(column)
+            .map_err(err)?
+            .iter()
+            .map(|v| v * scale)
+            .collect();
+        let refuse = |row: usize, column: &str, why: String| err(f.value_error(row, column, why));
+        if time[0] != 0.0 {
+            return Err(refuse(
+                0,
+                "time_s",
+                format!("the cycle starts at {} s; it must start at 0 s", time[0]),
             ));
         }
+        if let Some(k) = (1..time.len()).find(|&k| time[k] <= time[k - 1]) {
+            return Err(refuse(
+                k,
+                "time_s",
+                format!(
+                    "{} s does not come after {} s: time must rise strictly",
+                    time[k],
+                    time[k - 1]
+                ),
+            ));
+        }
+        let in_unit = |v: f64| {
+            if scale == 1.0 {
+                format!("{v} m/s")
+            } else {
+                format!("{} mph = {v:.2} m/s", v / scale)
+            }
+        };
         if let Some(k) = speed.iter().position(|&v| v < 0.0) {
-            return Err(format!(
-                "cycle {}: negative speed {} at row {}",
-                path.display(),
-                speed[k],
-                k + 1
+            return Err(refuse(
+                k,
+                column,
+                format!("negative speed {}", in_unit(speed[k])),
+            ));
+        }
+        if let Some(k) = speed.iter().position(|&v| v > MAX_SPEED) {
+            return Err(refuse(
+                k,
+                column,
+                format!(
+                    "{} is above {MAX_SPEED} m/s ({:.0} mph), beyond any road truck",
+                    in_unit(speed[k]),
+                    MAX_SPEED / MPH
+                ),
             ));
         }
         let duration = *time.last().expect("at least one row");
@@ -194,15 +231,49 @@ mod tests {
     fn bad_cycle_files_are_refused_by_name() {
         let dir = std::env::temp_dir().join(format!("hevesim-cycle-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
+        // (file, text, what the refusal must say: the reason, the line, the column).
         let cases = [
-            ("t1.csv", "time_s,speed_m_s\n0,0\n1,x\n", "not a number"),
+            (
+                "t1.csv",
+                "time_s,speed_m_s\n0,0\n1,x\n",
+                "line 3: column \"speed_m_s\": \"x\" is not a number",
+            ),
             (
                 "t2.csv",
                 "time_s,speed_m_s\n0,0\n0,1\n",
-                "not strictly increasing",
+                "line 3: column \"time_s\": 0 s does not come after 0 s",
             ),
-            ("t3.csv", "time_s,speed_m_s\n0,0\n1,-2\n", "negative speed"),
+            (
+                "t3.csv",
+                "time_s,speed_m_s\n0,0\n1,-2\n",
+                "line 3: column \"speed_m_s\": negative speed -2 m/s",
+            ),
             ("t4.csv", "time,speed\n0,0\n1,2\n", "no column \"time_s\""),
+            (
+                "t5.csv",
+                "# a comment\ntime_s,speed_m_s\n5,0\n6,1\n",
+                "line 3: column \"time_s\": the cycle starts at 5 s",
+            ),
+            (
+                "t6.csv",
+                "time_s,speed_m_s\n0,0\n1,500\n",
+                "line 3: column \"speed_m_s\": 500 m/s is above 50 m/s",
+            ),
+            (
+                "t7.csv",
+                "time_s,speed_mph\n0,0\n1,20\n2,200\n",
+                "line 4: column \"speed_mph\": 200 mph = 89.41 m/s is above 50 m/s",
+            ),
+            (
+                "t8.csv",
+                "time_s,speed_m_s\n0,0\n2,1\n1,1\n",
+                "line 4: column \"time_s\": 1 s does not come after 2 s",
+            ),
+            (
+                "t9.csv",
+                "time_s,speed_m_s\n0,0\n1,inf\n",
+                "line 3: column \"speed_m_s\": inf is not finite",
+            ),
         ];
         for (file, text, why) in cases {
             let p = dir.join(file);

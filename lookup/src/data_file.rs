@@ -40,6 +40,8 @@ pub struct DataFile {
     path: PathBuf,
     header: Vec<String>,
     columns: HashMap<String, Vec<f64>>,
+    /// The 1-based line in the file of each data row (comments and the header counted).
+    lines: Vec<u64>,
 }
 
 impl DataFile {
@@ -70,12 +72,14 @@ impl DataFile {
             .map(str::to_owned)
             .collect();
         let mut data: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
+        let mut lines = Vec::new();
         for record in reader.records() {
             let record = record.map_err(|e| {
                 let line = e.position().map_or(0, |p| p.line());
                 row_err(line, e.to_string())
             })?;
             let line = record.position().map_or(0, |p| p.line());
+            lines.push(line);
             for (k, field) in record.iter().enumerate() {
                 let v: f64 = field.parse().map_err(|_| {
                     row_err(
@@ -102,6 +106,7 @@ impl DataFile {
             path: path.to_owned(),
             header,
             columns,
+            lines,
         })
     }
 
@@ -115,6 +120,26 @@ impl DataFile {
                 column: name.to_owned(),
                 header: self.header.join(", "),
             })
+    }
+
+    /// An error at data row `row` (0-based) of `column`, naming the file, the row's 1-based
+    /// line in the file and the column by its header name.
+    pub fn value_error(
+        &self,
+        row: usize,
+        column: &str,
+        reason: impl std::fmt::Display,
+    ) -> DataError {
+        DataError::Row {
+            path: self.path.clone(),
+            line: self.lines.get(row).copied().unwrap_or(0),
+            reason: format!("column \"{column}\": {reason}"),
+        }
+    }
+
+    /// Whether the header has `name`.
+    pub fn has_column(&self, name: &str) -> bool {
+        self.columns.contains_key(name)
     }
 
     /// Wraps a table-building error so it names this file.
@@ -170,5 +195,12 @@ mod tests {
             DataFile::parse(Path::new("m.csv"), "a,b\n"),
             Err(DataError::Empty { .. })
         ));
+    }
+
+    #[test]
+    fn value_errors_give_the_file_line_counting_comments_and_header() {
+        let f = DataFile::parse(Path::new("t.csv"), GOOD).unwrap();
+        let e = f.value_error(1, "b", "too big").to_string();
+        assert_eq!(e, "t.csv: line 5: column \"b\": too big");
     }
 }
