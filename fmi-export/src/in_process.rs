@@ -150,6 +150,11 @@ impl<M: FmuModel> InProcess<M> {
         Ok(())
     }
 
+    /// The model itself, e.g. once initialized, to use its physics from Rust.
+    pub fn into_model(self) -> M {
+        self.model
+    }
+
     /// Advances from `t` to `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         self.model.do_step(t, h, &self.log)

@@ -39,6 +39,12 @@ pub struct BatteryFmu {
 }
 
 impl BatteryFmu {
+    /// The pack as built at initialization from the parameters, for Rust code that uses the
+    /// model directly (the DP); `None` before initialization.
+    pub fn battery(&self) -> Option<&Battery> {
+        self.pack.as_ref()
+    }
+
     /// The module maps named by `module_table`: a file in the resources folder, or a path.
     fn load_maps(&self) -> Result<ModuleMaps, String> {
         let path = fmi_export::resource_path(&self.resources, &self.module_table);

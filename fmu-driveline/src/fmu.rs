@@ -55,6 +55,12 @@ pub struct DrivelineFmu {
 }
 
 impl DrivelineFmu {
+    /// The driveline as built at initialization from the parameters, for Rust code that uses
+    /// the model directly (the DP); `None` before initialization.
+    pub fn driveline(&self) -> Option<&Driveline> {
+        self.driveline.as_ref()
+    }
+
     fn inputs(&self) -> DrivelineInputs {
         DrivelineInputs {
             gear_command: self.gear_command.clamp(0, 4) as u8,

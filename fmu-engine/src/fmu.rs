@@ -47,6 +47,7 @@ pub struct EngineFmu {
     params: EngineParams,
     cylinders: i32,
     map_cylinders: i32,
+    fuel_map_scale: f64,
     initial_speed: f64,
     fuel_map_table: String,
     torque_curve_table: String,
@@ -56,6 +57,12 @@ pub struct EngineFmu {
 }
 
 impl EngineFmu {
+    /// The engine as built at initialization from the parameters, for Rust code that uses the
+    /// model directly (the DP); `None` before initialization.
+    pub fn engine(&self) -> Option<&Engine> {
+        self.engine.as_ref()
+    }
+
     fn update_outputs(&mut self) {
         let Some(e) = &self.engine else { return };
         let s = e.state();
@@ -204,6 +211,11 @@ impl FmuModel for EngineFmu {
                 .parameter(8)
                 .min(1.0)
                 .rw(|m| m.map_cylinders, |m, v| m.map_cylinders = v),
+            d.real("fuel_map_scale", "1", "Multiplier on the fuel map's fuel rates: 1 burns what the map measured; 1.1 burns 10 % more for the same torque, an engine 1/1.1 as efficient [1]")
+                .parameter(1.0)
+                .min(0.5)
+                .max(2.0)
+                .rw(|m| m.fuel_map_scale, |m, v| m.fuel_map_scale = v),
             d.string("fuel_map_table", "Fuel map CSV (speed_rad_s, torque_Nm, fuel_g_s): a file in resources/ or a path")
                 .parameter(DEFAULT_FUEL_MAP)
                 .rw(|m| &m.fuel_map_table, |m, v| m.fuel_map_table = v.to_owned()),
@@ -224,6 +236,7 @@ impl FmuModel for EngineFmu {
             params: EngineParams::default(),
             cylinders: 0,
             map_cylinders: 0,
+            fuel_map_scale: 1.0,
             initial_speed: 0.0,
             fuel_map_table: String::new(),
             torque_curve_table: String::new(),
@@ -239,7 +252,8 @@ impl FmuModel for EngineFmu {
             &fmi_export::resource_path(&self.resources, &self.torque_curve_table),
             self.map_cylinders as u32,
         )
-        .map_err(|e| e.to_string())?;
+        .map_err(|e| e.to_string())?
+        .with_fuel_scale(self.fuel_map_scale);
         let map = CylinderMap::from_data(&data)?;
         if !map.pooled().is_empty() {
             log.event(|| {

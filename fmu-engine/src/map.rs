@@ -57,6 +57,16 @@ impl MapData {
     }
 }
 
+impl MapData {
+    /// The map of an engine that burns `k` times the measured fuel for the same torque (an
+    /// efficiency 1/k as high): the one knob on the stand-in map's level, for sensitivity and
+    /// calibration; the torque curves stay as measured.
+    pub fn with_fuel_scale(mut self, k: f64) -> MapData {
+        self.fuel_rate = self.fuel_rate.scaled(k);
+        self
+    }
+}
+
 /// One speed of the map: torque per cylinder over fuel per cycle, and its inverse.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 struct Row {
@@ -227,6 +237,24 @@ mod tests {
             8,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn a_fuel_scale_burns_that_much_more_for_every_torque_and_leaves_full_load_alone() {
+        let (plain, lean) = (
+            CylinderMap::from_data(&v8_data()).unwrap(),
+            CylinderMap::from_data(&v8_data().with_fuel_scale(1.1)).unwrap(),
+        );
+        for speed in [90.0, 150.0, 220.0] {
+            for torque in [5.0, 20.0, 50.0] {
+                assert_relative_eq!(
+                    lean.fuel_for_torque(speed, torque),
+                    1.1 * plain.fuel_for_torque(speed, torque),
+                    max_relative = 1e-12
+                );
+            }
+            assert_eq!(lean.wot_torque(speed), plain.wot_torque(speed));
+        }
     }
 
     #[test]

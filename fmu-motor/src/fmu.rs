@@ -44,6 +44,12 @@ pub struct MotorFmu {
 }
 
 impl MotorFmu {
+    /// The motor as built at initialization from the parameters, for Rust code that uses the
+    /// model directly (the DP); `None` before initialization.
+    pub fn motor(&self) -> Option<&Motor> {
+        self.motor.as_ref()
+    }
+
     /// A file in the resources folder, or a path.
     fn update_outputs(&mut self, limits: TorqueLimits) {
         let Some(m) = &self.motor else { return };

@@ -29,6 +29,12 @@ pub struct VehicleFmu {
 }
 
 impl VehicleFmu {
+    /// The vehicle as built at initialization from the parameters, for Rust code that uses
+    /// the model directly (the DP); `None` before initialization.
+    pub fn vehicle(&self) -> Option<&Vehicle> {
+        self.vehicle.as_ref()
+    }
+
     fn update_outputs(&mut self) {
         let Some(v) = &self.vehicle else { return };
         let (heave, axle_heave) = v.heave();

@@ -207,6 +207,15 @@ impl Table2D {
     pub fn at(&self, i: usize, j: usize) -> f64 {
         self.z[i * self.y.len() + j]
     }
+
+    /// The same table with every value multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Self {
+        Self {
+            x: self.x.clone(),
+            y: self.y.clone(),
+            z: self.z.iter().map(|v| v * k).collect(),
+        }
+    }
 }
 
 #[cfg(test)]

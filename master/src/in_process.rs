@@ -187,6 +187,29 @@ pub fn truck_unit(def: &ComponentDef, resources: &Path) -> Result<Box<dyn Unit>,
     }
 }
 
+/// The model `M` of component `def` (its FMU in `fmu_dir`) with the component's parameters set
+/// and initialization done: the very physics its FMU would step, for Rust code that uses the
+/// models directly (the DP), so that they follow every parameter the truck's FMUs are given.
+pub fn initialized_model<M: FmuModel>(def: &ComponentDef, fmu_dir: &Path) -> Result<M, String> {
+    let resources = tempfile::tempdir().map_err(|e| e.to_string())?;
+    unpack_resources(&fmu_dir.join(&def.source), resources.path())?;
+    let mut local = Local {
+        name: def.name.clone(),
+        model: InProcess::<M>::new(resources.path(), &def.name)?,
+        time: 0.0,
+    };
+    for (name, value) in &def.parameters {
+        let (vr, v) = cosim::system::bind(local.description(), &def.name, name, value)
+            .map_err(|e| e.to_string())?;
+        local.set(vr, &v).map_err(|e| e.to_string())?;
+    }
+    local
+        .enter_initialization(0.0, None)
+        .and_then(|()| local.exit_initialization())
+        .map_err(|e| e.to_string())?;
+    Ok(local.model.into_model())
+}
+
 /// Copies the `resources/` files of the FMU at `fmu` into `dir`.
 pub fn unpack_resources(fmu: &Path, dir: &Path) -> Result<(), String> {
     let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", fmu.display());

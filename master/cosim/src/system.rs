@@ -187,7 +187,9 @@ pub fn enumeration_value(
     })
 }
 
-fn bind(
+/// The value reference and typed value that give parameter (or input) `name` of `md` the
+/// value `value`, or an error naming `component`, the parameter and why it cannot.
+pub fn bind(
     md: &ModelDescription,
     component: &str,
     name: &str,

@@ -1,12 +1,14 @@
-//! The simplified hybrid's components, built from the FMU crates with the maps the packed FMUs ship.
+//! The simplified hybrid's components: the very models the hybrid truck's FMUs build, with the
+//! parameters the truck gives them (and any overrides), so the DP plans for the truck it drives.
 
-use fmu_battery::{Battery, BatteryParams, ModuleMaps};
-use fmu_driveline::{DrivelineParams, GearboxParams, RatioSet, TorqueConverter, CONVERTER_K_SCALE};
-use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
-use fmu_motor::{Motor, MotorMaps, MotorParams};
+use crate::in_process::initialized_model;
+use crate::truck::{self, Strategy, Truck};
+use fmu_battery::Battery;
+use fmu_driveline::{DrivelineParams, TorqueConverter};
+use fmu_engine::Engine;
+use fmu_motor::Motor;
 use fmu_vehicle::VehicleParams;
-use std::io::Read;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The hybrid's components as Rust models.
 pub struct HybridModel {
@@ -18,66 +20,46 @@ pub struct HybridModel {
     pub vehicle: VehicleParams,
 }
 
-/// Copies `file` out of the resources of `fmu` into `dir`.
-fn resource(fmu: &Path, file: &str, dir: &Path) -> Result<PathBuf, String> {
-    let archive = std::fs::File::open(fmu).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut zip = zip::ZipArchive::new(archive).map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let mut entry = zip
-        .by_name(&format!("resources/{file}"))
-        .map_err(|e| format!("{}: resources/{file}: {e}", fmu.display()))?;
-    let mut bytes = Vec::new();
-    entry
-        .read_to_end(&mut bytes)
-        .map_err(|e| format!("{}: {e}", fmu.display()))?;
-    let path = dir.join(file);
-    std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
-}
-
 impl HybridModel {
-    /// The hybrid truck of the paper (V6, hybrid ratios, 49 kW motor, 25 × PB25), with the maps
+    /// The hybrid truck of the paper (V6, hybrid ratios, 49 kW motor, 25 × PB25) with the maps
     /// of the FMUs in `fmu_dir`.
     pub fn load(fmu_dir: &Path) -> Result<HybridModel, String> {
-        let tmp = tempfile::tempdir().map_err(|e| e.to_string())?;
-        let r = |fmu: &str, file: &str| resource(&fmu_dir.join(fmu), file, tmp.path());
-        let err = |e: lookup::DataError| e.to_string();
-        let data = MapData::read(
-            &r("engine.fmu", "engine_7p3L_fuel_map.csv")?,
-            &r("engine.fmu", "engine_7p3L_max_torque.csv")?,
-            8,
-        )
-        .map_err(err)?;
-        let engine_params = EngineParams::with_cylinders(6);
-        let engine = Engine::new(engine_params, CylinderMap::from_data(&data)?, 100.0)?;
-        let maps = MotorMaps::read(
-            &r("motor.fmu", "motor_pm49_efficiency_map.csv")?,
-            &r("motor.fmu", "motor_pm49_torque_limits.csv")?,
-        )
-        .map_err(err)?;
-        let motor = Motor::new(MotorParams::default(), maps)?;
-        let modules =
-            ModuleMaps::read(&r("battery.fmu", "battery_module_pb25.csv")?).map_err(err)?;
-        let battery = Battery::new(BatteryParams::default(), modules, 0.6)?;
-        let converter = TorqueConverter::read(
-            &r("driveline.fmu", fmu_driveline::CONVERTER_DRIVE_TABLE)?,
-            &r("driveline.fmu", fmu_driveline::CONVERTER_COAST_TABLE)?,
-            CONVERTER_K_SCALE,
-        )
-        .map_err(err)?;
-        let driveline = DrivelineParams {
-            gearbox: GearboxParams {
-                ratios: RatioSet::Hybrid.ratios(),
-                ..Default::default()
-            },
-            ..Default::default()
+        HybridModel::with_overrides(fmu_dir, &[])
+    }
+
+    /// The same with `component.parameter=value` overrides, as a truck run takes them: each
+    /// component is its FMU's model, parameters set and initialized as the FMU would be.
+    pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
+        let mut ssd = truck::system(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6);
+        ssd.set_parameters(overrides)?;
+        let def = |name: &str| {
+            ssd.components
+                .iter()
+                .find(|c| c.name == name)
+                .ok_or_else(|| format!("the hybrid truck has no {name}"))
         };
+        let unbuilt = |name: &str| format!("the {name} model was not built at initialization");
+        let engine = initialized_model::<fmu_engine::EngineFmu>(def("engine")?, fmu_dir)?;
+        let motor = initialized_model::<fmu_motor::MotorFmu>(def("motor")?, fmu_dir)?;
+        let battery = initialized_model::<fmu_battery::BatteryFmu>(def("battery")?, fmu_dir)?;
+        let driveline =
+            initialized_model::<fmu_driveline::DrivelineFmu>(def("driveline")?, fmu_dir)?;
+        let vehicle = initialized_model::<fmu_vehicle::VehicleFmu>(def("vehicle")?, fmu_dir)?;
+        let driveline = driveline.driveline().ok_or_else(|| unbuilt("driveline"))?;
         Ok(HybridModel {
-            engine,
-            motor,
-            battery,
-            converter,
-            driveline,
-            vehicle: VehicleParams::default(),
+            engine: engine.engine().cloned().ok_or_else(|| unbuilt("engine"))?,
+            motor: motor.motor().cloned().ok_or_else(|| unbuilt("motor"))?,
+            battery: battery
+                .battery()
+                .cloned()
+                .ok_or_else(|| unbuilt("battery"))?,
+            converter: driveline.torque_converter().clone(),
+            driveline: driveline.params().clone(),
+            vehicle: vehicle
+                .vehicle()
+                .ok_or_else(|| unbuilt("vehicle"))?
+                .params()
+                .clone(),
         })
     }
 }
