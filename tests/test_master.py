@@ -89,18 +89,33 @@ def test_an_fmpy_co_simulation_of_the_hybrid_agrees_with_the_master(tmp_path):
 
 def test_table1_prints_every_row_and_sane_figures(tmp_path):
     out = hevesim("table1", "--out", tmp_path, "--fmu-dir", FMU_DIR)
-    for row in ["MPG", "fuel [gal]", "gain over conventional", "miles driven", "speed error", "SOC start", "charge sustaining", "simplified model, from 0.6", "simplified model, at the rules' SOC", "energy audit residual"]:
+    for row in ["MPG", "fuel [gal]", "gain over conventional", "raw run from SOC 0.6", "charge balance", "fit RMS", "miles driven", "speed error", "simplified model, from 0.6", "simplified model, at the rules' SOC", "energy audit residual", "passes its own checks"]:
         assert row in out, out
+    # Three columns: public data, calibrated on the conventional truck alone, the paper.
+    header = next(line for line in out.splitlines() if "public data" in line)
+    assert header.split() == ["public", "data", "calibrated", "(*)", "paper"], header
     t = json.loads((tmp_path / "table1.json").read_text())
+    cal = t["calibrated"]
+    assert cal["parameters"]["parameters"].keys() == {"engine.fuel_map_scale"}
+    assert cal["reported"]["conventional"]["mpg"] == pytest.approx(10.39, abs=0.01), "the calibration fits the conventional truck"
+    conv_row = next(line for line in out.splitlines() if line.startswith("conventional MPG"))
+    assert conv_row.split()[2:] == [f"{t['reported']['conventional']['mpg']:.2f}", f"{cal['reported']['conventional']['mpg']:.2f}", "10.39"], conv_row
+    assert "its hybrid columns are predictions, not fits" in out
     conv, rb = t["conventional"], t["rule_based"]
     assert 6.0 < conv["mpg"] < 14.0
     assert 8.0 < rb["mpg"] < 18.0 and rb["mpg"] > conv["mpg"]
-    # The secant search stays within 0.005 SOC of charge sustaining, and the table says whether
-    # it reached the 0.001 criterion (a J2711 charge balance is a separate issue).
-    swing = abs(rb["soc_end"] - rb["soc_start"])
-    assert swing < 5e-3, swing
-    row = next(line for line in out.splitlines() if line.startswith("charge sustaining"))
-    assert ("yes" in row.split("—")[1].split()[0]) == (swing < 1e-3), row
+    # Both hybrids charge-balanced per J2711: a regression over runs that bracket zero net
+    # battery energy, with its residual stated; the table's MPG is the balanced one.
+    for s in (rb, t["dp"]):
+        b = s["charge_balance"]
+        assert b["method"] == "regression" and len(b["points"]) >= 3, b
+        assert min(p["net_energy"] for p in b["points"]) < 0 < max(p["net_energy"] for p in b["points"])
+        assert abs(b["nearest_net_energy_fraction"]) <= 0.01 and b["fit_rms_kg"] < 0.005 * b["fuel_kg"], b
+        assert s["trusted"], s["warnings"]
+    mpg_row = next(line for line in out.splitlines() if line.startswith("MPG"))
+    assert f"{rb['charge_balance']['mpg']:.2f} [12.65]" in mpg_row, mpg_row
+    row = next(line for line in out.splitlines() if line.startswith("passes its own checks"))
+    assert row.split()[-3:] == ["yes", "yes", "yes"], row
     for s in (conv, rb):
         assert abs(s["audit"]["residual_fraction"]) < 5e-3
         assert s["miles"] == pytest.approx(7.45, rel=0.01)
@@ -109,7 +124,7 @@ def test_table1_prints_every_row_and_sane_figures(tmp_path):
     dp, study = t["dp"], t["dp_prediction"]
     assert 6.0 < dp["mpg"] < 20.0 and abs(dp["audit"]["residual_fraction"]) < 5e-3
     assert abs(dp["soc_end"] - dp["soc_start"]) < 1e-3, "the replay is charge sustaining"
-    assert dp["mpg"] > rb["mpg"], "replayed on the full truck, the DP beats the rules"
+    assert dp["charge_balance"]["mpg"] > rb["charge_balance"]["mpg"], "replayed on the full truck, the DP beats the rules"
     plan = study["dp"]
     assert 0.6 <= plan["soc_end"] < 0.6 + 4e-4, "the DP's own plan ends at least where it began"
     rules, like = study["rules"], study["dp_at_rules_soc"]
@@ -199,3 +214,102 @@ def test_batch_runs_in_parallel_match_single_runs_and_name_the_failures(tmp_path
 def test_output_into_a_closed_pipe_ends_quietly():
     out = subprocess.run(f"'{HEVESIM}' accel --fmu-dir '{FMU_DIR}' | head -c 1", shell=True, capture_output=True, text=True)
     assert "panicked" not in out.stderr and "Broken pipe" not in out.stderr, out.stderr
+
+
+def test_a_coarse_step_is_flagged_untrusted_and_strict_makes_it_exit_2(tmp_path):
+    summary = tmp_path / "coarse.json"
+    args = [str(HEVESIM), "fuds", "--truck", "conventional", "--fmu-dir", FMU_DIR, "--json", summary]
+    coarse = subprocess.run([*map(str, args), "--step", "0.5"], capture_output=True, text=True)
+    assert coarse.returncode == 0, coarse.stderr
+    assert "warning: Conventional truck over udds: the energy audit does not close" in coarse.stderr, coarse.stderr
+    assert "NOT TRUSTED" in coarse.stdout
+    s = json.loads(summary.read_text())
+    assert s["trusted"] is False and len(s["warnings"]) >= 1
+    strict = subprocess.run([str(HEVESIM), "--strict", *map(str, args[1:]), "--step", "0.5"], capture_output=True, text=True)
+    assert strict.returncode == 2, strict.stderr
+    assert "failed their own checks (--strict)" in strict.stderr
+    fine = subprocess.run([*map(str, args), "--step", "0.01", "--strict"], capture_output=True, text=True)
+    assert fine.returncode == 0 and "warning" not in fine.stderr, fine.stderr
+    assert json.loads(summary.read_text())["trusted"] is True
+
+
+def test_fuds_reports_the_hybrid_charge_balanced_with_the_raw_run_beside_it(tmp_path):
+    summary = tmp_path / "hybrid.json"
+    out = hevesim("fuds", "--truck", "hybrid", "--fmu-dir", FMU_DIR, "--json", summary, "--strict")
+    s = json.loads(summary.read_text())
+    b = s["charge_balance"]
+    assert b["method"] == "regression" and len(b["points"]) >= 3
+    assert f"{b['mpg']:.2f} MPG charge-balanced" in out and f"raw run         {s['mpg']:.2f} MPG" in out, out
+    assert s["net_battery_energy"] == b["points"][0]["net_energy"]
+    assert abs(b["correction_kg"] - (b["fuel_kg"] - s["fuel_kg"])) < 1e-12
+    raw = tmp_path / "raw.json"
+    hevesim("fuds", "--truck", "hybrid", "--fmu-dir", FMU_DIR, "--json", raw, "--raw")
+    r = json.loads(raw.read_text())
+    assert r["charge_balance"] is None and r["fuel_kg"] == s["fuel_kg"]
+
+
+def test_a_bad_cycle_is_refused_before_the_run_naming_file_line_and_column(tmp_path):
+    bad = tmp_path / "fast.csv"
+    bad.write_text("time_s,speed_mph\n0,0\n1,20\n2,300\n")
+    out = subprocess.run([str(HEVESIM), "fuds", "--truck", "conventional", "--fmu-dir", str(FMU_DIR), "--cycle", str(bad)],
+                         capture_output=True, text=True)
+    assert out.returncode == 1
+    assert f'{bad}: line 4: column "speed_mph": 300 mph = 134.11 m/s is above 50 m/s' in out.stderr, out.stderr
+    assert "initialization failed" in out.stderr and "t = 0 s" in out.stderr
+
+
+def test_calibration_recovers_a_perturbed_parameter_from_the_unperturbed_mpg(tmp_path):
+    base = tmp_path / "base.json"
+    hevesim("fuds", "--truck", "conventional", "--fmu-dir", FMU_DIR, "--json", base)
+    target = json.loads(base.read_text())["mpg"]
+    perturbed = tmp_path / "perturbed.json"
+    perturbed.write_text(json.dumps({"description": "rolling resistance x 1.2", "parameters": {"vehicle.rolling_resistance": 0.0108}}))
+    fitted = tmp_path / "fitted.json"
+    out = hevesim("calibrate", "--target", f"conventional.fuds.mpg={target!r}", "--free", "vehicle.rolling_resistance",
+                  "--params", perturbed, "--output", fitted, "--fmu-dir", FMU_DIR)
+    f = json.loads(fitted.read_text())
+    assert f["parameters"]["vehicle.rolling_resistance"] == pytest.approx(0.0090, rel=0.01), out
+    c = f["calibration"]
+    assert c["method"].startswith("Brent") and abs(c["relative_errors"]["conventional.fuds.mpg"]) < 1e-4
+    assert len(c["evaluations"]) >= 3 and "calibrated on the conventional truck alone" in f["description"]
+    # The fitted file is a parameter file the other commands take.
+    again = tmp_path / "again.json"
+    hevesim("fuds", "--truck", "conventional", "--fmu-dir", FMU_DIR, "--params", fitted, "--json", again)
+    assert json.loads(again.read_text())["mpg"] == pytest.approx(target, rel=1e-4)
+
+
+def test_calibration_refuses_a_hybrid_target_and_an_unreachable_one(tmp_path):
+    out = subprocess.run([str(HEVESIM), "calibrate", "--target", "hybrid.fuds.mpg=12.65", "--free", "engine.fuel_map_scale", "--fmu-dir", str(FMU_DIR)],
+                         capture_output=True, text=True)
+    assert out.returncode == 1 and "conventional truck alone" in out.stderr, out.stderr
+    out = subprocess.run([str(HEVESIM), "calibrate", "--target", "conventional.fuds.mpg=40", "--free", "engine.fuel_map_scale=0.9:1.1",
+                          "--output", str(tmp_path / "never.json"), "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
+    assert out.returncode == 1 and "is not reached for engine.fuel_map_scale in [0.9, 1.1]" in out.stderr, out.stderr
+    assert not (tmp_path / "never.json").exists()
+
+
+def test_sensitivity_of_two_parameters_moves_every_truck_the_way_physics_says(tmp_path):
+    out = tmp_path / "sens"
+    hevesim("sensitivity", "--only", "vehicle.rolling_resistance,engine.fuel_map_scale", "--step", 0.02, "--out", out, "--fmu-dir", FMU_DIR)
+    study = json.loads((out / "sensitivity.json").read_text())
+    swings = {s["name"]: s for s in study["swings"]}
+    assert set(swings) == {"vehicle.rolling_resistance", "engine.fuel_map_scale"}
+    for s in swings.values():
+        assert s["low_value"] < s["base_value"] < s["high_value"]
+        assert s["low"]["trusted"] and s["high"]["trusted"]
+        for key in ("conventional_mpg", "rule_based_mpg", "dp_mpg"):
+            # More rolling resistance or a thirstier engine: lower MPG for every truck.
+            assert s["low"][key] > study["base"][key] > s["high"][key], (s["name"], key)
+    rr = swings["vehicle.rolling_resistance"]
+    assert rr["low_value"] == pytest.approx(0.0081) and rr["high_value"] == pytest.approx(0.0099)
+    # A fuel scale moves all three trucks alike, so the gains hardly move; the MPGs by ~10 %.
+    fm = swings["engine.fuel_map_scale"]
+    assert fm["low"]["conventional_mpg"] / fm["high"]["conventional_mpg"] == pytest.approx(1.1 / 0.9, rel=0.02)
+    assert abs(fm["low"]["rule_based_gain"] - fm["high"]["rule_based_gain"]) < 2.0
+    for name in ("tornado.png", "tornado.svg", "report.md"):
+        assert (out / name).stat().st_size > 1000
+    assert (out / "tornado.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    report = (out / "report.md").read_text()
+    assert "`vehicle.rolling_resistance`" in report and "tornado.png" in report
+    bad = subprocess.run([str(HEVESIM), "sensitivity", "--only", "vehicle.rolling_resistence", "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
+    assert bad.returncode == 1 and 'did you mean "vehicle.rolling_resistance"' in bad.stderr, bad.stderr

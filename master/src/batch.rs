@@ -4,7 +4,8 @@
 use anyhow::{Context, Result};
 use cosim::output::write_atomically;
 use cosim::simulate::RunError;
-use master::truck::{self, RunSpec, Strategy, Summary, Truck};
+use master::charge_balance;
+use master::truck::{RunSpec, Strategy, Summary, Truck};
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -27,6 +28,9 @@ pub struct BatchRun {
     /// `component.parameter=value` overrides.
     #[serde(default)]
     pub set: Vec<String>,
+    /// The single run from `soc0`, not the hybrid's charge-balanced result.
+    #[serde(default)]
+    pub raw: bool,
 }
 
 fn udds() -> String {
@@ -74,7 +78,7 @@ pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec
                     overrides: r.set.clone(),
                     ..RunSpec::new(r.truck, &r.cycle, dir)
                 };
-                let summary = truck::run(&spec)
+                let summary = charge_balance::reported(&spec, r.raw)
                     .map_err(anyhow::Error::from)
                     .and_then(|s| {
                         let file: PathBuf = out.join(format!("{}.json", r.name));

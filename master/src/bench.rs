@@ -2,7 +2,6 @@
 //! run and written as a Markdown table (BENCHMARKS.md). Every figure is the median of several
 //! runs with their min and max; the machine is shared and noisy, so the ratios are what count.
 
-use crate::report;
 use anyhow::{Context, Result};
 use cosim::importer::{Fmu, Instance, Unit};
 use cosim::ssp::ComponentDef;
@@ -203,7 +202,7 @@ pub fn bench(
 
     say("the DP solve");
     let model = HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = report::fuds(dir)?;
+    let cycle = master::comparison::fuds(dir)?;
     let problem = HybridDp::for_cycle(&model, &cycle, 1001, 41);
     let mut evaluations = Vec::new();
     let dp = repeat(runs, || {

@@ -493,7 +493,7 @@ fn write_markdown(
     launches: &[(Truck, Summary, Columns)],
     files: &[PathBuf],
 ) -> Result<()> {
-    let mut md = String::from("# hevesim report\n\n## Table 1 — FUDS (paper in brackets)\n\n");
+    let mut md = String::from("# hevesim report\n\n## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
     let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
     let paper = &table["paper"];
     writeln!(
@@ -501,18 +501,24 @@ fn write_markdown(
         "| | conventional | rule-based | DP |\n|---|---|---|---|"
     )?;
     let cols = ["conventional", "rule_based", "dp"];
-    let cell = |c: &str, k: &str, pk: &str, d: usize| {
-        format!("{:.d$} ({:.d$})", f(&table[c], k), f(&paper[c], pk), d = d)
+    let reported = &table["reported"];
+    let cell = |c: &str, k: &str, d: usize| {
+        format!(
+            "{:.d$} ({:.d$})",
+            f(&reported[c], k),
+            f(&paper[c], k),
+            d = d
+        )
     };
     writeln!(
         md,
         "| MPG | {} |",
-        cols.map(|c| cell(c, "mpg", "mpg", 2)).join(" | ")
+        cols.map(|c| cell(c, "mpg", 2)).join(" | ")
     )?;
     writeln!(
         md,
         "| fuel [gal] | {} |",
-        cols.map(|c| cell(c, "fuel_gal", "gal", 4)).join(" | ")
+        cols.map(|c| cell(c, "gal", 4)).join(" | ")
     )?;
     writeln!(
         md,
@@ -520,13 +526,29 @@ fn write_markdown(
         f(table, "gain_percent"),
         f(table, "dp_gain_percent")
     )?;
+    let balance = |c: &str, k: &str| f(&table[c]["charge_balance"], k);
     writeln!(
         md,
-        "| SOC start → end | — | {:.4} → {:.4} | {:.4} → {:.4} |",
-        f(&table["rule_based"], "soc_start"),
-        f(&table["rule_based"], "soc_end"),
-        f(&table["dp"], "soc_start"),
-        f(&table["dp"], "soc_end")
+        "| raw run from SOC 0.6: MPG (net battery energy / fuel energy) | — | {:.2} ({:+.2} %) | {:.2} ({:+.2} %) |",
+        f(&table["rule_based"], "mpg"),
+        100.0 * balance("rule_based", "raw_net_energy_fraction"),
+        f(&table["dp"], "mpg"),
+        100.0 * balance("dp", "raw_net_energy_fraction"),
+    )?;
+    let method = |c: &str| {
+        let b = &table[c]["charge_balance"];
+        format!(
+            "{}, {} runs, fit RMS {:.2} g",
+            b["method"].as_str().unwrap_or("?"),
+            b["points"].as_array().map_or(0, Vec::len),
+            1e3 * b["fit_rms_kg"].as_f64().unwrap_or(f64::NAN)
+        )
+    };
+    writeln!(
+        md,
+        "| charge balance | — | {} | {} |",
+        method("rule_based"),
+        method("dp")
     )?;
     writeln!(
         md,
@@ -599,4 +621,95 @@ fn register_font() -> Result<()> {
     static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
     plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU)
         .map_err(|_| anyhow!("the embedded font is not a valid TrueType font"))
+}
+
+/// The largest swings shown per tornado panel.
+const TORNADO_BARS: usize = 12;
+
+/// The sensitivity study's tornado figure: one panel per Table 1 figure (the three MPGs and the
+/// two gains), each with the parameters that move it most, low end blue, high end orange, about
+/// the base value. Writes `<stem>.png` and `<stem>.svg`.
+pub fn tornado(stem: &Path, study: &crate::sensitivity::Study) -> Result<Vec<PathBuf>> {
+    register_font()?;
+    let panels = study.base.figures().len();
+    let height = 90 + TORNADO_BARS as u32 * 30;
+    Ok(both!(stem, (1500, height * panels as u32), |root| {
+        tornado_panels(root, study)
+    }))
+}
+
+fn tornado_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    study: &crate::sensitivity::Study,
+) -> Result<()> {
+    root.fill(&WHITE).map_err(plot_err)?;
+    let base = study.base.figures();
+    for (k, area) in root.split_evenly((base.len(), 1)).iter().enumerate() {
+        let (title, centre) = base[k];
+        let mut swings: Vec<&crate::sensitivity::Swing> = study.swings.iter().collect();
+        swings.sort_by(|a, b| b.swing(k).total_cmp(&a.swing(k)));
+        swings.truncate(TORNADO_BARS);
+        swings.reverse();
+        let values: Vec<(f64, f64)> = swings
+            .iter()
+            .map(|s| (s.low.figures()[k].1, s.high.figures()[k].1))
+            .collect();
+        let reach = values
+            .iter()
+            .map(|&(l, h)| (l - centre).abs().max((h - centre).abs()))
+            .fold(1e-3, f64::max)
+            * 1.15;
+        let names: Vec<String> = swings.iter().map(|s| s.name.clone()).collect();
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!(
+                    "{title}: base {centre:.2}, low end of each range (blue), high end (orange)"
+                ),
+                (FONT, 18),
+            )
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(330)
+            .build_cartesian_2d(
+                centre - reach..centre + reach,
+                -0.5..names.len() as f64 - 0.5,
+            )
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .y_labels(names.len().max(1))
+            .y_label_formatter(&|y| {
+                let i = y.round();
+                if (y - i).abs() < 1e-6 && i >= 0.0 {
+                    names.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .label_style((FONT, 14))
+            .disable_y_mesh()
+            .draw()
+            .map_err(plot_err)?;
+        let blue = RGBColor(52, 101, 164);
+        let orange = RGBColor(230, 126, 34);
+        for (i, &(low, high)) in values.iter().enumerate() {
+            let y = i as f64;
+            for (v, color) in [(low, blue), (high, orange)] {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(centre, y - 0.35), (v, y + 0.35)],
+                        color.filled(),
+                    )))
+                    .map_err(plot_err)?;
+            }
+        }
+        chart
+            .draw_series(LineSeries::new(
+                [(centre, -0.5), (centre, names.len() as f64 - 0.5)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(plot_err)?;
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
 }

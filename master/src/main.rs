@@ -2,17 +2,24 @@
 
 mod batch;
 mod bench;
+mod calibrate;
 mod figures;
 mod report;
+mod sensitivity;
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use cosim::run::SystemFile;
 use cosim::simulate::{Recorder, RunError, Simulation};
 use master::truck::{self, RunSpec, Strategy, Truck};
+use master::{charge_balance, checks};
 use std::path::{Path, PathBuf};
 
 use master::truck::DEFAULT_STEP;
+
+/// The calibration Table 1 reports beside the public-data model unless given another:
+/// `hevesim calibrate --target conventional.fuds.mpg=10.39 --free engine.fuel_map_scale`.
+const SHIPPED_CALIBRATION: &str = include_str!("../../data/calibration.json");
 
 #[derive(Parser)]
 #[command(
@@ -24,6 +31,11 @@ struct Cli {
     /// Pass FMU log messages through (RUST_LOG=fmu=info shows them).
     #[arg(long, global = true)]
     fmu_logging: bool,
+    /// Exit with status 2 when a result fails its own checks (energy audit beyond 0.5 % of the
+    /// fuel energy, speed tracking beyond 2 mph where full pedal sufficed, or a charge balance
+    /// that could not bracket zero); without it they are warnings on stderr.
+    #[arg(long, global = true)]
+    strict: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -63,9 +75,12 @@ enum Command {
         output: Option<PathBuf>,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
-        /// Override a parameter: component.parameter=value (repeatable).
+        /// Override a parameter: component.parameter=value (repeatable; wins over --params).
         #[arg(long = "set")]
         overrides: Vec<String>,
+        /// A parameter file (what `hevesim calibrate` writes).
+        #[arg(long)]
+        params: Option<PathBuf>,
         /// Also write the summary as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -73,6 +88,10 @@ enum Command {
         /// boundary; their data files still come from the FMUs).
         #[arg(long)]
         in_process: bool,
+        /// Report the single run from --soc0. Default for the hybrid: charge-balanced per SAE
+        /// J2711 (fuel regressed on net battery energy over runs from several start SOCs).
+        #[arg(long)]
+        raw: bool,
     },
     /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
     Accel {
@@ -81,13 +100,64 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
-    /// The paper's Table 1: conventional and rule-based hybrid over FUDS, beside the paper.
+    /// The paper's Table 1: the conventional truck, the rule-based and the DP hybrids over FUDS,
+    /// charge-balanced, for the public-data model and the model calibrated on the conventional
+    /// truck, beside the paper.
     Table1 {
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
+        /// The calibrated column's parameter file; default: the calibration shipped in
+        /// data/calibration.json (`hevesim calibrate` makes one).
+        #[arg(long)]
+        params: Option<PathBuf>,
         /// Folder for the JSON summary and the results CSVs.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// How much each number the paper does not give moves Table 1: every such parameter at the
+    /// low and high end of its range, one at a time, on every core; writes sensitivity.json,
+    /// report.md and a tornado figure (PNG, SVG).
+    Sensitivity {
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
+        /// Study only these parameters (comma-separated); default: all (see --list).
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
+        /// List the studied parameters with their ranges and why, then exit.
+        #[arg(long)]
+        list: bool,
+        /// A parameter file every point starts from (e.g. a calibration).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        #[arg(long, default_value = "sensitivity")]
+        out: PathBuf,
+        /// Threads; 0 = one per core.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Fit free parameters to targets measured on the conventional truck (argmin: Brent's root
+    /// finder for one parameter and one target, Nelder-Mead otherwise); writes a parameter file
+    /// that fuds, table1, batch and sensitivity take with --params.
+    Calibrate {
+        /// truck.cycle.metric=value (repeatable): conventional.fuds.mpg=10.39; metrics mpg,
+        /// launch_time; the conventional truck only.
+        #[arg(long = "target", required = true)]
+        targets: Vec<String>,
+        /// component.parameter, or component.parameter=low:high (repeatable); default range:
+        /// half to twice its value.
+        #[arg(long = "free", required = true)]
+        free: Vec<String>,
+        /// A parameter file to start from (kept in the output).
+        #[arg(long)]
+        params: Option<PathBuf>,
+        #[arg(long, default_value = "calibration.json")]
+        output: PathBuf,
+        #[arg(long, default_value_t = DEFAULT_STEP)]
+        step: f64,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -124,13 +194,16 @@ enum Command {
     },
     /// Independent truck runs from a JSON list, in parallel; a summary per run and batch.json.
     Batch {
-        /// JSON list of runs: {"name", "truck", optional "strategy", "cycle", "soc0", "step", "set"}.
+        /// JSON list of runs: {"name", "truck", optional "strategy", "cycle", "soc0", "step", "set", "raw"}.
         runs: PathBuf,
         /// Threads; 0 = one per core.
         #[arg(long, default_value_t = 0)]
         jobs: usize,
         #[arg(long, default_value = "batch")]
         out: PathBuf,
+        /// A parameter file applied to every run (before each run's own "set").
+        #[arg(long)]
+        params: Option<PathBuf>,
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -227,7 +300,8 @@ fn main() {
         let signal = e
             .chain()
             .find_map(|c| c.downcast_ref::<RunError>().and_then(RunError::signal));
-        std::process::exit(signal.map_or(1, |s| 128 + s));
+        let untrusted = e.chain().any(|c| c.is::<checks::Untrusted>());
+        std::process::exit(signal.map_or(if untrusted { 2 } else { 1 }, |s| 128 + s));
     }
 }
 
@@ -259,6 +333,8 @@ fn run(cli: Cli) -> Result<()> {
             overrides,
             json,
             in_process,
+            raw,
+            params,
         } => {
             let spec = RunSpec {
                 truck: the.truck,
@@ -269,10 +345,15 @@ fn run(cli: Cli) -> Result<()> {
                 fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
-                overrides,
+                overrides: master::params::overrides(params.as_deref(), &[])
+                    .map(|file| truck::applicable(&file, the.truck))
+                    .map_err(anyhow::Error::msg)?
+                    .into_iter()
+                    .chain(overrides)
+                    .collect(),
                 in_process,
             };
-            let s = truck::run(&spec)?;
+            let s = charge_balance::reported(&spec, raw)?;
             report::print_run(&s);
             if let Some(path) = json {
                 cosim::output::write_atomically(
@@ -280,7 +361,8 @@ fn run(cli: Cli) -> Result<()> {
                     serde_json::to_string_pretty(&s)?.as_bytes(),
                 )?;
             }
-            Ok(())
+            let label = format!("{:?} truck over {}", spec.truck, spec.cycle);
+            Ok(checks::verdict(cli.strict, [(label.as_str(), &s)])?)
         }
         Command::Dp {
             soc_points,
@@ -306,12 +388,19 @@ fn run(cli: Cli) -> Result<()> {
             runs,
             jobs,
             out,
+            params,
             fmu_dir,
         } => {
-            let list = batch::read(&runs)?;
+            let mut list = batch::read(&runs)?;
+            let base =
+                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+            for r in &mut list {
+                r.set.splice(0..0, truck::applicable(&base, r.truck));
+            }
             let done = batch::run(&list, &truck::fmu_dir(fmu_dir.as_deref())?, &out, jobs)?;
             println!("{} runs; summaries in {}", done.len(), out.display());
-            Ok(())
+            let labelled = list.iter().map(|r| r.name.as_str()).zip(&done);
+            Ok(checks::verdict(cli.strict, labelled)?)
         }
         Command::Bench {
             runs,
@@ -338,8 +427,82 @@ fn run(cli: Cli) -> Result<()> {
         Command::Accel { step, fmu_dir } => {
             report::accel(&truck::fmu_dir(fmu_dir.as_deref())?, step)
         }
-        Command::Table1 { step, out, fmu_dir } => {
-            report::table1(&truck::fmu_dir(fmu_dir.as_deref())?, step, &out)
+        Command::Table1 {
+            step,
+            params,
+            out,
+            fmu_dir,
+        } => {
+            let calibrated = match params {
+                Some(p) => master::params::ParamFile::read(&p),
+                None => serde_json::from_str(SHIPPED_CALIBRATION)
+                    .map_err(|e| format!("the shipped data/calibration.json: {e}")),
+            }
+            .map_err(anyhow::Error::msg)?;
+            report::table1(
+                &truck::fmu_dir(fmu_dir.as_deref())?,
+                step,
+                &out,
+                cli.strict,
+                &calibrated,
+            )
+        }
+        Command::Sensitivity {
+            step,
+            only,
+            list,
+            params,
+            out,
+            jobs,
+            fmu_dir,
+        } => {
+            if list {
+                for u in sensitivity::UNCERTAIN {
+                    println!("{:<38} {:?}  {}", u.name, u.range, u.why);
+                }
+                return Ok(());
+            }
+            let chosen = sensitivity::select(&only)?;
+            let base =
+                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            eprintln!(
+                "{} parameters at two ends each: {} comparisons (conventional, rules and DP, charge-balanced)",
+                chosen.len(),
+                1 + 2 * chosen.len()
+            );
+            let study = sensitivity::run(&dir, step, &base, &chosen, jobs)?;
+            let files = sensitivity::write(&study, &out)?;
+            report::print_sensitivity(&study);
+            for f in files {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
+        Command::Calibrate {
+            targets,
+            free,
+            params,
+            output,
+            step,
+            fmu_dir,
+        } => {
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let targets = targets
+                .iter()
+                .map(|t| calibrate::Target::parse(t))
+                .collect::<Result<Vec<_>>>()?;
+            let free = free
+                .iter()
+                .map(|f| calibrate::Free::parse(f, &dir))
+                .collect::<Result<Vec<_>>>()?;
+            let base =
+                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+            let c = calibrate::calibrate(&dir, step, &base, &free, &targets)?;
+            calibrate::write(&c, params.as_deref(), &output)?;
+            report::print_calibration(&c);
+            println!("parameter file: {}", output.display());
+            Ok(())
         }
         Command::Convergence {
             truck,

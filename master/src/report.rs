@@ -2,6 +2,10 @@
 
 use anyhow::{Context, Result};
 use cosim::output::write_atomically;
+use master::charge_balance::{BalanceMethod, ChargeBalance};
+use master::checks;
+use master::comparison::{compare, Comparison, ComparisonSpec, DpPlan};
+use master::params::ParamFile;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use std::path::Path;
 
@@ -9,9 +13,6 @@ use std::path::Path;
 const PAPER_CONVENTIONAL: (f64, f64) = (10.39, 0.7005);
 const PAPER_RULE_BASED: (f64, f64) = (12.65, 0.5757);
 const PAPER_DP: (f64, f64) = (13.85, 0.5259);
-
-/// Charge sustaining: |SOC end − SOC start| below this [1] (0.1 % of capacity).
-const CS_TOLERANCE: f64 = 0.001;
 
 pub fn print_run(s: &Summary) {
     println!(
@@ -26,7 +27,24 @@ pub fn print_run(s: &Summary) {
         "  distance        {:.3} mi driven of {:.3} mi in the trace",
         s.miles, s.cycle_miles
     );
-    println!("  fuel economy    {:.2} MPG", s.mpg);
+    match &s.charge_balance {
+        Some(b) => {
+            println!(
+                "  fuel economy    {:.2} MPG charge-balanced ({:.4} kg): {}",
+                b.mpg,
+                b.fuel_kg,
+                balance_method(b)
+            );
+            println!(
+                "  raw run         {:.2} MPG; net battery energy {:+.3} MJ = {:+.2} % of the fuel energy ({} J2711's 1 %)",
+                s.mpg,
+                s.net_battery_energy / 1e6,
+                100.0 * b.raw_net_energy_fraction,
+                if b.raw_within_j2711 { "within" } else { "outside" }
+            );
+        }
+        None => println!("  fuel economy    {:.2} MPG", s.mpg),
+    }
     println!(
         "  speed error     max {:.2} mph ({:.2} mph where full pedal sufficed), RMS {:.2} mph",
         s.max_speed_error_mph, s.max_tracked_error_mph, s.rms_speed_error_mph
@@ -51,6 +69,29 @@ pub fn print_run(s: &Summary) {
     }
     print_audit(s);
     println!("  wall time       {:.2} s", s.wall_seconds);
+    if !s.trusted {
+        println!("  NOT TRUSTED     {}", s.warnings.join("; "));
+    }
+}
+
+/// How a charge-balanced figure was obtained, in words.
+fn balance_method(b: &ChargeBalance) -> String {
+    let method = match b.method {
+        BalanceMethod::Regression => "SAE J2711 regression",
+        BalanceMethod::Extrapolated => "EXTRAPOLATED (no bracket of zero)",
+    };
+    format!(
+        "{method} of fuel on net battery energy over {} runs from SOC {}, fit residual {:.2} g RMS, nearest run at {:+.2} % of the fuel energy, correction {:+.1} g",
+        b.points.len(),
+        b.points
+            .iter()
+            .map(|p| format!("{:.3}", p.soc_start))
+            .collect::<Vec<_>>()
+            .join("/"),
+        1e3 * b.fit_rms_kg,
+        100.0 * b.nearest_net_energy_fraction,
+        1e3 * b.correction_kg
+    )
 }
 
 fn print_audit(s: &Summary) {
@@ -103,14 +144,6 @@ fn spec(
     }
 }
 
-/// FUDS as the controller FMU in `dir` ships it.
-pub fn fuds(dir: &Path) -> Result<fmu_controller::DriveCycle> {
-    let resources = tempfile::tempdir()?;
-    master::in_process::unpack_resources(&dir.join("controller.fmu"), resources.path())
-        .map_err(anyhow::Error::msg)?;
-    fmu_controller::DriveCycle::load("udds", resources.path()).map_err(anyhow::Error::msg)
-}
-
 /// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
 /// resources), optionally writing the policy and the planned trajectory (CSV); returns the
 /// summary.
@@ -123,7 +156,7 @@ pub fn dp(
     trajectory: Option<&Path>,
 ) -> Result<master::optimal::DpStudy> {
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = fuds(dir)?;
+    let cycle = master::comparison::fuds(dir)?;
     let (result, planned) =
         master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
             .map_err(anyhow::Error::msg)?;
@@ -168,75 +201,220 @@ pub fn accel(dir: &Path, step: f64) -> Result<()> {
     Ok(())
 }
 
-pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
+/// Table 1: the public-data model, the model calibrated on the conventional truck alone (the
+/// hybrids' columns then predictions, not fits), and the paper; then the public model's details.
+pub fn table1(
+    dir: &Path,
+    step: f64,
+    out: &Path,
+    strict: bool,
+    calibrated: &ParamFile,
+) -> Result<()> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let conv = truck::run(&spec(
-        dir,
-        Truck::Conventional,
-        Strategy::Conventional,
-        "udds",
-        step,
-        Some(out.join("fuds_conventional.csv")),
+    let spec =
+        |overrides: Vec<String>, out: Option<std::path::PathBuf>, study: bool| ComparisonSpec {
+            fmu_dir: dir.to_owned(),
+            step,
+            overrides,
+            out,
+            progress: true,
+            study,
+        };
+    let public = compare(&spec(Vec::new(), Some(out.to_owned()), true))?;
+    let fitted = compare(&spec(
+        calibrated.overrides(),
+        Some(out.join("calibrated")),
+        false,
     ))?;
-    let rb_spec = spec(
-        dir,
-        Truck::Hybrid,
-        Strategy::RuleBased,
-        "udds",
-        step,
-        Some(out.join("fuds_rule_based.csv")),
-    );
-    let (rb_first, rb, runs) = truck::charge_sustaining(&rb_spec, CS_TOLERANCE, 8)?;
-    let policy = out.join("dp_policy.bin");
-    let dp_prediction = dp(
-        dir,
-        0.6,
-        1001,
-        41,
-        Some(&policy),
-        Some(&out.join("dp_plan.csv")),
-    )?;
-    let mut dp_spec = spec(
-        dir,
-        Truck::Hybrid,
-        Strategy::Dp,
-        "udds",
-        step,
-        Some(out.join("fuds_dp.csv")),
-    );
-    dp_spec.overrides = vec![format!("controller.dp_policy_file={}", policy.display())];
-    let dpr = truck::run(&dp_spec)?;
-    let gain = |s: &Summary| 100.0 * (s.mpg / conv.mpg - 1.0);
-    let sustained = |s: &Summary| {
-        if (s.soc_end - s.soc_start).abs() < CS_TOLERANCE {
-            "yes"
-        } else {
-            "no"
-        }
-    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for stage in &public.planned {
+        w.serialize(stage)?;
+    }
+    write_atomically(&out.join("dp_plan.csv"), &w.into_inner()?)?;
 
-    println!("Table 1 — FUDS fuel economy (paper values in brackets)");
+    print_three_columns(&public, &fitted, calibrated);
+    println!();
+    print_details(&public);
+
+    let reported = |c: &Comparison| {
+        serde_json::json!({
+            "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
+            "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
+            "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
+            "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp)}})
+    };
+    let json = serde_json::json!({
+        "paper": {"conventional": {"mpg": PAPER_CONVENTIONAL.0, "gal": PAPER_CONVENTIONAL.1},
+                  "rule_based": {"mpg": PAPER_RULE_BASED.0, "gal": PAPER_RULE_BASED.1},
+                  "dp": {"mpg": PAPER_DP.0, "gal": PAPER_DP.1},
+                  "gain_percent": {"rule_based": PAPER_GAINS.0, "dp": PAPER_GAINS.1}},
+        "reported": reported(&public),
+        "calibrated": {"parameters": calibrated, "reported": reported(&fitted), "runs": &fitted},
+        "conventional": public.conventional,
+        "rule_based": public.rule_based,
+        "gain_percent": public.gain(&public.rule_based),
+        "dp": public.dp,
+        "dp_prediction": public.dp_plan,
+        "dp_gain_percent": public.gain(&public.dp),
+    });
+    let path = out.join("table1.json");
+    write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    println!("summary: {}", path.display());
+    let figures = crate::figures::report(dir, out, step)?;
+    println!(
+        "report: {} ({} figures in {})",
+        out.join("report.md").display(),
+        figures.len(),
+        out.join("figures").display()
+    );
+    let label = |c: &'static str, kind: &str| format!("{kind} {c}");
+    let labels: Vec<(String, &Summary)> = public
+        .results()
+        .into_iter()
+        .map(|(l, s)| (label(l, "public"), s))
+        .chain(
+            fitted
+                .results()
+                .into_iter()
+                .map(|(l, s)| (label(l, "calibrated"), s)),
+        )
+        .collect();
+    Ok(checks::verdict(
+        strict,
+        labels.iter().map(|(l, s)| (l.as_str(), *s)),
+    )?)
+}
+
+/// The paper's hybrid gains over the conventional truck [%]: (rule-based, DP).
+const PAPER_GAINS: (f64, f64) = (21.8, 33.3);
+
+/// Table 1 in three columns: public data, calibrated on the conventional truck, the paper.
+fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &ParamFile) {
+    println!("Table 1 — FUDS fuel economy; hybrids charge-balanced per SAE J2711");
+    let row = |label: &str, a: String, b: String, c: String| {
+        println!("{label:<30} {a:>16} {b:>16} {c:>10}")
+    };
+    row(
+        "",
+        "public data".into(),
+        "calibrated (*)".into(),
+        "paper".into(),
+    );
+    let mpg = |s: &Summary| format!("{:.2}", s.reported_mpg());
+    let checked = |s: &Summary| if s.trusted { "" } else { " (!)" };
+    for (label, p, f, paper) in [
+        (
+            "conventional MPG",
+            &public.conventional,
+            &fitted.conventional,
+            PAPER_CONVENTIONAL.0,
+        ),
+        (
+            "rule-based MPG",
+            &public.rule_based,
+            &fitted.rule_based,
+            PAPER_RULE_BASED.0,
+        ),
+        ("DP MPG", &public.dp, &fitted.dp, PAPER_DP.0),
+    ] {
+        row(
+            label,
+            format!("{}{}", mpg(p), checked(p)),
+            format!("{}{}", mpg(f), checked(f)),
+            format!("{paper:.2}"),
+        );
+    }
+    let gain = |c: &Comparison, s: &Summary| format!("{:+.1} %", c.gain(s));
+    row(
+        "rule-based gain",
+        gain(public, &public.rule_based),
+        gain(fitted, &fitted.rule_based),
+        format!("{:+.1} %", PAPER_GAINS.0),
+    );
+    row(
+        "DP gain",
+        gain(public, &public.dp),
+        gain(fitted, &fitted.dp),
+        format!("{:+.1} %", PAPER_GAINS.1),
+    );
+    println!(
+        "(*) calibrated on the conventional truck alone ({}): its hybrid columns are predictions, not fits.",
+        calibrated.overrides().join(", ")
+    );
+    if public
+        .results()
+        .iter()
+        .chain(fitted.results().iter())
+        .any(|(_, s)| !s.trusted)
+    {
+        println!("(!) failed its own checks: see the warnings");
+    }
+}
+
+/// The public model's runs in detail.
+fn print_details(c: &Comparison) {
+    let (conv, rb, dpr) = (&c.conventional, &c.rule_based, &c.dp);
+    println!("Public-data model in detail (paper values in brackets)");
     let row = |label: &str, c: String, r: String, d: String| {
-        println!("{label:<34} {c:>18} {r:>20} {d:>20}")
+        println!("{label:<38} {c:>18} {r:>20} {d:>20}")
     };
     row("", "conventional".into(), "rule-based".into(), "DP".into());
     row(
         "MPG",
         format!("{:.2} [{:.2}]", conv.mpg, PAPER_CONVENTIONAL.0),
-        format!("{:.2} [{:.2}]", rb.mpg, PAPER_RULE_BASED.0),
-        format!("{:.2} [{:.2}]", dpr.mpg, PAPER_DP.0),
+        format!("{:.2} [{:.2}]", rb.reported_mpg(), PAPER_RULE_BASED.0),
+        format!("{:.2} [{:.2}]", dpr.reported_mpg(), PAPER_DP.0),
     );
+    fn balance(s: &Summary) -> &ChargeBalance {
+        s.charge_balance.as_ref().expect("a hybrid is balanced")
+    }
     row(
         "fuel [gal]",
         format!("{:.4} [{:.4}]", conv.fuel_gal, PAPER_CONVENTIONAL.1),
-        format!("{:.4} [{:.4}]", rb.fuel_gal, PAPER_RULE_BASED.1),
-        format!("{:.4} [{:.4}]", dpr.fuel_gal, PAPER_DP.1),
+        format!("{:.4} [{:.4}]", balance(rb).fuel_gal, PAPER_RULE_BASED.1),
+        format!("{:.4} [{:.4}]", balance(dpr).fuel_gal, PAPER_DP.1),
     );
     row(
         "gain over conventional [%]",
         "—".into(),
-        format!("{:+.1} [+21.8]", gain(&rb)),
-        format!("{:+.1} [+33.3]", gain(&dpr)),
+        format!("{:+.1} [{:+.1}]", c.gain(rb), PAPER_GAINS.0),
+        format!("{:+.1} [{:+.1}]", c.gain(dpr), PAPER_GAINS.1),
+    );
+    let raw = |s: &Summary| {
+        format!(
+            "{:.2} ({:+.2} %)",
+            s.mpg,
+            100.0 * balance(s).raw_net_energy_fraction
+        )
+    };
+    row(
+        "raw run from SOC 0.6: MPG (NEC/fuel)",
+        "—".into(),
+        raw(rb),
+        raw(dpr),
+    );
+    let fit = |s: &Summary| {
+        let b = balance(s);
+        let method = match b.method {
+            BalanceMethod::Regression => "regression",
+            BalanceMethod::Extrapolated => "EXTRAPOLATED",
+        };
+        format!("{method}, {} runs", b.points.len())
+    };
+    row("charge balance", "—".into(), fit(rb), fit(dpr));
+    let residual = |s: &Summary| {
+        let b = balance(s);
+        format!(
+            "{:.2} g; {:+.2} %",
+            1e3 * b.fit_rms_kg,
+            100.0 * b.nearest_net_energy_fraction
+        )
+    };
+    row(
+        "fit RMS; nearest run's NEC/fuel",
+        "—".into(),
+        residual(rb),
+        residual(dpr),
     );
     row(
         "miles driven / in the trace",
@@ -250,87 +428,52 @@ pub fn table1(dir: &Path, step: f64, out: &Path) -> Result<()> {
             s.max_speed_error_mph, s.rms_speed_error_mph
         )
     };
-    row(
-        "max / RMS speed error [mph]",
-        err(&conv),
-        err(&rb),
-        err(&dpr),
-    );
-    let soc = |s: &Summary| format!("{:.4} -> {:.4}", s.soc_start, s.soc_end);
-    row("SOC start -> end", "—".into(), soc(&rb), soc(&dpr));
-    row(
-        "charge sustaining (|dSOC| < 0.001)",
-        "—".into(),
-        format!("{} ({runs} runs)", sustained(&rb)),
-        sustained(&dpr).into(),
-    );
-    row(
-        "first run from SOC 0.6: MPG",
-        "—".into(),
-        format!("{:.2} (end {:.4})", rb_first.mpg, rb_first.soc_end),
-        "".into(),
-    );
-    let study = &dp_prediction;
-    row(
-        "simplified model, from 0.6 [MPG]",
-        "".into(),
-        "".into(),
-        format!("{:.2} (end {:.4})", study.dp.mpg, study.dp.soc_end),
-    );
-    row(
-        "simplified model, at the rules' SOC",
-        "".into(),
-        format!(
-            "{:.2} ({:.4} -> {:.4})",
-            study.rules.mpg, study.rules.soc_start, study.rules.soc_end
-        ),
-        format!(
-            "{:.2} (end {:.4})",
-            study.dp_at_rules_soc.mpg, study.dp_at_rules_soc.soc_end
-        ),
-    );
+    row("max / RMS speed error [mph]", err(conv), err(rb), err(dpr));
+    if let DpPlan::Study(study) = &c.dp_plan {
+        row(
+            "simplified model, from 0.6 [MPG]",
+            "".into(),
+            "".into(),
+            format!("{:.2} (end {:.4})", study.dp.mpg, study.dp.soc_end),
+        );
+        row(
+            "simplified model, at the rules' SOC",
+            "".into(),
+            format!(
+                "{:.2} ({:.4} -> {:.4})",
+                study.rules.mpg, study.rules.soc_start, study.rules.soc_end
+            ),
+            format!(
+                "{:.2} (end {:.4})",
+                study.dp_at_rules_soc.mpg, study.dp_at_rules_soc.soc_end
+            ),
+        );
+    }
     let audit = |s: &Summary| format!("{:.3}", 100.0 * s.audit.residual_fraction);
     row(
         "energy audit residual [% fuel]",
-        audit(&conv),
-        audit(&rb),
-        audit(&dpr),
+        audit(conv),
+        audit(rb),
+        audit(dpr),
+    );
+    let trusted = |s: &Summary| if s.trusted { "yes" } else { "NO" }.to_string();
+    row(
+        "passes its own checks",
+        trusted(conv),
+        trusted(rb),
+        trusted(dpr),
     );
     row(
         "wall time [s]",
         format!("{:.2}", conv.wall_seconds),
         format!("{:.2} per run", rb.wall_seconds),
         format!(
-            "{:.2} + DP {:.2}",
-            dpr.wall_seconds, dp_prediction.dp.solve_seconds
+            "{:.2} per run + DP {:.2}",
+            dpr.wall_seconds,
+            c.dp_plan.plan().solve_seconds
         ),
     );
-    println!("DP: solved on the simplified model (1001 SOC points x 4 gears x 41 torque levels), replayed in closed loop through the six FMUs.");
-
-    let json = serde_json::json!({
-        "paper": {"conventional": {"mpg": PAPER_CONVENTIONAL.0, "gal": PAPER_CONVENTIONAL.1},
-                  "rule_based": {"mpg": PAPER_RULE_BASED.0, "gal": PAPER_RULE_BASED.1},
-                  "dp": {"mpg": PAPER_DP.0, "gal": PAPER_DP.1}},
-        "conventional": conv,
-        "rule_based": rb,
-        "rule_based_first_run": rb_first,
-        "charge_sustaining_runs": runs,
-        "gain_percent": gain(&rb),
-        "dp": dpr,
-        "dp_prediction": dp_prediction,
-        "dp_gain_percent": gain(&dpr),
-    });
-    let path = out.join("table1.json");
-    write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;
-    println!("summary: {}", path.display());
-    let figures = crate::figures::report(dir, out, step)?;
-    println!(
-        "report: {} ({} figures in {})",
-        out.join("report.md").display(),
-        figures.len(),
-        out.join("figures").display()
-    );
-    Ok(())
+    println!("DP: solved on the simplified model (1001 SOC points x 4 gears x 41 torque levels) built from the FMUs' own models, replayed in closed loop through the six FMUs.");
 }
 
 pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
@@ -363,4 +506,44 @@ pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
         previous = Some(s.fuel_kg);
     }
     Ok(())
+}
+
+/// The sensitivity study's five largest swings of each Table 1 figure.
+pub fn print_sensitivity(study: &crate::sensitivity::Study) {
+    let b = study.base;
+    println!(
+        "base: conventional {:.2} MPG, rule-based {:.2} ({:+.1} %), DP {:.2} ({:+.1} %)",
+        b.conventional_mpg, b.rule_based_mpg, b.rule_based_gain, b.dp_mpg, b.dp_gain
+    );
+    for (k, (figure, _)) in b.figures().iter().enumerate() {
+        let mut swings: Vec<&crate::sensitivity::Swing> = study.swings.iter().collect();
+        swings.sort_by(|x, y| y.swing(k).total_cmp(&x.swing(k)));
+        println!("{figure}: largest swings");
+        for s in swings.iter().take(5) {
+            println!(
+                "  {:<38} {:.2} -> {:.2}  (swing {:.2})",
+                s.name,
+                s.low.figures()[k].1,
+                s.high.figures()[k].1,
+                s.swing(k)
+            );
+        }
+    }
+}
+
+/// What a calibration fitted and how close it came.
+pub fn print_calibration(c: &crate::calibrate::Calibration) {
+    println!("calibration ({}, {} runs)", c.method, c.evaluations.len());
+    for (name, value) in &c.fitted {
+        println!("  {name} = {value:.6}");
+    }
+    for t in &c.targets {
+        println!(
+            "  {}: {:.4} (target {}, {:+.3} %)",
+            t.name,
+            c.achieved[&t.name],
+            t.value,
+            100.0 * c.relative_errors[&t.name]
+        );
+    }
 }

@@ -4,6 +4,7 @@
 //! cylinders (5.475 L), hybrid ratios, the 49 kW motor and the lead-acid pack. Both share the
 //! vehicle, the driver and the shift schedule (paper).
 
+use crate::charge_balance::ChargeBalance;
 use cosim::simulate::{Probe, Recorder, RunError, Simulation};
 use cosim::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
 use cosim::system::System;
@@ -59,11 +60,32 @@ pub const FUEL_LHV: f64 = 43.0e6;
 const LITRES_PER_GALLON: f64 = 3.785_411_784;
 const METRES_PER_MILE: f64 = 1609.344;
 
+/// US gallons of `fuel_kg` of diesel.
+pub fn gallons(fuel_kg: f64) -> f64 {
+    fuel_kg / FUEL_DENSITY / LITRES_PER_GALLON
+}
+
 /// Miles per US gallon of `fuel_kg` of diesel over `distance` [m].
 pub fn mpg(distance: f64, fuel_kg: f64) -> f64 {
-    distance / METRES_PER_MILE / (fuel_kg / FUEL_DENSITY / LITRES_PER_GALLON)
+    distance / METRES_PER_MILE / gallons(fuel_kg)
 }
+
 const MPH: f64 = 0.44704;
+
+/// The overrides of `overrides` that name a component `truck` has: a parameter set meant for
+/// both trucks (a calibration, a sensitivity point) leaves the conventional truck's missing
+/// motor and battery alone.
+pub fn applicable(overrides: &[String], truck: Truck) -> Vec<String> {
+    let ssd = system(truck, truck.paper_strategy(), "udds", 0.6);
+    overrides
+        .iter()
+        .filter(|o| {
+            let component = o.split_once('.').map_or(o.as_str(), |(c, _)| c);
+            ssd.components.iter().any(|c| c.name == component)
+        })
+        .cloned()
+        .collect()
+}
 
 /// The truck as an SSD whose FMU sources are `<name>.fmu` in the FMU folder.
 pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -> Ssd {
@@ -254,6 +276,27 @@ pub struct Summary {
     pub launch_time: Option<f64>,
     /// How the engine and the driveline were used.
     pub operation: Operation,
+    /// Net energy change of the battery pack [J], positive when it ends fuller (0 without one).
+    pub net_battery_energy: f64,
+    /// The J2711 charge-balanced result (hybrids, unless a raw run was asked for).
+    pub charge_balance: Option<ChargeBalance>,
+    /// Whether the run passed its own checks (see [`crate::checks`]); `warnings` says why not.
+    pub trusted: bool,
+    pub warnings: Vec<String>,
+}
+
+impl Summary {
+    /// The figure to report: charge-balanced where there is a balance, else the raw run's.
+    pub fn reported_mpg(&self) -> f64 {
+        self.charge_balance.as_ref().map_or(self.mpg, |b| b.mpg)
+    }
+
+    /// The fuel to report [kg], like [`Self::reported_mpg`].
+    pub fn reported_fuel_kg(&self) -> f64 {
+        self.charge_balance
+            .as_ref()
+            .map_or(self.fuel_kg, |b| b.fuel_kg)
+    }
 }
 
 /// Where the engine ran and what the converter and the shifts cost over a run.
@@ -644,7 +687,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     }
     let end = p.stored(&sim);
     let fuel_kg = sim.value(p.fuel_used);
-    let fuel_gal = fuel_kg / FUEL_DENSITY / LITRES_PER_GALLON;
+    let fuel_gal = gallons(fuel_kg);
     let miles = sim.value(p.distance) / METRES_PER_MILE;
     let i = &integral;
     let mut audit = Audit {
@@ -711,45 +754,14 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             converter_loss_energy: integral.converter_loss,
             shift_seconds: sim.value(p.shift_time),
         },
+        net_battery_energy: -audit.battery_energy_out,
         audit,
         launch_time,
-    })
-}
-
-/// A charge-sustaining run: the start SOC is found by a safeguarded secant on
-/// `f(SOC₀) = SOC_end − SOC₀` until `|f| < tolerance`, within `max_runs` runs. Returns the run
-/// from `spec.soc_initial` (the raw figure), the charge-sustaining run, and the runs made.
-pub fn charge_sustaining(
-    spec: &RunSpec,
-    tolerance: f64,
-    max_runs: usize,
-) -> Result<(Summary, Summary, usize), RunError> {
-    let mut s = spec.clone();
-    let first = run(&s)?;
-    let swing = |r: &Summary| r.soc_end - r.soc_start;
-    let (mut a, mut fa) = (first.soc_start, swing(&first));
-    let mut best = first.clone();
-    let mut runs = 1;
-    // Second point: where the first run ended (a fixed-point step).
-    let mut b = first.soc_end;
-    while swing(&best).abs() >= tolerance && runs < max_runs {
-        s.soc_initial = b.clamp(0.35, 0.85);
-        let r = run(&s)?;
-        runs += 1;
-        let fb = swing(&r);
-        if fb.abs() < swing(&best).abs() {
-            best = r;
-        }
-        let next = if (fb - fa).abs() > 1e-12 {
-            b - fb * (b - a) / (fb - fa)
-        } else {
-            b + fb
-        };
-        // Safeguard: never move more than 0.05 SOC in one iteration.
-        let next = b + (next - b).clamp(-0.05, 0.05);
-        (a, fa, b) = (b, fb, next);
+        charge_balance: None,
+        trusted: true,
+        warnings: Vec::new(),
     }
-    Ok((first, best, runs))
+    .checked())
 }
 
 /// A progress bar that appears only for runs longer than a second.

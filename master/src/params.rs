@@ -1,0 +1,88 @@
+//! Parameter files: a named set of `component.parameter` values that `fuds`, `table1`, `batch`,
+//! `sensitivity` and `calibrate` take with `--params FILE`, and that `calibrate` writes.
+//!
+//! ```json
+//! { "description": "calibrated on the conventional truck over FUDS",
+//!   "parameters": { "engine.fuel_map_scale": 0.87 } }
+//! ```
+//!
+//! Anything else in the file (a calibration's targets and residuals) is kept for the reader and
+//! ignored here.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A parameter set.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct ParamFile {
+    /// What the set is and where it came from.
+    #[serde(default)]
+    pub description: String,
+    /// `component.parameter` → value (a number, a boolean or a string).
+    pub parameters: BTreeMap<String, serde_json::Value>,
+}
+
+impl ParamFile {
+    /// Reads a parameter file, naming it in any error.
+    pub fn read(path: &Path) -> Result<ParamFile, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("parameter file {}: {e}", path.display()))?;
+        let file: ParamFile = serde_json::from_str(&text).map_err(|e| {
+            format!(
+                "parameter file {}: {e} (expected {{\"parameters\": {{\"component.parameter\": value}}}})",
+                path.display()
+            )
+        })?;
+        if let Some(bad) = file.parameters.keys().find(|k| !k.contains('.')) {
+            return Err(format!(
+                "parameter file {}: \"{bad}\" is not component.parameter",
+                path.display()
+            ));
+        }
+        Ok(file)
+    }
+
+    /// The set as `component.parameter=value` overrides, as `--set` takes them.
+    pub fn overrides(&self) -> Vec<String> {
+        self.parameters
+            .iter()
+            .map(|(k, v)| match v {
+                serde_json::Value::String(s) => format!("{k}={s}"),
+                other => format!("{k}={other}"),
+            })
+            .collect()
+    }
+}
+
+/// The overrides of an optional parameter file followed by `sets` (which win).
+pub fn overrides(file: Option<&Path>, sets: &[String]) -> Result<Vec<String>, String> {
+    let mut all = match file {
+        Some(p) => ParamFile::read(p)?.overrides(),
+        None => Vec::new(),
+    };
+    all.extend(sets.iter().cloned());
+    Ok(all)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_file_becomes_overrides_in_name_order() {
+        let f: ParamFile = serde_json::from_str(
+            r#"{"parameters": {"vehicle.rolling_resistance": 0.0095, "controller.cycle": "udds",
+                "engine.cylinders": 6}, "fit": {"ignored": true}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            f.overrides(),
+            [
+                "controller.cycle=udds",
+                "engine.cylinders=6",
+                "vehicle.rolling_resistance=0.0095"
+            ]
+        );
+    }
+}
