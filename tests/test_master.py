@@ -313,3 +313,30 @@ def test_sensitivity_of_two_parameters_moves_every_truck_the_way_physics_says(tm
     assert "`vehicle.rolling_resistance`" in report and "tornado.png" in report
     bad = subprocess.run([str(HEVESIM), "sensitivity", "--only", "vehicle.rolling_resistence", "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
     assert bad.returncode == 1 and 'did you mean "vehicle.rolling_resistance"' in bad.stderr, bad.stderr
+
+
+def test_an_fmu_that_ends_the_simulation_ends_the_run_normally_with_its_last_row(tmp_path):
+    """The controller with end_at_cycle_end returns fmi2Discard with fmi2Terminated once its
+    10 s cycle is over; the master stops there, keeps the row, terminates every FMU, exits 0."""
+    cycle = tmp_path / "short.csv"
+    cycle.write_text("time_s,speed_m_s\n0,0\n5,3\n10,0\n")
+    ssp = tmp_path / "c.ssp"
+    hevesim("pack-ssp", "--truck", "conventional", "--cycle", cycle, ssp, "--fmu-dir", FMU_DIR)
+    folder = tmp_path / "c"
+    with zipfile.ZipFile(ssp) as z:
+        z.extractall(folder)
+    ssd = folder / "SystemStructure.ssd"
+    text = ssd.read_text()
+    marker = '<ssv:Parameter name="ratio_set"><ssv:Integer value="1"/></ssv:Parameter>'
+    assert text.count(marker) >= 1
+    ssd.write_text(text.replace(marker, marker + '<ssv:Parameter name="end_at_cycle_end"><ssv:Boolean value="true"/></ssv:Parameter>', 1))
+    csv = tmp_path / "end.csv"
+    out = hevesim("run", ssd, "--stop", 20, "--step", 0.01, "--interval", 0.33, "--output", csv)
+    assert "controller ended the simulation at t = 10 s (fmi2Terminated), before the stop time 20 s" in out, out
+    times = np.genfromtxt(csv, delimiter=",", names=True)["time"]
+    assert times[-1] == 10.0 and times[-2] == pytest.approx(9.9), times[-3:]
+    assert len(times) == len(set(times)), "no row twice"
+    # Without the parameter the same system runs to the stop time.
+    ssd.write_text(text)
+    out = hevesim("run", ssd, "--stop", 12, "--step", 0.01, "--output", csv)
+    assert "ended the simulation" not in out and "1200 steps to t = 12 s" in out, out

@@ -890,6 +890,12 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
                 Err(StepError::Error(why)) => {
                     inst.fail(&format!("fmi2DoStep at t={t}, h={h}: {why}"))
                 }
+                Err(StepError::Terminate(why)) => {
+                    inst.clock.terminated = true;
+                    inst.discard(&format!(
+                        "fmi2DoStep at t={t}: the simulation ends here (fmi2Terminated): {why}"
+                    ))
+                }
             }
         })
     }
@@ -955,7 +961,7 @@ pub unsafe extern "C" fn get_boolean_status<M: FmuModel>(
             if kind != TERMINATED || value.is_null() {
                 return inst.fail(&format!("fmi2GetBooleanStatus: only fmi2Terminated (3) with a non-NULL value is available, got kind {kind}"));
             }
-            *value = FALSE;
+            *value = if inst.clock.terminated { TRUE } else { FALSE };
             OK
         })
     }

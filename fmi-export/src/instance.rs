@@ -138,6 +138,9 @@ pub struct Clock {
     pub start_time: f64,
     pub stop_time: Option<f64>,
     pub last_successful_time: f64,
+    /// The model has ended the simulation (what fmi2Terminated reports).
+    #[serde(default)]
+    pub terminated: bool,
 }
 
 impl Default for Clock {
@@ -147,6 +150,7 @@ impl Default for Clock {
             start_time: 0.0,
             stop_time: None,
             last_successful_time: 0.0,
+            terminated: false,
         }
     }
 }

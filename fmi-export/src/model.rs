@@ -29,6 +29,9 @@ pub enum StepError {
     Discard(String),
     /// The model cannot continue.
     Error(String),
+    /// The model's scenario is over and it ends the simulation here: fmi2Discard, with
+    /// fmi2GetBooleanStatus(fmi2Terminated) = true, at the step's start (FMI 2.0 §4.2.3).
+    Terminate(String),
 }
 
 /// A simulation model exported as an FMI 2.0 Co-Simulation FMU.

@@ -24,6 +24,7 @@ pub struct ControllerFmu {
     driver_mode: i32,
     ratio_set: i32,
     cycle: String,
+    end_at_cycle_end: bool,
     dp_policy_file: String,
     m: Measurements,
     controller: Option<Controller>,
@@ -121,6 +122,9 @@ impl FmuModel for ControllerFmu {
             d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
                 .parameter("udds")
                 .rw(|m| &m.cycle, |m, v| m.cycle = v.to_owned()),
+            d.boolean("end_at_cycle_end", "End the simulation when the drive cycle ends: a step past its end returns fmi2Discard with fmi2Terminated = true, so a master stops there")
+                .parameter(false)
+                .rw(|m| m.end_at_cycle_end, |m, v| m.end_at_cycle_end = v),
             d.string("dp_policy_file", "Policy file written by `hevesim dp --policy`, for strategy dp_policy")
                 .parameter("")
                 .rw(|m| &m.dp_policy_file, |m, v| m.dp_policy_file = v.to_owned()),
@@ -185,6 +189,7 @@ impl FmuModel for ControllerFmu {
             driver_mode: 1,
             ratio_set: 1,
             cycle: String::new(),
+            end_at_cycle_end: false,
             dp_policy_file: String::new(),
             m: Measurements::default(),
             controller: None,
@@ -240,6 +245,12 @@ impl FmuModel for ControllerFmu {
             .controller
             .as_mut()
             .ok_or_else(|| StepError::Error("not initialized".into()))?;
+        if self.end_at_cycle_end && t + h > self.cycle_duration * (1.0 + 1e-12) {
+            return Err(StepError::Terminate(format!(
+                "the drive cycle ends at {} s",
+                self.cycle_duration
+            )));
+        }
         let before = (
             self.out.split.mode,
             self.out.engine_on,

@@ -278,10 +278,12 @@ impl Motor {
             self.torque = 0.0;
             return lim;
         }
-        let target = request.clamp(lim.min, lim.max);
+        // max-then-min, not clamp: a state restored from corrupted bytes may hold limits
+        // that cross, and a step must then give a number, not a panic.
+        let target = request.max(lim.min).min(lim.max);
         self.torque = target + (self.torque - target) * (-dt / self.params.time_constant).exp();
         let (t_min, t_max) = self.envelope(speed);
-        self.torque = self.torque.clamp(t_min, t_max);
+        self.torque = self.torque.max(t_min).min(t_max);
         lim
     }
 }

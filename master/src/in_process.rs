@@ -2,7 +2,7 @@
 //! driven through their declared variables with no FMI boundary. A system of them steps
 //! exactly as the system of FMUs does, so comparing the two measures what the boundary costs.
 
-use cosim::importer::{FmiError, Unit, Value};
+use cosim::importer::{FmiError, StepEnd, Unit, Value};
 use cosim::ssp::{ComponentDef, Ssd};
 use cosim::system::{System, SystemError};
 use fmi_export::{FmuModel, InProcess, StepError};
@@ -142,17 +142,22 @@ impl<M: FmuModel> Unit for Local<M> {
     }
 
     #[inline]
-    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
+    fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError> {
         self.time = time;
         match self.model.do_step(time, h) {
             Ok(()) => {
                 self.time = time + h;
-                Ok(())
+                Ok(StepEnd::Completed)
             }
+            Err(StepError::Terminate(_)) => Ok(StepEnd::Terminated(time)),
             Err(StepError::Discard(why) | StepError::Error(why)) => {
                 Err(self.fail("fmi2DoStep", why))
             }
         }
+    }
+
+    fn terminate(&mut self) -> Result<(), FmiError> {
+        Ok(())
     }
 }
 

@@ -546,11 +546,17 @@ fn run_system(
     };
     let mut sim = Simulation::new(file.build(logging)?, start, step)?;
     let mut recorder = Recorder::create(output, &mut sim, &vars)?;
-    let steps = cosim::run::run(&mut sim, stop, interval, &mut recorder)?;
+    let finished = cosim::run::run(&mut sim, stop, interval, &mut recorder)?;
+    if let Some(component) = &finished.ended_by {
+        println!(
+            "{component} ended the simulation at t = {} s (fmi2Terminated), before the stop time {stop} s",
+            finished.time
+        );
+    }
     println!(
         "{} steps to t = {} s; results in {}",
-        steps,
-        sim.time,
+        finished.steps,
+        finished.time,
         output.display()
     );
     Ok(())

@@ -5,7 +5,7 @@
 //! vehicle, the driver and the shift schedule (paper).
 
 use crate::charge_balance::ChargeBalance;
-use cosim::simulate::{Probe, Recorder, RunError, Simulation};
+use cosim::simulate::{Probe, Progress, Recorder, RunError, Simulation};
 use cosim::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
 use cosim::system::System;
 use serde::{Deserialize, Serialize};
@@ -614,7 +614,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         .output
         .as_ref()
         .map_or(1, |(_, i)| ((i / spec.step).round() as usize).max(1));
-    let mut bar = Progress::new(
+    let mut bar = RunBar::new(
         spec.progress,
         steps as u64,
         &format!("{:?} {:?} {}", spec.truck, spec.strategy, spec.cycle),
@@ -635,7 +635,13 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     }
     let launch = fmu_controller::Launch::builtin(&spec.cycle);
     for k in 1..=steps {
-        if let Err(e) = sim.advance() {
+        let stepped = sim.advance().and_then(|progress| match progress {
+            Progress::Stepped => Ok(()),
+            Progress::Ended { component, time } => Err(RunError::Invalid(format!(
+                "{component} ended the simulation at t = {time} s, before the cycle's end"
+            ))),
+        });
+        if let Err(e) = stepped {
             return Err(match recorder.as_mut() {
                 Some(r) => r.stopped(sim.time, e),
                 None => e,
@@ -765,7 +771,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
 }
 
 /// A progress bar that appears only for runs longer than a second.
-struct Progress {
+struct RunBar {
     bar: Option<indicatif::ProgressBar>,
     started: Instant,
     total: u64,
@@ -773,9 +779,9 @@ struct Progress {
     enabled: bool,
 }
 
-impl Progress {
-    fn new(enabled: bool, total: u64, label: &str) -> Progress {
-        Progress {
+impl RunBar {
+    fn new(enabled: bool, total: u64, label: &str) -> RunBar {
+        RunBar {
             bar: None,
             started: Instant::now(),
             total,

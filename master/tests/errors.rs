@@ -291,7 +291,7 @@ fn a_failing_run_keeps_its_rows() {
 
 #[test]
 fn an_output_fanned_out_to_several_inputs_steps_without_probes() {
-    use cosim::simulate::Simulation;
+    use cosim::simulate::{Progress, Simulation};
     // One battery output drives two motor inputs: the motor sets more values than any
     // component gets, and no probe is made, so only the wiring sizes the exchange buffers.
     let system = ssd(
@@ -315,7 +315,7 @@ fn an_output_fanned_out_to_several_inputs_steps_without_probes() {
         Simulation::new(System::build(&system, &fmu_dir(), false).unwrap(), 0.0, 0.1).unwrap();
     sim.initialize(None).unwrap();
     for _ in 0..10 {
-        sim.advance().unwrap();
+        assert_eq!(sim.advance().unwrap(), Progress::Stepped);
     }
     assert!((sim.time - 1.0).abs() < 1e-9);
 }

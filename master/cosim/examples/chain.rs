@@ -100,9 +100,11 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|name| sim.probe(name))
         .collect::<Result<Vec<_>, _>>()?;
-    let steps = cosim::run::run(&mut sim, args.stop, args.step, &mut recorder)?;
-
-    println!("{steps} steps to t = {} s", sim.time);
+    let finished = cosim::run::run(&mut sim, args.stop, args.step, &mut recorder)?;
+    if let Some(component) = &finished.ended_by {
+        println!("{component} ended the simulation (fmi2Terminated)");
+    }
+    println!("{} steps to t = {} s", finished.steps, finished.time);
     for (name, probe) in args.record.iter().zip(probes) {
         println!("{name} = {}", sim.value(probe));
     }

@@ -1,6 +1,6 @@
 //! A whole run of a system file: open it, build it, step it to its stop time, record.
 
-use crate::simulate::{Recorder, RunError, Simulation};
+use crate::simulate::{Progress, Recorder, RunError, Simulation};
 use crate::ssp::{unpack_ssp, Ssd, SspError, UnpackedSsp};
 use crate::system::{System, SystemError};
 use std::path::{Path, PathBuf};
@@ -51,17 +51,30 @@ impl SystemFile {
     }
 }
 
+/// How a whole run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finished {
+    /// Communication steps taken (a shorter last one included).
+    pub steps: usize,
+    /// The time the run ended at [s].
+    pub time: f64,
+    /// The component that ended the simulation before the stop time, if one did.
+    pub ended_by: Option<String>,
+}
+
 /// Initializes `sim`, steps it to `stop`, and records a row at the start, every `interval`
-/// seconds and at the end. When `stop` is not a whole number of steps away, the last step is
-/// shorter and lands on `stop` exactly; that needs every component to handle a variable
-/// communication step, which is checked before anything runs. Returns the number of steps
-/// taken; a failed step flushes the rows so far and names the results file in its error.
+/// seconds and at the end, then terminates every component. When `stop` is not a whole number
+/// of steps away, the last step is shorter and lands on `stop` exactly; that needs every
+/// component to handle a variable communication step, which is checked before anything runs.
+/// A component may end the run earlier (fmi2Terminated): the run then ends normally at its
+/// time, with a last row there. A failed step flushes the rows so far and names the results
+/// file in its error.
 pub fn run(
     sim: &mut Simulation,
     stop: f64,
     interval: f64,
     recorder: &mut Recorder,
-) -> Result<usize, RunError> {
+) -> Result<Finished, RunError> {
     let span = stop - sim.time;
     if !(span.is_finite() && span >= 0.0) {
         return Err(RunError::Invalid(format!(
@@ -85,23 +98,40 @@ pub fn run(
             )));
         }
     }
+    let total = full + usize::from(short);
     sim.initialize(Some(stop))?;
     recorder.record(sim)?;
     let every = ((interval / sim.step).round() as usize).max(1);
-    for k in 1..=full {
-        if let Err(e) = sim.advance() {
-            return Err(recorder.stopped(sim.time, e));
+    let mut steps = 0;
+    let mut ended_by = None;
+    while steps < total {
+        let progress = if steps < full {
+            sim.advance()
+        } else {
+            sim.advance_to(stop)
+        };
+        match progress {
+            Err(e) => return Err(recorder.stopped(sim.time, e)),
+            Ok(Progress::Ended { component, .. }) => {
+                if recorder.last_time() != Some(sim.time) {
+                    recorder.record(sim)?;
+                }
+                ended_by = Some(component);
+                break;
+            }
+            Ok(Progress::Stepped) => {
+                steps += 1;
+                if steps.is_multiple_of(every) || steps == total {
+                    recorder.record(sim)?;
+                }
+            }
         }
-        if k % every == 0 || (k == full && !short) {
-            recorder.record(sim)?;
-        }
-    }
-    if short {
-        if let Err(e) = sim.advance_to(stop) {
-            return Err(recorder.stopped(sim.time, e));
-        }
-        recorder.record(sim)?;
     }
     recorder.flush()?;
-    Ok(full + short as usize)
+    sim.terminate()?;
+    Ok(Finished {
+        steps,
+        time: sim.time,
+        ended_by,
+    })
 }

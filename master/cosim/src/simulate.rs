@@ -6,7 +6,7 @@
 //! order), then they step, then their outputs are read. Value references are resolved once; a
 //! step makes one get and one set call per component and type, with no allocation.
 
-use crate::importer::FmiError;
+use crate::importer::{FmiError, StepEnd};
 use crate::system::{System, SystemError};
 use model_description::ValueKind;
 use std::path::{Path, PathBuf};
@@ -63,6 +63,16 @@ struct Wiring {
     get_real: (Vec<u32>, Vec<usize>),
     get_int: (Vec<u32>, Vec<usize>),
     get_bool: (Vec<u32>, Vec<usize>),
+}
+
+/// What a step of the whole system did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Progress {
+    /// Every component took the step.
+    Stepped,
+    /// `component` ended the simulation (fmi2Discard with fmi2Terminated) at `time` [s]; the
+    /// components after it in the order did not take the step.
+    Ended { component: String, time: f64 },
 }
 
 /// A running co-simulation.
@@ -285,18 +295,20 @@ impl Simulation {
     }
 
     /// One communication step of every component, in order; refused once a stopping signal
-    /// has arrived.
-    pub fn advance(&mut self) -> Result<(), RunError> {
-        self.step_all(self.step)?;
+    /// has arrived. A component may end the simulation instead ([`Progress::Ended`]).
+    pub fn advance(&mut self) -> Result<Progress, RunError> {
+        if let Some(ended) = self.step_all(self.step)? {
+            return Ok(ended);
+        }
         self.count += 1;
         self.time = self.origin + self.count as f64 * self.step;
-        Ok(())
+        Ok(Progress::Stepped)
     }
 
     /// One step that ends exactly at `end`, no longer than a communication step: the last,
     /// shorter step of a run whose stop time is not a multiple of the step. Every component
     /// must declare canHandleVariableCommunicationStepSize (see [`Self::fixed_step_components`]).
-    pub fn advance_to(&mut self, end: f64) -> Result<(), RunError> {
+    pub fn advance_to(&mut self, end: f64) -> Result<Progress, RunError> {
         let h = end - self.time;
         if !(h > 0.0 && h <= self.step * (1.0 + 1e-9)) {
             return Err(RunError::Invalid(format!(
@@ -304,10 +316,20 @@ impl Simulation {
                 self.time, self.step
             )));
         }
-        self.step_all(h)?;
+        if let Some(ended) = self.step_all(h)? {
+            return Ok(ended);
+        }
         self.origin = end;
         self.count = 0;
         self.time = end;
+        Ok(Progress::Stepped)
+    }
+
+    /// Ends every component's run (fmi2Terminate), in stepping order.
+    pub fn terminate(&mut self) -> Result<(), RunError> {
+        for &k in &self.system.order {
+            self.system.components[k].instance.terminate()?;
+        }
         Ok(())
     }
 
@@ -326,7 +348,9 @@ impl Simulation {
             .collect()
     }
 
-    fn step_all(&mut self, h: f64) -> Result<(), RunError> {
+    /// Steps every component by `h`; stops at a component that ends the simulation, whose
+    /// time becomes the simulation's.
+    fn step_all(&mut self, h: f64) -> Result<Option<Progress>, RunError> {
         if let Some(signal) = crate::interrupt::requested() {
             return Err(RunError::Interrupted {
                 signal,
@@ -336,10 +360,17 @@ impl Simulation {
         for i in 0..self.system.order.len() {
             let k = self.system.order[i];
             self.write_inputs(k)?;
-            self.system.components[k].instance.do_step(self.time, h)?;
+            let end = self.system.components[k].instance.do_step(self.time, h)?;
             self.read_outputs(k)?;
+            if let StepEnd::Terminated(time) = end {
+                (self.origin, self.count, self.time) = (time, 0, time);
+                return Ok(Some(Progress::Ended {
+                    component: self.system.components[k].name.clone(),
+                    time,
+                }));
+            }
         }
-        Ok(())
+        Ok(None)
     }
 }
 
@@ -350,6 +381,8 @@ pub struct Recorder {
     probes: Vec<Probe>,
     /// The text of each column (time first), reused from row to row.
     row: Vec<String>,
+    /// The time of the last row written [s].
+    last_time: Option<f64>,
 }
 
 impl Recorder {
@@ -381,6 +414,7 @@ impl Recorder {
             writer,
             probes,
             row: vec![String::new(); names.len() + 1],
+            last_time: None,
         })
     }
 
@@ -388,6 +422,7 @@ impl Recorder {
     pub fn record(&mut self, sim: &Simulation) -> Result<(), RunError> {
         use std::fmt::Write;
         // Each cell's text is rewritten in place: no allocation once the row has been seen.
+        self.last_time = Some(sim.time);
         let (time, values) = self.row.split_first_mut().expect("a time column");
         time.clear();
         let _ = write!(time, "{:.6}", sim.time);
@@ -403,6 +438,11 @@ impl Recorder {
                 path: self.path.clone(),
                 source: e.into(),
             })
+    }
+
+    /// The time of the last row written [s], if any.
+    pub fn last_time(&self) -> Option<f64> {
+        self.last_time
     }
 
     /// Flushes buffered rows to the file.

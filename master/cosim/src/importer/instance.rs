@@ -37,6 +37,15 @@ enum Phase {
     Failed,
 }
 
+/// How a step ended when it did not fail.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StepEnd {
+    /// The step was taken.
+    Completed,
+    /// The FMU ended the simulation (fmi2Discard with fmi2Terminated) at this time [s].
+    Terminated(f64),
+}
+
 /// One instantiation of an [`Fmu`].
 pub struct Instance {
     fmu: Arc<Fmu>,
@@ -178,14 +187,35 @@ impl Instance {
         Ok(())
     }
 
-    /// fmi2DoStep from communication point `time` over `h`.
-    pub fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
+    /// fmi2DoStep from communication point `time` over `h`. An fmi2Discard with
+    /// fmi2Terminated = true is the FMU ending the simulation, at its last successful time.
+    pub fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError> {
         self.require("fmi2DoStep", &[Phase::Stepping])?;
         self.time = time;
         let s = unsafe { (self.fmu.functions.do_step)(self.c, time, h, abi::TRUE) };
+        if s == abi::DISCARD && self.status_terminated() {
+            let f = &self.fmu.functions;
+            let mut last = time;
+            if unsafe { (f.get_real_status)(self.c, abi::LAST_SUCCESSFUL_TIME, &mut last) }
+                != abi::OK
+                || !last.is_finite()
+            {
+                last = time;
+            }
+            self.time = last;
+            return Ok(StepEnd::Terminated(last));
+        }
         self.check("fmi2DoStep", s)?;
         self.time = time + h;
-        Ok(())
+        Ok(StepEnd::Completed)
+    }
+
+    /// Whether the FMU reports fmi2Terminated (false when it cannot say).
+    fn status_terminated(&self) -> bool {
+        let mut value: abi::Boolean = abi::FALSE;
+        let s =
+            unsafe { (self.fmu.functions.get_boolean_status)(self.c, abi::TERMINATED, &mut value) };
+        s == abi::OK && value != abi::FALSE
     }
 
     /// fmi2Terminate.

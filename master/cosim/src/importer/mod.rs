@@ -14,6 +14,6 @@ mod unit;
 
 pub use binary::Functions;
 pub use fmu::{read_description, Fmu, ImportError};
-pub use instance::{FmiError, Instance, Value};
+pub use instance::{FmiError, Instance, StepEnd, Value};
 pub use logger::InstanceLog;
 pub use unit::Unit;

@@ -1,7 +1,7 @@
 //! What the master steps: anything with an FMI 2.0 co-simulation interface and a model
 //! description — an imported FMU's [`Instance`], or a model running in this process.
 
-use super::instance::{FmiError, Instance, Value};
+use super::instance::{FmiError, Instance, StepEnd, Value};
 use model_description::ModelDescription;
 
 /// One steppable component, with the FMI 2.0 co-simulation calls the master makes.
@@ -23,7 +23,9 @@ pub trait Unit: Send {
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError>;
     fn exit_initialization(&mut self) -> Result<(), FmiError>;
     /// One communication step from communication point `time` over `h`.
-    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError>;
+    fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError>;
+    /// Ends the unit's run (fmi2Terminate); the unit can then only be read and freed.
+    fn terminate(&mut self) -> Result<(), FmiError>;
 }
 
 impl Unit for Instance {
@@ -67,7 +69,10 @@ impl Unit for Instance {
         Instance::exit_initialization(self)
     }
     #[inline]
-    fn do_step(&mut self, time: f64, h: f64) -> Result<(), FmiError> {
+    fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError> {
         Instance::do_step(self, time, h)
+    }
+    fn terminate(&mut self) -> Result<(), FmiError> {
+        Instance::terminate(self)
     }
 }
