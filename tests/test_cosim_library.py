@@ -7,7 +7,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import ROOT, build_pythonfmu, pythonfmu_host_env
+from conftest import FMU_DIR, ROOT, build_pythonfmu, pythonfmu_host_env
 
 CHAIN = ROOT / "target" / "release" / "examples" / "chain"
 
@@ -133,3 +133,138 @@ def test_a_shorter_last_step_is_refused_before_the_run_when_an_fmu_cannot_take_o
     assert not csv.exists() or len(csv.read_text().splitlines()) <= 1
     ok = chain(f"source={fixed}", "--record", "source.y", "--stop", 0.9, "--step", 0.3, cwd=tmp_path)
     assert ok.returncode == 0, ok.stderr
+
+
+@pytest.fixture(scope="module")
+def typed_fmus(tmp_path_factory):
+    """A clock with an Integer, a String and a Real output, and a reader with inputs of each."""
+    clock = build_pythonfmu(tmp_path_factory.mktemp("clock"), '''
+        from pythonfmu import Fmi2Causality, Fmi2Slave, Integer, Real, String
+
+        class Clock(Fmi2Slave):
+            description = "tick count, the time as text, the time"
+
+            def __init__(self, **kwargs):
+                super().__init__(**kwargs)
+                self.ticks = 0
+                self.label = "t=0"
+                self.t = 0.0
+                self.register_variable(Integer("ticks", causality=Fmi2Causality.output))
+                self.register_variable(String("label", causality=Fmi2Causality.output))
+                self.register_variable(Real("t", causality=Fmi2Causality.output))
+
+            def do_step(self, current_time, step_size):
+                self.ticks += 1
+                self.t = current_time + step_size
+                self.label = f"t={self.t:.2f}"
+                return True
+    ''', module="clock")
+    reader = build_pythonfmu(tmp_path_factory.mktemp("reader"), '''
+        from pythonfmu import Fmi2Causality, Fmi2Slave, Real, String
+
+        class Reader(Fmi2Slave):
+            description = "parses the time back out of a label"
+
+            def __init__(self, **kwargs):
+                super().__init__(**kwargs)
+                self.label = ""
+                self.x = 0.0
+                self.parsed = -1.0
+                self.register_variable(String("label", causality=Fmi2Causality.input))
+                self.register_variable(Real("x", causality=Fmi2Causality.input))
+                self.register_variable(Real("parsed", causality=Fmi2Causality.output))
+
+            def do_step(self, current_time, step_size):
+                self.parsed = float(self.label[2:]) if self.label.startswith("t=") else -1.0
+                return True
+    ''', module="reader")
+    return clock, reader
+
+
+def test_a_string_connection_carries_text_between_fmus(typed_fmus, tmp_path):
+    clock, reader = typed_fmus
+    csv = tmp_path / "s.csv"
+    out = chain(f"clock={clock}", f"reader={reader}", "--connect", "clock.label=reader.label",
+                "--record", "reader.parsed", "--stop", 1, "--step", 0.25, "--output", csv, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    rows = np.genfromtxt(csv, delimiter=",", names=True)
+    # Gauss-Seidel: the reader parses the label the clock wrote in the same step.
+    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time"][1:], atol=1e-12)
+
+
+def test_a_connection_between_types_is_refused_naming_both_ends(typed_fmus, tmp_path):
+    clock, reader = typed_fmus
+    out = chain(f"clock={clock}", f"reader={reader}", "--connect", "clock.ticks=reader.x", "--stop", 1, cwd=tmp_path)
+    assert out.returncode != 0
+    assert "clock.ticks is an Integer output and reader.x a Real input" in out.stderr, out.stderr
+    ok = chain(f"clock={clock}", f"reader={reader}", "--connect", "clock.t=reader.x", "--stop", 1, cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+
+
+HEVESIM = ROOT / "target" / "release" / "hevesim"
+
+
+def test_run_takes_the_stop_time_and_step_from_the_fmus_when_the_system_has_none(tmp_path):
+    (tmp_path / "timed").mkdir()
+    timed = build_pythonfmu(tmp_path / "timed", '''
+        from pythonfmu import DefaultExperiment, Fmi2Causality, Fmi2Slave, Real
+
+        class Timed(Fmi2Slave):
+            description = "y = t, with its own DefaultExperiment"
+            default_experiment = DefaultExperiment(start_time=0.0, stop_time=2.0, step_size=0.25)
+
+            def __init__(self, **kwargs):
+                super().__init__(**kwargs)
+                self.y = 0.0
+                self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+            def do_step(self, current_time, step_size):
+                self.y = current_time + step_size
+                return True
+    ''', module="timed")
+    ssd = tmp_path / "timed.ssd"
+    ssd.write_text(f'''<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="timed">
+  <ssd:System name="s"><ssd:Elements><ssd:Component name="timed" source="{timed}"/></ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>''')
+    csv = tmp_path / "timed.csv"
+    out = subprocess.run([str(HEVESIM), "run", str(ssd), "--vars", "timed.y", "--interval", "0.25", "--output", str(csv)],
+                         capture_output=True, text=True, env=pythonfmu_host_env())
+    assert out.returncode == 0, out.stderr
+    assert "stop time 2 s from timed's DefaultExperiment" in out.stderr and "communication step 0.25 s from timed's DefaultExperiment" in out.stderr, out.stderr
+    assert "8 steps to t = 2 s" in out.stdout, out.stdout
+    rows = np.genfromtxt(csv, delimiter=",", names=True)
+    np.testing.assert_allclose(rows["timedy"][1:], rows["time"][1:])
+    none = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--output", str(csv)],
+                          capture_output=True, text=True, env=pythonfmu_host_env())
+    assert none.returncode == 0 and "2 steps to t = 1 s" in none.stdout and "DefaultExperiment" not in none.stderr
+
+
+def test_a_packed_truck_runs_its_cycle_without_stop_or_step(tmp_path):
+    ssp = tmp_path / "conv.ssp"
+    subprocess.run([str(HEVESIM), "pack-ssp", "--truck", "conventional", "--cycle", "accel_0_60", str(ssp), "--fmu-dir", str(FMU_DIR)], check=True, capture_output=True)
+    with zipfile.ZipFile(ssp) as z:
+        ssd = z.read("SystemStructure.ssd").decode()
+    assert '<ssd:DefaultExperiment startTime="0" stopTime="60">' in ssd and 'value="0.01"' in ssd
+    out = subprocess.run([str(HEVESIM), "run", str(ssp), "--output", str(tmp_path / "c.csv")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert "6000 steps to t = 60 s" in out.stdout
+    assert "stop time 60 s from the system's DefaultExperiment" in out.stderr
+
+
+def test_results_write_integers_as_integers_and_warn_when_nothing_is_recorded(typed_fmus, tmp_path):
+    clock, _ = typed_fmus
+    ssd = tmp_path / "clock.ssd"
+    ssd.write_text(f'''<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="clock">
+  <ssd:System name="s"><ssd:Elements><ssd:Component name="clock" source="{clock}"/></ssd:Elements></ssd:System>
+</ssd:SystemStructureDescription>''')
+    csv = tmp_path / "clock.csv"
+    out = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--interval", "0.5",
+                          "--vars", "clock.ticks,clock.t", "--output", str(csv)], capture_output=True, text=True, env=pythonfmu_host_env())
+    assert out.returncode == 0 and "warning" not in out.stderr, out.stderr
+    assert csv.read_text().splitlines() == ["time,clock.ticks,clock.t", "0.000000,0,0.0", "0.500000,1,0.5", "1.000000,2,1.0"]
+    bare = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--output", str(csv)],
+                          capture_output=True, text=True, env=pythonfmu_host_env())
+    assert bare.returncode == 0
+    assert "warning: the system has no connections" in bare.stderr and "--vars" in bare.stderr, bare.stderr

@@ -74,6 +74,14 @@ impl<M: FmuModel> InProcess<M> {
         }
     }
 
+    /// The String at `vr`.
+    pub fn get_string(&self, vr: u32) -> Option<&str> {
+        match self.access(vr)? {
+            Access::String { get, .. } => Some(get(&self.model)),
+            _ => None,
+        }
+    }
+
     /// Sets the Real at `vr`; false if it is not a settable Real.
     #[inline]
     pub fn set_real(&mut self, vr: u32, x: f64) -> bool {

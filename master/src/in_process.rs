@@ -115,6 +115,24 @@ impl<M: FmuModel> Unit for Local<M> {
         Ok(())
     }
 
+    fn get_string(&mut self, vr: u32) -> Result<String, FmiError> {
+        self.model
+            .refresh()
+            .map_err(|why| self.fail("fmi2GetString", why))?;
+        self.model
+            .get_string(vr)
+            .map(str::to_owned)
+            .ok_or_else(|| self.refused("fmi2GetString", vr))
+    }
+
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError> {
+        if self.model.set_string(vr, value) {
+            Ok(())
+        } else {
+            Err(self.refused("fmi2SetString", vr))
+        }
+    }
+
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
         let done = match value {
             Value::Real(v) => self.model.set_real(vr, *v),

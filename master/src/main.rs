@@ -48,12 +48,13 @@ enum Command {
         system: PathBuf,
         #[arg(long, default_value_t = 0.0)]
         start: f64,
-        /// Stop time [s]; default: the SSD's DefaultExperiment.
+        /// Stop time [s]; default: the system's DefaultExperiment, else the FMUs' (the earliest).
         #[arg(long)]
         stop: Option<f64>,
-        /// Communication step [s].
-        #[arg(long, default_value_t = DEFAULT_STEP)]
-        step: f64,
+        /// Communication step [s]; default: the system's DefaultExperiment, else the FMUs' (the
+        /// smallest), else 0.01 s.
+        #[arg(long)]
+        step: Option<f64>,
         /// Results CSV.
         #[arg(long, default_value = "results.csv")]
         output: PathBuf,
@@ -515,7 +516,9 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
-            let ssd = truck::system(the.truck, the.strategy(), &the.cycle, the.soc0);
+            let mut ssd = truck::system(the.truck, the.strategy(), &the.cycle, the.soc0);
+            ssd.default_experiment = Some((0.0, truck::cycle_duration(&dir, &the.cycle)?));
+            ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))
                 .with_context(|| format!("writing {}", output.display()))?;
             println!("{}", output.display());
@@ -529,22 +532,45 @@ fn run_system(
     path: &Path,
     start: f64,
     stop: Option<f64>,
-    step: f64,
+    step: Option<f64>,
     output: &Path,
     interval: f64,
     vars: Vec<String>,
     logging: bool,
 ) -> Result<()> {
     let file = SystemFile::open(path)?;
-    let stop = stop
-        .or(file.ssd.default_experiment.map(|(_, s)| s))
-        .context("no --stop given and the SSD has no DefaultExperiment stopTime")?;
+    let system = file.build(logging)?;
+    let (default_stop, default_step) = cosim::run::default_experiment(&file.ssd, &system);
+    let stop = match (stop, default_stop) {
+        (Some(s), _) => s,
+        (None, Some(c)) => {
+            eprintln!("stop time {} s from {}", c.value, c.from);
+            c.value
+        }
+        (None, None) => anyhow::bail!(
+            "no --stop given, and neither the system nor its FMUs have a DefaultExperiment stopTime"
+        ),
+    };
+    let step = match (step, default_step) {
+        (Some(h), _) => h,
+        (None, Some(c)) => {
+            eprintln!("communication step {} s from {}", c.value, c.from);
+            c.value
+        }
+        (None, None) => DEFAULT_STEP,
+    };
     let vars = if vars.is_empty() {
         file.connected_outputs()
     } else {
         vars
     };
-    let mut sim = Simulation::new(file.build(logging)?, start, step)?;
+    if vars.is_empty() {
+        eprintln!(
+            "warning: the system has no connections, so {} will hold only the time: name variables to record with --vars component.variable,…",
+            output.display()
+        );
+    }
+    let mut sim = Simulation::new(system, start, step)?;
     let mut recorder = Recorder::create(output, &mut sim, &vars)?;
     let finished = cosim::run::run(&mut sim, stop, interval, &mut recorder)?;
     if let Some(component) = &finished.ended_by {

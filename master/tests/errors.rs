@@ -103,6 +103,7 @@ fn ssd(components: &[(&str, &str)], connections: &[(&str, &str, &str, &str)]) ->
             })
             .collect(),
         default_experiment: None,
+        default_step: None,
     }
 }
 

@@ -86,6 +86,7 @@ fn run(args: Args) -> Result<(), Box<dyn std::error::Error>> {
         components,
         connections,
         default_experiment: Some((0.0, args.stop)),
+        default_step: Some(args.step),
     };
     ssd.set_parameters(&args.parameters)?;
 

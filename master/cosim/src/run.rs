@@ -51,6 +51,49 @@ impl SystemFile {
     }
 }
 
+/// A value of the experiment and where it came from, for the user to see.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chosen {
+    pub value: f64,
+    pub from: String,
+}
+
+/// The stop time and step a run takes when none are given: the system's DefaultExperiment,
+/// else the components' own (the earliest stop time and the smallest step any declares).
+pub fn default_experiment(ssd: &Ssd, system: &System) -> (Option<Chosen>, Option<Chosen>) {
+    let declared = |f: fn(&model_description::DefaultExperiment) -> Option<f64>| {
+        system
+            .components
+            .iter()
+            .filter_map(|c| {
+                let d = c.instance.description().default_experiment.as_ref()?;
+                Some((f(d)?, c.name.as_str()))
+            })
+            .filter(|(v, _)| v.is_finite() && *v > 0.0)
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .map(|(value, name)| Chosen {
+                value,
+                from: format!("{name}'s DefaultExperiment"),
+            })
+    };
+    let system_says = "the system's DefaultExperiment".to_string();
+    let stop = ssd
+        .default_experiment
+        .map(|(_, s)| Chosen {
+            value: s,
+            from: system_says.clone(),
+        })
+        .or_else(|| declared(|d| d.stop_time));
+    let step = ssd
+        .default_step
+        .map(|h| Chosen {
+            value: h,
+            from: system_says,
+        })
+        .or_else(|| declared(|d| d.step_size));
+    (stop, step)
+}
+
 /// How a whole run ended.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finished {

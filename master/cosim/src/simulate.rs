@@ -63,6 +63,9 @@ struct Wiring {
     get_real: (Vec<u32>, Vec<usize>),
     get_int: (Vec<u32>, Vec<usize>),
     get_bool: (Vec<u32>, Vec<usize>),
+    /// Strings one at a time, (value reference, slot).
+    set_string: Vec<(u32, usize)>,
+    get_string: Vec<(u32, usize)>,
 }
 
 /// What a step of the whole system did.
@@ -83,6 +86,7 @@ pub struct Simulation {
     real: Vec<f64>,
     int: Vec<i32>,
     boolean: Vec<i32>,
+    strings: Vec<String>,
     scratch_real: Vec<f64>,
     scratch_int: Vec<i32>,
     /// The current communication point [s]: `origin + count · step`, never a running sum, so
@@ -112,6 +116,7 @@ impl Simulation {
             real: Vec::new(),
             int: Vec::new(),
             boolean: Vec::new(),
+            strings: Vec::new(),
             scratch_real: Vec::new(),
             scratch_int: Vec::new(),
             time: start,
@@ -124,6 +129,10 @@ impl Simulation {
         for l in &links {
             let slot = sim.slot(l.from.component, l.from.vr, l.from.kind);
             let w = &mut sim.wiring[l.to.component];
+            if l.to.kind == ValueKind::String {
+                w.set_string.push((l.to.vr, slot.slot));
+                continue;
+            }
             let list = match l.to.kind.access() {
                 ValueKind::Real => &mut w.set_real,
                 ValueKind::Boolean => &mut w.set_bool,
@@ -146,6 +155,14 @@ impl Simulation {
             return p;
         }
         let w = &mut self.wiring[component];
+        if kind == ValueKind::String {
+            self.strings.push(String::new());
+            let slot = self.strings.len() - 1;
+            w.get_string.push((vr, slot));
+            let probe = Probe { kind, slot };
+            self.slots.push(((component, vr), probe));
+            return probe;
+        }
         let (list, slot) = match kind {
             ValueKind::Real => {
                 self.real.push(0.0);
@@ -238,6 +255,9 @@ impl Simulation {
                 self.boolean[s] = *v;
             }
         }
+        for &(vr, s) in &w.get_string {
+            self.strings[s] = inst.get_string(vr)?;
+        }
         Ok(())
     }
 
@@ -264,6 +284,9 @@ impl Simulation {
                 *b = self.boolean[s];
             }
             inst.set_boolean(&w.set_bool.0, buf)?;
+        }
+        for &(vr, s) in &w.set_string {
+            inst.set_string(vr, &self.strings[s])?;
         }
         Ok(())
     }
@@ -428,9 +451,14 @@ impl Recorder {
         let _ = write!(time, "{:.6}", sim.time);
         for (cell, &p) in values.iter_mut().zip(&self.probes) {
             cell.clear();
-            // Shortest round-trip form, with an exponent for tiny and huge values (Display
-            // would spell 1e-300 with 300 zeros).
-            let _ = write!(cell, "{:?}", sim.value(p));
+            let _ = match p.kind {
+                // Shortest round-trip form, with an exponent for tiny and huge values (Display
+                // would spell 1e-300 with 300 zeros).
+                ValueKind::Real => write!(cell, "{:?}", sim.real[p.slot]),
+                // Integers, enumerations and booleans as the integers they are (7, not 7.0).
+                ValueKind::Boolean => write!(cell, "{}", sim.boolean[p.slot]),
+                _ => write!(cell, "{}", sim.int[p.slot]),
+            };
         }
         self.writer
             .write_record(&self.row)

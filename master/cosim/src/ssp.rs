@@ -35,6 +35,10 @@ impl ParameterValue {
     }
 }
 
+/// The annotation type (and namespace) of the communication step in a DefaultExperiment.
+pub const STEP_ANNOTATION: &str = "org.hevesim.communication-step";
+const STEP_NAMESPACE: &str = "urn:org.hevesim:ssp";
+
 /// One component: an FMU and the parameter values bound to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComponentDef {
@@ -72,6 +76,9 @@ pub struct Ssd {
     pub connections: Vec<ConnectionDef>,
     /// (start, stop) time [s].
     pub default_experiment: Option<(f64, f64)>,
+    /// The communication step [s] the system is meant to run at, kept in a hevesim annotation
+    /// of the DefaultExperiment (SSP 1.0 has no attribute for it; other tools ignore it).
+    pub default_step: Option<f64>,
 }
 
 /// Why an SSD or SSP could not be used; every variant names the file.
@@ -232,6 +239,11 @@ impl Ssd {
                         ssd.default_experiment = Some((a, b));
                     }
                 }
+                b"CommunicationStep" => {
+                    ssd.default_step = attr(&e, "value")
+                        .and_then(|v| v.parse::<f64>().ok())
+                        .filter(|h| h.is_finite() && *h > 0.0);
+                }
                 b"Component" => {
                     let name = attr(&e, "name")
                         .ok_or_else(|| invalid("a Component has no name".into()))?;
@@ -357,8 +369,14 @@ impl Ssd {
         x.push_str("    </ssd:Connections>\n  </ssd:System>\n");
         if let Some((start, stop)) = self.default_experiment {
             x.push_str(&format!(
-                "  <ssd:DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\"/>\n"
+                "  <ssd:DefaultExperiment startTime=\"{start}\" stopTime=\"{stop}\""
             ));
+            match self.default_step {
+                Some(h) => x.push_str(&format!(
+                    ">\n    <ssd:Annotations>\n      <ssc:Annotation type=\"{STEP_ANNOTATION}\">\n        <hevesim:CommunicationStep xmlns:hevesim=\"{STEP_NAMESPACE}\" value=\"{h}\"/>\n      </ssc:Annotation>\n    </ssd:Annotations>\n  </ssd:DefaultExperiment>\n"
+                )),
+                None => x.push_str("/>\n"),
+            }
         }
         x.push_str("</ssd:SystemStructureDescription>\n");
         x
@@ -537,6 +555,7 @@ mod tests {
                 end_connector: "u".into(),
             }],
             default_experiment: Some((0.0, 1369.0)),
+            default_step: Some(0.01),
         };
         assert_eq!(Ssd::parse(&ssd.to_xml(), Path::new("t.ssd")).unwrap(), ssd);
     }

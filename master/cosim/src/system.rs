@@ -273,13 +273,20 @@ fn link(
     let (from, from_unit) = port(&c.start_element, &c.start_connector, Causality::Output)?;
     let (to, to_unit) = port(&c.end_element, &c.end_connector, Causality::Input)?;
     if from.kind.access() != to.kind.access() {
+        let a = |k: ValueKind| {
+            let name = format!("{k:?}");
+            let vowel = name.starts_with(['A', 'E', 'I', 'O', 'U']);
+            format!("{} {name}", if vowel { "an" } else { "a" })
+        };
         return Err(fail(format!(
-            "types differ: {:?} to {:?}",
-            from.kind, to.kind
+            "{}.{} is {} output and {}.{} {} input: a connection joins one type",
+            c.start_element,
+            c.start_connector,
+            a(from.kind),
+            c.end_element,
+            c.end_connector,
+            a(to.kind)
         )));
-    }
-    if from.kind == ValueKind::String {
-        return Err(fail("String connections are not supported".into()));
     }
     if let (Some(a), Some(b)) = (&from_unit, &to_unit) {
         if a != b {

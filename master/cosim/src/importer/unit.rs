@@ -17,6 +17,8 @@ pub trait Unit: Send {
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
     fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError>;
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    fn get_string(&mut self, vr: u32) -> Result<String, FmiError>;
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError>;
     /// Sets one value of any type.
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError>;
     /// Sets up the experiment and enters initialization mode.
@@ -58,6 +60,12 @@ impl Unit for Instance {
     #[inline]
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
         Instance::set_boolean(self, vr, values)
+    }
+    fn get_string(&mut self, vr: u32) -> Result<String, FmiError> {
+        Instance::get_string(self, vr)
+    }
+    fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError> {
+        Instance::set_string(self, vr, value)
     }
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
         Instance::set(self, vr, value)
