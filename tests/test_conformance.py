@@ -57,6 +57,34 @@ def test_the_archive_carries_data_provenance_and_licence(name):
         assert b"Alliance for Sustainable Energy" in z.read("resources/ADVISOR-LICENSE.txt")
 
 
+@pytest.mark.parametrize("name", FMUS)
+def test_the_archive_documents_every_variable_and_carries_the_licence_texts(name):
+    from fmpy import read_model_description
+
+    path = fmu_path(name)
+    md = read_model_description(str(path))
+    assert md.author == "the hevesim developers"
+    assert "Copyright (c) 2026 the hevesim developers" in md.copyright and "ADVISOR" in md.copyright
+    assert "MIT OR Apache-2.0" in md.license and "ADVISOR licence" in md.license
+    with zipfile.ZipFile(path) as z:
+        names = set(z.namelist())
+        for text in ("LICENSE-MIT", "LICENSE-APACHE", "ADVISOR-LICENSE.txt"):
+            assert f"documentation/licenses/{text}" in names
+            assert len(z.read(f"documentation/licenses/{text}")) > 900
+        assert b"Apache License" in z.read("documentation/licenses/LICENSE-APACHE")
+        html = z.read("documentation/index.html").decode()
+    import html as h
+    assert md.guid in html
+    for v in md.modelVariables:
+        # Every variable has its row: name, causality and, for a Real, its unit.
+        row = next((line for line in html.splitlines() if f"<td><code>{h.escape(v.name)}</code></td>" in line), None)
+        assert row is not None, v.name
+        assert f"<td>{v.causality}</td>" in row, (v.name, row)
+        if v.type == "Real" and v.unit:
+            assert f"<td>{h.escape(v.unit)}</td>" in row, (v.name, row)
+        assert (v.description or "") in h.unescape(row), v.name
+
+
 def test_two_battery_instances_in_one_process_are_independent(instance):
     a = instance("battery", "a")
     b = instance("battery", "b")

@@ -86,6 +86,12 @@ impl<M: FmuModel> Catalog<M> {
 }
 
 /// Namespace of the name-based (v5) GUIDs: the GUID is a hash of the model description.
+/// Who wrote the FMUs, under which terms: the model description's author, copyright and
+/// license attributes; the texts are in each FMU's documentation/licenses/.
+pub const AUTHOR: &str = "the hevesim developers";
+pub const COPYRIGHT: &str = "Copyright (c) 2026 the hevesim developers; component data (c) 2002-2011 Alliance for Sustainable Energy, LLC (ADVISOR)";
+pub const LICENSE: &str = "Model code: MIT OR Apache-2.0; component data: the ADVISOR licence (MIT-style, with a trademark clause). Texts in documentation/licenses/";
+
 const NAMESPACE: uuid::Uuid = uuid::Uuid::from_u128(0x6865_7665_7369_6d00_8f0d_8016_368a_476e);
 
 fn check<M>(vars: &[Variable<M>]) -> Result<(), String> {
@@ -258,6 +264,9 @@ fn describe<M>(info: &ModelInfo, vars: &[Variable<M>]) -> Result<md::ModelDescri
         model_name: info.model_name.into(),
         guid: String::new(),
         description: Some(info.description.into()),
+        author: Some(AUTHOR.into()),
+        copyright: Some(COPYRIGHT.into()),
+        license: Some(LICENSE.into()),
         version: Some(info.version.into()),
         generation_tool: Some(concat!("hevesim fmi-export ", env!("CARGO_PKG_VERSION")).into()),
         variable_naming_convention: Some("flat".into()),

@@ -3,6 +3,7 @@
 //! crate's variable declaration), binaries/linux64/<modelIdentifier>.so, and resources/ with
 //! the data tables, their provenance (SOURCES.md) and the ADVISOR licence notice.
 
+mod documentation;
 mod package;
 
 use anyhow::{bail, Context, Result};

@@ -9,6 +9,13 @@ use zip::write::SimpleFileOptions;
 /// Provenance and licence files every FMU's resources carry beside its data tables.
 const NOTICES: &[&str] = &["SOURCES.md", "ADVISOR-LICENSE.txt"];
 
+/// The licence texts in `documentation/licenses/`: ours (repository root) and the data's.
+const LICENSES: &[(&str, &str)] = &[
+    ("LICENSE-MIT", "LICENSE-MIT"),
+    ("LICENSE-APACHE", "LICENSE-APACHE"),
+    ("data/ADVISOR-LICENSE.txt", "ADVISOR-LICENSE.txt"),
+];
+
 /// Packs the model description, the shared library and the data files into `path`.
 /// Entries carry a fixed timestamp so the same inputs give the same archive.
 pub fn write_fmu(path: &Path, fmu: &FmuCrate, library: &Path, data: &Path) -> Result<()> {
@@ -35,6 +42,19 @@ pub fn write_fmu(path: &Path, fmu: &FmuCrate, library: &Path, data: &Path) -> Re
             std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
         add(format!("resources/{name}"), &bytes)?;
     }
+    let root = data.parent().unwrap_or(Path::new("."));
+    for (source, name) in LICENSES {
+        let file = root.join(source);
+        let bytes =
+            std::fs::read(&file).with_context(|| format!("cannot read {}", file.display()))?;
+        add(format!("documentation/licenses/{name}"), &bytes)?;
+    }
+    let md = model_description::ModelDescription::from_xml(&xml)
+        .map_err(|e| anyhow!("{}: its own model description: {e}", fmu.package))?;
+    add(
+        "documentation/index.html".into(),
+        crate::documentation::index_html(&md).as_bytes(),
+    )?;
     zip.finish()?;
     Ok(())
 }
