@@ -25,6 +25,7 @@ TABLES = {
     "engine": {"engine_7p3L_fuel_map.csv", "engine_7p3L_max_torque.csv"},
     "driveline": {"torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
     "vehicle": set(),
+    "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv"},
 }
 FMUS = list(TABLES)
 

@@ -85,6 +85,47 @@ def test_the_archive_documents_every_variable_and_carries_the_licence_texts(name
         assert (v.description or "") in h.unescape(row), v.name
 
 
+@pytest.mark.parametrize("name", FMUS)
+def test_the_binary_needs_no_glibc_newer_than_2_17(name, tmp_path):
+    """tests/run packs with `cargo xtask fmus --glibc 2.17` (cargo-zigbuild): the FMUs load on
+    RHEL/CentOS 7 and every newer Linux, as manylinux2014 wheels do."""
+    import re
+
+    with zipfile.ZipFile(fmu_path(name)) as z:
+        so = next(n for n in z.namelist() if n.startswith("binaries/linux64/") and n.endswith(".so"))
+        library = tmp_path / "lib.so"
+        library.write_bytes(z.read(so))
+    symbols = subprocess.run(["objdump", "-T", str(library)], capture_output=True, text=True, check=True).stdout
+    versions = {tuple(int(p) for p in v.split(".")) for v in re.findall(r"GLIBC_([0-9.]+)", symbols)}
+    assert versions, "the library links glibc"
+    assert max(versions) <= (2, 17), sorted(versions)[-3:]
+
+
+def test_the_packer_adds_binaries_built_elsewhere_for_other_platforms(tmp_path):
+    import os
+    import sys
+
+    win = tmp_path / "win64"
+    win.mkdir()
+    ids = {}
+    for name in FMUS:
+        with zipfile.ZipFile(fmu_path(name)) as z:
+            ids[name] = next(n for n in z.namelist() if n.startswith("binaries/linux64/"))[len("binaries/linux64/"):-3]
+        (win / f"{ids[name]}.dll").write_bytes(b"MZ" + ids[name].encode())
+    out = tmp_path / "fmu"
+    env = dict(os.environ, PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"])
+    packed = subprocess.run(["cargo", "xtask", "fmus", "--glibc", "2.17", "--out", str(out), "--binaries", f"win64={win}"],
+                   cwd=ROOT, env=env, capture_output=True, text=True)
+    assert packed.returncode == 0, packed.stderr
+    for name in FMUS:
+        with zipfile.ZipFile(out / f"{name}.fmu") as z:
+            assert z.read(f"binaries/win64/{ids[name]}.dll") == b"MZ" + ids[name].encode()
+            assert f"binaries/linux64/{ids[name]}.so" in z.namelist()
+    missing = subprocess.run(["cargo", "xtask", "fmus", "--glibc", "2.17", "--out", str(out), "--binaries", f"darwin64={tmp_path}"],
+                             cwd=ROOT, env=env, capture_output=True, text=True)
+    assert missing.returncode != 0 and "darwin64" in missing.stderr and ".dylib" in missing.stderr, missing.stderr
+
+
 def test_two_battery_instances_in_one_process_are_independent(instance):
     a = instance("battery", "a")
     b = instance("battery", "b")

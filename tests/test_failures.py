@@ -59,16 +59,15 @@ def test_a_signal_mid_run_keeps_the_rows_and_cleans_up(sig, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def failing_fmu(tmp_path_factory):
-    """A pythonfmu FMU whose step fails from t = 1 s on. It reports the failure as fmi2Discard:
-    pythonfmu turns an exception into fmi2Fatal instead, but then its embedded interpreter
-    crashes the host when it shuts down at exit, in any non-Python importer."""
-    return build_pythonfmu(tmp_path_factory.mktemp("failing"), '''
+def ending_fmu(tmp_path_factory):
+    """A pythonfmu FMU whose step returns False from t = 1 s on: pythonfmu answers fmi2Discard
+    with fmi2Terminated = true, the FMU ending the simulation (FMI 2.0 §4.2.3)."""
+    return build_pythonfmu(tmp_path_factory.mktemp("ending"), '''
         from pythonfmu import Fmi2Causality, Fmi2Slave, Real
 
-        class Failing(Fmi2Slave):
+        class Ending(Fmi2Slave):
             author = "hevesim tests"
-            description = "counts time, then fails at t = 1 s"
+            description = "counts time, then ends the simulation at t = 1 s"
 
             def __init__(self, **kwargs):
                 super().__init__(**kwargs)
@@ -83,20 +82,35 @@ def failing_fmu(tmp_path_factory):
     ''')
 
 
-def test_an_fmu_error_mid_run_keeps_the_rows_and_cleans_up(failing_fmu, tmp_path):
-    ssd = tmp_path / "failing.ssd"
+def single(tmp_path, source, name="f"):
+    ssd = tmp_path / "one.ssd"
     ssd.write_text(f'''<?xml version="1.0"?>
-<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="failing">
-  <ssd:System name="s"><ssd:Elements><ssd:Component name="f" source="{failing_fmu}"/></ssd:Elements></ssd:System>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="one">
+  <ssd:System name="s"><ssd:Elements><ssd:Component name="{name}" source="{source}"/></ssd:Elements></ssd:System>
 </ssd:SystemStructureDescription>''')
-    results = tmp_path / "failing.csv"
-    proc, scratch = start(["run", ssd, "--stop", 5, "--step", 0.1, "--interval", 0.1, "--output", results, "--vars", "f.clock"], tmp_path, pythonfmu_host_env())
-    code, _, err = finish(proc, scratch)
-    assert code == 1
-    assert "fmi2DoStep returned fmi2Discard at t = 1 s" in err and f"{results} holds every row up to there" in err, err
+    return ssd
+
+
+def test_an_fmu_that_ends_the_simulation_mid_run_ends_it_normally_with_its_rows(ending_fmu, tmp_path):
+    results = tmp_path / "ending.csv"
+    proc, scratch = start(["run", single(tmp_path, ending_fmu), "--stop", 5, "--step", 0.1, "--interval", 0.1, "--output", results, "--vars", "f.clock"], tmp_path, pythonfmu_host_env())
+    code, out, err = finish(proc, scratch)
+    assert code == 0, err
+    assert "f ended the simulation at t = 1 s (fmi2Terminated), before the stop time 5 s" in out, out
     body = rows(results)
     assert [round(r[0], 6) for r in body] == [round(0.1 * k, 6) for k in range(11)], "rows up to t = 1 s"
     assert body[-1][1] == pytest.approx(1.0)
+
+
+def test_an_fmu_error_keeps_the_rows_and_cleans_up(tmp_path):
+    """The engine refuses a step beyond its sub-stepping limit (600 s) with a plain fmi2Discard."""
+    results = tmp_path / "engine.csv"
+    proc, scratch = start(["run", single(tmp_path, FMU_DIR / "engine.fmu", "engine"), "--stop", 1202, "--step", 601, "--output", results, "--vars", "engine.speed"], tmp_path)
+    code, _, err = finish(proc, scratch)
+    assert code == 1
+    assert "engine" in err and "fmi2DoStep returned fmi2Discard at t = 0 s" in err and "600 s" in err, err
+    assert f"{results} holds every row up to there" in err, err
+    assert [round(r[0], 6) for r in rows(results)] == [0.0], "the row at t = 0 s"
 
 
 def test_a_full_disk_stops_the_run_with_the_reason(tmp_path):

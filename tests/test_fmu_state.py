@@ -14,8 +14,10 @@ DRIVE = {
     "engine": ("torque_demand", 300.0),
     "driveline": ("motor_torque", 100.0),
     "vehicle": ("axle_torque", 3000.0),
+    "controller": ("vehicle_speed", 8.0),
 }
-OUTPUT = {"battery": "terminal_voltage", "motor": "current", "engine": "speed", "driveline": "axle_torque", "vehicle": "speed"}
+OUTPUT = {"battery": "terminal_voltage", "motor": "current", "engine": "speed", "driveline": "axle_torque", "vehicle": "speed",
+          "controller": "engine_torque_demand"}
 
 
 def trajectory(fmu, name, t0, n, h=0.1):

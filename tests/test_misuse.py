@@ -10,7 +10,8 @@ from fmpy.fmi1 import FMICallException
 from conftest import FMUS, TABLES, Instance
 
 #: An input of each FMU to drive it with.
-DRIVE = {"battery": "current", "motor": "torque_request", "engine": "torque_demand", "driveline": "engine_speed", "vehicle": "axle_torque"}
+DRIVE = {"battery": "current", "motor": "torque_request", "engine": "torque_demand", "driveline": "engine_speed", "vehicle": "axle_torque",
+         "controller": "vehicle_speed"}
 
 DISCARD = 2
 ERROR = 3
@@ -98,7 +99,7 @@ def test_setting_an_output_or_a_fixed_parameter_after_init(name, instance):
     assert fmu.logged("cannot be set in state stepComplete")
 
 
-@pytest.mark.parametrize("name", [n for n in FMUS if TABLES[n]])
+@pytest.mark.parametrize("name", [n for n in FMUS if TABLES[n] and n != "controller"])
 def test_a_missing_resource_fails_at_instantiate(name):
     fmu = Instance(name, instantiate=False)
     for csv in pathlib.Path(fmu.dir, "resources").glob("*.csv"):
@@ -107,6 +108,18 @@ def test_a_missing_resource_fails_at_instantiate(name):
         fmu.slave.instantiate(callbacks=fmu.callbacks)
     assert fmu.logged("cannot read")
     shutil.rmtree(fmu.dir, ignore_errors=True)
+
+
+def test_a_missing_cycle_file_fails_at_initialization_naming_it():
+    """The controller reads its cycle, a parameter, at initialization, not at instantiation."""
+    fmu = Instance("controller")
+    for csv in pathlib.Path(fmu.dir, "resources").glob("*.csv"):
+        csv.unlink()
+    fmu.slave.setupExperiment(startTime=0.0)
+    fmu.slave.enterInitializationMode()
+    assert refused(lambda: fmu.slave.exitInitializationMode()) == ERROR
+    assert fmu.logged("cycle_udds_1hz.csv") and fmu.logged("cannot read")
+    fmu.close()
 
 
 @pytest.mark.parametrize("name", ["engine", "driveline"])

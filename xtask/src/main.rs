@@ -25,6 +25,15 @@ enum Task {
         /// Output folder for the .fmu files.
         #[arg(long)]
         out: Option<PathBuf>,
+        /// Link the linux64 binaries against this glibc (e.g. 2.17, as manylinux2014), so they
+        /// load on older systems; needs cargo-zigbuild (`pip install cargo-zigbuild`). Default:
+        /// the building machine's glibc.
+        #[arg(long)]
+        glibc: Option<String>,
+        /// Binaries built elsewhere for another platform, as PLATFORM=FOLDER (win64, darwin64,
+        /// linux32, …) with one <modelIdentifier>.dll/.dylib/.so per FMU in the folder (repeatable).
+        #[arg(long = "binaries", value_name = "PLATFORM=FOLDER")]
+        binaries: Vec<String>,
     },
     /// The main job: pack the FMUs, then run `hevesim table1` (the paper's Table 1).
     Table1 {
@@ -42,7 +51,7 @@ enum Task {
 
 /// Packs the FMUs, then runs `hevesim <command> --fmu-dir target/fmu <args>` in release.
 fn hevesim(command: &str, args: &[String]) -> Result<()> {
-    let dir = pack_all(None)?;
+    let dir = pack_all(None, None, &[])?;
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = Command::new(cargo)
         .current_dir(workspace_root())
@@ -123,24 +132,63 @@ fn target_dir(root: &Path) -> PathBuf {
 
 /// Builds each FMU crate's cdylib with its exports on, one cargo call per crate: an FMU crate
 /// may use another's model as a library, and that library must then be linked without exports.
-fn build(root: &Path, fmus: &[FmuCrate]) -> Result<()> {
+/// Builds every FMU's library, natively or with cargo-zigbuild against `glibc`; returns the
+/// folder the libraries are in.
+fn build(root: &Path, fmus: &[FmuCrate], glibc: Option<&str>) -> Result<PathBuf> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let target = target_dir(root);
     for f in fmus {
-        let status = Command::new(&cargo)
-            .current_dir(root)
-            .args(["build", "--release", "--lib", "-p", f.package, "--features"])
+        let mut command = Command::new(&cargo);
+        command.current_dir(root);
+        match glibc {
+            Some(version) => command.args([
+                "zigbuild",
+                "--target",
+                &format!("x86_64-unknown-linux-gnu.{version}"),
+            ]),
+            None => command.arg("build"),
+        };
+        let status = command
+            .args(["--release", "--lib", "-p", f.package, "--features"])
             .arg(format!("{}/fmi-export", f.package))
             .status()
             .context("cannot run cargo")?;
         if !status.success() {
-            bail!("building {} failed ({status})", f.package);
+            let hint = if glibc.is_some() {
+                " (is cargo-zigbuild installed and on PATH? pip install cargo-zigbuild)"
+            } else {
+                ""
+            };
+            bail!("building {} failed ({status}){hint}", f.package);
         }
     }
-    Ok(())
+    Ok(match glibc {
+        Some(_) => target.join("x86_64-unknown-linux-gnu").join("release"),
+        None => target.join("release"),
+    })
+}
+
+/// The `--binaries PLATFORM=FOLDER` arguments, checked.
+fn extra_binaries(args: &[String]) -> Result<Vec<(String, PathBuf)>> {
+    args.iter()
+        .map(|a| {
+            let (platform, folder) = a
+                .split_once('=')
+                .with_context(|| format!("--binaries \"{a}\" is not PLATFORM=FOLDER"))?;
+            let folder = PathBuf::from(folder);
+            if !folder.is_dir() {
+                bail!(
+                    "--binaries {platform}: {} is not a folder",
+                    folder.display()
+                );
+            }
+            Ok((platform.to_owned(), folder))
+        })
+        .collect()
 }
 
 /// Builds and packs every FMU into `out` (default target/fmu).
-fn pack_all(out: Option<PathBuf>) -> Result<PathBuf> {
+fn pack_all(out: Option<PathBuf>, glibc: Option<&str>, binaries: &[String]) -> Result<PathBuf> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
         bail!("packaging supports linux64 binaries only");
     }
@@ -148,14 +196,13 @@ fn pack_all(out: Option<PathBuf>) -> Result<PathBuf> {
     let target = target_dir(&root);
     let out = out.unwrap_or_else(|| target.join("fmu"));
     let fmus = crates();
-    build(&root, &fmus)?;
+    let extra = extra_binaries(binaries)?;
+    let built = build(&root, &fmus, glibc)?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     for f in &fmus {
-        let library = target
-            .join("release")
-            .join(format!("lib{}.so", f.package.replace('-', "_")));
+        let library = built.join(format!("lib{}.so", f.package.replace('-', "_")));
         let path = out.join(format!("{}.fmu", f.file_stem));
-        package::write_fmu(&path, f, &library, &root.join("data"))?;
+        package::write_fmu(&path, f, &library, &root.join("data"), &extra)?;
         println!("{}", path.display());
     }
     Ok(out)
@@ -164,7 +211,11 @@ fn pack_all(out: Option<PathBuf>) -> Result<PathBuf> {
 fn main() -> Result<()> {
     let cli = Cli::parse();
     match cli.task {
-        Task::Fmus { out } => pack_all(out).map(|_| ()),
+        Task::Fmus {
+            out,
+            glibc,
+            binaries,
+        } => pack_all(out, glibc.as_deref(), &binaries).map(|_| ()),
         Task::Table1 { args } => hevesim("table1", &args),
         Task::Bench { args } => hevesim("bench", &args),
     }

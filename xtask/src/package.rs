@@ -3,7 +3,7 @@
 use crate::FmuCrate;
 use anyhow::{anyhow, Context, Result};
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 
 /// Provenance and licence files every FMU's resources carry beside its data tables.
@@ -16,9 +16,17 @@ const LICENSES: &[(&str, &str)] = &[
     ("data/ADVISOR-LICENSE.txt", "ADVISOR-LICENSE.txt"),
 ];
 
-/// Packs the model description, the shared library and the data files into `path`.
-/// Entries carry a fixed timestamp so the same inputs give the same archive.
-pub fn write_fmu(path: &Path, fmu: &FmuCrate, library: &Path, data: &Path) -> Result<()> {
+/// Packs the model description, the linux64 library, any binaries for other platforms
+/// (`extra`: platform and the folder holding `<modelIdentifier>.dll`/`.dylib`/`.so`), the data
+/// files, the licences and the documentation into `path`. Entries carry a fixed timestamp so
+/// the same inputs give the same archive.
+pub fn write_fmu(
+    path: &Path,
+    fmu: &FmuCrate,
+    library: &Path,
+    data: &Path,
+    extra: &[(String, PathBuf)],
+) -> Result<()> {
     let xml = (fmu.model_description)().map_err(|e| anyhow!("{}: {e}", fmu.package))?;
     let file =
         std::fs::File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
@@ -36,6 +44,23 @@ pub fn write_fmu(path: &Path, fmu: &FmuCrate, library: &Path, data: &Path) -> Re
         format!("binaries/linux64/{}.so", fmu.info.model_identifier),
         &so,
     )?;
+    for (platform, folder) in extra {
+        let id = fmu.info.model_identifier;
+        let found = ["dll", "dylib", "so"]
+            .iter()
+            .map(|ext| folder.join(format!("{id}.{ext}")))
+            .find(|p| p.is_file())
+            .with_context(|| {
+                format!(
+                    "--binaries {platform}: {} has no {id}.dll, {id}.dylib or {id}.so",
+                    folder.display()
+                )
+            })?;
+        let name = found.file_name().expect("a file").to_string_lossy();
+        let bytes =
+            std::fs::read(&found).with_context(|| format!("cannot read {}", found.display()))?;
+        add(format!("binaries/{platform}/{name}"), &bytes)?;
+    }
     for name in fmu.info.resources.iter().chain(NOTICES) {
         let file = data.join(name);
         let bytes =
