@@ -183,10 +183,27 @@ def test_the_ssp_runs_in_osp_libcosim_like_in_our_master(truck, tmp_path):
     with zipfile.ZipFile(ssp) as z:
         z.extractall(unpacked)
     summary = tmp_path / f"{truck}.json"
-    hevesim("fuds", "--truck", truck, "--step", 0.01, "--json", summary, "--fmu-dir", FMU_DIR)
+    hevesim("fuds", "--truck", truck, "--step", 0.01, "--raw", "--json", summary, "--fmu-dir", FMU_DIR)
     ours = json.loads(summary.read_text())
     # In a subprocess: libcosim aborts the process on some errors.
     out = subprocess.run([sys.executable, str(ROOT / "tests" / "cosim_libcosim.py"), str(unpacked), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    theirs = json.loads(out.stdout.strip().splitlines()[-1])
+    assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)
+    assert theirs["distance_m"] / 1609.344 == pytest.approx(ours["miles"], rel=0.01)
+
+
+@pytest.mark.parametrize("truck", ["conventional", "hybrid"])
+def test_the_packed_ssp_runs_in_ecos_with_its_parameters_like_in_our_master(truck, tmp_path):
+    """Ecos applies one named parameter set at initialization: the .ssp gives every component's
+    set the same name, so the whole truck is configured (the V6, the hybrid ratios, the rules);
+    over FUDS fuel and distance agree with our master within 1 %."""
+    ssp = tmp_path / f"{truck}.ssp"
+    hevesim("pack-ssp", "--truck", truck, ssp, "--fmu-dir", FMU_DIR)
+    summary = tmp_path / f"{truck}.json"
+    hevesim("fuds", "--truck", truck, "--step", 0.01, "--raw", "--json", summary, "--fmu-dir", FMU_DIR)
+    ours = json.loads(summary.read_text())
+    out = subprocess.run([sys.executable, str(ROOT / "tests" / "cosim_ecos.py"), str(ssp), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-2000:]
     theirs = json.loads(out.stdout.strip().splitlines()[-1])
     assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)

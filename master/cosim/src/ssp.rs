@@ -35,6 +35,10 @@ impl ParameterValue {
     }
 }
 
+/// The name of every component's parameter set in a written SSD: one name across the system,
+/// because masters such as Ecos apply one named set at initialization (and libcosim all).
+pub const PARAMETER_SET: &str = "parameters";
+
 /// The annotation type (and namespace) of the communication step in a DefaultExperiment.
 pub const STEP_ANNOTATION: &str = "org.hevesim.communication-step";
 const STEP_NAMESPACE: &str = "urn:org.hevesim:ssp";
@@ -337,7 +341,7 @@ impl Ssd {
             }
             if !c.parameters.is_empty() {
                 x.push_str("        <ssd:ParameterBindings>\n          <ssd:ParameterBinding>\n            <ssd:ParameterValues>\n");
-                x.push_str(&format!("              <ssv:ParameterSet version=\"1.0\" name=\"{}\">\n                <ssv:Parameters>\n", escape(&c.name)));
+                x.push_str(&format!("              <ssv:ParameterSet version=\"1.0\" name=\"{PARAMETER_SET}\">\n                <ssv:Parameters>\n"));
                 for (n, v) in &c.parameters {
                     let (tag, value) = match v {
                         ParameterValue::Real(r) => ("Real", model_description::double(*r)),
