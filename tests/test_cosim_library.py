@@ -268,3 +268,44 @@ def test_results_write_integers_as_integers_and_warn_when_nothing_is_recorded(ty
                           capture_output=True, text=True, env=pythonfmu_host_env())
     assert bare.returncode == 0
     assert "warning: the system has no connections" in bare.stderr and "--vars" in bare.stderr, bare.stderr
+
+
+def ssd_of(tmp_path, components, connections=()):
+    """An .ssd of (name, fmu) components and (from, to) connections, as `hevesim run` reads it."""
+    elements = "".join(f'<ssd:Component name="{n}" source="{f}"/>' for n, f in components)
+    wires = "".join(
+        f'<ssd:Connection startElement="{a.split(".")[0]}" startConnector="{a.split(".")[1]}" endElement="{b.split(".")[0]}" endConnector="{b.split(".")[1]}"/>'
+        for a, b in connections)
+    path = tmp_path / "system.ssd"
+    path.write_text(f'''<?xml version="1.0"?>
+<ssd:SystemStructureDescription xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="t">
+  <ssd:System name="s"><ssd:Elements>{elements}</ssd:Elements><ssd:Connections>{wires}</ssd:Connections></ssd:System>
+</ssd:SystemStructureDescription>''')
+    return path
+
+
+def hevesim_run(*args):
+    return subprocess.run([str(HEVESIM), "run", *map(str, args)], capture_output=True, text=True, env=pythonfmu_host_env())
+
+
+def test_hevesim_run_ends_on_a_stop_time_off_the_step_grid(sine_and_lag, tmp_path):
+    sine, _ = sine_and_lag
+    csv = tmp_path / "r.csv"
+    out = hevesim_run(ssd_of(tmp_path, [("source", sine)]), "--stop", 1, "--step", 0.3, "--interval", 0.3, "--vars", "source.y", "--output", csv)
+    assert out.returncode == 0, out.stderr
+    assert "4 steps to t = 1 s" in out.stdout, out.stdout
+    rows = np.genfromtxt(csv, delimiter=",", names=True)
+    np.testing.assert_allclose(rows["time"], [0, 0.3, 0.6, 0.9, 1.0], atol=1e-12)
+    assert abs(rows["sourcey"][-1] - np.sin(1.0)) < 1e-12
+
+
+def test_hevesim_run_refuses_a_connection_between_types_and_carries_strings(typed_fmus, tmp_path):
+    clock, reader = typed_fmus
+    bad = hevesim_run(ssd_of(tmp_path, [("clock", clock), ("reader", reader)], [("clock.ticks", "reader.x")]), "--stop", 1)
+    assert bad.returncode == 1 and "clock.ticks is an Integer output and reader.x a Real input" in bad.stderr, bad.stderr
+    csv = tmp_path / "s.csv"
+    ok = hevesim_run(ssd_of(tmp_path, [("clock", clock), ("reader", reader)], [("clock.label", "reader.label")]),
+                     "--stop", 1, "--step", 0.25, "--interval", 0.25, "--vars", "reader.parsed", "--output", csv)
+    assert ok.returncode == 0, ok.stderr
+    rows = np.genfromtxt(csv, delimiter=",", names=True)
+    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time"][1:], atol=1e-12)
