@@ -10,7 +10,7 @@ use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentRoot;
 use argmin::solver::neldermead::NelderMead;
 use master::params::ParamFile;
-use master::truck::{self, RunSpec, Strategy, Summary, Truck};
+use master::truck::{self, RunSpec, Summary, Truck};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -110,7 +110,7 @@ impl Free {
                 (num(a)?, num(b)?)
             }
             None => {
-                let v = conventional_value(name, fmu_dir)?;
+                let v = truck_value(name, Truck::Conventional, fmu_dir)?;
                 if v == 0.0 {
                     bail!("free parameter \"{name}\" is 0 in the conventional truck: give its range as {name}=low:high");
                 }
@@ -129,17 +129,17 @@ impl Free {
     }
 }
 
-/// A Real parameter's value in the conventional truck: its binding there, else its FMU's start.
-pub fn conventional_value(name: &str, fmu_dir: &Path) -> Result<f64> {
+/// A Real parameter's value in `truck`: its binding there, else its FMU's start value.
+pub fn truck_value(name: &str, truck: Truck, fmu_dir: &Path) -> Result<f64> {
     let (component, parameter) = name
         .split_once('.')
         .with_context(|| format!("\"{name}\" is not component.parameter"))?;
-    let ssd = truck::system(Truck::Conventional, Strategy::Conventional, "udds", 0.6);
+    let ssd = truck::system(truck, truck.paper_strategy(), "udds", 0.6);
     let def = ssd
         .components
         .iter()
         .find(|c| c.name == component)
-        .with_context(|| format!("the conventional truck has no component \"{component}\""))?;
+        .with_context(|| format!("the {truck:?} truck has no component \"{component}\""))?;
     if let Some((_, cosim::ssp::ParameterValue::Real(x))) =
         def.parameters.iter().find(|(n, _)| n == parameter)
     {

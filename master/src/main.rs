@@ -459,7 +459,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             if list {
                 for u in sensitivity::UNCERTAIN {
-                    println!("{:<38} {:?}  {}", u.name, u.range, u.why);
+                    println!("{:<38} {:<26} {}", u.name, u.range.to_string(), u.why);
                 }
                 return Ok(());
             }

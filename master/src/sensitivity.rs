@@ -6,8 +6,10 @@
 //! truck, the charge-balanced rules and the DP (re-solved on the perturbed model, replayed and
 //! charge-balanced). The points run in parallel on every core.
 
+use crate::calibrate::truck_value;
 use anyhow::{Context, Result};
 use master::comparison::{compare, Comparison, ComparisonSpec};
+use master::truck::Truck;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -21,6 +23,15 @@ pub enum Range {
     Relative(f64),
     /// From, to (in the parameter's SI unit).
     Absolute(f64, f64),
+}
+
+impl std::fmt::Display for Range {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Range::Relative(r) => write!(f, "±{} % of its value", 100.0 * r),
+            Range::Absolute(a, b) => write!(f, "{a:.4} to {b:.4} (SI)"),
+        }
+    }
 }
 
 /// A number the paper does not give, with the range it is studied over and why.
@@ -166,8 +177,9 @@ pub fn run(
     let mut points: Vec<Vec<String>> = vec![base.to_vec()];
     let mut ends = Vec::new();
     for u in params {
-        let value = crate::calibrate::conventional_value(u.name, fmu_dir)
-            .or_else(|_| hybrid_value(u.name, fmu_dir))?;
+        // The conventional truck's value where it has the component, else the hybrid's.
+        let value = truck_value(u.name, Truck::Conventional, fmu_dir)
+            .or_else(|_| truck_value(u.name, Truck::Hybrid, fmu_dir))?;
         let (low, high) = match u.range {
             Range::Relative(f) => (value * (1.0 - f), value * (1.0 + f)),
             Range::Absolute(a, b) => (a, b),
@@ -233,31 +245,6 @@ pub fn run(
         step,
         swings,
     })
-}
-
-/// A parameter's value in the hybrid truck (for the hybrid's own components).
-fn hybrid_value(name: &str, fmu_dir: &Path) -> Result<f64> {
-    let (component, parameter) = name
-        .split_once('.')
-        .with_context(|| format!("\"{name}\" is not component.parameter"))?;
-    let ssd = master::truck::system(
-        master::truck::Truck::Hybrid,
-        master::truck::Strategy::RuleBased,
-        "udds",
-        0.6,
-    );
-    let def = ssd
-        .components
-        .iter()
-        .find(|c| c.name == component)
-        .with_context(|| format!("no truck has a component \"{component}\""))?;
-    let md = cosim::importer::read_description(&fmu_dir.join(&def.source))?;
-    md.model_variables
-        .variables
-        .iter()
-        .find(|v| v.name == parameter)
-        .and_then(|v| v.real.as_ref().and_then(|r| r.start))
-        .with_context(|| format!("{name} is not a Real parameter with a start value"))
 }
 
 /// Writes `sensitivity.json`, `report.md` and the tornado figure into `out`.
