@@ -173,37 +173,26 @@ def test_bench_writes_every_row_and_target(tmp_path):
     assert 0.5 < ratio < 5.0
 
 
+@pytest.mark.parametrize("master", ["libcosim", "ecos"])
 @pytest.mark.parametrize("truck", ["conventional", "hybrid"])
-def test_the_ssp_runs_in_osp_libcosim_like_in_our_master(truck, tmp_path):
-    """libcosim steps Jacobi-style (every FMU on the previous step's values) at 10 ms, our master
-    Gauss-Seidel at 10 ms; over FUDS fuel and distance agree within 1 %."""
+def test_the_packed_ssp_runs_in_other_masters_like_in_ours(master, truck, tmp_path):
+    """OSP libcosim steps Jacobi-style (every FMU on the previous step's values) from the unpacked
+    .ssp; Ecos runs the .ssp itself and applies one named parameter set, which is why every
+    component's set has the same name (else it runs the defaults: the V8, conventional ratios).
+    Both at 10 ms against our Gauss-Seidel at 10 ms: over FUDS fuel and distance agree within 1 %."""
     ssp = tmp_path / f"{truck}.ssp"
     hevesim("pack-ssp", "--truck", truck, ssp, "--fmu-dir", FMU_DIR)
-    unpacked = tmp_path / truck
-    with zipfile.ZipFile(ssp) as z:
-        z.extractall(unpacked)
+    system = ssp
+    if master == "libcosim":
+        system = tmp_path / truck
+        with zipfile.ZipFile(ssp) as z:
+            z.extractall(system)
     summary = tmp_path / f"{truck}.json"
     hevesim("fuds", "--truck", truck, "--step", 0.01, "--raw", "--json", summary, "--fmu-dir", FMU_DIR)
     ours = json.loads(summary.read_text())
     # In a subprocess: libcosim aborts the process on some errors.
-    out = subprocess.run([sys.executable, str(ROOT / "tests" / "cosim_libcosim.py"), str(unpacked), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
-    assert out.returncode == 0, out.stderr[-2000:]
-    theirs = json.loads(out.stdout.strip().splitlines()[-1])
-    assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)
-    assert theirs["distance_m"] / 1609.344 == pytest.approx(ours["miles"], rel=0.01)
-
-
-@pytest.mark.parametrize("truck", ["conventional", "hybrid"])
-def test_the_packed_ssp_runs_in_ecos_with_its_parameters_like_in_our_master(truck, tmp_path):
-    """Ecos applies one named parameter set at initialization: the .ssp gives every component's
-    set the same name, so the whole truck is configured (the V6, the hybrid ratios, the rules);
-    over FUDS fuel and distance agree with our master within 1 %."""
-    ssp = tmp_path / f"{truck}.ssp"
-    hevesim("pack-ssp", "--truck", truck, ssp, "--fmu-dir", FMU_DIR)
-    summary = tmp_path / f"{truck}.json"
-    hevesim("fuds", "--truck", truck, "--step", 0.01, "--raw", "--json", summary, "--fmu-dir", FMU_DIR)
-    ours = json.loads(summary.read_text())
-    out = subprocess.run([sys.executable, str(ROOT / "tests" / "cosim_ecos.py"), str(ssp), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
+    script = ROOT / "tests" / f"cosim_{master}.py"
+    out = subprocess.run([sys.executable, str(script), str(system), "0.01", str(ours["duration"])], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-2000:]
     theirs = json.loads(out.stdout.strip().splitlines()[-1])
     assert theirs["fuel_kg"] == pytest.approx(ours["fuel_kg"], rel=0.01)
@@ -257,8 +246,13 @@ def test_fuds_reports_the_hybrid_charge_balanced_with_the_raw_run_beside_it(tmp_
     b = s["charge_balance"]
     assert b["method"] == "regression" and len(b["points"]) >= 3
     assert f"{b['mpg']:.2f} MPG charge-balanced" in out and f"raw run         {s['mpg']:.2f} MPG" in out, out
-    assert s["net_battery_energy"] == b["points"][0]["net_energy"]
-    assert abs(b["correction_kg"] - (b["fuel_kg"] - s["fuel_kg"])) < 1e-12
+    # An independent least-squares fit of the runs gives the same line and intercept.
+    nec = np.array([p["net_energy"] for p in b["points"]])
+    fuel = np.array([p["fuel_kg"] for p in b["points"]])
+    slope, intercept = np.polyfit(nec, fuel, 1)
+    assert intercept == pytest.approx(b["fuel_kg"], rel=1e-9)
+    assert slope * 1e6 == pytest.approx(b["slope_kg_per_mj"], rel=1e-6)
+    assert b["points"][0]["soc_start"] == 0.6 and b["points"][0]["net_energy"] == s["net_battery_energy"]
     raw = tmp_path / "raw.json"
     hevesim("fuds", "--truck", "hybrid", "--fmu-dir", FMU_DIR, "--json", raw, "--raw")
     r = json.loads(raw.read_text())

@@ -56,6 +56,16 @@ pub enum BalanceMethod {
     Extrapolated,
 }
 
+impl BalanceMethod {
+    /// The method in a word, as tables print it.
+    pub fn label(self) -> &'static str {
+        match self {
+            BalanceMethod::Regression => "regression",
+            BalanceMethod::Extrapolated => "EXTRAPOLATED",
+        }
+    }
+}
+
 /// The charge-balanced result of a hybrid over a cycle.
 #[derive(Debug, Clone, Serialize)]
 pub struct ChargeBalance {
@@ -120,9 +130,8 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
         s.output = None;
         truck::run(&s)
     })?;
-    raw.trusted &= balance.trusted();
     if !balance.trusted() {
-        raw.warnings.push(match balance.method {
+        raw.warn(match balance.method {
             BalanceMethod::Extrapolated => format!(
                 "no start SOC in {:.2}–{:.2} brought the net battery energy to the other sign in {} runs: the charge-balanced fuel is extrapolated",
                 SOC_WINDOW.0, SOC_WINDOW.1, balance.points.len()

@@ -17,23 +17,28 @@ pub const AUDIT_LIMIT: f64 = 0.005;
 pub const TRACKING_LIMIT_MPH: f64 = 2.0;
 
 impl Summary {
-    /// The summary with `trusted` and `warnings` set from its audit and its speed tracking.
+    /// Records a failed check: the warning, and the result no longer trusted.
+    pub fn warn(&mut self, warning: String) {
+        self.warnings.push(warning);
+        self.trusted = false;
+    }
+
+    /// The summary with its audit and its speed tracking checked.
     pub fn checked(mut self) -> Summary {
         let residual = self.audit.residual_fraction;
         if residual.is_nan() || residual.abs() > AUDIT_LIMIT {
-            self.warnings.push(format!(
+            self.warn(format!(
                 "the energy audit does not close: residual {:+.2} % of the fuel energy (limit ±{} %); take a shorter step",
                 100.0 * residual,
                 100.0 * AUDIT_LIMIT
             ));
         }
         if self.max_tracked_error_mph.is_nan() || self.max_tracked_error_mph > TRACKING_LIMIT_MPH {
-            self.warnings.push(format!(
+            self.warn(format!(
                 "the truck did not follow the cycle: {:.1} mph off where full pedal sufficed (limit {TRACKING_LIMIT_MPH} mph)",
                 self.max_tracked_error_mph
             ));
         }
-        self.trusted = self.warnings.is_empty();
         self
     }
 }

@@ -83,10 +83,7 @@ impl Comparison {
 
 /// FUDS as the controller FMU in `fmu_dir` ships it.
 pub fn fuds(fmu_dir: &Path) -> Result<DriveCycle> {
-    let resources = tempfile::tempdir()?;
-    crate::in_process::unpack_resources(&fmu_dir.join("controller.fmu"), resources.path())
-        .map_err(anyhow::Error::msg)?;
-    DriveCycle::load("udds", resources.path()).map_err(anyhow::Error::msg)
+    Ok(truck::load_cycle(fmu_dir, "udds")?)
 }
 
 /// Runs the comparison: the conventional truck, the rules charge-balanced, the DP solved on

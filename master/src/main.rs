@@ -346,7 +346,7 @@ fn run(cli: Cli) -> Result<()> {
                 fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
-                overrides: master::params::overrides(params.as_deref(), &[])
+                overrides: master::params::file_overrides(params.as_deref())
                     .map(|file| truck::applicable(&file, the.truck))
                     .map_err(anyhow::Error::msg)?
                     .into_iter()
@@ -394,7 +394,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let mut list = batch::read(&runs)?;
             let base =
-                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+                master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
             for r in &mut list {
                 r.set.splice(0..0, truck::applicable(&base, r.truck));
             }
@@ -465,7 +465,7 @@ fn run(cli: Cli) -> Result<()> {
             }
             let chosen = sensitivity::select(&only)?;
             let base =
-                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+                master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
             eprintln!(
                 "{} parameters at two ends each: {} comparisons (conventional, rules and DP, charge-balanced)",
@@ -498,7 +498,7 @@ fn run(cli: Cli) -> Result<()> {
                 .map(|f| calibrate::Free::parse(f, &dir))
                 .collect::<Result<Vec<_>>>()?;
             let base =
-                master::params::overrides(params.as_deref(), &[]).map_err(anyhow::Error::msg)?;
+                master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
             let c = calibrate::calibrate(&dir, step, &base, &free, &targets)?;
             calibrate::write(&c, params.as_deref(), &output)?;
             report::print_calibration(&c);
@@ -517,7 +517,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
             let mut ssd = truck::system(the.truck, the.strategy(), &the.cycle, the.soc0);
-            ssd.default_experiment = Some((0.0, truck::cycle_duration(&dir, &the.cycle)?));
+            ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
             ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))
                 .with_context(|| format!("writing {}", output.display()))?;

@@ -55,14 +55,9 @@ impl ParamFile {
     }
 }
 
-/// The overrides of an optional parameter file followed by `sets` (which win).
-pub fn overrides(file: Option<&Path>, sets: &[String]) -> Result<Vec<String>, String> {
-    let mut all = match file {
-        Some(p) => ParamFile::read(p)?.overrides(),
-        None => Vec::new(),
-    };
-    all.extend(sets.iter().cloned());
-    Ok(all)
+/// The overrides of an optional parameter file (none without one).
+pub fn file_overrides(file: Option<&Path>) -> Result<Vec<String>, String> {
+    file.map_or(Ok(Vec::new()), |p| Ok(ParamFile::read(p)?.overrides()))
 }
 
 #[cfg(test)]

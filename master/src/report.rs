@@ -2,7 +2,7 @@
 
 use anyhow::{Context, Result};
 use cosim::output::write_atomically;
-use master::charge_balance::{BalanceMethod, ChargeBalance};
+use master::charge_balance::ChargeBalance;
 use master::checks;
 use master::comparison::{compare, Comparison, ComparisonSpec, DpPlan};
 use master::params::ParamFile;
@@ -76,12 +76,9 @@ pub fn print_run(s: &Summary) {
 
 /// How a charge-balanced figure was obtained, in words.
 fn balance_method(b: &ChargeBalance) -> String {
-    let method = match b.method {
-        BalanceMethod::Regression => "SAE J2711 regression",
-        BalanceMethod::Extrapolated => "EXTRAPOLATED (no bracket of zero)",
-    };
     format!(
-        "{method} of fuel on net battery energy over {} runs from SOC {}, fit residual {:.2} g RMS, nearest run at {:+.2} % of the fuel energy, correction {:+.1} g",
+        "SAE J2711 {} of fuel on net battery energy over {} runs from SOC {}, fit residual {:.2} g RMS, nearest run at {:+.2} % of the fuel energy, correction {:+.1} g",
+        b.method.label(),
         b.points.len(),
         b.points
             .iter()
@@ -395,11 +392,7 @@ fn print_details(c: &Comparison) {
     );
     let fit = |s: &Summary| {
         let b = balance(s);
-        let method = match b.method {
-            BalanceMethod::Regression => "regression",
-            BalanceMethod::Extrapolated => "EXTRAPOLATED",
-        };
-        format!("{method}, {} runs", b.points.len())
+        format!("{}, {} runs", b.method.label(), b.points.len())
     };
     row("charge balance", "—".into(), fit(rb), fit(dpr));
     let residual = |s: &Summary| {

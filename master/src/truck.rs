@@ -87,14 +87,13 @@ pub fn applicable(overrides: &[String], truck: Truck) -> Vec<String> {
         .collect()
 }
 
-/// How long `cycle` runs [s], as the controller FMU in `fmu_dir` reads it.
-pub fn cycle_duration(fmu_dir: &Path, cycle: &str) -> Result<f64, RunError> {
+/// The drive cycle `cycle` (a built-in name or a CSV path) as the controller FMU in
+/// `fmu_dir` reads it, with the data files that FMU ships.
+pub fn load_cycle(fmu_dir: &Path, cycle: &str) -> Result<fmu_controller::DriveCycle, RunError> {
     let resources = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
     crate::in_process::unpack_resources(&fmu_dir.join("controller.fmu"), resources.path())
         .map_err(RunError::Invalid)?;
-    fmu_controller::DriveCycle::load(cycle, resources.path())
-        .map(|c| c.duration)
-        .map_err(RunError::Invalid)
+    fmu_controller::DriveCycle::load(cycle, resources.path()).map_err(RunError::Invalid)
 }
 
 /// The truck as an SSD whose FMU sources are `<name>.fmu` in the FMU folder.
