@@ -106,9 +106,10 @@ impl TorqueConverter {
         if pump < STOPPED {
             return (0.0, 0.0);
         }
-        let sr = turbine / pump;
-        let t_pump = self.capacity.eval(sr) * pump * pump;
-        (t_pump, self.torque_ratio.eval(sr) * t_pump)
+        // Both tables are built on one speed-ratio axis: located once.
+        let at = lookup::locate(self.capacity.x(), turbine / pump);
+        let t_pump = self.capacity.eval_located(at) * pump * pump;
+        (t_pump, self.torque_ratio.eval_located(at) * t_pump)
     }
 
     /// ∂T_pump/∂ω_pump at pump and turbine speeds [N·m·s/rad]: how stiffly the converter holds

@@ -167,8 +167,13 @@ impl Motor {
     /// [`Self::electrical_power`] with the efficiency map already located at `speed`.
     #[inline]
     fn power_at(&self, at_speed: &lookup::AtX, torque: f64, speed: f64) -> f64 {
+        Self::power_with(at_speed.eval(torque / self.params.scale), torque, speed)
+    }
+
+    /// Electrical power [W] of `torque` at `speed` with efficiency `eta`.
+    #[inline]
+    fn power_with(eta: f64, torque: f64, speed: f64) -> f64 {
         let mechanical = torque * speed;
-        let eta = at_speed.eval(torque / self.params.scale);
         if mechanical > 0.0 {
             mechanical / eta
         } else {
@@ -211,9 +216,8 @@ impl Motor {
         }
         let (t_min, t_max) = self.envelope(speed);
         let at_speed = self.maps.efficiency.at_x(speed.abs());
-        let drawn = |t: f64| self.power_at(&at_speed, t, speed);
-        let (max, max_by) = self.battery_bound(t_max, |t| drawn(t) - max_discharge);
-        let (min, min_by) = self.battery_bound(t_min, |t| -drawn(t) - max_charge);
+        let (max, max_by) = self.battery_bound(&at_speed, speed, t_max, max_discharge);
+        let (min, min_by) = self.battery_bound(&at_speed, speed, t_min, -max_charge);
         TorqueLimits {
             max,
             min,
@@ -222,43 +226,79 @@ impl Motor {
         }
     }
 
-    /// The torque of largest magnitude between 0 and `edge` whose `excess` power is ≤ 0
-    /// (electrical power is monotonic in torque at fixed speed): regula falsi with the
-    /// Illinois modification on the bracket [fits, does not fit], to 1e-9 of `edge`, returning
-    /// the side that fits.
-    fn battery_bound(&self, edge: f64, excess: impl Fn(f64) -> f64) -> (f64, Limit) {
-        let e_edge = excess(edge);
-        if e_edge <= 0.0 {
+    /// The torque of largest magnitude between 0 and `edge` whose electrical power does not
+    /// pass `power` (the discharge limit, or minus the charge limit) [N·m, W]. At fixed speed
+    /// the efficiency is linear in torque between the map's breakpoints, so the power is
+    /// T·ω/η or T·ω·η with η linear: the crossing is found by walking the breakpoints out from
+    /// zero and solved in closed form in the segment that holds it (electrical power is
+    /// monotonic in torque at fixed speed).
+    fn battery_bound(
+        &self,
+        at_speed: &lookup::AtX,
+        speed: f64,
+        edge: f64,
+        power: f64,
+    ) -> (f64, Limit) {
+        let sign = edge.signum();
+        let excess = |t: f64| sign * (self.power_at(at_speed, t, speed) - power);
+        if excess(edge) <= 0.0 {
             return (edge, Limit::Envelope);
         }
-        let (mut inside, mut e_in) = (0.0, excess(0.0));
-        let (mut outside, mut e_out) = (edge, e_edge);
-        if e_in > 0.0 {
+        if excess(0.0) > 0.0 {
             return (0.0, Limit::Battery);
         }
-        let tolerance = 1e-9 * edge.abs();
-        let mut last_side = 0;
-        for _ in 0..100 {
-            if (outside - inside).abs() <= tolerance {
+        let s = self.params.scale;
+        let q_edge = edge / s;
+        // Segment ends in map torque (q = T / scale), from zero outward to the edge.
+        let knots = at_speed.breakpoints();
+        let beyond = |q: f64| q * sign > 0.0 && q * sign < q_edge * sign;
+        let (mut inner, mut outer) = (0.0, q_edge);
+        let n = knots.len();
+        for i in 0..n {
+            let j = if sign > 0.0 { i } else { n - 1 - i };
+            let q = knots[j];
+            if !beyond(q) {
+                continue;
+            }
+            let eta = at_speed.at_breakpoint(j);
+            if sign * (Self::power_with(eta, s * q, speed) - power) > 0.0 {
+                outer = q;
                 break;
             }
-            let t = outside - e_out * (outside - inside) / (e_out - e_in);
-            let e = excess(t);
-            if e <= 0.0 {
-                (inside, e_in) = (t, e);
-                if last_side == -1 {
-                    e_out *= 0.5;
-                }
-                last_side = -1;
-            } else {
-                (outside, e_out) = (t, e);
-                if last_side == 1 {
-                    e_in *= 0.5;
-                }
-                last_side = 1;
-            }
+            inner = q;
         }
-        (inside, Limit::Battery)
+        // η = η0 + k·(q − q0) on [inner, outer]; mechanical power s·q·ω.
+        let (eta0, eta1) = (at_speed.eval(inner), at_speed.eval(outer));
+        let k = (eta1 - eta0) / (outer - inner);
+        let c = eta0 - k * inner;
+        let sw = s * speed;
+        let q = if sw * q_edge > 0.0 {
+            // s·q·ω / (c + k·q) = P
+            power * c / (sw - power * k)
+        } else {
+            // s·q·ω·(c + k·q) = P: the root between the segment's ends.
+            let (a, b) = (sw * k, sw * c);
+            if a == 0.0 {
+                power / b
+            } else {
+                // The two roots without cancellation; the one in the segment is the crossing.
+                let d = (b * b + 4.0 * a * power).max(0.0).sqrt();
+                let big = -0.5 * (b + b.signum() * d);
+                let (r1, r2) = (-power / big, big / a);
+                let within = |r: f64| (r - inner) * (r - outer) <= 0.0;
+                if within(r1) || !within(r2) {
+                    r1
+                } else {
+                    r2
+                }
+            }
+        };
+        let mut t = s * q.clamp(inner.min(outer), inner.max(outer));
+        // Rounding may leave the root a hair outside: step back to the side that fits.
+        while excess(t) > 0.0 && t * sign > 0.0 {
+            t -= 4.0 * f64::EPSILON * t;
+        }
+        (t, Limit::Battery)
     }
 
     /// Advances `dt` with the inputs held: the request is limited as in eq. (1)/(2), the
@@ -380,6 +420,25 @@ mod tests {
             10_000.0,
             max_relative = 1e-6
         );
+    }
+
+    #[test]
+    fn the_battery_bound_is_the_largest_torque_within_the_power_limit() {
+        let m = motor();
+        for rpm in [300.0, 1000.0, 2500.0, 4000.0, 6500.0] {
+            let w = rpm * RPM;
+            for limit in [2_000.0, 10_000.0, 30_000.0] {
+                let lim = m.limits(w, 300.0, limit, limit);
+                for (t, sign, by) in [(lim.max, 1.0, lim.max_by), (lim.min, -1.0, lim.min_by)] {
+                    let drawn = |t: f64| sign * m.electrical_power(t, w);
+                    assert!(drawn(t) <= limit, "{rpm} rpm: {} W over {limit}", drawn(t));
+                    if by == Limit::Battery {
+                        assert_relative_eq!(drawn(t), limit, max_relative = 1e-8);
+                        assert!(drawn(t * (1.0 + 1e-6)) > limit);
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -14,7 +14,7 @@
 //! ```
 //! Heights are measured from the unloaded spring and tyre, positive up.
 
-use nalgebra::SVector;
+use nalgebra::{Matrix6, SVector};
 use serde::{Deserialize, Serialize};
 
 type State = SVector<f64, 6>;
@@ -223,23 +223,30 @@ impl Vehicle {
         0.5 * (p.mass() * self.x[0] * self.x[0] + p.wheel_inertia * self.x[1] * self.x[1])
     }
 
-    fn evaluate(&self, x: &State, u: &VehicleInputs) -> (State, Forces) {
+    /// The state derivative, the forces and powers, and the slopes the Jacobian is built from,
+    /// at state `x` for inputs `u` on `road`: one evaluation serves all three.
+    #[inline]
+    fn evaluate(&self, x: &State, u: &VehicleInputs, road: Road) -> Evaluation {
         let p = &self.params;
         let (v, w) = (x[0], x[1]);
         let r = p.wheel_radius;
         let m = p.mass();
         let k_s = 1.0 / p.suspension_compliance;
         let k_t = 1.0 / p.tire_compliance;
-        let normal = (-k_t * x[4] - p.tire_damping * x[5]).max(0.0);
-        let slip = (w * r - v) / v.abs().max((w * r).abs()).max(SLIP_SPEED);
+        let compressed = -k_t * x[4] - p.tire_damping * x[5];
+        let normal = compressed.max(0.0);
+        let reference = v.abs().max((w * r).abs()).max(SLIP_SPEED);
+        let slip = (w * r - v) / reference;
         let mu = p.friction_coefficient;
-        let f_x = mu * normal * (p.slip_stiffness * slip / mu).tanh();
+        let grip = (p.slip_stiffness * slip / mu).tanh();
+        let f_x = mu * normal * grip;
         let f_aero = p.aero_coefficient * v * v.abs();
-        let f_roll =
-            p.rolling_resistance * m * GRAVITY * u.grade.cos() * (v / ROLLING_SPEED).tanh();
-        let f_grade = m * GRAVITY * u.grade.sin();
+        let roll_fade = (v / ROLLING_SPEED).tanh();
+        let f_roll = p.rolling_resistance * m * GRAVITY * road.cos * roll_fade;
+        let f_grade = m * GRAVITY * road.sin;
         let a = (f_x - f_aero - f_roll - f_grade) / m;
-        let t_brake = u.brake_torque.max(0.0) * (w / BRAKE_SPEED).tanh();
+        let brake_fade = (w / BRAKE_SPEED).tanh();
+        let t_brake = u.brake_torque.max(0.0) * brake_fade;
         let t_bearing = p.bearing_damping * w;
         let dw = (u.axle_torque - t_brake - t_bearing - f_x * r) / p.wheel_inertia;
         let m_sr = p.rear_sprung_mass();
@@ -248,6 +255,34 @@ impl Vehicle {
         let dz_s = (-m_sr * GRAVITY - transfer - suspension) / m_sr;
         let dz_u = (-p.unsprung_mass_rear * GRAVITY + suspension + normal) / p.unsprung_mass_rear;
         let dx = State::from([a, dw, x[3], dz_s, x[5], dz_u]);
+
+        // Slopes of the nonlinear terms (one side of each kink, as the max() picks it).
+        let d_slip_d_ref = -slip / reference;
+        let (d_ref_dv, d_ref_dw) = if reference == SLIP_SPEED {
+            (0.0, 0.0)
+        } else if v.abs() >= (w * r).abs() {
+            (v.signum(), 0.0)
+        } else {
+            (0.0, r * w.signum())
+        };
+        let d_fx_d_slip = normal * p.slip_stiffness * (1.0 - grip * grip);
+        let (d_normal_dz, d_normal_dzdot) = if compressed > 0.0 {
+            (-k_t, -p.tire_damping)
+        } else {
+            (0.0, 0.0)
+        };
+        let slopes = Slopes {
+            d_fx_dv: d_fx_d_slip * (-1.0 / reference + d_slip_d_ref * d_ref_dv),
+            d_fx_dw: d_fx_d_slip * (r / reference + d_slip_d_ref * d_ref_dw),
+            d_fx_d_normal: mu * grip,
+            d_normal_dz,
+            d_normal_dzdot,
+            d_road_load_dv: 2.0 * p.aero_coefficient * v.abs()
+                + p.rolling_resistance * m * GRAVITY * road.cos * (1.0 - roll_fade * roll_fade)
+                    / ROLLING_SPEED,
+            d_brake_dw: u.brake_torque.max(0.0) * (1.0 - brake_fade * brake_fade) / BRAKE_SPEED,
+        };
+
         let heave_damping = p.suspension_damping * (x[3] - x[5]).powi(2)
             + if normal > 0.0 {
                 p.tire_damping * x[5] * x[5]
@@ -273,26 +308,100 @@ impl Vehicle {
             slip_power: f_x * (w * r - v),
             heave_damping_power: heave_damping,
         };
-        (dx, forces)
+        Evaluation { dx, forces, slopes }
+    }
+
+    /// The exact Jacobian ∂f/∂x from an evaluation's slopes: the heave block is linear, the
+    /// rest follows the tyre force, the road load and the brake through the chain rule.
+    fn jacobian(&self, s: &Slopes) -> Matrix6<f64> {
+        let p = &self.params;
+        let m = p.mass();
+        let (r, j_w) = (p.wheel_radius, p.wheel_inertia);
+        let (k_s, c_s) = (1.0 / p.suspension_compliance, p.suspension_damping);
+        let (m_sr, m_ur) = (p.rear_sprung_mass(), p.unsprung_mass_rear);
+        // The tyre force over the states [v, ω, z_s, ż_s, z_u, ż_u].
+        let d_fx = [
+            s.d_fx_dv,
+            s.d_fx_dw,
+            0.0,
+            0.0,
+            s.d_fx_d_normal * s.d_normal_dz,
+            s.d_fx_d_normal * s.d_normal_dzdot,
+        ];
+        let mut jac = Matrix6::zeros();
+        for k in 0..6 {
+            let da = (d_fx[k] - if k == 0 { s.d_road_load_dv } else { 0.0 }) / m;
+            jac[(0, k)] = da;
+            jac[(1, k)] = -r * d_fx[k] / j_w;
+            jac[(3, k)] = -p.sprung_mass * p.cg_height_over_wheelbase * da / m_sr;
+        }
+        jac[(1, 1)] -= (s.d_brake_dw + p.bearing_damping) / j_w;
+        jac[(2, 3)] = 1.0;
+        jac[(3, 2)] -= k_s / m_sr;
+        jac[(3, 3)] -= c_s / m_sr;
+        jac[(3, 4)] += k_s / m_sr;
+        jac[(3, 5)] += c_s / m_sr;
+        jac[(4, 5)] = 1.0;
+        jac[(5, 2)] = k_s / m_ur;
+        jac[(5, 3)] = c_s / m_ur;
+        jac[(5, 4)] = (-k_s + s.d_normal_dz) / m_ur;
+        jac[(5, 5)] = (-c_s + s.d_normal_dzdot) / m_ur;
+        jac
     }
 
     /// Forces and powers now, for inputs `u`.
     pub fn forces(&self, u: &VehicleInputs) -> Forces {
-        self.evaluate(&self.x, u).1
+        self.evaluate(&self.x, u, Road::of(u.grade)).forces
     }
 
-    /// Advances `dt` with the inputs held.
+    /// Advances `dt` with the inputs held: linearly implicit Euler sub-steps with the exact
+    /// Jacobian of each sub-step's start.
     pub fn step(&mut self, u: &VehicleInputs, dt: f64) {
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;
-        let scale = State::from([10.0, 10.0, 1e-2, 1e-1, 1e-2, 1e-1]);
+        let road = Road::of(u.grade);
         for _ in 0..substeps as usize {
-            let f = |x: &State| self.evaluate(x, u).0;
-            let next = ode::step(&f, &self.x, h, &scale);
+            let e = self.evaluate(&self.x, u, road);
+            let next = ode::step_with_jacobian(&self.x, &e.dx, &self.jacobian(&e.slopes), h);
             self.distance += 0.5 * h * (self.x[0] + next[0]);
             self.x = next;
         }
     }
+}
+
+/// The grade's sine and cosine, taken once per step rather than at every evaluation.
+#[derive(Debug, Clone, Copy)]
+struct Road {
+    sin: f64,
+    cos: f64,
+}
+
+impl Road {
+    fn of(grade: f64) -> Road {
+        let (sin, cos) = grade.sin_cos();
+        Road { sin, cos }
+    }
+}
+
+/// Partial derivatives of the nonlinear terms at one state [SI units of force or torque per
+/// state unit].
+#[derive(Debug, Clone, Copy)]
+struct Slopes {
+    d_fx_dv: f64,
+    d_fx_dw: f64,
+    d_fx_d_normal: f64,
+    d_normal_dz: f64,
+    d_normal_dzdot: f64,
+    /// Aero drag plus rolling resistance over body speed.
+    d_road_load_dv: f64,
+    d_brake_dw: f64,
+}
+
+/// What one evaluation of the model gives.
+struct Evaluation {
+    dx: State,
+    forces: Forces,
+    slopes: Slopes,
 }
 
 #[cfg(test)]
@@ -381,6 +490,42 @@ mod tests {
         let stopped_at = car.distance();
         car.step(&u, 5.0);
         assert!((car.distance() - stopped_at).abs() < 1e-3, "stays stopped");
+    }
+
+    #[test]
+    fn the_exact_jacobian_agrees_with_finite_differences() {
+        let p = VehicleParams::default();
+        let scale = State::from([10.0, 10.0, 1e-2, 1e-1, 1e-2, 1e-1]);
+        let u = VehicleInputs {
+            axle_torque: 3000.0,
+            brake_torque: 500.0,
+            grade: 0.03,
+        };
+        let road = Road::of(u.grade);
+        let (z_s, z_u) = p.static_heave();
+        // Driving, braking near standstill, coasting with a light tyre load, wheelspin.
+        for (v, w, dz) in [
+            (12.0, 29.3, 0.0),
+            (0.02, 0.03, 1e-3),
+            (8.0, 19.0, 4e-3),
+            (3.0, 20.0, 0.0),
+        ] {
+            let mut car = Vehicle::new(p.clone(), v).unwrap();
+            car.x = State::from([v, w, z_s + dz, 0.01, z_u + 0.5 * dz, -0.02]);
+            let e = car.evaluate(&car.x, &u, road);
+            let f = |x: &State| car.evaluate(x, &u, road).dx;
+            let numeric = ode::jacobian(&f, &car.x, &e.dx, &scale);
+            let exact = car.jacobian(&e.slopes);
+            for (i, k) in (0..6).flat_map(|i| (0..6).map(move |k| (i, k))) {
+                let tolerance = 1e-5 * numeric[(i, k)].abs().max(1.0);
+                assert!(
+                    (exact[(i, k)] - numeric[(i, k)]).abs() < tolerance,
+                    "v {v}: d(f{i})/d(x{k}) exact {} numeric {}",
+                    exact[(i, k)],
+                    numeric[(i, k)]
+                );
+            }
+        }
     }
 
     #[test]

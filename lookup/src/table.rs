@@ -57,8 +57,19 @@ pub fn locate(x: &[f64], q: f64) -> (usize, f64) {
     if q >= x[last] {
         return (last - 1, 1.0);
     }
-    // partition_point: first breakpoint greater than q; q lies in the segment before it.
-    let i = x.partition_point(|&b| b <= q) - 1;
+    // The segment with x[i] <= q < x[i+1]: for a short axis, the count of inner breakpoints
+    // at or below q (branch-free, vectorized); for a long one (a drive cycle), a first guess
+    // as if the breakpoints were evenly spaced, a step either way, and the binary search if
+    // that misses. Either way the same segment, so the same value.
+    let i = if last <= 32 {
+        x[1..last].iter().filter(|&&b| b <= q).count()
+    } else {
+        let guess = (((q - x[0]) / (x[last] - x[0]) * last as f64) as usize).min(last - 1);
+        let near = guess.saturating_sub(1)..(guess + 2).min(last);
+        near.into_iter()
+            .find(|&i| x[i] <= q && q < x[i + 1])
+            .unwrap_or_else(|| x.partition_point(|&b| b <= q) - 1)
+    };
     (i, (q - x[i]) / (x[i + 1] - x[i]))
 }
 
@@ -80,7 +91,13 @@ impl Table1D {
     /// The interpolated value at `q`.
     #[inline]
     pub fn eval(&self, q: f64) -> f64 {
-        let (i, f) = locate(&self.x, q);
+        self.eval_located(locate(&self.x, q))
+    }
+
+    /// The value at a point already [`locate`]d on this table's axis: for tables that share an
+    /// axis (a converter's capacity and torque ratio over one speed ratio).
+    #[inline]
+    pub fn eval_located(&self, (i, f): (usize, f64)) -> f64 {
         self.y[i] + f * (self.y[i + 1] - self.y[i])
     }
 
@@ -126,6 +143,20 @@ pub struct AtX<'a> {
 }
 
 impl AtX<'_> {
+    /// The breakpoints of the second axis: between them z is linear in y at this x.
+    pub fn breakpoints(&self) -> &[f64] {
+        &self.table.y
+    }
+
+    /// z at this x and the second axis' breakpoint `j`, without locating it.
+    #[inline]
+    pub fn at_breakpoint(&self, j: usize) -> f64 {
+        let t = self.table;
+        let ny = t.y.len();
+        let (low, high) = (t.z[self.i * ny + j], t.z[(self.i + 1) * ny + j]);
+        low + self.fx * (high - low)
+    }
+
     /// z(x, qy), exactly as [`Table2D::eval`] computes it.
     #[inline]
     pub fn eval(&self, qy: f64) -> f64 {
@@ -230,6 +261,25 @@ mod tests {
         assert_eq!(t.eval(-5.0), 10.0);
         assert_eq!(t.eval(9.0), 0.0);
         assert_eq!(t.eval(1.0), 20.0);
+    }
+
+    #[test]
+    fn location_finds_the_segment_on_even_and_uneven_axes() {
+        let even: Vec<f64> = (0..50).map(|k| k as f64 * 0.1).collect();
+        let uneven: Vec<f64> = (0..50).map(|k| (k as f64).powi(3)).collect();
+        for x in [even, uneven] {
+            let last = *x.last().unwrap();
+            for k in 0..=1000 {
+                let q = last * k as f64 / 1000.0;
+                let (i, f) = locate(&x, q);
+                let want = (x.partition_point(|&b| b <= q) - 1).min(x.len() - 2);
+                assert_eq!(i, want, "q = {q}");
+                assert!((0.0..=1.0).contains(&f));
+            }
+            for &b in &x[..x.len() - 1] {
+                assert_eq!(locate(&x, b).1, 0.0, "a breakpoint starts its segment");
+            }
+        }
     }
 
     #[test]
