@@ -80,6 +80,7 @@ impl<M: FmuModel> Catalog<M> {
     }
 
     /// The variable with value reference `vr`.
+    #[inline]
     pub fn variable(&self, vr: u32) -> Option<&Variable<M>> {
         self.variables.get(vr as usize)
     }

@@ -338,24 +338,32 @@ pub unsafe extern "C" fn reset<M: FmuModel>(c: Component) -> Status {
     }
 }
 
-/// The variable behind `vr`, if it exists and is of the Get/Set family `family`.
+/// The variable behind `vr`, if it exists and is of the Get/Set family `family`. Inlined into
+/// every get and set loop: a bounds check and a compare per value; the message is built apart.
+#[inline]
 fn lookup<M: FmuModel>(
     catalog: &'static Catalog<M>,
     vr: ValueReference,
     family: Family,
 ) -> Result<&'static Variable<M>, String> {
-    let v = catalog
-        .variable(vr)
-        .ok_or_else(|| format!("unknown value reference {vr}"))?;
-    if v.family() != family {
-        return Err(format!(
+    match catalog.variable(vr) {
+        Some(v) if v.family() == family => Ok(v),
+        found => Err(not_of_family(found, vr, family)),
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn not_of_family<M>(found: Option<&Variable<M>>, vr: ValueReference, family: Family) -> String {
+    match found {
+        None => format!("unknown value reference {vr}"),
+        Some(v) => format!(
             "value reference {vr} (\"{}\") is a {}, not a {}",
             v.name,
             v.type_name(),
             family.name()
-        ));
+        ),
     }
-    Ok(v)
 }
 
 unsafe fn get_values<M: FmuModel, T>(
@@ -430,15 +438,22 @@ unsafe fn set_values<M: FmuModel, T: Copy>(
 }
 
 /// Refuses a value outside the declared [min, max].
+#[inline]
 fn check_range<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
     if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
-        return Err(format!(
-            "{x} is outside [{}, {}]",
-            v.min.unwrap_or(f64::NEG_INFINITY),
-            v.max.unwrap_or(f64::INFINITY)
-        ));
+        return Err(out_of_range(v, x));
     }
     Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn out_of_range<M>(v: &Variable<M>, x: f64) -> String {
+    format!(
+        "{x} is outside [{}, {}]",
+        v.min.unwrap_or(f64::NEG_INFINITY),
+        v.max.unwrap_or(f64::INFINITY)
+    )
 }
 
 pub unsafe extern "C" fn get_real<M: FmuModel>(

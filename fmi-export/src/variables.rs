@@ -57,6 +57,7 @@ pub struct Variable<M> {
 
 impl<M> Variable<M> {
     /// True if the importer may set this variable in the given state.
+    #[inline]
     pub fn settable_in(&self, state: crate::State) -> bool {
         use crate::State::*;
         match (self.causality, self.variability) {

@@ -128,6 +128,7 @@ impl Instance {
         }
     }
 
+    #[inline]
     fn check(&mut self, function: &'static str, status: Status) -> Result<(), FmiError> {
         match status {
             abi::OK => Ok(()),
@@ -146,14 +147,21 @@ impl Instance {
         }
     }
 
+    #[inline]
     fn require(&self, function: &'static str, allowed: &[Phase]) -> Result<(), FmiError> {
         if allowed.contains(&self.phase) {
             return Ok(());
         }
+        Err(self.refused(function))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refused(&self, function: &'static str) -> FmiError {
         let mut e = self.error(function, abi::ERROR);
         e.status = "nothing: the master refused the call";
         e.message = Some(format!("{function} is not allowed after {:?}", self.phase));
-        Err(e)
+        e
     }
 
     /// fmi2SetupExperiment then fmi2EnterInitializationMode.
