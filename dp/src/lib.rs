@@ -34,13 +34,21 @@ impl Grid {
     /// Linear interpolation of `values` (one per grid point) at `x`; `None` outside the grid.
     #[inline]
     pub fn interpolate(&self, values: &[f32], x: f64) -> Option<f64> {
-        let s = (x - self.min) / self.spacing();
+        let (j, f) = self.locate(x)?;
+        Some(values[j] as f64 + f * (values[j + 1] as f64 - values[j] as f64))
+    }
+
+    /// The grid segment holding `x` and the fraction along it; `None` outside the grid.
+    #[inline]
+    fn locate(&self, x: f64) -> Option<(usize, f64)> {
+        // A multiplication by the points per unit, not a division by the spacing: this runs
+        // twice per control in the backward pass.
+        let s = (x - self.min) * ((self.points - 1) as f64 / (self.max - self.min));
         if !(0.0..=(self.points - 1) as f64).contains(&s) {
             return None;
         }
         let j = (s as usize).min(self.points - 2);
-        let f = s - j as f64;
-        Some(values[j] as f64 + f * (values[j + 1] as f64 - values[j] as f64))
+        Some((j, s - j as f64))
     }
 }
 
@@ -54,6 +62,24 @@ pub trait Problem: Sync {
     /// With mode `mode` during stage `k` and control `u`, the next continuous state and the
     /// stage cost from `x`; `None` if infeasible.
     fn step(&self, k: usize, mode: usize, u: usize, x: f64) -> Option<(f64, f64)>;
+
+    /// [`Self::step`] for every feasible control of `mode` at stage `k` from `x`, in control
+    /// order, handed to `each` as (control, next state, stage cost). Override it to do once
+    /// what depends on `x` alone (the battery at one SOC) instead of once per control.
+    #[inline]
+    fn for_each_control<F: FnMut(usize, f64, f64)>(
+        &self,
+        k: usize,
+        mode: usize,
+        x: f64,
+        mut each: F,
+    ) {
+        for u in 0..self.controls() {
+            if let Some((next, cost)) = self.step(k, mode, u, x) {
+                each(u, next, cost);
+            }
+        }
+    }
 }
 
 /// The final constraint: the continuous state must end in `[lo, hi]`; `hi = ∞` makes it
@@ -96,12 +122,30 @@ fn beats(candidate: (f64, f64), incumbent: Option<(f64, f64)>) -> bool {
 /// Level set of states with no feasible control at all (finite, so it interpolates).
 const NO_CONTROL: f32 = 1e3;
 
-/// Cost-to-go and level set of every stage, mode and grid point.
+/// Cost-to-go and level set of every stage, mode and grid point, and the decision the
+/// backward pass took there.
 pub struct Solution {
     pub grid: Grid,
     /// `cost[k][m * points + j]`, stages 0..=N.
     cost: Vec<Vec<f32>>,
     level: Vec<Vec<f32>>,
+    /// `choice[k][m * points + j]`: the mode switched to and the control, stages 0..N; kept so
+    /// a policy table costs no second pass.
+    choice: Vec<Vec<Choice>>,
+}
+
+/// A decision at a grid point: next mode and control (`NONE` where no control exists).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Choice {
+    mode: u16,
+    control: u16,
+}
+
+impl Choice {
+    const NONE: Choice = Choice {
+        mode: u16::MAX,
+        control: u16::MAX,
+    };
 }
 
 /// One decision: the mode switched to, the control, the next state and the stage cost
@@ -133,6 +177,13 @@ impl Solution {
     /// The level set at stage `k`, mode `m`, state `x`.
     pub fn level(&self, k: usize, m: usize, x: f64) -> Option<f64> {
         self.grid.interpolate(self.row(k, m).1, x)
+    }
+
+    /// The decision the backward pass took at stage `k`, mode `m`, grid point `j`: (mode
+    /// switched to, control), exactly what [`Self::decide`] returns at that grid point.
+    pub fn grid_decision(&self, k: usize, m: usize, j: usize) -> Option<(usize, usize)> {
+        let c = self.choice[k][m * self.grid.points + j];
+        (c != Choice::NONE).then_some((c.mode as usize, c.control as usize))
     }
 
     /// The best decision at stage `k` from mode `m` and state `x` (any `x`, on the grid or not).
@@ -167,15 +218,12 @@ fn best_decision(
     let mut best: Option<(Decision, f64, f64)> = None; // decision, level, total cost
     for &(m_next, switch) in problem.successors(m) {
         let (cost_row, level_row) = solution.row(k + 1, m_next);
-        for u in 0..problem.controls() {
-            let Some((next, stage)) = problem.step(k, m_next, u, x) else {
-                continue;
-            };
+        problem.for_each_control(k, m_next, x, |u, next, stage| {
             let (Some(j), Some(l)) = (
                 solution.grid.interpolate(cost_row, next),
                 solution.grid.interpolate(level_row, next),
             ) else {
-                continue;
+                return;
             };
             let total = j + stage + switch;
             if beats((total, l), best.map(|(_, bl, bc)| (bc, bl))) {
@@ -188,12 +236,12 @@ fn best_decision(
                 };
                 best = Some((d, l, total));
             }
-        }
+        });
     }
     best.map(|(d, l, _)| (d, l))
 }
 
-/// The best control in mode `m_next` from `x`: (cost incl. cost-to-go, level, feasible).
+/// The best control in mode `m_next` from `x`: (cost incl. cost-to-go, level, control).
 #[inline]
 fn best_control(
     problem: &impl Problem,
@@ -203,41 +251,45 @@ fn best_control(
     k: usize,
     m_next: usize,
     x: f64,
-) -> Option<(f64, f64)> {
-    let mut best: Option<(f64, f64)> = None; // (total cost, level)
-    for u in 0..problem.controls() {
-        let Some((next, stage)) = problem.step(k, m_next, u, x) else {
-            continue;
-        };
+) -> Option<(f64, f64, usize)> {
+    let mut best: Option<(f64, f64, usize)> = None;
+    problem.for_each_control(k, m_next, x, |u, next, stage| {
         let (Some(j), Some(l)) = (
             grid.interpolate(cost_row, next),
             grid.interpolate(level_row, next),
         ) else {
-            continue;
+            return;
         };
-        if beats((j + stage, l), best) {
-            best = Some((j + stage, l));
+        if beats((j + stage, l), best.map(|(c, l, _)| (c, l))) {
+            best = Some((j + stage, l, u));
         }
-    }
+    });
     best
 }
 
 /// The backward pass over all stages, in parallel over the grid. For each stage the best
 /// control is found once per next mode and grid point; the mode switch is then a cheap second
-/// minimization, since the stage does not depend on the mode it was entered from.
+/// minimization, since the stage does not depend on the mode it was entered from. Controls and
+/// modes are compared in the order [`Solution::decide`] compares them, so the decisions kept
+/// are the ones it would take.
 pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
     let (n, modes, stages) = (grid.points, problem.modes(), problem.stages());
+    assert!(
+        modes < u16::MAX as usize && problem.controls() < u16::MAX as usize,
+        "modes and controls are kept as 16-bit numbers"
+    );
     let mut solution = Solution {
         grid,
         cost: vec![Vec::new(); stages + 1],
         level: vec![Vec::new(); stages + 1],
+        choice: vec![Vec::new(); stages],
     };
     solution.cost[stages] = vec![0.0; modes * n];
     solution.level[stages] = (0..modes * n)
         .map(|i| target.violation(grid.value(i % n)) as f32)
         .collect();
     for k in (0..stages).rev() {
-        let by_next: Vec<Option<(f64, f64)>> = (0..modes * n)
+        let by_next: Vec<Option<(f64, f64, usize)>> = (0..modes * n)
             .into_par_iter()
             .map(|i| {
                 let (m_next, j) = (i / n, i % n);
@@ -255,15 +307,20 @@ pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
             .collect();
         let mut cost = vec![0.0f32; modes * n];
         let mut level = vec![NO_CONTROL; modes * n];
+        let mut choice = vec![Choice::NONE; modes * n];
         for m in 0..modes {
             for j in 0..n {
                 let mut best: Option<(f64, f64)> = None;
                 for &(m_next, switch) in problem.successors(m) {
-                    let Some((c, l)) = by_next[m_next * n + j] else {
+                    let Some((c, l, u)) = by_next[m_next * n + j] else {
                         continue;
                     };
                     if beats((c + switch, l), best) {
                         best = Some((c + switch, l));
+                        choice[m * n + j] = Choice {
+                            mode: m_next as u16,
+                            control: u as u16,
+                        };
                     }
                 }
                 if let Some((c, l)) = best {
@@ -274,6 +331,7 @@ pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
         }
         solution.cost[k] = cost;
         solution.level[k] = level;
+        solution.choice[k] = choice;
     }
     solution
 }

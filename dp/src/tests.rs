@@ -123,6 +123,31 @@ fn shortest_path_on_a_small_graph() {
     assert!(sol.level(0, 0, 0.0).unwrap() <= 0.0);
 }
 
+#[test]
+fn the_kept_decisions_are_the_ones_decide_takes() {
+    let lq = Lq {
+        controls: (0..=40).map(|k| -1.0 + k as f64 * 0.05).collect(),
+        successors: vec![(0, 0.0)],
+    };
+    let grid = Grid {
+        min: -0.5,
+        max: 1.5,
+        points: 41,
+    };
+    let sol = solve(&lq, grid, Target { lo: 0.2, hi: 10.0 });
+    let mut compared = 0;
+    for k in 0..lq.stages() {
+        for j in 0..grid.points {
+            let decided = sol
+                .decide(&lq, k, 0, grid.value(j))
+                .map(|d| (d.mode, d.control));
+            assert_eq!(sol.grid_decision(k, 0, j), decided, "stage {k}, point {j}");
+            compared += decided.is_some() as usize;
+        }
+    }
+    assert!(compared > 500, "{compared} decisions compared");
+}
+
 /// x' = x + 0.013·u + 0.004 with u ∈ {−1, 0, 1} and cost |u|: ten stages of drift must be
 /// cancelled to end within ±0.0015 of 0.5 — a band narrower than the grid spacing (0.01).
 struct Drift {

@@ -523,8 +523,8 @@ mod tests {
             soc_max: 0.8,
             soc_points: n,
             stages,
-            engine_torque: vec![100.0; stages * 8 * n],
-            gear: vec![2; stages * 8 * n],
+            torque_levels: vec![0.0, 100.0],
+            decision: vec![3; stages * 8 * n],
             planned_soc: vec![0.6; stages + 1],
         }
     }

@@ -14,11 +14,12 @@ pub struct DpPolicy {
     pub soc_max: f64,
     pub soc_points: usize,
     pub stages: usize,
-    /// Engine brake torque [N·m] at `[(stage * 8 + 2 * gear_index + engine_on) * soc_points + j]`;
-    /// 0 = engine off.
-    pub engine_torque: Vec<f32>,
-    /// Gear (1–4) to be in, same layout.
-    pub gear: Vec<u8>,
+    /// Engine brake torque of each control level [N·m]; level 0 is the engine off (0 N·m).
+    pub torque_levels: Vec<f32>,
+    /// The decision at `[(stage * 8 + 2 * gear_index + engine_on) * soc_points + j]`:
+    /// `(gear − 1) · torque_levels.len() + level`, two bytes a cell where a torque and a gear
+    /// took five (the FUDS table: 22 MB instead of 55).
+    pub decision: Vec<u16>,
     /// SOC of the DP's own trajectory at every stage boundary (`stages + 1` values) [1].
     pub planned_soc: Vec<f32>,
 }
@@ -32,7 +33,7 @@ pub struct PolicyCommand {
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-2\0";
+const TAG: &[u8] = b"hevesim-dp-policy-3\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -68,10 +69,7 @@ impl DpPolicy {
                 self.stages, self.soc_points
             ));
         }
-        if self.engine_torque.len() != n
-            || self.gear.len() != n
-            || self.planned_soc.len() != self.stages + 1
-        {
+        if self.decision.len() != n || self.planned_soc.len() != self.stages + 1 {
             return Err("inconsistent sizes".into());
         }
         if !(self.dt.is_finite() && self.dt > 0.0) {
@@ -83,18 +81,33 @@ impl DpPolicy {
                 self.soc_min, self.soc_max
             ));
         }
+        let levels = self.torque_levels.len();
+        if levels == 0 || 4 * levels > u16::MAX as usize + 1 {
+            return Err(format!("{levels} torque levels: need 1 to 16384"));
+        }
         if !self
-            .engine_torque
+            .torque_levels
             .iter()
             .chain(&self.planned_soc)
             .all(|v| v.is_finite())
+            || self.torque_levels[0] != 0.0
         {
-            return Err("non-finite torque or SOC".into());
+            return Err("non-finite torque or SOC, or a level 0 that is not 0 N·m".into());
         }
-        if let Some(g) = self.gear.iter().find(|g| !(1..=4).contains(*g)) {
-            return Err(format!("gear {g} does not exist (1-4)"));
+        if let Some(d) = self.decision.iter().find(|&&d| d as usize >= 4 * levels) {
+            return Err(format!(
+                "decision {d} names gear {} (1-4)",
+                *d as usize / levels + 1
+            ));
         }
         Ok(())
+    }
+
+    /// Engine torque [N·m] and gear (1–4) of the decision in `cell`.
+    fn decided(&self, cell: usize) -> (f32, u8) {
+        let levels = self.torque_levels.len();
+        let d = self.decision[cell] as usize;
+        (self.torque_levels[d % levels], (d / levels) as u8 + 1)
     }
 
     /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
@@ -117,10 +130,11 @@ impl DpPolicy {
         let f = s - j as f64;
         let base = (k * 8 + g) * self.soc_points;
         let nearest = base + j + (f >= 0.5) as usize;
-        let on = self.engine_torque[nearest] > 0.0;
+        let (nearest_torque, gear) = self.decided(nearest);
+        let on = nearest_torque > 0.0;
         let (a, b) = (
-            self.engine_torque[base + j] as f64,
-            self.engine_torque[base + j + 1] as f64,
+            self.decided(base + j).0 as f64,
+            self.decided(base + j + 1).0 as f64,
         );
         let torque = if on {
             a.max(0.0) + f * (b.max(0.0) - a.max(0.0))
@@ -130,7 +144,7 @@ impl DpPolicy {
         PolicyCommand {
             engine_on: on,
             engine_torque: torque.max(if on { 1.0 } else { 0.0 }),
-            gear: self.gear[nearest],
+            gear,
         }
     }
 }
@@ -148,8 +162,8 @@ mod tests {
             soc_max: 0.8,
             soc_points,
             stages,
-            engine_torque: vec![50.0; n],
-            gear: vec![2; n],
+            torque_levels: vec![0.0, 50.0],
+            decision: vec![3; n],
             planned_soc: vec![0.6; stages + 1],
         }
     }
@@ -168,16 +182,15 @@ mod tests {
         let bad: [(&str, Spoil); 7] = [
             ("at least 1", |p| {
                 p.stages = 0;
-                p.engine_torque.clear();
-                p.gear.clear();
+                p.decision.clear();
                 p.planned_soc.truncate(1);
             }),
             ("overflows", |p| p.stages = usize::MAX / 4),
             ("inconsistent sizes", |p| p.soc_points = 4),
             ("must be positive", |p| p.dt = f64::INFINITY),
             ("not an interval", |p| p.soc_max = f64::NAN),
-            ("non-finite", |p| p.engine_torque[3] = f32::NAN),
-            ("gear 0 does not exist", |p| p.gear[5] = 0),
+            ("non-finite", |p| p.torque_levels[1] = f32::NAN),
+            ("names gear 5", |p| p.decision[5] = 8),
         ];
         for (why, spoil) in bad {
             let mut p = small();

@@ -106,34 +106,42 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         overrides: truck::applicable(&spec.overrides, truck),
         ..RunSpec::new(truck, "udds", &spec.fmu_dir)
     };
-    let conventional = truck::run(&run(
-        Truck::Conventional,
-        Strategy::Conventional,
-        "conventional",
-    ))?;
-    let rule_based = charge_balanced(&run(Truck::Hybrid, Strategy::RuleBased, "rule_based"))?;
-
-    let model =
-        HybridModel::with_overrides(&spec.fmu_dir, &spec.overrides).map_err(anyhow::Error::msg)?;
-    let cycle = fuds(&spec.fmu_dir)?;
-    let policy = out.join("dp_policy.bin");
-    let (dp_plan, planned) = if spec.study {
-        let (study, planned) = optimal::study(
-            &model,
-            &cycle,
-            SOC0,
-            DP_SOC_POINTS,
-            DP_TORQUE_LEVELS,
-            Some(&policy),
-        )
-        .map_err(anyhow::Error::msg)?;
-        (DpPlan::Study(Box::new(study)), planned)
-    } else {
-        let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
-        let (plan, planned) =
-            optimal::solve(&problem, SOC0, Some(&policy)).map_err(anyhow::Error::msg)?;
-        (DpPlan::Plan(plan), planned)
+    // The two FMU runs and the DP do not depend on each other: while one core runs the trucks,
+    // the DP's backward pass takes what is left.
+    let runs = || -> Result<_> {
+        let conventional = truck::run(&run(
+            Truck::Conventional,
+            Strategy::Conventional,
+            "conventional",
+        ))?;
+        let rule_based = charge_balanced(&run(Truck::Hybrid, Strategy::RuleBased, "rule_based"))?;
+        Ok((conventional, rule_based))
     };
+    let policy = out.join("dp_policy.bin");
+    let plan = || -> Result<_> {
+        let model = HybridModel::with_overrides(&spec.fmu_dir, &spec.overrides)
+            .map_err(anyhow::Error::msg)?;
+        let cycle = fuds(&spec.fmu_dir)?;
+        Ok(if spec.study {
+            let (study, planned) = optimal::study(
+                &model,
+                &cycle,
+                SOC0,
+                DP_SOC_POINTS,
+                DP_TORQUE_LEVELS,
+                Some(&policy),
+            )
+            .map_err(anyhow::Error::msg)?;
+            (DpPlan::Study(Box::new(study)), planned)
+        } else {
+            let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
+            let (plan, planned) =
+                optimal::solve(&problem, SOC0, Some(&policy)).map_err(anyhow::Error::msg)?;
+            (DpPlan::Plan(plan), planned)
+        })
+    };
+    let (runs, plan) = rayon::join(runs, plan);
+    let ((conventional, rule_based), (dp_plan, planned)) = (runs?, plan?);
     let mut replay = run(Truck::Hybrid, Strategy::Dp, "dp");
     replay
         .overrides

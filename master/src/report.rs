@@ -217,12 +217,18 @@ pub fn table1(
             progress: true,
             study,
         };
-    let public = compare(&spec(Vec::new(), Some(out.to_owned()), true))?;
-    let fitted = compare(&spec(
-        calibrated.overrides(),
-        Some(out.join("calibrated")),
-        false,
-    ))?;
+    // The two columns are independent: computed side by side.
+    let (public, fitted) = rayon::join(
+        || compare(&spec(Vec::new(), Some(out.to_owned()), true)),
+        || {
+            compare(&spec(
+                calibrated.overrides(),
+                Some(out.join("calibrated")),
+                false,
+            ))
+        },
+    );
+    let (public, fitted) = (public?, fitted?);
     let mut w = csv::Writer::from_writer(Vec::new());
     for stage in &public.planned {
         w.serialize(stage)?;

@@ -215,8 +215,8 @@ fn policy_bytes() -> Vec<u8> {
         soc_max: 0.8,
         soc_points,
         stages,
-        engine_torque: (0..n).map(|i| (i % 7) as f32 * 40.0).collect(),
-        gear: (0..n).map(|i| (i % 4) as u8 + 1).collect(),
+        torque_levels: (0..7).map(|u| u as f32 * 40.0).collect(),
+        decision: (0..n).map(|i| (i % 4 * 7 + i % 7) as u16).collect(),
         planned_soc: vec![0.6, 0.59, 0.6, 0.61],
     }
     .to_bytes()

@@ -3,7 +3,6 @@
 use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun, MODES};
 use dp::{Problem, Solution, Target};
 use fmu_controller::{DpPolicy, DriveCycle};
-use rayon::prelude::*;
 use std::path::Path;
 
 /// The result of a DP over a cycle.
@@ -27,22 +26,16 @@ pub struct DpResult {
     pub evaluations_per_second: f64,
 }
 
-/// The policy table u*(stage, gear, SOC grid point) the controller replays.
+/// The policy table u*(stage, gear, SOC grid point) the controller replays: the backward
+/// pass's own decisions, looked up, not re-optimized.
 pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage]) -> DpPolicy {
     let (n, stages) = (problem.grid.points, problem.stages());
-    let decisions: Vec<(f32, u8)> = (0..stages * MODES * n)
-        .into_par_iter()
+    let levels = problem.levels();
+    let decision = (0..stages * MODES * n)
         .map(|i| {
             let (k, m, j) = (i / (MODES * n), (i / n) % MODES, i % n);
-            match solution.decide(problem, k, m, problem.grid.value(j)) {
-                Some(d) => (
-                    problem
-                        .action(k, d.mode / 2, d.control)
-                        .map_or(0.0, |a| a.engine_torque as f32),
-                    (d.mode / 2) as u8 + 1,
-                ),
-                None => (0.0, (m / 2) as u8 + 1),
-            }
+            let (mode, control) = solution.grid_decision(k, m, j).unwrap_or((m, 0));
+            ((mode / 2) * levels + control) as u16
         })
         .collect();
     DpPolicy {
@@ -51,8 +44,10 @@ pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage])
         soc_max: problem.grid.max,
         soc_points: n,
         stages,
-        engine_torque: decisions.iter().map(|d| d.0).collect(),
-        gear: decisions.iter().map(|d| d.1).collect(),
+        torque_levels: (0..levels)
+            .map(|u| problem.level_torque(u) as f32)
+            .collect(),
+        decision,
         planned_soc: planned
             .iter()
             .map(|p| p.soc as f32)

@@ -41,11 +41,14 @@ struct Pack {
 pub struct HybridDp {
     pub dt: f64,
     levels: usize,
+    /// The engine's peak torque, the top torque level [N·m].
+    peak_torque: f64,
     actions: Vec<Option<Action>>,
     successors: Vec<Vec<(usize, f64)>>,
     pub grid: Grid,
     pack: Vec<Pack>,
-    capacity_coulombs: f64,
+    /// SOC a coulomb moves over one stage: dt / capacity [1/C·s].
+    soc_per_coulomb: f64,
     coulombic_efficiency: f64,
     /// Distance of the cycle [m].
     pub distance: f64,
@@ -133,6 +136,11 @@ pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
     r * (v.mass() * accel + road) + v.wheel_inertia * accel / r + v.bearing_damping * speed / r
 }
 
+/// Engine brake torque of control `u` of `levels` [N·m]: 0, then even steps up to `peak`.
+fn level_torque(u: usize, levels: usize, peak: f64) -> f64 {
+    u as f64 / (levels - 1) as f64 * peak
+}
+
 /// The SOC window the DP searches [1]: wide enough never to bind on FUDS.
 pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 
@@ -206,7 +214,7 @@ impl HybridDp {
                     } else if pinion <= 0.0 || standing {
                         None
                     } else {
-                        let t_e = u as f64 / (levels - 1) as f64 * peak;
+                        let t_e = level_torque(u, levels, peak);
                         let w_t = d.gearbox.ratio(g) * w_o;
                         model
                             .converter
@@ -271,11 +279,12 @@ impl HybridDp {
         HybridDp {
             dt,
             levels,
+            peak_torque: peak,
             actions,
             successors,
             grid,
             pack,
-            capacity_coulombs: 3600.0 * p.capacity_ah,
+            soc_per_coulomb: dt / (3600.0 * p.capacity_ah),
             coulombic_efficiency: p.coulombic_efficiency,
             distance,
             demand,
@@ -292,6 +301,11 @@ impl HybridDp {
     /// The drivability penalties in the objective.
     pub fn penalties(&self) -> Penalties {
         self.penalties
+    }
+
+    /// Engine brake torque of control `u` [N·m]: 0 (engine off), then even steps to the peak.
+    pub fn level_torque(&self, u: usize) -> f64 {
+        level_torque(u, self.levels, self.peak_torque)
     }
 
     /// Number of controls: engine off, then the engine torque levels.
@@ -344,8 +358,33 @@ impl Problem for HybridDp {
         if (mode % 2 == 1) != (u > 0) {
             return None;
         }
+        self.step_with(k, mode, u, soc, &self.pack_at(soc))
+    }
+
+    /// The battery at `soc` is looked up once for all controls.
+    #[inline]
+    fn for_each_control<F: FnMut(usize, f64, f64)>(
+        &self,
+        k: usize,
+        mode: usize,
+        soc: f64,
+        mut each: F,
+    ) {
+        let pack = self.pack_at(soc);
+        let controls = if mode % 2 == 1 { 1..self.levels } else { 0..1 };
+        for u in controls {
+            if let Some((next, cost)) = self.step_with(k, mode, u, soc, &pack) {
+                each(u, next, cost);
+            }
+        }
+    }
+}
+
+impl HybridDp {
+    /// [`Problem::step`] with the battery at `soc` already looked up.
+    #[inline]
+    fn step_with(&self, k: usize, mode: usize, u: usize, soc: f64, b: &Pack) -> Option<(f64, f64)> {
         let a = self.action(k, mode / 2, u)?;
-        let b = self.pack_at(soc);
         // Braking: friction takes what the battery cannot. Driving beyond the battery's
         // discharge limit: the motor gives what it can and the truck falls short, at the
         // shortfall penalty, as in the full model, whose motor limits include the battery's.
@@ -375,6 +414,6 @@ impl Problem for HybridDp {
             current
         };
         let cost = a.cost + SHORTFALL_PENALTY * unmet * self.dt;
-        Some((soc - stored * self.dt / self.capacity_coulombs, cost))
+        Some((soc - stored * self.soc_per_coulomb, cost))
     }
 }
