@@ -161,16 +161,26 @@ def test_bench_writes_every_row_and_target(tmp_path):
     out = tmp_path / "BENCHMARKS.md"
     hevesim("bench", "--runs", 1, "--fmpy-runs", 0, "--output", out, "--fmu-dir", FMU_DIR)
     text = out.read_text()
-    for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step", "DP solve", "FUDS × 16", "two hybrid FUDS runs at once"]:
+    for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step",
+                "DP solve", "writing its policy table", "`hevesim table1`", "as one batch on one thread", "FUDS × 10 back to back",
+                "two hybrid FUDS runs at once", "driveline step, in process", "fmi2SetReal per value"]:
         assert row in text, row
-    rows = [r for r in text.split("| target |")[1].splitlines() if r.startswith("|") and not r.startswith("|---")]
-    assert len(rows) == 6, rows
-    # Every target carries a verdict computed from its figure; only the skipped fmpy run has none.
-    judged = [r for r in rows if not ("fmpy" in r and r.endswith("| not run | |"))]
-    assert len(judged) == 5 and all(r.endswith(("| met |", "| not met |")) for r in judged), rows
+    rows = [r for r in text.split("| target | measured | verdict |")[1].splitlines() if r.startswith("|") and not r.startswith("|---")]
+    assert len(rows) == 11, rows
+    # Every target carries a verdict computed from its figure (a missed one says by how much);
+    # only the skipped fmpy run has none.
+    judged = [r for r in rows if not ("fmpy" in r and r.endswith("| not run |"))]
+    assert len(judged) == 10, rows
+    for r in judged:
+        verdict = r.rsplit("|", 2)[1].strip()
+        assert verdict == "met" or (verdict.startswith("not met (") and verdict.endswith(")")), r
+    # The speed work may not move the physics: that target is met, whatever the machine.
+    assert next(r for r in rows if "fuel within 0.1 %" in r).endswith("| met |")
     # The figures are measurements, not placeholders: every ratio cell holds a number.
     ratio = float(text.split("master / in process = ")[1].split()[0])
     assert 0.5 < ratio < 5.0
+    models = [float(r.split("|")[2].split()[0]) for r in text.splitlines() if " step, in process |" in r]
+    assert len(models) == 6 and all(10 < ns < 100_000 for ns in models), models
 
 
 @pytest.mark.parametrize("master", ["libcosim", "ecos"])

@@ -1,7 +1,10 @@
 //! `hevesim bench`: what the master and the models cost, measured side by side in one process
-//! run and written as a Markdown table (BENCHMARKS.md). Every figure is the median of several
+//! run and written as Markdown (BENCHMARKS.md): the figures, the micro-benchmarks of each model
+//! and of the FMI glue, and every target with its verdict. Every figure is the median of several
 //! runs with their min and max; the machine is shared and noisy, so the ratios are what count.
 
+use crate::batch::BatchRun;
+use crate::bench_models::{glue_per_value, hybrid_physics, model_steps};
 use anyhow::{Context, Result};
 use cosim::importer::{Fmu, Instance, Unit};
 use cosim::ssp::ComponentDef;
@@ -115,7 +118,85 @@ fn unit_loop(unit: &mut dyn Unit, iterations: usize) -> Result<f64> {
     Ok(ns)
 }
 
-/// Runs every benchmark over the FMUs in `dir` and writes the table to `output`.
+/// The hybrid's FUDS fuel [kg] and energy-audit residual [fraction of the fuel energy] on the
+/// physics of the driveline-physics issue as it landed (commit e8667dd, before the speed work):
+/// rule-based, one run from SOC 0.6 at 10 ms through the FMUs. Speed work must keep the fuel
+/// within 0.1 % of it and the residual where it was.
+const REFERENCE_FUEL_KG: f64 = 1.985_377_843_538_662;
+const REFERENCE_RESIDUAL: f64 = -7.546_467_220_868_929e-4;
+
+/// The machine, named in the header: CPU model and the cores this process may use.
+fn machine() -> String {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|s| s.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    format!("{cpu}, {cores} cores")
+}
+
+/// One target: what it asks, what was measured, and whether it is met.
+struct Verdict {
+    target: String,
+    measured: String,
+    met: Option<bool>,
+    /// By how much a missed target is missed, in the target's own terms.
+    short_by: String,
+}
+
+impl Verdict {
+    /// A target `measured ≤ limit` (or `≥` when `at_least`), missed by the ratio.
+    fn bound(target: &str, measured: String, value: f64, limit: f64, at_least: bool) -> Verdict {
+        let met = if at_least {
+            value >= limit
+        } else {
+            value <= limit
+        };
+        let ratio = if at_least {
+            limit / value
+        } else {
+            value / limit
+        };
+        Verdict {
+            target: target.into(),
+            measured,
+            met: Some(met),
+            short_by: format!("{ratio:.2} × the target"),
+        }
+    }
+
+    fn cell(&self) -> String {
+        match self.met {
+            Some(true) => "met".into(),
+            Some(false) => format!("not met ({})", self.short_by),
+            None => "not run".into(),
+        }
+    }
+}
+
+/// Wall time of `hevesim table1` over the FMUs in `dir`, as a user runs it [s].
+fn table1_wall(dir: &Path, out: &Path) -> Result<f64> {
+    let exe = std::env::current_exe()?;
+    let start = Instant::now();
+    let status = std::process::Command::new(&exe)
+        .arg("table1")
+        .arg("--out")
+        .arg(out)
+        .arg("--fmu-dir")
+        .arg(dir)
+        .stdout(std::process::Stdio::null())
+        .status()
+        .with_context(|| format!("cannot run {} table1", exe.display()))?;
+    anyhow::ensure!(status.success(), "hevesim table1 failed ({status})");
+    Ok(start.elapsed().as_secs_f64())
+}
+
+/// Runs every benchmark over the FMUs in `dir` and writes the tables to `output`.
 pub fn bench(
     dir: &Path,
     runs: usize,
@@ -124,9 +205,11 @@ pub fn bench(
     output: &Path,
 ) -> Result<()> {
     let runs = runs.max(1);
-    let mut md = String::new();
     let tmp = tempfile::tempdir()?;
     let say = |what: &str| eprintln!("bench: {what}");
+
+    say("the physics check: the hybrid's FUDS fuel and audit against the reference");
+    let (fuel, residual) = hybrid_physics(dir)?;
 
     say("FUDS runs through the FMUs and in process");
     let mut fuds = Vec::new();
@@ -138,6 +221,7 @@ pub fn bench(
         )?;
         fuds.push((truck, fmi, direct));
     }
+    let (hybrid_fmi, hybrid_direct) = (fuds[0].1, fuds[0].2);
 
     say("loading the hybrid's six FMUs");
     let ssd = truck::system(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6);
@@ -150,7 +234,6 @@ pub fn bench(
     let fmpy = if fmpy_runs > 0 && python.is_file() {
         say("the fmpy-driven co-simulation script");
         let ssp = tmp.path().join("hybrid.ssp");
-        let ssd = truck::system(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6);
         ssd.write_ssp(&ssp, |c| dir.join(&c.source))?;
         let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/cosim_fmpy.py");
         Some(repeat(fmpy_runs, || {
@@ -177,6 +260,24 @@ pub fn bench(
         None
     };
 
+    say("each model's step inside a FUDS run, and the FMI glue per value");
+    let mut steps: Vec<(String, Vec<f64>)> = Vec::new();
+    for _ in 0..runs {
+        for (k, (name, ns)) in model_steps(dir)?.into_iter().enumerate() {
+            match steps.get_mut(k) {
+                Some((_, v)) => v.push(ns),
+                None => steps.push((name, vec![ns])),
+            }
+        }
+    }
+    let mut glue = [const { Vec::new() }; 4];
+    for _ in 0..runs {
+        for (v, ns) in glue.iter_mut().zip(glue_per_value(dir, 100_000)?) {
+            v.push(ns);
+        }
+    }
+    let glue = glue.map(Spread::of);
+
     say("one FMU in a Reference-style loop");
     let iterations = 200_000;
     let battery = Arc::new(Fmu::load(&dir.join("battery.fmu"))?);
@@ -200,26 +301,61 @@ pub fn bench(
         },
     )?;
 
-    say("the DP solve");
+    say("the DP solve, with and without its policy table");
     let model = HybridModel::load(dir).map_err(anyhow::Error::msg)?;
     let cycle = master::comparison::fuds(dir)?;
     let problem = HybridDp::for_cycle(&model, &cycle, 1001, 41);
+    let policy_file = tmp.path().join("policy.bin");
     let mut evaluations = Vec::new();
-    let dp = repeat(runs, || {
-        let (r, _) = solve(&problem, 0.6, None).map_err(anyhow::Error::msg)?;
-        evaluations.push(r.evaluations_per_second);
-        Ok(r.solve_seconds)
-    })?;
+    let (dp, dp_with_policy) = alternate(
+        runs,
+        || {
+            let start = Instant::now();
+            let (r, _) = solve(&problem, 0.6, None).map_err(anyhow::Error::msg)?;
+            evaluations.push(r.evaluations_per_second);
+            Ok(start.elapsed().as_secs_f64())
+        },
+        || {
+            let start = Instant::now();
+            solve(&problem, 0.6, Some(&policy_file)).map_err(anyhow::Error::msg)?;
+            Ok(start.elapsed().as_secs_f64())
+        },
+    )?;
     let evaluations = Spread::of(evaluations);
 
-    say("growth with the cycle length and with parallel runs");
-    let mut growth = Vec::new();
-    for k in [1, 4, 16] {
-        let cycle = repeated_fuds(&cycle, k, tmp.path())?;
-        let s = spec(dir, Truck::Hybrid, &cycle.display().to_string(), false);
-        growth.push((k, repeat(runs, || wall(&s))?));
-    }
+    say("hevesim table1, as a user runs it");
+    let table1 = repeat(runs.min(3), || table1_wall(dir, &tmp.path().join("table1")))?;
+
+    say("growth: a batch of 16 runs on one thread, a 10 × longer cycle, two runs at once");
     let single = spec(dir, Truck::Hybrid, "udds", false);
+    let batch: Vec<BatchRun> = (0..16)
+        .map(|k| BatchRun {
+            name: format!("fuds{k}"),
+            truck: Truck::Hybrid,
+            strategy: None,
+            cycle: "udds".into(),
+            soc0: 0.6,
+            step: DEFAULT_STEP,
+            set: Vec::new(),
+            raw: true,
+        })
+        .collect();
+    let (one, sixteen) = alternate(
+        runs,
+        || wall(&single),
+        || {
+            let start = Instant::now();
+            crate::batch::run(&batch, dir, &tmp.path().join("batch"), 1)?;
+            Ok(start.elapsed().as_secs_f64())
+        },
+    )?;
+    let long = spec(
+        dir,
+        Truck::Hybrid,
+        &repeated_fuds(&cycle, 10, tmp.path())?.display().to_string(),
+        false,
+    );
+    let (one_cycle, ten_cycles) = alternate(runs, || wall(&single), || wall(&long))?;
     let (alone, pair) = alternate(
         runs,
         || wall(&single),
@@ -238,14 +374,21 @@ pub fn bench(
         },
     )?;
 
-    let (hybrid_fmi, hybrid_direct) = (fuds[0].1, fuds[0].2);
+    let mut md = String::new();
     writeln!(
         md,
         "# Benchmarks\n\nMeasured by `cargo xtask bench` (= `hevesim bench`) on {} at a {} ms \
-         communication step, {runs} runs per figure: median (min–max). Regenerate with \
+         communication step, {runs} runs per figure: median (min–max), the compared figures \
+         measured alternately in one process run. Physics: the models of the driveline-physics \
+         issue (power shifts, the medium-duty converter) with the speed work of issue 20; the \
+         hybrid's FUDS fuel {fuel:.6} kg against {REFERENCE_FUEL_KG:.6} kg before it \
+         ({:+.2e} relative), audit residual {:+.4} % against {:+.4} %. Regenerate with \
          `cargo xtask bench`.\n",
-        std::env::consts::ARCH,
-        DEFAULT_STEP * 1e3
+        machine(),
+        DEFAULT_STEP * 1e3,
+        fuel / REFERENCE_FUEL_KG - 1.0,
+        100.0 * residual,
+        100.0 * REFERENCE_RESIDUAL
     )?;
     writeln!(md, "| what | wall time | ratio |\n|---|---|---|")?;
     for (truck, fmi, direct) in &fuds {
@@ -303,17 +446,30 @@ pub fn bench(
         evaluations.min / 1e6,
         evaluations.max / 1e6
     )?;
-    // Linear growth: the cost of each further FUDS, from the 4x and 16x runs, against the
-    // single run, which also carries the fixed cost of loading and initializing.
-    let marginal = (growth[2].1.median - growth[1].1.median) / 12.0;
-    for (k, s) in &growth {
-        writeln!(
-            md,
-            "| hybrid, FUDS × {k} through the master | {} | {:.3} s per FUDS |",
-            s.cell("s", 2),
-            s.median / *k as f64
-        )?;
-    }
+    writeln!(
+        md,
+        "| the same solve writing its policy table | {} | policy / solve = {:.3} |",
+        dp_with_policy.cell("s", 2),
+        (dp_with_policy.median - dp.median) / dp.median
+    )?;
+    writeln!(
+        md,
+        "| `hevesim table1` (both columns: 14 FUDS runs through the FMUs, 4 DP solves, figures) | {} | |",
+        table1.cell("s", 2)
+    )?;
+    writeln!(md, "| hybrid FUDS, one run | {} | |", one.cell("s", 3))?;
+    writeln!(
+        md,
+        "| 16 hybrid FUDS runs as one batch on one thread | {} | batch / (16 × one) = {:.3} |",
+        sixteen.cell("s", 2),
+        sixteen.median / (16.0 * one.median)
+    )?;
+    writeln!(
+        md,
+        "| hybrid over FUDS × 10 back to back, one run | {} | ten / (10 × one) = {:.3} |",
+        ten_cycles.cell("s", 2),
+        ten_cycles.median / (10.0 * one_cycle.median)
+    )?;
     writeln!(
         md,
         "| two hybrid FUDS runs at once (two threads), against one run alternated with them | {} | pair / single = {:.2} (1.0: both cores used; 2.0: one) |",
@@ -321,49 +477,138 @@ pub fn bench(
         pair.median / alone.median
     )?;
 
-    let overhead = hybrid_fmi.median / hybrid_direct.median;
-    let call_cost = (fmi_loop.median - local_loop.median) / 1e3;
-    let linear = marginal / (growth[1].1.median / 4.0);
-    let met = |ok: bool| if ok { "met" } else { "not met" };
-    writeln!(md, "\n| target | measured | |\n|---|---|---|")?;
     writeln!(
         md,
-        "| master / in process ≤ 1.15 | {overhead:.3} | {} |",
-        met(overhead <= 1.15)
+        "\n## Micro-benchmarks\n\nEach model's `do_step` timed inside one in-process hybrid \
+         FUDS run (10 ms steps; the timer's own ≈ 20 ns included), and the glue per value.\n\n\
+         | what | per 10 ms step or per value |\n|---|---|"
     )?;
-    writeln!(
-        md,
-        "| FMI call cost per FMU step ≤ 0.2 µs | {call_cost:.3} µs | {} |",
-        met(call_cost <= 0.2)
-    )?;
-    match &fmpy {
+    let mut total = 0.0;
+    for (name, v) in &steps {
+        let s = Spread::of(v.clone());
+        total += s.median;
+        writeln!(md, "| {name} step, in process | {} |", s.cell("ns", 0))?;
+    }
+    writeln!(md, "| the six models together | {total:.0} ns |")?;
+    let labels = [
+        "fmi2GetReal per value (the vehicle's outputs), through FMI",
+        "the same get in process",
+        "fmi2SetReal per value (the vehicle's inputs), through FMI",
+        "the same set in process",
+    ];
+    for (label, s) in labels.iter().zip(&glue) {
+        writeln!(md, "| {label} | {} |", s.cell("ns", 1))?;
+    }
+
+    let fuel_change = (fuel / REFERENCE_FUEL_KG - 1.0).abs();
+    let residual_change = (residual - REFERENCE_RESIDUAL).abs();
+    let conventional_ratio = fuds[1].1.median / fuds[1].2.median;
+    let hybrid_ratio = hybrid_fmi.median / hybrid_direct.median;
+    let policy_share = (dp_with_policy.median - dp.median) / dp.median;
+    let batch_ratio = sixteen.median / (16.0 * one.median);
+    let long_ratio = ten_cycles.median / (10.0 * one_cycle.median);
+    let both = pair.median / alone.median;
+    let mut verdicts = vec![
+        Verdict::bound(
+            "1. hybrid FUDS through the six FMUs ≤ 0.2 s",
+            format!("{:.3} s", hybrid_fmi.median),
+            hybrid_fmi.median,
+            0.2,
+            false,
+        ),
+        Verdict {
+            target:
+                "1. … fuel within 0.1 % of the reference, audit residual unchanged (± 0.005 points)"
+                    .into(),
+            measured: format!(
+                "fuel {:+.2e}, residual {:+.4} points",
+                fuel / REFERENCE_FUEL_KG - 1.0,
+                100.0 * (residual - REFERENCE_RESIDUAL)
+            ),
+            met: Some(fuel_change <= 1e-3 && residual_change <= 5e-5),
+            short_by: "the physics moved".into(),
+        },
+        Verdict::bound(
+            "2. FMU run / in-process run ≤ 1.10, hybrid",
+            format!("{hybrid_ratio:.3}"),
+            hybrid_ratio,
+            1.10,
+            false,
+        ),
+        Verdict::bound(
+            "2. FMU run / in-process run ≤ 1.10, conventional",
+            format!("{conventional_ratio:.3}"),
+            conventional_ratio,
+            1.10,
+            false,
+        ),
+    ];
+    verdicts.push(match &fmpy {
         Some(f) => {
             let x = f.median / hybrid_fmi.median;
-            writeln!(
-                md,
-                "| ≥ 100 × faster than the fmpy script | {x:.1} × | {} |",
-                met(x >= 100.0)
-            )?
+            Verdict::bound(
+                "3. ≥ 100 × faster than the fmpy script",
+                format!("{x:.1} ×"),
+                x,
+                100.0,
+                true,
+            )
         }
-        None => writeln!(md, "| ≥ 100 × faster than the fmpy script | not run | |")?,
+        None => Verdict {
+            target: "3. ≥ 100 × faster than the fmpy script".into(),
+            measured: "not run".into(),
+            met: None,
+            short_by: String::new(),
+        },
+    });
+    verdicts.extend([
+        Verdict::bound(
+            "4. `hevesim table1` ≤ 6 s",
+            format!("{:.2} s", table1.median),
+            table1.median,
+            6.0,
+            false,
+        ),
+        Verdict::bound(
+            "4. one DP solve (1001 × 4 × 41, FUDS) ≤ 1.5 s",
+            format!("{:.2} s", dp.median),
+            dp.median,
+            1.5,
+            false,
+        ),
+        Verdict {
+            target: "4. the policy table costs no second solve (≤ 10 % of one)".into(),
+            measured: format!("{:.1} % of a solve", 100.0 * policy_share),
+            met: Some(policy_share <= 0.10),
+            short_by: format!("{:.1} × the allowance", policy_share / 0.10),
+        },
+        Verdict {
+            target: "5. 16 FUDS in a batch cost 16 × one (± 10 %)".into(),
+            measured: format!("{batch_ratio:.3} × 16 runs"),
+            met: Some((0.9..=1.1).contains(&batch_ratio)),
+            short_by: format!("{:.0} % off", 100.0 * (batch_ratio - 1.0).abs()),
+        },
+        Verdict {
+            target: "5. a 10 × longer cycle costs 10 × (± 10 %)".into(),
+            measured: format!("{long_ratio:.3} × 10 FUDS"),
+            met: Some((0.9..=1.1).contains(&long_ratio)),
+            short_by: format!("{:.0} % off", 100.0 * (long_ratio - 1.0).abs()),
+        },
+        Verdict::bound(
+            "independent runs use both cores (pair / single ≤ 1.3)",
+            format!("{both:.2}"),
+            both,
+            1.3,
+            false,
+        ),
+    ]);
+    writeln!(
+        md,
+        "\n## Targets (issue 20)\n\n| target | measured | verdict |\n|---|---|---|"
+    )?;
+    for v in &verdicts {
+        writeln!(md, "| {} | {} | {} |", v.target, v.measured, v.cell())?;
     }
-    writeln!(
-        md,
-        "| hybrid FUDS ≤ 0.3 s wall | {:.3} s | {} |",
-        hybrid_fmi.median,
-        met(hybrid_fmi.median <= 0.3)
-    )?;
-    writeln!(
-        md,
-        "| linear growth with cycle length | each FUDS beyond the 4th costs {marginal:.3} s, {linear:.2} × the 4× run's average | {} |",
-        met((0.85..=1.15).contains(&linear))
-    )?;
-    let both = pair.median / alone.median;
-    writeln!(
-        md,
-        "| independent runs use both cores | pair / single {both:.2} | {} |",
-        met(both <= 1.3)
-    )?;
     cosim::output::write_atomically(output, md.as_bytes())?;
     print!("{md}");
     Ok(())

@@ -2,6 +2,7 @@
 
 mod batch;
 mod bench;
+mod bench_models;
 mod calibrate;
 mod figures;
 mod report;
