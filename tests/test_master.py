@@ -163,7 +163,7 @@ def test_bench_writes_every_row_and_target(tmp_path):
     text = out.read_text()
     for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step",
                 "DP solve", "writing its policy table", "`hevesim table1`", "as one batch on one thread", "FUDS × 10 back to back",
-                "two hybrid FUDS runs at once", "driveline step, in process", "fmi2SetReal per value"]:
+                "two hybrid FUDS runs at once", "driveline step, per 10 ms", "fmi2SetReal per value"]:
         assert row in text, row
     rows = [r for r in text.split("| target | measured | verdict |")[1].splitlines() if r.startswith("|") and not r.startswith("|---")]
     assert len(rows) == 11, rows
@@ -179,8 +179,10 @@ def test_bench_writes_every_row_and_target(tmp_path):
     # The figures are measurements, not placeholders: every ratio cell holds a number.
     ratio = float(text.split("master / in process = ")[1].split()[0])
     assert 0.5 < ratio < 5.0
-    models = [float(r.split("|")[2].split()[0]) for r in text.splitlines() if " step, in process |" in r]
-    assert len(models) == 6 and all(10 < ns < 100_000 for ns in models), models
+    models = [r.split("|") for r in text.splitlines() if " step, per 10 ms |" in r]
+    assert len(models) == 6, models
+    for cells in models:
+        assert all(10 < float(cells[k].split()[0]) < 100_000 for k in (2, 3)), cells
 
 
 @pytest.mark.parametrize("master", ["libcosim", "ecos"])

@@ -261,12 +261,18 @@ pub fn bench(
     };
 
     say("each model's step inside a FUDS run, and the FMI glue per value");
-    let mut steps: Vec<(String, Vec<f64>)> = Vec::new();
+    // Per model: (name, ns per step in process, ns per step through its FMU).
+    let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
     for _ in 0..runs {
-        for (k, (name, ns)) in model_steps(dir)?.into_iter().enumerate() {
+        let local = model_steps(dir, false)?;
+        let through = model_steps(dir, true)?;
+        for (k, ((name, a), (_, b))) in local.into_iter().zip(through).enumerate() {
             match steps.get_mut(k) {
-                Some((_, v)) => v.push(ns),
-                None => steps.push((name, vec![ns])),
+                Some((_, v, w)) => {
+                    v.push(a);
+                    w.push(b);
+                }
+                None => steps.push((name, vec![a], vec![b])),
             }
         }
     }
@@ -479,17 +485,27 @@ pub fn bench(
 
     writeln!(
         md,
-        "\n## Micro-benchmarks\n\nEach model's `do_step` timed inside one in-process hybrid \
-         FUDS run (10 ms steps; the timer's own ≈ 20 ns included), and the glue per value.\n\n\
-         | what | per 10 ms step or per value |\n|---|---|"
+        "\n## Micro-benchmarks\n\nEach model's step timed inside one hybrid FUDS run, in \
+         process and through its FMU (`fmi2DoStep`; 10 ms steps, the timer's own ≈ 20 ns \
+         included), and the glue per value.\n\n\
+         | what | in process | through the FMU |\n|---|---|---|"
     )?;
-    let mut total = 0.0;
-    for (name, v) in &steps {
-        let s = Spread::of(v.clone());
-        total += s.median;
-        writeln!(md, "| {name} step, in process | {} |", s.cell("ns", 0))?;
+    let (mut local_total, mut fmi_total) = (0.0, 0.0);
+    for (name, v, w) in &steps {
+        let (a, b) = (Spread::of(v.clone()), Spread::of(w.clone()));
+        (local_total, fmi_total) = (local_total + a.median, fmi_total + b.median);
+        writeln!(
+            md,
+            "| {name} step, per 10 ms | {} | {} |",
+            a.cell("ns", 0),
+            b.cell("ns", 0)
+        )?;
     }
-    writeln!(md, "| the six models together | {total:.0} ns |")?;
+    writeln!(
+        md,
+        "| the six models together | {local_total:.0} ns | {fmi_total:.0} ns |"
+    )?;
+    writeln!(md, "\n| the glue | per value |\n|---|---|")?;
     let labels = [
         "fmi2GetReal per value (the vehicle's outputs), through FMI",
         "the same get in process",

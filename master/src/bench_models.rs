@@ -5,7 +5,7 @@
 use anyhow::{Context, Result};
 use cosim::importer::{FmiError, Fmu, Instance, StepEnd, Unit, Value};
 use cosim::simulate::Simulation;
-use cosim::system::System;
+use cosim::system::{System, SystemError};
 use master::in_process;
 use master::truck::{self, Strategy, Truck, DEFAULT_STEP};
 use model_description::{Causality, ModelDescription};
@@ -73,22 +73,33 @@ impl Unit for Timed {
     }
 }
 
-/// Nanoseconds per 10 ms step of each model of the hybrid, in process, over one FUDS run of
-/// the rule-based truck (the timer's own ≈ 20 ns per step included).
-pub fn model_steps(dir: &Path) -> Result<Vec<(String, f64)>> {
+/// Nanoseconds per 10 ms step of each model of the hybrid over one FUDS run of the rule-based
+/// truck, in process or through its FMU (fmi2DoStep), the timer's own ≈ 20 ns per step included.
+pub fn model_steps(dir: &Path, through_fmi: bool) -> Result<Vec<(String, f64)>> {
     let ssd = truck::system(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6);
     let scratch = tempfile::tempdir()?;
     let mut clocks = Vec::new();
     let system = System::assemble(&ssd, |def| {
-        let resources = scratch.path().join(&def.name);
-        in_process::unpack_resources(&dir.join(&def.source), &resources)
-            .map_err(cosim::system::SystemError::Invalid)?;
+        let unit: Box<dyn Unit> = if through_fmi {
+            let fmu = Fmu::load(&dir.join(&def.source)).map_err(|e| SystemError::Import {
+                component: def.name.clone(),
+                source: Box::new(e),
+            })?;
+            Box::new(Instance::new(Arc::new(fmu), &def.name, false).map_err(|e| {
+                SystemError::Fmi {
+                    component: def.name.clone(),
+                    source: Box::new(e),
+                }
+            })?)
+        } else {
+            let resources = scratch.path().join(&def.name);
+            in_process::unpack_resources(&dir.join(&def.source), &resources)
+                .map_err(SystemError::Invalid)?;
+            in_process::truck_unit(def, &resources)?
+        };
         let busy = Arc::new(AtomicU64::new(0));
         clocks.push((def.name.clone(), busy.clone()));
-        Ok(Box::new(Timed {
-            unit: in_process::truck_unit(def, &resources)?,
-            busy,
-        }) as Box<dyn Unit>)
+        Ok(Box::new(Timed { unit, busy }) as Box<dyn Unit>)
     })?;
     let mut sim = Simulation::new(system, 0.0, DEFAULT_STEP)?;
     let duration = sim.probe("controller.cycle_duration")?;

@@ -73,22 +73,49 @@ pub struct System {
 
 impl System {
     /// Loads every component's FMU (sources relative to `base`), instantiates it, binds its
-    /// parameters and checks the connections.
+    /// parameters and checks the connections. The FMUs are unpacked and loaded side by side,
+    /// one thread each (an FMU used by several components is loaded once).
     pub fn build(ssd: &Ssd, base: &Path, logging: bool) -> Result<System, SystemError> {
-        let mut fmus: HashMap<std::path::PathBuf, Arc<Fmu>> = HashMap::new();
-        System::assemble(ssd, |def| {
+        let mut paths: Vec<(std::path::PathBuf, &str)> = Vec::new();
+        for def in &ssd.components {
             let path = base.join(&def.source);
-            let fmu = match fmus.get(&path) {
-                Some(f) => f.clone(),
-                None => {
-                    let f = Arc::new(Fmu::load(&path).map_err(|e| SystemError::Import {
-                        component: def.name.clone(),
-                        source: Box::new(e),
-                    })?);
-                    fmus.insert(path, f.clone());
-                    f
-                }
-            };
+            if !paths.iter().any(|(p, _)| *p == path) {
+                paths.push((path, &def.name));
+            }
+        }
+        let loaded: Vec<Result<Arc<Fmu>, SystemError>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = paths
+                .iter()
+                .map(|(path, component)| {
+                    scope.spawn(move || {
+                        Fmu::load(path)
+                            .map(Arc::new)
+                            .map_err(|e| SystemError::Import {
+                                component: component.to_string(),
+                                source: Box::new(e),
+                            })
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .zip(&paths)
+                .map(|(h, (path, component))| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(SystemError::Invalid(format!(
+                            "component \"{component}\": loading {} panicked",
+                            path.display()
+                        )))
+                    })
+                })
+                .collect()
+        });
+        let mut fmus: HashMap<std::path::PathBuf, Arc<Fmu>> = HashMap::new();
+        for ((path, _), fmu) in paths.into_iter().zip(loaded) {
+            fmus.insert(path, fmu?);
+        }
+        System::assemble(ssd, |def| {
+            let fmu = fmus[&base.join(&def.source)].clone();
             let instance =
                 Instance::new(fmu, &def.name, logging).map_err(|e| SystemError::Fmi {
                     component: def.name.clone(),

@@ -3,6 +3,7 @@
 use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun, MODES};
 use dp::{Problem, Solution, Target};
 use fmu_controller::{DpPolicy, DriveCycle};
+use rayon::prelude::*;
 use std::path::Path;
 
 /// The result of a DP over a cycle.
@@ -32,6 +33,7 @@ pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage])
     let (n, stages) = (problem.grid.points, problem.stages());
     let levels = problem.levels();
     let decision = (0..stages * MODES * n)
+        .into_par_iter()
         .map(|i| {
             let (k, m, j) = (i / (MODES * n), (i / n) % MODES, i % n);
             let (mode, control) = solution.grid_decision(k, m, j).unwrap_or((m, 0));
