@@ -84,8 +84,48 @@ pub fn read_description(path: &Path) -> Result<ModelDescription, ImportError> {
 
 impl Fmu {
     /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
-    /// loads `binaries/linux64/<modelIdentifier>.so`.
+    /// loads `binaries/linux64/<modelIdentifier>.so` ([`Unpacked::new`] then [`Unpacked::load`]).
     pub fn load(path: &Path) -> Result<Fmu, ImportError> {
+        Unpacked::new(path)?.load()
+    }
+
+    /// The `file:` URI of the unpacked resources folder.
+    pub fn resource_uri(&self) -> String {
+        let resources = self.dir.path().join("resources");
+        url::Url::from_directory_path(&resources)
+            .map(String::from)
+            .unwrap_or_else(|_| format!("file://{}/", resources.display()))
+    }
+
+    /// The library's raw FMI entry points, for callers that must step outside [`Instance`]'s
+    /// state machine: the misuse suite drives FMUs into forbidden calls through them.
+    ///
+    /// [`Instance`]: super::Instance
+    pub fn functions(&self) -> &Functions {
+        &self.functions
+    }
+
+    /// The model name, for messages.
+    pub fn name(&self) -> &str {
+        &self.description.model_name
+    }
+}
+
+/// An FMU unpacked into its private folder and its model description read, its library not
+/// yet loaded: unpacking is file work that may run on any thread (several FMUs side by side),
+/// loading runs the library's initializers, which some exporters (an embedded Python) only
+/// allow one at a time.
+pub struct Unpacked {
+    path: std::path::PathBuf,
+    description: ModelDescription,
+    binary: std::path::PathBuf,
+    dir: tempfile::TempDir,
+}
+
+impl Unpacked {
+    /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
+    /// finds its linux64 binary.
+    pub fn new(path: &Path) -> Result<Unpacked, ImportError> {
         let fmu = path.to_owned();
         let invalid = |what: String| ImportError::Invalid {
             fmu: fmu.clone(),
@@ -125,6 +165,21 @@ impl Fmu {
                 "no binary binaries/linux64/{identifier}.so"
             )));
         }
+        Ok(Unpacked {
+            path: fmu,
+            description,
+            binary,
+            dir,
+        })
+    }
+
+    /// Loads the library and resolves its FMI functions.
+    pub fn load(self) -> Result<Fmu, ImportError> {
+        let (fmu, binary) = (self.path, self.binary);
+        let invalid = |what: String| ImportError::Invalid {
+            fmu: fmu.clone(),
+            what,
+        };
         // SAFETY: loading runs the library's initializers; an FMU is trusted code by design.
         let library =
             unsafe { libloading::Library::new(&binary) }.map_err(|source| ImportError::Load {
@@ -135,31 +190,10 @@ impl Fmu {
         let functions = unsafe { Functions::resolve(&library) }.map_err(invalid)?;
         Ok(Fmu {
             path: fmu,
-            description,
+            description: self.description,
             functions,
             _library: library,
-            dir,
+            dir: self.dir,
         })
-    }
-
-    /// The `file:` URI of the unpacked resources folder.
-    pub fn resource_uri(&self) -> String {
-        let resources = self.dir.path().join("resources");
-        url::Url::from_directory_path(&resources)
-            .map(String::from)
-            .unwrap_or_else(|_| format!("file://{}/", resources.display()))
-    }
-
-    /// The library's raw FMI entry points, for callers that must step outside [`Instance`]'s
-    /// state machine: the misuse suite drives FMUs into forbidden calls through them.
-    ///
-    /// [`Instance`]: super::Instance
-    pub fn functions(&self) -> &Functions {
-        &self.functions
-    }
-
-    /// The model name, for messages.
-    pub fn name(&self) -> &str {
-        &self.description.model_name
     }
 }
