@@ -72,7 +72,7 @@ def test_the_library_example_chains_two_foreign_fmus_in_causal_order(sine_and_la
         expected.append(y)
     assert len(rows) == 301
     np.testing.assert_allclose(rows["filtery"], expected, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(rows["sourcey"][1:], np.sin(rows["time"][1:]), atol=1e-12)
+    np.testing.assert_allclose(rows["sourcey"][1:], np.sin(rows["time_s"][1:]), atol=1e-12)
 
 
 def test_the_library_example_names_a_wrong_connection(sine_and_lag, tmp_path):
@@ -109,9 +109,9 @@ def test_a_stop_time_off_the_step_grid_ends_with_a_shorter_step_on_it(sine_and_l
     out = chain(f"source={sine}", "--record", "source.y", "--stop", stop, "--step", step, "--output", csv, cwd=tmp_path)
     assert out.returncode == 0, out.stderr
     data = np.genfromtxt(csv, delimiter=",", names=True)
-    assert data["time"][-1] == stop
+    assert data["time_s"][-1] == stop
     if rows:
-        np.testing.assert_allclose(data["time"], rows, atol=1e-12)
+        np.testing.assert_allclose(data["time_s"], rows, atol=1e-12)
     assert abs(data["sourcey"][-1] - np.sin(stop)) < 1e-12
 
 
@@ -189,7 +189,7 @@ def test_a_string_connection_carries_text_between_fmus(typed_fmus, tmp_path):
     assert out.returncode == 0, out.stderr
     rows = np.genfromtxt(csv, delimiter=",", names=True)
     # Gauss-Seidel: the reader parses the label the clock wrote in the same step.
-    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time"][1:], atol=1e-12)
+    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time_s"][1:], atol=1e-12)
 
 
 def test_a_connection_between_types_is_refused_naming_both_ends(typed_fmus, tmp_path):
@@ -234,7 +234,7 @@ def test_run_takes_the_stop_time_and_step_from_the_fmus_when_the_system_has_none
     assert "stop time 2 s from timed's DefaultExperiment" in out.stderr and "communication step 0.25 s from timed's DefaultExperiment" in out.stderr, out.stderr
     assert "8 steps to t = 2 s" in out.stdout, out.stdout
     rows = np.genfromtxt(csv, delimiter=",", names=True)
-    np.testing.assert_allclose(rows["timedy"][1:], rows["time"][1:])
+    np.testing.assert_allclose(rows["timedy"][1:], rows["time_s"][1:])
     none = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--output", str(csv)],
                           capture_output=True, text=True, env=pythonfmu_host_env())
     assert none.returncode == 0 and "2 steps to t = 1 s" in none.stdout and "DefaultExperiment" not in none.stderr
@@ -263,7 +263,7 @@ def test_results_write_integers_as_integers_and_warn_when_nothing_is_recorded(ty
     out = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--interval", "0.5",
                           "--vars", "clock.ticks,clock.t", "--output", str(csv)], capture_output=True, text=True, env=pythonfmu_host_env())
     assert out.returncode == 0 and "warning" not in out.stderr, out.stderr
-    assert csv.read_text().splitlines() == ["time,clock.ticks,clock.t", "0.000000,0,0.0", "0.500000,1,0.5", "1.000000,2,1.0"]
+    assert csv.read_text().splitlines() == ["time [s],clock.ticks,clock.t", "0.000000,0,0.0", "0.500000,1,0.5", "1.000000,2,1.0"]
     bare = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--output", str(csv)],
                           capture_output=True, text=True, env=pythonfmu_host_env())
     assert bare.returncode == 0
@@ -295,7 +295,7 @@ def test_hevesim_run_ends_on_a_stop_time_off_the_step_grid(sine_and_lag, tmp_pat
     assert out.returncode == 0, out.stderr
     assert "4 steps to t = 1 s" in out.stdout, out.stdout
     rows = np.genfromtxt(csv, delimiter=",", names=True)
-    np.testing.assert_allclose(rows["time"], [0, 0.3, 0.6, 0.9, 1.0], atol=1e-12)
+    np.testing.assert_allclose(rows["time_s"], [0, 0.3, 0.6, 0.9, 1.0], atol=1e-12)
     assert abs(rows["sourcey"][-1] - np.sin(1.0)) < 1e-12
 
 
@@ -308,4 +308,4 @@ def test_hevesim_run_refuses_a_connection_between_types_and_carries_strings(type
                      "--stop", 1, "--step", 0.25, "--interval", 0.25, "--vars", "reader.parsed", "--output", csv)
     assert ok.returncode == 0, ok.stderr
     rows = np.genfromtxt(csv, delimiter=",", names=True)
-    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time"][1:], atol=1e-12)
+    np.testing.assert_allclose(rows["readerparsed"][1:], rows["time_s"][1:], atol=1e-12)

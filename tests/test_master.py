@@ -64,9 +64,9 @@ def test_the_master_runs_an_fmu_from_another_exporter_like_fmpy(lag_fmu, tmp_pat
     hevesim("run", ssd, "--stop", 5, "--step", 0.01, "--interval", 0.01, "--output", csv, "--vars", "lag.y,lag.u", env=pythonfmu_host_env())
     ours = np.genfromtxt(csv, delimiter=",", names=True)
     ref = simulate_fmu(str(lag_fmu), stop_time=5, step_size=0.01, output_interval=0.01, start_values={"tau": 0.5}, output=["y"])
-    common = np.intersect1d(np.round(ours["time"], 6), np.round(ref["time"], 6))
+    common = np.intersect1d(np.round(ours["time_s"], 6), np.round(ref["time"], 6))
     assert len(common) > 400
-    y_ours = np.interp(common, ours["time"], ours["lagy"])
+    y_ours = np.interp(common, ours["time_s"], ours["lagy"])
     y_ref = np.interp(common, ref["time"], ref["y"])
     assert np.max(np.abs(y_ours - y_ref)) < 1e-9
     assert abs(y_ours[-1]) > 0.1, "the lag really moved"
@@ -356,7 +356,7 @@ def test_an_fmu_that_ends_the_simulation_ends_the_run_normally_with_its_last_row
     csv = tmp_path / "end.csv"
     out = hevesim("run", ssd, "--stop", 20, "--step", 0.01, "--interval", 0.33, "--output", csv)
     assert "controller ended the simulation at t = 10 s (fmi2Terminated), before the stop time 20 s" in out, out
-    times = np.genfromtxt(csv, delimiter=",", names=True)["time"]
+    times = np.genfromtxt(csv, delimiter=",", names=True)["time_s"]
     assert times[-1] == 10.0 and times[-2] == pytest.approx(9.9), times[-3:]
     assert len(times) == len(set(times)), "no row twice"
     # Without the parameter the same system runs to the stop time.

@@ -28,7 +28,12 @@ impl Columns {
     fn read(path: &Path) -> Result<Columns> {
         let mut reader = csv::Reader::from_path(path)
             .with_context(|| format!("{}: run `hevesim table1` first", path.display()))?;
-        let names: Vec<String> = reader.headers()?.iter().map(str::to_owned).collect();
+        // Headers are `name [unit]`; figures look columns up by name.
+        let names: Vec<String> = reader
+            .headers()?
+            .iter()
+            .map(|h| h.split_once(" [").map_or(h, |(n, _)| n).to_owned())
+            .collect();
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
         for row in reader.records() {
             for (c, v) in cols.iter_mut().zip(row?.iter()) {

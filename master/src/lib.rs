@@ -3,10 +3,13 @@
 //! made of. The generic FMI importer and stepping live in [`cosim`]; nothing here is needed to
 //! run someone else's FMUs.
 
+pub mod catalog;
 pub mod charge_balance;
 pub mod checks;
 pub mod comparison;
+pub mod embedded;
 pub mod in_process;
+pub mod linked;
 pub mod optimal;
 pub mod params;
 pub mod truck;

@@ -65,24 +65,23 @@ enum Command {
         /// Variables to record, as component.variable, comma-separated; default: every connected output.
         #[arg(long, value_delimiter = ',')]
         vars: Vec<String>,
+        /// Create the folder of --output if it is missing (else refused).
+        #[arg(long)]
+        mkdir: bool,
     },
     /// Run a truck over the FUDS (or another cycle).
     Fuds {
         #[command(flatten)]
         the: TruckArgs,
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
         /// Results CSV (every 0.1 s).
         #[arg(long)]
         output: Option<PathBuf>,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
-        /// Override a parameter: component.parameter=value (repeatable; wins over --params).
-        #[arg(long = "set")]
-        overrides: Vec<String>,
-        /// A parameter file (what `hevesim calibrate` writes).
-        #[arg(long)]
-        params: Option<PathBuf>,
         /// Also write the summary as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -94,11 +93,16 @@ enum Command {
         /// J2711 (fuel regressed on net battery energy over runs from several start SOCs).
         #[arg(long)]
         raw: bool,
+        /// Create the folders of --output and --json if they are missing (else refused).
+        #[arg(long)]
+        mkdir: bool,
     },
     /// The 0-60 and 30-50 mph launches, conventional vs hybrid.
     Accel {
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -106,6 +110,7 @@ enum Command {
     /// charge-balanced, for the public-data model and the model calibrated on the conventional
     /// truck, beside the paper.
     Table1 {
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
         /// The calibrated column's parameter file; default: the calibration shipped in
@@ -115,6 +120,7 @@ enum Command {
         /// Folder for the JSON summary and the results CSVs.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -122,6 +128,7 @@ enum Command {
     /// low and high end of its range, one at a time, on every core; writes sensitivity.json,
     /// report.md and a tornado figure (PNG, SVG).
     Sensitivity {
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
         /// Study only these parameters (comma-separated); default: all (see --list).
@@ -138,6 +145,7 @@ enum Command {
         /// Threads; 0 = one per core.
         #[arg(long, default_value_t = 0)]
         jobs: usize,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -158,8 +166,10 @@ enum Command {
         params: Option<PathBuf>,
         #[arg(long, default_value = "calibration.json")]
         output: PathBuf,
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -174,6 +184,7 @@ enum Command {
             default_value = "0.04,0.02,0.01,0.005,0.0025"
         )]
         steps: Vec<f64>,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -191,6 +202,7 @@ enum Command {
         /// Write the planned trajectory (one row per 1 s stage) as CSV.
         #[arg(long)]
         trajectory: Option<PathBuf>,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -206,6 +218,7 @@ enum Command {
         /// A parameter file applied to every run (before each run's own "set").
         #[arg(long)]
         params: Option<PathBuf>,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -223,17 +236,35 @@ enum Command {
         python: PathBuf,
         #[arg(long, default_value = "BENCHMARKS.md")]
         output: PathBuf,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
     /// The paper's figures (PNG and SVG) and report.md from the Table 1 results in --out, and
     /// fresh 0-60 mph launches.
     Report {
+        /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
         /// The folder `hevesim table1` wrote; figures go to its figures/ subfolder.
         #[arg(long, default_value = "out")]
         out: PathBuf,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
+    /// Every parameter of a truck: value, unit, range, description, and what it follows
+    /// (`--set component.parameter=value` takes these names).
+    Params {
+        /// The truck whose values are shown.
+        #[arg(long, value_enum, default_value = "hybrid")]
+        truck: Truck,
+        /// Only this component (engine, driveline, vehicle, motor, battery, controller).
+        component: Option<String>,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -243,6 +274,7 @@ enum Command {
         the: TruckArgs,
         /// The .ssp to write.
         output: PathBuf,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
@@ -256,17 +288,36 @@ struct TruckArgs {
     /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
     #[arg(long, value_enum)]
     strategy: Option<Strategy>,
+    /// Drive cycle: a built-in (udds = fuds, udds_hdv, accel_0_60, accel_30_50) or a CSV file
+    /// with a time_s column and speed_m_s or speed_mph.
     #[arg(long, default_value = "udds")]
     cycle: String,
-    /// Initial battery SOC (hybrid).
+    /// Initial battery SOC (hybrid) [1].
     #[arg(long, default_value_t = 0.6)]
     soc0: f64,
+    /// Override a parameter: component.parameter=value (repeatable; wins over --params).
+    /// `hevesim params` lists every parameter with its unit, default and range.
+    #[arg(long = "set")]
+    overrides: Vec<String>,
+    /// A parameter file (what `hevesim calibrate` writes).
+    #[arg(long)]
+    params: Option<PathBuf>,
 }
 
 impl TruckArgs {
     /// The strategy asked for, else the paper's for this truck.
     fn strategy(&self) -> Strategy {
         default_strategy(self.truck, self.strategy)
+    }
+
+    /// The parameter file's overrides that apply to this truck, then the `--set` ones.
+    fn overrides(&self) -> Result<Vec<String>> {
+        let file =
+            master::params::file_overrides(self.params.as_deref()).map_err(anyhow::Error::msg)?;
+        Ok(truck::applicable(&file, self.truck)
+            .into_iter()
+            .chain(self.overrides.iter().cloned())
+            .collect())
     }
 }
 
@@ -317,42 +368,45 @@ fn run(cli: Cli) -> Result<()> {
             output,
             interval,
             vars,
-        } => run_system(
-            &system,
-            start,
-            stop,
-            step,
-            &output,
-            interval,
-            vars,
-            cli.fmu_logging,
-        ),
+            mkdir,
+        } => {
+            if mkdir {
+                make_folders([Some(output.as_path())])?;
+            }
+            run_system(
+                &system,
+                start,
+                stop,
+                step,
+                &output,
+                interval,
+                vars,
+                cli.fmu_logging,
+            )
+        }
         Command::Fuds {
             the,
             step,
             output,
             fmu_dir,
-            overrides,
             json,
             in_process,
             raw,
-            params,
+            mkdir,
         } => {
+            if mkdir {
+                make_folders([output.as_deref(), json.as_deref()])?;
+            }
             let spec = RunSpec {
                 truck: the.truck,
                 strategy: the.strategy(),
+                overrides: the.overrides()?,
                 cycle: the.cycle,
                 soc_initial: the.soc0,
                 step,
                 fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
-                overrides: master::params::file_overrides(params.as_deref())
-                    .map(|file| truck::applicable(&file, the.truck))
-                    .map_err(anyhow::Error::msg)?
-                    .into_iter()
-                    .chain(overrides)
-                    .collect(),
                 in_process,
             };
             let s = charge_balance::reported(&spec, raw)?;
@@ -363,7 +417,7 @@ fn run(cli: Cli) -> Result<()> {
                     serde_json::to_string_pretty(&s)?.as_bytes(),
                 )?;
             }
-            let label = format!("{:?} truck over {}", spec.truck, spec.cycle);
+            let label = format!("{:?} truck over {}", spec.truck, s.cycle);
             Ok(checks::verdict(cli.strict, [(label.as_str(), &s)])?)
         }
         Command::Dp {
@@ -511,13 +565,36 @@ fn run(cli: Cli) -> Result<()> {
             steps,
             fmu_dir,
         } => report::convergence(&truck::fmu_dir(fmu_dir.as_deref())?, truck, &steps),
+        Command::Params {
+            truck,
+            component,
+            json,
+            fmu_dir,
+        } => {
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let list = master::catalog::parameters(truck, component.as_deref(), &dir)
+                .map_err(anyhow::Error::msg)?;
+            if json {
+                println!("{}", serde_json::to_string_pretty(&list)?);
+            } else {
+                report::print_parameters(&list);
+            }
+            Ok(())
+        }
         Command::PackSsp {
             the,
             output,
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
-            let mut ssd = truck::system(the.truck, the.strategy(), &the.cycle, the.soc0);
+            let mut ssd = truck::assemble(
+                the.truck,
+                the.strategy(),
+                &the.cycle,
+                the.soc0,
+                &the.overrides()?,
+            )
+            .map_err(anyhow::Error::msg)?;
             ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
             ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))
@@ -526,6 +603,16 @@ fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+/// Creates the folders that will hold `files`.
+fn make_folders<'a>(files: impl IntoIterator<Item = Option<&'a Path>>) -> Result<()> {
+    for dir in files.into_iter().flatten().filter_map(Path::parent) {
+        if !dir.as_os_str().is_empty() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+    }
+    Ok(())
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -546,3 +546,35 @@ pub fn print_calibration(c: &crate::calibrate::Calibration) {
         );
     }
 }
+
+/// The parameter table of `hevesim params`: one block per component, one line per parameter
+/// (value, unit, range, description, and what a linked parameter follows).
+pub fn print_parameters(list: &[master::catalog::Parameter]) {
+    let mut component = "";
+    for p in list {
+        let (c, name) = p.name.split_once('.').unwrap_or(("", &p.name));
+        if c != component {
+            component = c;
+            println!("\n{c}");
+            println!(
+                "  {:<28} {:>14} {:<8} {:<16} description",
+                "parameter", "value", "unit", "range"
+            );
+        }
+        println!(
+            "  {:<28} {:>14} {:<8} {:<16} {}",
+            name,
+            p.value,
+            p.unit.as_deref().unwrap_or(""),
+            master::catalog::range_text(p),
+            p.description
+        );
+        if let Some(rule) = p.linked {
+            println!(
+                "  {:<28} {:>14} {:<8} {:<16} linked: {rule}",
+                "", "", "", ""
+            );
+        }
+    }
+    println!("\nSet any of them with --set component.parameter=value (fuds, table1, batch, pack-ssp) or a parameter file (--params).");
+}

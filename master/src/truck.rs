@@ -28,6 +28,14 @@ impl Truck {
             Truck::Hybrid => Strategy::RuleBased,
         }
     }
+
+    /// The truck's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Truck::Conventional => "conventional",
+            Truck::Hybrid => "hybrid",
+        }
+    }
 }
 
 /// Default communication step [s], from the convergence study in the README.
@@ -38,6 +46,8 @@ pub const DEFAULT_STEP: f64 = 0.01;
 #[serde(rename_all = "snake_case")]
 pub enum Strategy {
     Conventional,
+    #[value(alias = "rule_based")]
+    #[serde(alias = "rule-based")]
     RuleBased,
     /// Replays a dynamic-programming policy (controller.dp_policy_file).
     Dp,
@@ -221,6 +231,26 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
         default_experiment: None,
         default_step: None,
     }
+}
+
+/// [`system`] with `component.parameter=value` overrides applied, the linked parameters
+/// ([`crate::linked`]) following what the overrides set.
+pub fn assemble(
+    truck: Truck,
+    strategy: Strategy,
+    cycle: &str,
+    soc_initial: f64,
+    overrides: &[String],
+) -> Result<Ssd, String> {
+    if truck == Truck::Conventional && strategy != Strategy::Conventional {
+        return Err(format!(
+            "the conventional truck has no motor or battery to manage: strategy {} needs the hybrid truck",
+            serde_json::to_value(strategy).map_or_else(|_| String::new(), |v| v.as_str().unwrap_or_default().replace('_', "-"))
+        ));
+    }
+    let mut ssd = system(truck, strategy, cycle, soc_initial);
+    ssd.set_parameters(&crate::linked::expand(overrides)?)?;
+    Ok(ssd)
 }
 
 /// The driveline's loss outputs, summed in the energy audit.
@@ -599,15 +629,31 @@ impl Flows {
 /// run goes and keeps every row up to a failure.
 pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let wall = Instant::now();
-    let mut ssd = system(spec.truck, spec.strategy, &spec.cycle, spec.soc_initial);
-    ssd.set_parameters(&spec.overrides)
-        .map_err(RunError::Invalid)?;
+    let ssd = assemble(
+        spec.truck,
+        spec.strategy,
+        &spec.cycle,
+        spec.soc_initial,
+        &spec.overrides,
+    )
+    .map_err(RunError::Invalid)?;
+    // The cycle the controller runs: --cycle, unless an override named another.
+    let cycle = ssd
+        .components
+        .iter()
+        .find(|c| c.name == "controller")
+        .and_then(|c| c.parameters.iter().find(|(n, _)| n == "cycle"))
+        .map_or(spec.cycle.clone(), |(_, v)| match v {
+            ParameterValue::String(s) => s.clone(),
+            other => other.describe(),
+        });
     let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
     let system = if spec.in_process {
-        crate::in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())?
+        crate::in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())
     } else {
-        System::build(&ssd, &spec.fmu_dir, false)?
-    };
+        System::build(&ssd, &spec.fmu_dir, false)
+    }
+    .map_err(crate::linked::hint)?;
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
     let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid)?;
     let mut recorder = match &spec.output {
@@ -627,7 +673,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let mut bar = RunBar::new(
         spec.progress,
         steps as u64,
-        &format!("{:?} {:?} {}", spec.truck, spec.strategy, spec.cycle),
+        &format!("{:?} {:?} {}", spec.truck, spec.strategy, cycle),
     );
 
     let start = p.stored(&sim);
@@ -643,7 +689,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     if let Some(r) = recorder.as_mut() {
         r.record(&sim)?;
     }
-    let launch = fmu_controller::Launch::builtin(&spec.cycle);
+    let launch = fmu_controller::Launch::builtin(&cycle);
     for k in 1..=steps {
         let stepped = sim.advance().and_then(|progress| match progress {
             Progress::Stepped => Ok(()),
@@ -746,7 +792,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     Ok(Summary {
         truck: spec.truck,
         strategy: spec.strategy,
-        cycle: spec.cycle.clone(),
+        cycle,
         step: spec.step,
         duration: t,
         fuel_kg,
@@ -828,16 +874,29 @@ impl RunBar {
     }
 }
 
-/// The FMU folder: `--fmu-dir`, else `$HEVESIM_FMU_DIR`, else `target/fmu`; it must hold the FMUs.
+/// The FMU folder: `--fmu-dir`, else `$HEVESIM_FMU_DIR`, else the FMUs this binary carries
+/// (unpacked once into the cache folder), else `target/fmu`; it must hold the FMUs.
 pub fn fmu_dir(given: Option<&Path>) -> Result<PathBuf, RunError> {
-    let dir = given
-        .map(Path::to_owned)
-        .or_else(|| std::env::var_os("HEVESIM_FMU_DIR").map(PathBuf::from))
-        .unwrap_or_else(|| PathBuf::from("target/fmu"));
+    let (dir, from) = match (given, std::env::var_os("HEVESIM_FMU_DIR")) {
+        (Some(d), _) => (d.to_owned(), "--fmu-dir"),
+        (None, Some(d)) => (PathBuf::from(d), "$HEVESIM_FMU_DIR"),
+        (None, None) => match crate::embedded::dir() {
+            Some(d) => (
+                d.map_err(RunError::Invalid)?,
+                "the FMUs this hevesim carries",
+            ),
+            None => (PathBuf::from("target/fmu"), "the default target/fmu"),
+        },
+    };
     if !dir.join("engine.fmu").is_file() {
         return Err(RunError::Invalid(format!(
-            "no FMUs in {}: build them with `cargo xtask fmus`",
-            dir.display()
+            "no FMUs in {} ({from}): give the folder that holds engine.fmu and the other five with --fmu-dir or $HEVESIM_FMU_DIR, or build them with `cargo xtask fmus` in the repository{}",
+            dir.display(),
+            if crate::embedded::available() {
+                ""
+            } else {
+                " (this hevesim was built without them; `cargo xtask fmus && cargo install --path master` makes one that carries them)"
+            }
         )));
     }
     Ok(dir)

@@ -50,6 +50,7 @@
 
 pub mod importer;
 pub mod interrupt;
+pub mod names;
 pub mod output;
 pub mod run;
 pub mod simulate;

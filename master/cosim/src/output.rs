@@ -13,7 +13,12 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(named)?;
+    // Readable by others as any file a tool writes (0666 less the umask), not the temporary
+    // file's private 0600, which a rename would keep.
+    let mut builder = tempfile::Builder::new();
+    #[cfg(unix)]
+    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let mut tmp = builder.tempfile_in(dir).map_err(named)?;
     tmp.write_all(bytes).map_err(named)?;
     tmp.as_file().sync_data().map_err(named)?;
     tmp.persist(path).map_err(|e| named(e.error))?;

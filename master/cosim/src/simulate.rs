@@ -221,6 +221,29 @@ impl Simulation {
         Ok(self.slot(k, v.value_reference, kind))
     }
 
+    /// The unit of `component.variable` as its model description declares it (on the variable
+    /// or its declared type), for column headers; `None` for unitless or unknown names.
+    pub fn unit(&self, name: &str) -> Option<String> {
+        let (comp, var) = name.split_once('.')?;
+        let md = self.system.components[self.system.component(comp)?]
+            .instance
+            .description();
+        let (v, _) = crate::system::variable(md, var)?;
+        let real = v.real.as_ref()?;
+        real.unit.clone().or_else(|| {
+            let declared = real.declared_type.as_deref()?;
+            md.type_definitions
+                .as_ref()?
+                .simple_types
+                .iter()
+                .find(|t| t.name == declared)?
+                .real
+                .as_ref()?
+                .unit
+                .clone()
+        })
+    }
+
     /// The value of a probe after the last step (integers and booleans as numbers).
     #[inline]
     pub fn value(&self, p: Probe) -> f64 {
@@ -423,13 +446,25 @@ impl Recorder {
             path: path.to_owned(),
             source,
         };
+        // A missing folder is refused, as other tools refuse it: a typo in a path should not
+        // quietly make a tree of folders.
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(io)?;
+            if !dir.is_dir() {
+                return Err(io(std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    format!("the folder {} does not exist", dir.display()),
+                )));
+            }
         }
         let file = std::fs::File::create(path).map_err(io)?;
         let mut writer = csv::Writer::from_writer(std::io::BufWriter::new(file));
-        let header: Vec<&str> = std::iter::once("time")
-            .chain(names.iter().map(String::as_str))
+        // Each column names its unit, as `name [unit]` (pandas keeps it; numpy's names=True
+        // makes it `name_unit`).
+        let header: Vec<String> = std::iter::once("time [s]".to_owned())
+            .chain(names.iter().map(|n| match sim.unit(n) {
+                Some(u) if u != "1" => format!("{n} [{u}]"),
+                _ => n.clone(),
+            }))
             .collect();
         writer.write_record(&header).map_err(|e| io(e.into()))?;
         Ok(Recorder {

@@ -20,6 +20,17 @@ pub enum ParameterValue {
 }
 
 impl ParameterValue {
+    /// The value as a person wrote it, with its kind: `the text "abc"`, `the number 3.5`.
+    pub fn describe(&self) -> String {
+        match self {
+            ParameterValue::Real(x) => format!("the number {x}"),
+            ParameterValue::Integer(x) => format!("the integer {x}"),
+            ParameterValue::Boolean(x) => format!("the boolean {x}"),
+            ParameterValue::String(x) => format!("the text \"{x}\""),
+            ParameterValue::Enumeration(x) => format!("the enumeration item \"{x}\""),
+        }
+    }
+
     /// A value typed from its text: true/false, an integer, a number, else a string (which
     /// also names an enumeration item when the variable is an enumeration).
     pub fn from_text(text: &str) -> ParameterValue {
@@ -170,11 +181,17 @@ impl Ssd {
             let (comp, name) = target
                 .split_once('.')
                 .ok_or_else(|| format!("\"{target}\" is not component.parameter"))?;
+            let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
+            let unknown = format!(
+                "no component \"{comp}\" (in \"{a}\"){} (the system has {})",
+                crate::names::did_you_mean(comp, names.iter().copied()),
+                names.join(", ")
+            );
             let c = self
                 .components
                 .iter_mut()
                 .find(|c| c.name == comp)
-                .ok_or_else(|| format!("no component \"{comp}\" (in \"{a}\")"))?;
+                .ok_or(unknown)?;
             c.parameters.retain(|(n, _)| n != name);
             c.parameters
                 .push((name.to_owned(), ParameterValue::from_text(value)));

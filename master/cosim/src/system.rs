@@ -7,7 +7,7 @@
 //! input an output of the receiving FMU depends on, by its ModelStructure) runs upstream first.
 //! A cycle made only of direct-feedthrough paths is an algebraic loop and is refused by name.
 
-use crate::importer::{FmiError, Fmu, ImportError, Instance, Unit, Value};
+use crate::importer::{FmiError, Fmu, ImportError, Instance, Unit, Unpacked, Value};
 use crate::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
 use model_description::{Causality, ModelDescription, ValueKind};
 use std::collections::{HashMap, VecDeque};
@@ -73,8 +73,9 @@ pub struct System {
 
 impl System {
     /// Loads every component's FMU (sources relative to `base`), instantiates it, binds its
-    /// parameters and checks the connections. The FMUs are unpacked and loaded side by side,
-    /// one thread each (an FMU used by several components is loaded once).
+    /// parameters and checks the connections. The FMUs are unpacked side by side, one thread
+    /// each, then loaded one at a time (a library's initializers may not run concurrently with
+    /// another's); an FMU used by several components is loaded once.
     pub fn build(ssd: &Ssd, base: &Path, logging: bool) -> Result<System, SystemError> {
         let mut paths: Vec<(std::path::PathBuf, &str)> = Vec::new();
         for def in &ssd.components {
@@ -83,18 +84,18 @@ impl System {
                 paths.push((path, &def.name));
             }
         }
-        let loaded: Vec<Result<Arc<Fmu>, SystemError>> = std::thread::scope(|scope| {
+        let import = |component: &str| {
+            let component = component.to_string();
+            move |e| SystemError::Import {
+                component,
+                source: Box::new(e),
+            }
+        };
+        let unpacked: Vec<Result<Unpacked, SystemError>> = std::thread::scope(|scope| {
             let handles: Vec<_> = paths
                 .iter()
                 .map(|(path, component)| {
-                    scope.spawn(move || {
-                        Fmu::load(path)
-                            .map(Arc::new)
-                            .map_err(|e| SystemError::Import {
-                                component: component.to_string(),
-                                source: Box::new(e),
-                            })
-                    })
+                    scope.spawn(move || Unpacked::new(path).map_err(import(component)))
                 })
                 .collect();
             handles
@@ -103,13 +104,17 @@ impl System {
                 .map(|(h, (path, component))| {
                     h.join().unwrap_or_else(|_| {
                         Err(SystemError::Invalid(format!(
-                            "component \"{component}\": loading {} panicked",
+                            "component \"{component}\": unpacking {} panicked",
                             path.display()
                         )))
                     })
                 })
                 .collect()
         });
+        let mut loaded = Vec::with_capacity(paths.len());
+        for ((_, component), u) in paths.iter().zip(unpacked) {
+            loaded.push(u?.load().map(Arc::new).map_err(import(component)));
+        }
         let mut fmus: HashMap<std::path::PathBuf, Arc<Fmu>> = HashMap::new();
         for ((path, _), fmu) in paths.into_iter().zip(loaded) {
             fmus.insert(path, fmu?);
@@ -227,8 +232,19 @@ pub fn bind(
         parameter: name.into(),
         why,
     };
-    let (v, kind) =
-        variable(md, name).ok_or_else(|| err(format!("{} has no such variable", md.model_name)))?;
+    let (v, kind) = variable(md, name).ok_or_else(|| {
+        let settable = md
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| matches!(v.causality, Causality::Parameter | Causality::Input))
+            .map(|v| v.name.as_str());
+        err(format!(
+            "{} has no such variable{}",
+            md.model_name,
+            crate::names::did_you_mean(name, settable)
+        ))
+    })?;
     if !matches!(v.causality, Causality::Parameter | Causality::Input) {
         return Err(err(format!(
             "is a {:?}, only parameters and inputs can be given values",
@@ -248,7 +264,13 @@ pub fn bind(
             ValueKind::Enumeration,
             ParameterValue::Enumeration(item) | ParameterValue::String(item),
         ) => Value::Integer(enumeration_value(md, v, item).map_err(err)?),
-        (k, v) => return Err(err(format!("a {k:?} variable cannot take the value {v:?}"))),
+        (k, v) => {
+            return Err(err(format!(
+                "a {} variable cannot take {}",
+                format!("{k:?}").to_lowercase(),
+                v.describe()
+            )))
+        }
     };
     Ok((v.value_reference, value))
 }

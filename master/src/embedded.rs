@@ -1,0 +1,58 @@
+//! The six truck FMUs carried inside the `hevesim` binary (embedded by `master/build.rs` from
+//! what `cargo xtask fmus` packed), unpacked once into the user's cache folder so that the
+//! program runs from any folder.
+
+use std::path::PathBuf;
+
+mod files {
+    include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
+}
+
+/// Whether this binary carries FMUs.
+pub fn available() -> bool {
+    !files::FMUS.is_empty()
+}
+
+/// The folder holding the embedded FMUs, unpacked on first use into
+/// `$XDG_CACHE_HOME/hevesim/fmus-<id>` (else `~/.cache/…`, else the temporary folder); `None`
+/// when the binary carries none.
+pub fn dir() -> Option<Result<PathBuf, String>> {
+    if !available() {
+        return None;
+    }
+    Some(unpack())
+}
+
+fn unpack() -> Result<PathBuf, String> {
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
+        .unwrap_or_else(std::env::temp_dir)
+        .join("hevesim");
+    let dir = cache.join(format!("fmus-{:016x}", files::ID));
+    let complete = |d: &std::path::Path| files::FMUS.iter().all(|(n, _)| d.join(n).is_file());
+    if complete(&dir) {
+        return Ok(dir);
+    }
+    let fail =
+        |e: std::io::Error| format!("unpacking the embedded FMUs into {}: {e}", cache.display());
+    std::fs::create_dir_all(&cache).map_err(fail)?;
+    // Written beside and renamed into place: another hevesim starting at the same moment sees
+    // all six or none.
+    let staging = tempfile::Builder::new()
+        .prefix(".fmus-")
+        .tempdir_in(&cache)
+        .map_err(fail)?;
+    for (name, bytes) in files::FMUS {
+        std::fs::write(staging.path().join(name), bytes).map_err(fail)?;
+    }
+    match std::fs::rename(staging.path(), &dir) {
+        Ok(()) => {
+            // The staging folder is now `dir`; nothing is left to remove.
+            let _ = staging.keep();
+            Ok(dir)
+        }
+        Err(_) if complete(&dir) => Ok(dir),
+        Err(e) => Err(fail(e)),
+    }
+}

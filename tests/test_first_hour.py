@@ -1,0 +1,169 @@
+"""hevesim as a new user meets it (issue 17): finding parameters, names that are nearly right,
+parameters that follow each other, the strategies' spellings, and the files it writes."""
+
+import json
+import math
+import os
+import stat
+import subprocess
+import xml.etree.ElementTree as ET
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+
+from conftest import FMU_DIR, HEVESIM
+
+SHORT_CYCLE = "time_s,speed_mph\n0,0\n10,20\n30,20\n40,0\n50,0\n"
+
+
+def run(*args):
+    return subprocess.run([str(HEVESIM), *map(str, args)], capture_output=True, text=True, timeout=600)
+
+
+def ok(*args):
+    out = run(*args)
+    assert out.returncode == 0, out.stderr
+    return out
+
+
+@pytest.mark.parametrize("truck", ["conventional", "hybrid"])
+def test_params_lists_every_parameter_of_every_fmu_with_its_unit_and_range(truck):
+    listed = {p["name"]: p for p in json.loads(ok("params", "--truck", truck, "--json", "--fmu-dir", FMU_DIR).stdout)}
+    components = ["controller", "engine", "driveline", "vehicle"] + (["motor", "battery"] if truck == "hybrid" else [])
+    for c in components:
+        md = read_model_description(str(FMU_DIR / f"{c}.fmu"))
+        for v in (v for v in md.modelVariables if v.causality == "parameter"):
+            p = listed[f"{c}.{v.name}"]
+            assert p["description"] == (v.description or "")
+            assert p["unit"] == (v.unit if v.type == "Real" else None), v.name
+            if v.min is not None:
+                assert p["min"] == pytest.approx(float(v.min))
+    assert not any(n.split(".")[0] not in components for n in listed), "only this truck's components"
+    # The truck's own settings are its values; the FMU's start values stay the defaults.
+    if truck == "hybrid":
+        assert (listed["engine.cylinders"]["value"], listed["engine.cylinders"]["default"]) == ("6", "8")
+    assert "follows" in listed["controller.driver_mass"]["linked"]
+    assert listed["vehicle.total_mass"]["unit"] == "kg"
+
+
+def test_params_of_one_component_and_a_misspelt_one():
+    table = ok("params", "vehicle", "--fmu-dir", FMU_DIR).stdout
+    assert "sprung_mass" in table and "6581.6" in table and "total_mass" in table
+    assert "engine" not in table.split("Set any")[0]
+    out = run("params", "vehical", "--fmu-dir", FMU_DIR)
+    assert out.returncode != 0 and 'did you mean "vehicle"' in out.stderr, out.stderr
+
+
+@pytest.mark.parametrize("setting, hint", [
+    ("vehicle.mass=9000", ['"sprung_mass"', "vehicle.total_mass"]),
+    ("vehical.sprung_mass=9000", ['did you mean "vehicle"', "the system has"]),
+    ("engine.cylindres=6", ['did you mean "cylinders"']),
+    ("vehicle.sprung_mass=abc", ['"abc" is not a number']),
+])
+def test_a_nearly_right_name_gets_a_suggestion_in_the_models_words(setting, hint, tmp_path):
+    out = run("fuds", "--truck", "hybrid", "--raw", "--set", setting, "--fmu-dir", FMU_DIR)
+    assert out.returncode != 0
+    for h in hint:
+        assert h in out.stderr, out.stderr
+    assert "String(" not in out.stderr, "values are shown as a person wrote them"
+
+
+def ssd_parameters(ssp):
+    """component -> {parameter: value} of a packed .ssp."""
+    root = ET.fromstring(zipfile.ZipFile(ssp).read("SystemStructure.ssd"))
+    out = {}
+    for comp in root.iter():
+        if comp.tag.endswith("}Component"):
+            values = {}
+            for p in comp.iter():
+                if p.tag.endswith("}Parameter"):
+                    value = next(iter(p))
+                    values[p.get("name")] = value.get("value")
+            out[comp.get("name")] = values
+    return out
+
+
+def test_controller_copies_follow_the_plant_unless_set(tmp_path):
+    ssp = tmp_path / "heavy.ssp"
+    ok("pack-ssp", "--truck", "hybrid", "--set", "vehicle.total_mass=9000", "--set", "motor.scale=2",
+       "--set", "engine.cylinders=4", ssp, "--fmu-dir", FMU_DIR)
+    p = ssd_parameters(ssp)
+    unsprung = 430.9 + 244.9
+    assert float(p["vehicle"]["sprung_mass"]) == pytest.approx(9000 - unsprung)
+    assert float(p["controller"]["driver_mass"]) == pytest.approx(9000 + 18.755 / 0.4131 ** 2)
+    assert float(p["controller"]["p_m_max"]) == pytest.approx(98_000)
+    assert float(p["controller"]["p_m_min"]) == pytest.approx(-90_000)
+    assert float(p["controller"]["p_e_max"]) == pytest.approx(157 * 745.7 * 4 / 6)
+    assert "total_mass" not in p["vehicle"], "the alias is hevesim's, not the FMU's"
+    # Set by hand, a copy is left alone.
+    ssp = tmp_path / "hand.ssp"
+    ok("pack-ssp", "--truck", "hybrid", "--set", "motor.scale=2", "--set", "controller.p_m_max=60000", ssp, "--fmu-dir", FMU_DIR)
+    assert float(ssd_parameters(ssp)["controller"]["p_m_max"]) == 60_000
+    # Nothing set: nothing derived (the defaults stay the FMUs' own).
+    ssp = tmp_path / "plain.ssp"
+    ok("pack-ssp", "--truck", "hybrid", ssp, "--fmu-dir", FMU_DIR)
+    assert "driver_mass" not in ssd_parameters(ssp)["controller"]
+
+
+def test_a_heavier_truck_burns_more_and_its_driver_still_follows_the_cycle(tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    base, heavy = tmp_path / "base.json", tmp_path / "heavy.json"
+    ok("fuds", "--truck", "conventional", "--cycle", cycle, "--json", base, "--fmu-dir", FMU_DIR)
+    ok("fuds", "--truck", "conventional", "--cycle", cycle, "--set", "vehicle.total_mass=11000", "--json", heavy, "--fmu-dir", FMU_DIR)
+    b, h = (json.loads(p.read_text()) for p in (base, heavy))
+    assert h["fuel_kg"] > 1.1 * b["fuel_kg"]
+    assert h["max_tracked_error_mph"] < 2.0, "the driver expects the heavier truck"
+
+
+@pytest.mark.parametrize("spelling", ["rule-based", "rule_based"])
+def test_both_spellings_of_a_strategy_and_no_hybrid_strategy_on_the_conventional_truck(spelling, tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    ok("fuds", "--truck", "hybrid", "--raw", "--strategy", spelling, "--cycle", cycle, "--fmu-dir", FMU_DIR)
+    out = run("fuds", "--truck", "conventional", "--strategy", spelling, "--cycle", cycle, "--fmu-dir", FMU_DIR)
+    assert out.returncode != 0 and "no motor or battery" in out.stderr, out.stderr
+    runs = tmp_path / "runs.json"
+    runs.write_text(json.dumps([{"name": "a", "truck": "hybrid", "strategy": spelling, "cycle": str(cycle), "raw": True}]))
+    ok("batch", runs, "--out", tmp_path / "batch", "--fmu-dir", FMU_DIR)
+
+
+def test_results_carry_units_are_readable_by_others_and_folders_are_not_made_unasked(tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    missing = tmp_path / "no" / "such"
+    out = run("fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--output", missing / "r.csv", "--fmu-dir", FMU_DIR)
+    assert out.returncode != 0 and "does not exist" in out.stderr, out.stderr
+    assert not missing.exists()
+    csv, summary = missing / "r.csv", missing / "r.json"
+    ok("fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--output", csv, "--json", summary, "--mkdir", "--fmu-dir", FMU_DIR)
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[0] == "time [s]"
+    assert "vehicle.speed [m/s]" in header and "engine.fuel_used [kg]" in header and "battery.soc" in header
+    assert "driveline.gear" in header, "integers carry no unit"
+    umask = os.umask(0)
+    os.umask(umask)
+    for f in (csv, summary):
+        assert stat.S_IMODE(f.stat().st_mode) == 0o666 & ~umask, f
+    # The summary names the cycle the controller ran, also when an override chose it.
+    other = tmp_path / "via_set.json"
+    ok("fuds", "--truck", "conventional", "--set", f"controller.cycle={cycle}", "--json", other, "--fmu-dir", FMU_DIR)
+    assert json.loads(other.read_text())["cycle"] == str(cycle)
+    assert math.isclose(json.loads(other.read_text())["duration"], 50.0)
+
+
+def test_the_binary_carries_its_fmus_and_runs_from_any_folder(tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    env = {k: v for k, v in os.environ.items() if k != "HEVESIM_FMU_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "cache")
+    out = subprocess.run([str(HEVESIM), "fuds", "--truck", "conventional", "--cycle", str(cycle)],
+                         capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
+    assert out.returncode == 0, out.stderr
+    unpacked = list((tmp_path / "cache" / "hevesim").glob("fmus-*/*.fmu"))
+    assert sorted(p.name for p in unpacked) == sorted(f"{c}.fmu" for c in ["engine", "driveline", "vehicle", "motor", "battery", "controller"])
+    # --fmu-dir still overrides, and a wrong one is named with the ways to give the right one.
+    out = subprocess.run([str(HEVESIM), "fuds", "--truck", "conventional", "--fmu-dir", str(tmp_path)],
+                         capture_output=True, text=True, cwd=tmp_path, env=env, timeout=60)
+    assert out.returncode != 0 and "--fmu-dir" in out.stderr and "HEVESIM_FMU_DIR" in out.stderr, out.stderr
