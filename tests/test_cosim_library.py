@@ -252,7 +252,7 @@ def test_a_packed_truck_runs_its_cycle_without_stop_or_step(tmp_path):
     assert "stop time 60 s from the system's DefaultExperiment" in out.stderr
 
 
-def test_results_write_integers_as_integers_and_warn_when_nothing_is_recorded(typed_fmus, tmp_path):
+def test_results_write_integers_as_integers_and_record_every_output_without_connections(typed_fmus, tmp_path):
     clock, _ = typed_fmus
     ssd = tmp_path / "clock.ssd"
     ssd.write_text(f'''<?xml version="1.0"?>
@@ -266,8 +266,9 @@ def test_results_write_integers_as_integers_and_warn_when_nothing_is_recorded(ty
     assert csv.read_text().splitlines() == ["time [s],clock.ticks,clock.t", "0.000000,0,0.0", "0.500000,1,0.5", "1.000000,2,1.0"]
     bare = subprocess.run([str(HEVESIM), "run", str(ssd), "--stop", "1", "--step", "0.5", "--output", str(csv)],
                           capture_output=True, text=True, env=pythonfmu_host_env())
-    assert bare.returncode == 0
-    assert "warning: the system has no connections" in bare.stderr and "--vars" in bare.stderr, bare.stderr
+    # Without connections and without --vars, every output of every component is recorded.
+    assert bare.returncode == 0 and "warning" not in bare.stderr, bare.stderr
+    assert {"clock.ticks", "clock.t"} <= set(csv.read_text().splitlines()[0].split(","))
 
 
 def ssd_of(tmp_path, components, connections=()):

@@ -108,7 +108,7 @@ def test_an_fmu_error_keeps_the_rows_and_cleans_up(tmp_path):
     proc, scratch = start(["run", single(tmp_path, FMU_DIR / "engine.fmu", "engine"), "--stop", 1202, "--step", 601, "--output", results, "--vars", "engine.speed"], tmp_path)
     code, _, err = finish(proc, scratch)
     assert code == 1
-    assert "engine" in err and "fmi2DoStep returned fmi2Discard at t = 0 s" in err and "600 s" in err, err
+    assert "engine" in err and "at t = 0 s: fmi2DoStep returned fmi2Discard" in err and "600 s" in err, err
     assert f"{results} holds every row up to there" in err, err
     assert [round(r[0], 6) for r in rows(results)] == [0.0], "the row at t = 0 s"
 

@@ -167,3 +167,22 @@ def test_the_binary_carries_its_fmus_and_runs_from_any_folder(tmp_path):
     out = subprocess.run([str(HEVESIM), "fuds", "--truck", "conventional", "--fmu-dir", str(tmp_path)],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=60)
     assert out.returncode != 0 and "--fmu-dir" in out.stderr and "HEVESIM_FMU_DIR" in out.stderr, out.stderr
+
+
+def test_run_takes_a_single_fmu_and_records_its_outputs_with_units(tmp_path):
+    csv = tmp_path / "battery.csv"
+    out = ok("run", FMU_DIR / "battery.fmu", "--stop", 10, "--output", csv)
+    assert "1000 steps to t = 10 s" in out.stdout
+    header = csv.read_text().splitlines()[0].split(",")
+    assert header[0] == "time [s]" and "battery.soc" in header and "battery.terminal_voltage [V]" in header
+
+
+def test_errors_lead_with_the_models_words(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time_s,speed_m_s\n0,0\n1,1\n1,2\n")
+    out = run("fuds", "--truck", "conventional", "--cycle", bad, "--fmu-dir", FMU_DIR)
+    first = out.stderr.strip().splitlines()[0]
+    assert out.returncode != 0 and "line 4" in first and "time must rise" in first, out.stderr
+    assert "fmi2GetReal returned fmi2Error" in out.stderr.splitlines()[-1], "the FMI detail comes last"
+    out = run("fuds", "--truck", "conventional", "--cycle", tmp_path / "nowhere.csv", "--fmu-dir", FMU_DIR)
+    assert "no such file" in out.stderr and "time_s" in out.stderr, out.stderr

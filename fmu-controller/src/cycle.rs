@@ -102,7 +102,7 @@ impl DriveCycle {
                 if !p.is_file() {
                     let names: Vec<&str> = BUILT_IN.iter().map(|b| b.0).collect();
                     return Err(format!(
-                        "cycle \"{path}\" is neither a built-in ({}) nor a CSV file",
+                        "cycle \"{path}\": no such file, and not a built-in cycle ({}); a cycle file is a CSV with a time_s column and speed_m_s or speed_mph",
                         names.join(", ")
                     ));
                 }
@@ -283,7 +283,7 @@ mod tests {
         }
         let e = DriveCycle::load("nowhere", &resources()).unwrap_err();
         assert!(
-            e.contains("neither a built-in") && e.contains("udds"),
+            e.contains("no such file") && e.contains("udds") && e.contains("time_s"),
             "{e}"
         );
         std::fs::remove_dir_all(dir).ok();

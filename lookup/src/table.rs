@@ -17,6 +17,9 @@ pub enum TableError {
     /// A value is NaN or infinite.
     #[error("table value at position {0} is not finite")]
     NotFinite(usize),
+    /// A long-format table lacks a combination of its axes' values.
+    #[error("no value for ({x}, {y}): the grid needs a row for every pair of the axes' values")]
+    Missing { x: f64, y: f64 },
 }
 
 fn check_axis(axis: &'static str, x: &[f64]) -> Result<(), TableError> {
@@ -202,10 +205,18 @@ impl Table2D {
         };
         let (x, y) = (axis(xs), axis(ys));
         let mut z = vec![f64::NAN; x.len() * y.len()];
+        let mut given = vec![false; z.len()];
         for ((&xi, &yj), &v) in xs.iter().zip(ys).zip(zs) {
             let i = x.partition_point(|&b| b < xi);
             let j = y.partition_point(|&b| b < yj);
             z[i * y.len() + j] = v;
+            given[i * y.len() + j] = true;
+        }
+        if let Some(k) = given.iter().position(|g| !g) {
+            return Err(TableError::Missing {
+                x: x[k / y.len()],
+                y: y[k % y.len()],
+            });
         }
         Self::new(x, y, z)
     }
@@ -327,7 +338,7 @@ mod tests {
         assert_eq!(t.at(0, 0), 1.0);
         assert_eq!(t.at(1, 1), 4.0);
         let missing = Table2D::from_long(&xs[..3], &ys[..3], &zs[..3]);
-        assert!(matches!(missing, Err(TableError::NotFinite(_))));
+        assert_eq!(missing, Err(TableError::Missing { x: 0.0, y: 6.0 }));
     }
 
     #[test]

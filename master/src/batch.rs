@@ -68,6 +68,13 @@ pub fn read(path: &Path) -> Result<Vec<BatchRun>> {
 pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec<Summary>> {
     std::fs::create_dir_all(out).with_context(|| out.display().to_string())?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
+    // A bar on stderr over the runs (hidden when stderr is not a terminal).
+    let bar = indicatif::ProgressBar::new(runs.len() as u64);
+    if let Ok(style) =
+        indicatif::ProgressStyle::with_template("batch [{bar:40}] {pos}/{len} runs, eta {eta}")
+    {
+        bar.set_style(style);
+    }
     let results: Vec<(String, Result<Summary>)> = pool.install(|| {
         runs.par_iter()
             .map(|r| {
@@ -85,10 +92,12 @@ pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec
                         write_atomically(&file, serde_json::to_string_pretty(&s)?.as_bytes())?;
                         Ok(s)
                     });
+                bar.inc(1);
                 (r.name.clone(), summary)
             })
             .collect()
     });
+    bar.finish_and_clear();
     let failed: Vec<String> = results
         .iter()
         .filter_map(|(n, r)| r.as_ref().err().map(|e| format!("{n}: {e:#}")))

@@ -45,7 +45,7 @@ struct Cli {
 enum Command {
     /// Run any system given as an SSP 1.0 .ssd file or .ssp archive.
     Run {
-        /// The .ssd or .ssp file.
+        /// The .ssd or .ssp file, or a single .fmu.
         system: PathBuf,
         #[arg(long, default_value_t = 0.0)]
         start: f64,
@@ -202,6 +202,9 @@ enum Command {
         /// Write the planned trajectory (one row per 1 s stage) as CSV.
         #[arg(long)]
         trajectory: Option<PathBuf>,
+        /// Also write the result as JSON.
+        #[arg(long)]
+        json: Option<PathBuf>,
         /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
@@ -426,6 +429,7 @@ fn run(cli: Cli) -> Result<()> {
             soc0,
             policy,
             trajectory,
+            json,
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
@@ -437,7 +441,13 @@ fn run(cli: Cli) -> Result<()> {
                 policy.as_deref(),
                 trajectory.as_deref(),
             )?;
-            println!("{}", serde_json::to_string_pretty(&r)?);
+            report::print_dp(&r);
+            if let Some(path) = json {
+                cosim::output::write_atomically(
+                    &path,
+                    serde_json::to_string_pretty(&r)?.as_bytes(),
+                )?;
+            }
             Ok(())
         }
         Command::Batch {
@@ -454,8 +464,10 @@ fn run(cli: Cli) -> Result<()> {
                 r.set.splice(0..0, truck::applicable(&base, r.truck));
             }
             let done = batch::run(&list, &truck::fmu_dir(fmu_dir.as_deref())?, &out, jobs)?;
+            let names: Vec<&str> = list.iter().map(|r| r.name.as_str()).collect();
+            report::print_batch(&names, &done);
             println!("{} runs; summaries in {}", done.len(), out.display());
-            let labelled = list.iter().map(|r| r.name.as_str()).zip(&done);
+            let labelled = names.iter().copied().zip(&done);
             Ok(checks::verdict(cli.strict, labelled)?)
         }
         Command::Bench {
@@ -648,13 +660,13 @@ fn run_system(
         (None, None) => DEFAULT_STEP,
     };
     let vars = if vars.is_empty() {
-        file.connected_outputs()
+        file.default_outputs(&system)
     } else {
         vars
     };
     if vars.is_empty() {
         eprintln!(
-            "warning: the system has no connections, so {} will hold only the time: name variables to record with --vars component.variable,…",
+            "warning: the system has no outputs to record, so {} will hold only the time: name variables to record with --vars component.variable,…",
             output.display()
         );
     }

@@ -144,6 +144,17 @@ fn spec(
 /// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
 /// resources), optionally writing the policy and the planned trajectory (CSV); returns the
 /// summary.
+/// A spinner on stderr with the elapsed time and what is being done, for work longer than a
+/// second whose steps are not counted (hidden when stderr is not a terminal).
+pub fn spinner(what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new_spinner().with_message(what.to_owned());
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})") {
+        bar.set_style(style);
+    }
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
 pub fn dp(
     dir: &Path,
     soc0: f64,
@@ -152,11 +163,15 @@ pub fn dp(
     policy: Option<&Path>,
     trajectory: Option<&Path>,
 ) -> Result<master::optimal::DpStudy> {
+    let bar = spinner(&format!(
+        "the DP over FUDS, {soc_points} SOC points × 4 gears × {levels} torque levels: three solves"
+    ));
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
     let cycle = master::comparison::fuds(dir)?;
     let (result, planned) =
         master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
             .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
     if let Some(path) = trajectory {
         let mut w = csv::Writer::from_writer(Vec::new());
         for stage in &planned {
@@ -217,6 +232,9 @@ pub fn table1(
             progress: true,
             study,
         };
+    let bar = spinner(
+        "Table 1: two columns side by side, each the three trucks over FUDS through the FMUs (the hybrids charge-balanced) and a DP",
+    );
     // The two columns are independent: computed side by side.
     let (public, fitted) = rayon::join(
         || compare(&spec(Vec::new(), Some(out.to_owned()), true)),
@@ -228,6 +246,7 @@ pub fn table1(
             ))
         },
     );
+    bar.finish_and_clear();
     let (public, fitted) = (public?, fitted?);
     let mut w = csv::Writer::from_writer(Vec::new());
     for stage in &public.planned {
@@ -577,4 +596,76 @@ pub fn print_parameters(list: &[master::catalog::Parameter]) {
         }
     }
     println!("\nSet any of them with --set component.parameter=value (fuds, table1, batch, pack-ssp) or a parameter file (--params).");
+}
+
+/// `hevesim dp`'s result as a table: the DP from the start SOC, the rules on the same
+/// simplified model, and the DP between the rules' own start and end SOC, with and without
+/// the drivability penalties.
+pub fn print_dp(s: &master::optimal::DpStudy) {
+    println!(
+        "DP on the simplified hybrid over FUDS ({} SOC points × 4 gears × {} torque levels)",
+        s.dp.soc_points, s.dp.torque_levels
+    );
+    println!(
+        "{:<36} {:>7} {:>10} {:>16} {:>7} {:>7} {:>10}",
+        "", "MPG", "fuel [kg]", "SOC start → end", "shifts", "starts", "solve [s]"
+    );
+    let dp_row = |label: &str, d: &master::optimal::DpResult, start: f64| {
+        println!(
+            "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}",
+            d.mpg, d.fuel_kg, start, d.soc_end, d.shifts, d.engine_starts, d.solve_seconds
+        )
+    };
+    let r = &s.rules;
+    dp_row("DP, back to the start SOC", &s.dp, r.soc_start);
+    println!(
+        "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}",
+        "the paper's rules",
+        r.mpg,
+        r.fuel_kg,
+        r.soc_start,
+        r.soc_end,
+        r.shifts,
+        r.engine_starts,
+        "—"
+    );
+    dp_row("DP, to the rules' end SOC", &s.dp_at_rules_soc, r.soc_start);
+    dp_row(
+        "DP, the same without penalties",
+        &s.dp_fuel_only,
+        r.soc_start,
+    );
+    println!(
+        "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
+        100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
+    );
+}
+
+/// `hevesim batch`'s results as a table, one row per run.
+pub fn print_batch(names: &[&str], runs: &[Summary]) {
+    println!(
+        "{:<20} {:<13} {:<12} {:<14} {:>8} {:>10} {:>9} {:>8}",
+        "run", "truck", "strategy", "cycle", "MPG", "fuel [kg]", "SOC end", "checks"
+    );
+    for (name, s) in names.iter().zip(runs) {
+        let cycle = Path::new(&s.cycle)
+            .file_name()
+            .map_or(s.cycle.clone(), |f| f.to_string_lossy().into_owned());
+        let soc = if s.soc_end.is_finite() {
+            format!("{:.4}", s.soc_end)
+        } else {
+            "—".into()
+        };
+        println!(
+            "{:<20} {:<13} {:<12} {:<14} {:>8.2} {:>10.4} {:>9} {:>8}",
+            name,
+            s.truck.name(),
+            s.strategy.name(),
+            cycle,
+            s.reported_mpg(),
+            s.reported_fuel_kg(),
+            soc,
+            if s.trusted { "pass" } else { "FAIL" }
+        );
+    }
 }

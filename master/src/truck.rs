@@ -54,6 +54,15 @@ pub enum Strategy {
 }
 
 impl Strategy {
+    /// The strategy's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::Conventional => "conventional",
+            Strategy::RuleBased => "rule-based",
+            Strategy::Dp => "dp",
+        }
+    }
+
     /// The controller FMU's `strategy` value.
     fn value(self) -> i32 {
         match self {
@@ -245,7 +254,7 @@ pub fn assemble(
     if truck == Truck::Conventional && strategy != Strategy::Conventional {
         return Err(format!(
             "the conventional truck has no motor or battery to manage: strategy {} needs the hybrid truck",
-            serde_json::to_value(strategy).map_or_else(|_| String::new(), |v| v.as_str().unwrap_or_default().replace('_', "-"))
+            strategy.name()
         ));
     }
     let mut ssd = system(truck, strategy, cycle, soc_initial);

@@ -14,8 +14,31 @@ pub struct SystemFile {
 }
 
 impl SystemFile {
-    /// Opens `path`: an `.ssp` archive is unpacked, anything else is read as an SSD.
+    /// Opens `path`: an `.ssp` archive is unpacked, a single `.fmu` becomes a system of that
+    /// one component (named after the file), anything else is read as an SSD.
     pub fn open(path: &Path) -> Result<SystemFile, SspError> {
+        if path.extension().is_some_and(|e| e == "fmu") {
+            let name = path
+                .file_stem()
+                .map_or("fmu".into(), |s| s.to_string_lossy().into_owned());
+            let source = path
+                .file_name()
+                .map_or(String::new(), |f| f.to_string_lossy().into_owned());
+            return Ok(SystemFile {
+                ssd: Ssd {
+                    name: name.clone(),
+                    system: name.clone(),
+                    components: vec![crate::ssp::ComponentDef {
+                        name,
+                        source,
+                        parameters: Vec::new(),
+                    }],
+                    ..Ssd::default()
+                },
+                base: path.parent().unwrap_or(Path::new(".")).to_owned(),
+                _unpacked: None,
+            });
+        }
         if path.extension().is_some_and(|e| e == "ssp") {
             let unpacked = unpack_ssp(path)?;
             Ok(SystemFile {
@@ -37,8 +60,32 @@ impl SystemFile {
         System::build(&self.ssd, &self.base, logging)
     }
 
-    /// Every connected output as `component.variable`, in connection order, each once: what a
-    /// run records when not told otherwise.
+    /// What a run records when not told otherwise: every connected output, in connection
+    /// order, each once; for a system without connections (a single FMU), every output of
+    /// every component of `system`.
+    pub fn default_outputs(&self, system: &System) -> Vec<String> {
+        let connected = self.connected_outputs();
+        if !connected.is_empty() {
+            return connected;
+        }
+        system
+            .components
+            .iter()
+            .flat_map(|c| {
+                c.instance
+                    .description()
+                    .model_variables
+                    .variables
+                    .iter()
+                    .filter(|v| {
+                        v.causality == model_description::Causality::Output && v.string.is_none()
+                    })
+                    .map(move |v| format!("{}.{}", c.name, v.name))
+            })
+            .collect()
+    }
+
+    /// Every connected output as `component.variable`, in connection order, each once.
     pub fn connected_outputs(&self) -> Vec<String> {
         let mut names: Vec<String> = Vec::new();
         for c in &self.ssd.connections {

@@ -6,9 +6,10 @@ use fmi_export::abi::{self, CallbackFunctions, Component, Status};
 use std::ffi::{CStr, CString};
 use std::sync::Arc;
 
-/// A non-OK FMI status, with everything needed to find the cause.
+/// A non-OK FMI status, with everything needed to find the cause. Shown the model's own words
+/// first (what the FMU logged), then where: the instance, its FMU, the time, and the FMI call.
 #[derive(Debug, thiserror::Error)]
-#[error("{instance} ({fmu}): {function} returned {status} at t = {time} s{}", message.as_ref().map(|m| format!(": {m}")).unwrap_or_default())]
+#[error("{}{instance} ({fmu}) at t = {time} s: {function} returned {status}", message.as_ref().map(|m| format!("{m}\n  in ")).unwrap_or_default())]
 pub struct FmiError {
     pub instance: String,
     pub fmu: String,
@@ -117,7 +118,12 @@ impl Instance {
     }
 
     fn error(&self, function: &'static str, status: Status) -> FmiError {
-        let message = self.log.take_last_error();
+        // The FMU's words, without the call's name where it leads them (the error names it).
+        let message = self.log.take_last_error().map(|m| {
+            m.strip_prefix(function)
+                .and_then(|rest| rest.strip_prefix(": "))
+                .map_or(m.clone(), str::to_owned)
+        });
         FmiError {
             instance: self.log.name.clone(),
             fmu: self.fmu.path.display().to_string(),
