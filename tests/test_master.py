@@ -142,6 +142,23 @@ def test_table1_prints_every_row_and_sane_figures(tmp_path):
         assert len(png) > 50_000, "a figure with curves, labels and legends, not a blank canvas"
         svg = ET.parse(tmp_path / "figures" / f"{stem}.svg").getroot()
         assert svg.tag.endswith("svg") and len(list(svg.iter())) > 100
+    def texts(stem):
+        svg = ET.parse(tmp_path / "figures" / f"{stem}.svg").getroot()
+        return [(t.text or "").strip() for t in svg.iter() if t.tag.endswith("text")]
+    # Fig. 10/11 marks both trucks' 0-60 times, and ends just after the slower reaches 60 mph.
+    launch = texts("fig10_11_launch")
+    marks = [t for t in launch if "0–60 mph:" in t]
+    assert len(marks) == 2, launch
+    slowest = max(float(t.split(":")[1].split()[0]) for t in marks)
+    # The time axis is the one whose ticks repeat in all four panels.
+    numbers = [float(t) for t in launch if t.isdigit()]
+    time_ticks = [v for v in set(numbers) if numbers.count(v) >= 4]
+    assert slowest < max(time_ticks) + 5 and max(time_ticks) <= slowest + 5, "the time axis stops near 60 mph, not at 60 s"
+    # Fig. 12's single lines carry no legend over the data; ticks carry only the decimals they need.
+    fuds = texts("fig12_fuds")
+    assert "demanded by the cycle" not in fuds and not any(t.endswith(".0") for t in fuds), fuds
+    # Fig. 13 names what the rules did in each stretch.
+    assert {"motor only", "engine on", "regenerative braking"} <= set(texts("fig13_rule_based_430_540"))
     report = (tmp_path / "report.md").read_text()
     assert "Table 1" in report and "0–60 mph" in report and "Energy audits" in report
     assert all(f"figures/{stem}.png" in report for stem in stems)

@@ -12,6 +12,7 @@ use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -72,6 +73,8 @@ struct Line {
     label: String,
     color: RGBColor,
     points: Vec<(f64, f64)>,
+    /// Drawn dashed and thicker, so that where it lies on another line both stay visible.
+    dashed: bool,
 }
 
 fn line(label: &str, color: RGBColor, points: Vec<(f64, f64)>) -> Line {
@@ -79,6 +82,7 @@ fn line(label: &str, color: RGBColor, points: Vec<(f64, f64)>) -> Line {
         label: label.into(),
         color,
         points,
+        dashed: false,
     }
 }
 
@@ -105,14 +109,98 @@ fn legend<'a, DB: DrawingBackend + 'a>(
     Ok(())
 }
 
-/// Draws `lines` over `x` in `area`, with axis labels (units included) and a legend.
+/// The corner (or edge middle) of the plot where the legend covers the fewest data points.
+fn emptiest_corner(lines: &[Line], x: &Range<f64>, y: &Range<f64>) -> SeriesLabelPosition {
+    use SeriesLabelPosition::*;
+    // The legend's box as fractions of the plot: about a third wide, a quarter high.
+    let boxes = [
+        (UpperLeft, (0.0, 0.38), (0.72, 1.0)),
+        (UpperRight, (0.62, 1.0), (0.72, 1.0)),
+        (LowerRight, (0.62, 1.0), (0.0, 0.28)),
+        (LowerLeft, (0.0, 0.38), (0.0, 0.28)),
+        (UpperMiddle, (0.31, 0.69), (0.72, 1.0)),
+        (LowerMiddle, (0.31, 0.69), (0.0, 0.28)),
+    ];
+    let (w, h) = (x.end - x.start, y.end - y.start);
+    let inside = |(fx, fy): ((f64, f64), (f64, f64)), p: &(f64, f64)| {
+        let (u, v) = ((p.0 - x.start) / w, (p.1 - y.start) / h);
+        (fx.0..=fx.1).contains(&u) && (fy.0..=fy.1).contains(&v)
+    };
+    boxes
+        .into_iter()
+        .min_by_key(|(_, fx, fy)| {
+            lines
+                .iter()
+                .flat_map(|l| &l.points)
+                .filter(|p| inside((*fx, *fy), p))
+                .count()
+        })
+        .map_or(UpperLeft, |(position, ..)| position)
+}
+
+/// A shaded stretch of time behind every panel (what the controller was doing), named in the
+/// first panel's legend.
+#[derive(Clone)]
+struct Band {
+    span: Range<f64>,
+    color: RGBColor,
+    label: &'static str,
+}
+
+/// The rule-based controller's modes over `window` of `run` as bands: motor alone, engine on,
+/// charging, regenerative braking (standstill and coasting unshaded).
+fn mode_bands(run: &Columns, window: &Range<f64>) -> Result<Vec<Band>> {
+    let mode = run.series("controller.mode", window, |v| v)?;
+    let on = run.series("controller.engine_on", window, |v| v)?;
+    let motor = run.series("motor.electrical_power", window, |v| v)?;
+    let class = |m: f64, e: f64, p: f64| -> Option<(&'static str, RGBColor)> {
+        match () {
+            _ if m == 3.0 && p < -100.0 => Some(("regenerative braking", RGBColor(255, 214, 153))),
+            _ if m == 2.0 => Some(("charging", RGBColor(200, 230, 201))),
+            _ if e == 0.0 && p > 100.0 => Some(("motor only", RGBColor(187, 222, 251))),
+            _ if e != 0.0 => Some(("engine on", RGBColor(230, 230, 230))),
+            _ => None,
+        }
+    };
+    let mut bands: Vec<Band> = Vec::new();
+    for ((&(t, m), &(_, e)), &(_, p)) in mode.iter().zip(&on).zip(&motor) {
+        match (class(m, e, p), bands.last_mut()) {
+            (Some((label, _)), Some(b)) if b.label == label && b.span.end >= t - 0.5 => {
+                b.span.end = t
+            }
+            (Some((label, color)), _) => bands.push(Band {
+                span: t..t,
+                color,
+                label,
+            }),
+            (None, _) => {}
+        }
+    }
+    Ok(bands)
+}
+
+/// A vertical marker across a panel: at `x`, in `color`, labelled in the first panel.
+#[derive(Clone)]
+struct Mark {
+    x: f64,
+    color: RGBColor,
+    label: String,
+}
+
+/// Draws `lines` over `x` in `area`, with axis labels (units included), `marks`, and a legend
+/// where it hides the least data.
 fn panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     x: (&str, Range<f64>),
     y_label: &str,
     lines: &[Line],
+    marks: &[Mark],
+    bands: &[Band],
+    first: bool,
 ) -> Result<()> {
-    let ys = lines.iter().flat_map(|l| l.points.iter().map(|p| p.1));
+    let ys = lines
+        .iter()
+        .flat_map(|l| l.points.iter().filter(|p| x.1.contains(&p.0)).map(|p| p.1));
     let (lo, hi) = ys
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
@@ -120,34 +208,98 @@ fn panel<DB: DrawingBackend>(
         });
     let (lo, hi) = if lo.is_finite() { (lo, hi) } else { (0.0, 1.0) };
     let pad = ((hi - lo) * 0.08).max(1e-6 * hi.abs().max(1.0));
+    let y = (lo - pad)..(hi + pad);
     let mut chart = ChartBuilder::on(area)
         .margin(8)
+        .margin_right(24)
         .x_label_area_size(36)
-        .y_label_area_size(62)
-        .build_cartesian_2d(x.1.clone(), (lo - pad)..(hi + pad))
+        .y_label_area_size(72)
+        .build_cartesian_2d(x.1.clone(), y.clone())
         .map_err(plot_err)?;
+    let (x_span, y_span) = (x.1.end - x.1.start, y.end - y.start);
     chart
         .configure_mesh()
         .x_desc(x.0)
         .y_desc(y_label)
+        .x_label_formatter(&|v| tick(*v, x_span))
+        .y_label_formatter(&|v| tick(*v, y_span))
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 15))
         .draw()
         .map_err(plot_err)?;
+    let mut named: Vec<&str> = Vec::new();
+    for b in bands {
+        let color = b.color;
+        let series = chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(b.span.start, y.start), (b.span.end, y.end)],
+                color.filled(),
+            )))
+            .map_err(plot_err)?;
+        if first && !named.contains(&b.label) {
+            named.push(b.label);
+            series.label(b.label).legend(move |(x, y)| {
+                Rectangle::new([(x, y - 5), (x + 18, y + 5)], color.filled())
+            });
+        }
+    }
+    let label_marks = first;
+    for (k, m) in marks.iter().enumerate() {
+        let color = m.color;
+        chart
+            .draw_series(DashedLineSeries::new(
+                [(m.x, y.start), (m.x, y.end)],
+                6,
+                4,
+                color.stroke_width(1),
+            ))
+            .map_err(plot_err)?;
+        if label_marks {
+            // Left of its line, one above the other.
+            let style = (FONT, 14)
+                .into_font()
+                .color(&color)
+                .pos(Pos::new(HPos::Right, VPos::Center));
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    m.label.clone(),
+                    (m.x, y.start + (0.1 + 0.12 * k as f64) * (y.end - y.start)),
+                    style,
+                )))
+                .map_err(plot_err)?;
+        }
+    }
     for l in lines {
         let color = l.color;
-        chart
-            .draw_series(LineSeries::new(
-                l.points.iter().copied(),
-                color.stroke_width(2),
-            ))
+        let points = l.points.iter().copied().filter(|p| x.1.contains(&p.0));
+        let series = if l.dashed {
+            chart.draw_series(DashedLineSeries::new(points, 7, 5, color.stroke_width(3)))
+        } else {
+            chart.draw_series(LineSeries::new(points, color.stroke_width(2)))
+        };
+        series
             .map_err(plot_err)?
             .label(l.label.as_str())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });
     }
-    legend(&mut chart, SeriesLabelPosition::UpperLeft)
+    // One line needs no legend, the axis says what it is; bands are named in the first panel.
+    if lines.len() > 1 || (first && !bands.is_empty()) {
+        legend(&mut chart, emptiest_corner(lines, &x.1, &y))?;
+    }
+    Ok(())
+}
+
+/// A tick label with as many decimals as a tenth of the axis' span needs: 1200, 12.5, 0.595.
+fn tick(v: f64, span: f64) -> String {
+    let step = span.abs() / 10.0;
+    let decimals = if step > 0.0 {
+        (-step.log10()).ceil().clamp(0.0, 6.0) as usize
+    } else {
+        2
+    };
+    format!("{v:.decimals$}")
 }
 
 /// A figure of panels stacked vertically, with a title.
@@ -157,10 +309,36 @@ fn stacked<DB: DrawingBackend>(
     x: (&str, Range<f64>),
     panels: &[(&str, Vec<Line>)],
 ) -> Result<()> {
+    stacked_with(root, title, x, panels, &[], &[])
+}
+
+/// [`stacked`] with vertical `marks` and shaded `bands` across every panel, labelled in the
+/// first.
+fn stacked_with<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    title: &str,
+    x: (&str, Range<f64>),
+    panels: &[(&str, Vec<Line>)],
+    marks: &[Mark],
+    bands: &[Band],
+) -> Result<()> {
     root.fill(&WHITE).map_err(plot_err)?;
     let root = root.titled(title, (FONT, 20)).map_err(plot_err)?;
-    for (area, (y_label, lines)) in root.split_evenly((panels.len(), 1)).iter().zip(panels) {
-        panel(area, (x.0, x.1.clone()), y_label, lines)?;
+    for (k, (area, (y_label, lines))) in root
+        .split_evenly((panels.len(), 1))
+        .iter()
+        .zip(panels)
+        .enumerate()
+    {
+        panel(
+            area,
+            (x.0, x.1.clone()),
+            y_label,
+            lines,
+            marks,
+            bands,
+            k == 0,
+        )?;
     }
     root.present().map_err(plot_err)?;
     Ok(())
@@ -219,6 +397,8 @@ fn bsfc_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("engine speed [rpm]")
         .y_desc("brake torque [N·m]")
+        .x_label_formatter(&|v| tick(*v, 2000.0))
+        .y_label_formatter(&|v| tick(*v, t_hi))
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 15))
         .draw()
@@ -234,25 +414,39 @@ fn bsfc_panel<DB: DrawingBackend>(
                 continue;
             };
             let bsfc = rate / (t * w) * 3.6e9;
-            let shade = ((bsfc - 190.0) / 210.0).clamp(0.0, 1.0);
-            let g = (90.0 + 160.0 * shade) as u8;
             let rpm = |w: f64| w / RPM;
+            // The cell stops at the full-load line (the lower of its two edges' full load).
+            let (w0, w1) = (
+                w_lo + i as f64 / nw as f64 * (w_hi - w_lo),
+                w_lo + (i + 1) as f64 / nw as f64 * (w_hi - w_lo),
+            );
+            let top = ((j + 1) as f64 / nt as f64 * t_hi)
+                .min(engine.max_torque(w0))
+                .min(engine.max_torque(w1));
+            let bottom = j as f64 / nt as f64 * t_hi;
+            if top <= bottom {
+                continue;
+            }
             cells.push(Rectangle::new(
-                [
-                    (
-                        rpm(w_lo + i as f64 / nw as f64 * (w_hi - w_lo)),
-                        j as f64 / nt as f64 * t_hi,
-                    ),
-                    (
-                        rpm(w_lo + (i + 1) as f64 / nw as f64 * (w_hi - w_lo)),
-                        (j + 1) as f64 / nt as f64 * t_hi,
-                    ),
-                ],
-                RGBColor(g, g, 255).filled(),
+                [(rpm(w0), bottom), (rpm(w1), top)],
+                bsfc_shade(bsfc).filled(),
             ));
         }
     }
     chart.draw_series(cells).map_err(plot_err)?;
+    // The shading's key, as two legend entries.
+    for bsfc in [190.0, 400.0] {
+        let c = bsfc_shade(bsfc);
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(plot_err)?
+            .label(if bsfc < 300.0 {
+                "BSFC 190 g/kWh".to_string()
+            } else {
+                "BSFC ≥ 400 g/kWh".to_string()
+            })
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], c.filled()));
+    }
     chart
         .draw_series(LineSeries::new(
             (70..=270).map(|r| (r as f64 * 10.0, engine.max_torque(r as f64 * 10.0 * RPM))),
@@ -266,17 +460,33 @@ fn bsfc_panel<DB: DrawingBackend>(
         run.get("engine.speed")?,
         run.get("engine.brake_torque")?,
     );
-    let points = t
+    let points: Vec<(f64, f64)> = t
         .iter()
         .zip(w.iter().zip(tq))
         .filter(|(t, (_, &tq))| (*t % 1.0).abs() < 1e-6 && tq > 1.0)
-        .map(|(_, (&w, &tq))| Circle::new((w / RPM, tq), 2, color.filled()));
+        .map(|(_, (&w, &tq))| (w / RPM, tq))
+        .collect();
     chart
-        .draw_series(points)
+        .draw_series(points.iter().map(|&p| Circle::new(p, 2, color.filled())))
         .map_err(plot_err)?
         .label("operating points (1 s)")
         .legend(move |(x, y)| Circle::new((x + 9, y), 3, color.filled()));
-    legend(&mut chart, SeriesLabelPosition::UpperRight)
+    // The legend where neither the points nor the full-load line are.
+    let full_load: Vec<(f64, f64)> = (70..=270)
+        .map(|r| (r as f64 * 10.0, engine.max_torque(r as f64 * 10.0 * RPM)))
+        .collect();
+    let occupied = [line("", color, points), line("", BLACK, full_load)];
+    legend(
+        &mut chart,
+        emptiest_corner(&occupied, &(700.0..2700.0), &(0.0..t_hi)),
+    )
+}
+
+/// The BSFC map's shading: 190 g/kWh dark, 400 g/kWh and more light.
+fn bsfc_shade(bsfc: f64) -> RGBColor {
+    let shade = ((bsfc - 190.0) / 210.0).clamp(0.0, 1.0);
+    let g = (90.0 + 160.0 * shade) as u8;
+    RGBColor(g, g, 255)
 }
 
 /// Cumulative fuel [g] from the fuel_used column.
@@ -296,10 +506,20 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             .with_context(|| format!("{}: run `hevesim table1` first", out.display()))?,
     )?;
     let mut launches: Vec<(Truck, Summary, Columns)> = Vec::new();
+    let mut passing = Vec::new();
     for (truck, strategy) in [
         (Truck::Conventional, Strategy::Conventional),
         (Truck::Hybrid, Strategy::RuleBased),
     ] {
+        passing.push(
+            truck::run(&RunSpec {
+                strategy,
+                step,
+                ..RunSpec::new(truck, "accel_30_50", dir)
+            })?
+            .launch_time
+            .unwrap_or(f64::NAN),
+        );
         let csv = out.join(format!(
             "accel_0_60_{}.csv",
             format!("{truck:?}").to_lowercase()
@@ -321,9 +541,31 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         RGBColor(44, 160, 44),
     );
 
-    // Fig. 10/11: the 0-60 mph launch.
-    let all = 0.0..60.0;
+    // Fig. 10/11: the 0-60 mph launch, up to where the slower truck reaches 60 mph (both
+    // coast after it), the 0-60 times marked.
     let (c, h) = (&launches[0].2, &launches[1].2);
+    let start = fmu_controller::Launch::builtin("accel_0_60").map_or(0.0, |l| l.start);
+    let times: Vec<f64> = launches
+        .iter()
+        .map(|(_, s, _)| start + s.launch_time.unwrap_or(f64::NAN))
+        .collect();
+    let end = times
+        .iter()
+        .copied()
+        .filter(|t| t.is_finite())
+        .fold(0.0, f64::max);
+    let all = 0.0..if end > 0.0 { (end + 2.0).ceil() } else { 60.0 };
+    let marks: Vec<Mark> = launches
+        .iter()
+        .zip(&times)
+        .zip([red, blue])
+        .filter(|((_, t), _)| t.is_finite())
+        .map(|(((truck, _, _), &t), color)| Mark {
+            x: t,
+            color,
+            label: format!("{} 0–60 mph: {:.1} s ", truck.name(), t - start),
+        })
+        .collect();
     let pair = |name: &str, f: fn(f64) -> f64| -> Result<Vec<Line>> {
         Ok(vec![
             line("conventional (7.3 L V8)", red, c.series(name, &all, f)?),
@@ -341,7 +583,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     files.extend(both!(
         &figures.join("fig10_11_launch"),
         (1000, 1100),
-        |root| stacked(
+        |root| stacked_with(
             root,
             "Fig. 10/11 — 0–60 mph launch",
             ("time [s]", all.clone()),
@@ -351,6 +593,8 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
                 ("motor torque [N·m]", motor_torque.clone()),
                 ("engine brake torque [N·m]", engine_torque.clone()),
             ],
+            &marks,
+            &[],
         )
     ));
 
@@ -358,13 +602,15 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     let fuds = 0.0..1370.0;
     let vehicle = fmu_vehicle::VehicleParams::default();
     let cycle_speed = conv.series("controller.cycle_speed", &fuds, |v| v)?;
-    let demand: Vec<(f64, f64)> = cycle_speed
-        .windows(2)
-        .map(|p| {
-            let (t, v) = (0.5 * (p[0].0 + p[1].0), 0.5 * (p[0].1 + p[1].1));
+    // The demand from the 1 Hz trace itself, second by second (mean speed and acceleration of
+    // each second), as the DP sees it: one continuous line.
+    let trace = master::comparison::fuds(dir)?;
+    let demand: Vec<(f64, f64)> = (0..trace.duration.round() as usize)
+        .map(|k| {
+            let (v0, v1) = (trace.speed(k as f64), trace.speed(k as f64 + 1.0));
             (
-                t,
-                wheel_torque(&vehicle, v, (p[1].1 - p[0].1) / (p[1].0 - p[0].0)),
+                k as f64 + 0.5,
+                wheel_torque(&vehicle, 0.5 * (v0 + v1), v1 - v0),
             )
         })
         .collect();
@@ -403,21 +649,18 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
                 .series("controller.cycle_speed", window, |v| v / MPH)?,
         )];
         let (mut soc, mut pe, mut pm) = (Vec::new(), Vec::new(), Vec::new());
-        for &(label, color, r) in runs {
-            speed.push(line(
-                label,
-                color,
-                r.series("vehicle.speed", window, |v| v / MPH)?,
-            ));
-            soc.push(line(label, color, r.series("battery.soc", window, |v| v)?));
-            pe.push(line(
-                label,
-                color,
+        for (k, &(label, color, r)) in runs.iter().enumerate() {
+            // The second run dashed over the first: where they agree, both show.
+            let styled = |points| Line {
+                dashed: k > 0,
+                ..line(label, color, points)
+            };
+            speed.push(styled(r.series("vehicle.speed", window, |v| v / MPH)?));
+            soc.push(styled(r.series("battery.soc", window, |v| v)?));
+            pe.push(styled(
                 r.series("driveline.engine_power", window, |v| v / 1e3)?,
             ));
-            pm.push(line(
-                label,
-                color,
+            pm.push(styled(
                 r.series("motor.electrical_power", window, |v| v / 1e3)?,
             ));
         }
@@ -430,14 +673,17 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     };
     let w13 = 430.0..540.0;
     let fig13 = closeup(&[("rule-based", blue, &rb)], &w13)?;
+    let bands13 = mode_bands(&rb, &w13)?;
     files.extend(both!(
         &figures.join("fig13_rule_based_430_540"),
         (1000, 1100),
-        |root| stacked(
+        |root| stacked_with(
             root,
-            "Fig. 13 — rule-based hybrid, FUDS 430–540 s",
+            "Fig. 13 — rule-based hybrid, FUDS 430–540 s (shaded: what the rules did)",
             ("time [s]", w13.clone()),
             &fig13.clone(),
+            &[],
+            &bands13,
         )
     ));
     let w14 = 690.0..765.0;
@@ -468,7 +714,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         |root| { fig15(root, &runs15) }
     ));
 
-    write_markdown(out, &table, &launches, &files)?;
+    write_markdown(out, &table, &launches, &passing, &files)?;
     Ok(files)
 }
 
@@ -496,9 +742,31 @@ fn write_markdown(
     out: &Path,
     table: &serde_json::Value,
     launches: &[(Truck, Summary, Columns)],
+    passing: &[f64],
     files: &[PathBuf],
 ) -> Result<()> {
-    let mut md = String::from("# hevesim report\n\n## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
+    let mut md = String::from("# hevesim report\n\n");
+    let conventional = &table["conventional"];
+    writeln!(
+        md,
+        "Run settings: FUDS (EPA UDDS, {:.0} s, {:.3} mi) at a {} ms communication step; hybrids from SOC {}; \
+         the calibrated column with {} ({}).\n",
+        conventional["duration"].as_f64().unwrap_or(f64::NAN),
+        conventional["cycle_miles"].as_f64().unwrap_or(f64::NAN),
+        1e3 * conventional["step"].as_f64().unwrap_or(f64::NAN),
+        table["rule_based"]["soc_start"].as_f64().unwrap_or(f64::NAN),
+        table["calibrated"]["parameters"]["parameters"]
+            .as_object()
+            .map_or(String::new(), |p| p
+                .iter()
+                .map(|(k, v)| format!("{k} = {v}"))
+                .collect::<Vec<_>>()
+                .join(", ")),
+        table["calibrated"]["parameters"]["description"]
+            .as_str()
+            .unwrap_or("")
+    )?;
+    md.push_str("## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
     let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
     let paper = &table["paper"];
     writeln!(
@@ -557,13 +825,15 @@ fn write_markdown(
     )?;
     writeln!(
         md,
-        "\n## 0–60 mph launch\n\n| truck | time [s] |\n|---|---|"
+        "\n## Launches (full pedal)\n\n| truck | 0–60 mph [s] | 30–50 mph [s] |\n|---|---|---|"
     )?;
-    for (truck, s, _) in launches {
+    for ((truck, s, _), p) in launches.iter().zip(passing) {
         writeln!(
             md,
-            "| {truck:?} | {:.2} |",
-            s.launch_time.unwrap_or(f64::NAN)
+            "| {} | {:.2} | {:.2} |",
+            truck.name(),
+            s.launch_time.unwrap_or(f64::NAN),
+            p
         )?;
     }
     writeln!(md, "\n## Energy audits over FUDS [MJ]\n\n| | conventional | rule-based | DP |\n|---|---|---|---|")?;
@@ -610,7 +880,16 @@ fn write_markdown(
         .filter(|p| p.extension().is_some_and(|e| e == "png"))
     {
         let rel = png.strip_prefix(out).unwrap_or(png);
-        writeln!(md, "![{}]({})\n", rel.display(), rel.display())?;
+        let stem = png
+            .file_stem()
+            .map_or(String::new(), |s| s.to_string_lossy().into_owned());
+        let caption = caption(&stem);
+        writeln!(
+            md,
+            "![{caption}]({})\n\n*{caption}* ([SVG]({}))\n",
+            rel.display(),
+            rel.with_extension("svg").display()
+        )?;
     }
     if files.is_empty() {
         bail!("no figures were drawn");
@@ -619,6 +898,19 @@ fn write_markdown(
         &out.join("report.md"),
         md.as_bytes(),
     )?)
+}
+
+/// What each figure shows, for its caption in report.md.
+fn caption(stem: &str) -> &'static str {
+    match stem {
+        "fig10_11_launch" => "Fig. 10/11 — the 0–60 mph launch at full pedal: speed, cumulative fuel, the hybrid's motor torque and both engines' torque, up to where the slower truck reaches 60 mph; dashed lines mark each truck's 0–60 time.",
+        "fig12_fuds" => "Fig. 12 — the FUDS speed trace and the wheel torque it demands of the truck on a level road, second by second.",
+        "fig13_rule_based_430_540" => "Fig. 13 — the rule-based hybrid over FUDS 430–540 s, shaded by what the rules did: motor alone, engine on, charging, regenerative braking.",
+        "fig14_dp_vs_rules_690_765" => "Fig. 14 — the DP policy (dashed) against the rules (solid) over FUDS 690–765 s; both runs start from SOC 0.6 at t = 0, so by 690 s their SOCs differ by what each strategy did before.",
+        "fig15_bsfc_operating_points" => "Fig. 15 — the engines' operating points, one a second, on their BSFC maps (dark 190 g/kWh, light 400 g/kWh and more) below the full-load line.",
+        "tornado" => "The largest sensitivities of the hybrids' gains.",
+        _ => "",
+    }
 }
 
 /// Registers the embedded font under the family name the figures use.
@@ -717,4 +1009,41 @@ fn tornado_panels<DB: DrawingBackend>(
     }
     root.present().map_err(plot_err)?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ticks_carry_the_decimals_their_axis_needs() {
+        assert_eq!(tick(1200.0, 1370.0), "1200");
+        assert_eq!(tick(12.5, 5.0), "12.5");
+        assert_eq!(tick(0.595, 0.02), "0.595");
+        assert_eq!(tick(-4000.0, 10_000.0), "-4000");
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_data_is_not() {
+        // A line rising from lower left to upper right leaves the upper left and lower right
+        // empty; a flat line along the top leaves the lower edge.
+        let rising = line(
+            "r",
+            BLACK,
+            (0..=100).map(|k| (k as f64, k as f64)).collect(),
+        );
+        let corner = emptiest_corner(&[rising], &(0.0..100.0), &(0.0..100.0));
+        assert!(matches!(
+            corner,
+            SeriesLabelPosition::UpperLeft | SeriesLabelPosition::LowerRight
+        ));
+        let top = line("t", BLACK, (0..=100).map(|k| (k as f64, 95.0)).collect());
+        let corner = emptiest_corner(&[top], &(0.0..100.0), &(0.0..100.0));
+        assert!(matches!(
+            corner,
+            SeriesLabelPosition::LowerLeft
+                | SeriesLabelPosition::LowerRight
+                | SeriesLabelPosition::LowerMiddle
+        ));
+    }
 }
