@@ -186,3 +186,18 @@ def test_errors_lead_with_the_models_words(tmp_path):
     assert "fmi2GetReal returned fmi2Error" in out.stderr.splitlines()[-1], "the FMI detail comes last"
     out = run("fuds", "--truck", "conventional", "--cycle", tmp_path / "nowhere.csv", "--fmu-dir", FMU_DIR)
     assert "no such file" in out.stderr and "time_s" in out.stderr, out.stderr
+
+
+def test_fuds_records_the_variables_asked_for_and_batch_takes_one_setting_as_a_string(tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    csv = tmp_path / "r.csv"
+    ok("fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--output", csv, "--vars", "vehicle.speed,motor.torque,driveline.gear", "--fmu-dir", FMU_DIR)
+    assert csv.read_text().splitlines()[0] == "time [s],vehicle.speed [m/s],motor.torque [N.m],driveline.gear"
+    runs = tmp_path / "runs.json"
+    runs.write_text(json.dumps([{"name": "heavy", "truck": "conventional", "cycle": str(cycle), "set": "vehicle.total_mass=11000"},
+                                {"name": "plain", "truck": "conventional", "cycle": str(cycle), "set": []}]))
+    out = ok("batch", runs, "--out", tmp_path / "b", "--fmu-dir", FMU_DIR).stdout
+    assert "heavy" in out and "plain" in out and "MPG" in out, out
+    heavy, plain = (json.loads((tmp_path / "b" / f"{n}.json").read_text()) for n in ("heavy", "plain"))
+    assert heavy["fuel_kg"] > plain["fuel_kg"]

@@ -25,12 +25,26 @@ pub struct BatchRun {
     pub soc0: f64,
     #[serde(default = "step")]
     pub step: f64,
-    /// `component.parameter=value` overrides.
-    #[serde(default)]
+    /// `component.parameter=value` overrides: a list, or one string.
+    #[serde(default, deserialize_with = "one_or_many")]
     pub set: Vec<String>,
     /// The single run from `soc0`, not the hybrid's charge-balanced result.
     #[serde(default)]
     pub raw: bool,
+}
+
+/// A list of strings, or a single string as a list of one.
+fn one_or_many<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<String>, D::Error> {
+    #[derive(Deserialize)]
+    #[serde(untagged)]
+    enum OneOrMany {
+        One(String),
+        Many(Vec<String>),
+    }
+    Ok(match OneOrMany::deserialize(d)? {
+        OneOrMany::One(s) => vec![s],
+        OneOrMany::Many(v) => v,
+    })
 }
 
 fn udds() -> String {

@@ -79,6 +79,10 @@ enum Command {
         /// Results CSV (every 0.1 s).
         #[arg(long)]
         output: Option<PathBuf>,
+        /// Variables the results CSV records, as component.variable, comma-separated; default:
+        /// speeds, pedals, gears, engine, driveline, motor and battery essentials.
+        #[arg(long, value_delimiter = ',')]
+        vars: Vec<String>,
         /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
@@ -396,6 +400,7 @@ fn run(cli: Cli) -> Result<()> {
             in_process,
             raw,
             mkdir,
+            vars,
         } => {
             if mkdir {
                 make_folders([output.as_deref(), json.as_deref()])?;
@@ -411,6 +416,7 @@ fn run(cli: Cli) -> Result<()> {
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
                 in_process,
+                record: vars,
             };
             let s = charge_balance::reported(&spec, raw)?;
             report::print_run(&s);

@@ -382,6 +382,9 @@ pub struct RunSpec {
     pub overrides: Vec<String>,
     /// Run the models in process (no FMI boundary) instead of loading the FMUs.
     pub in_process: bool,
+    /// The variables the results CSV records (`component.variable`); empty: the truck's usual
+    /// set.
+    pub record: Vec<String>,
 }
 
 impl RunSpec {
@@ -399,6 +402,7 @@ impl RunSpec {
             progress: false,
             overrides: Vec::new(),
             in_process: false,
+            record: Vec::new(),
         }
     }
 }
@@ -669,7 +673,11 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         Some((path, _)) => Some(Recorder::create(
             path,
             &mut sim,
-            &default_outputs(spec.truck),
+            &if spec.record.is_empty() {
+                default_outputs(spec.truck)
+            } else {
+                spec.record.clone()
+            },
         )?),
         None => None,
     };
