@@ -201,3 +201,25 @@ def test_fuds_records_the_variables_asked_for_and_batch_takes_one_setting_as_a_s
     assert "heavy" in out and "plain" in out and "MPG" in out, out
     heavy, plain = (json.loads((tmp_path / "b" / f"{n}.json").read_text()) for n in ("heavy", "plain"))
     assert heavy["fuel_kg"] > plain["fuel_kg"]
+
+
+def test_run_takes_parameters_with_suggestions():
+    out = run("run", FMU_DIR / "battery.fmu", "--stop", 1, "--set", "battery.soc_initail=0.8")
+    assert out.returncode != 0 and 'did you mean "soc_initial"' in out.stderr, out.stderr
+
+
+def test_help_names_the_cycles_units_and_where_fmus_come_from():
+    fuds = ok("fuds", "--help").stdout
+    for text in ["udds_hdv", "accel_0_60", "time_s", "speed_mph", "Communication step [s]", "HEVESIM_FMU_DIR", "hevesim params"]:
+        assert text in fuds, text
+    assert "DP" in ok("table1", "--help").stdout
+
+
+def test_dp_prints_a_table_and_writes_json_on_request(tmp_path):
+    result = tmp_path / "dp.json"
+    out = ok("dp", "--soc-points", 101, "--torque-levels", 11, "--json", result, "--fmu-dir", FMU_DIR).stdout
+    lines = out.splitlines()
+    assert lines[0].startswith("DP on the simplified hybrid") and any(l.startswith("the paper's rules") for l in lines), out
+    study = json.loads(result.read_text())
+    assert {"dp", "rules", "dp_at_rules_soc", "dp_fuel_only"} <= study.keys()
+    assert f"{study['dp']['mpg']:.2f}" in out

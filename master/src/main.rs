@@ -68,6 +68,9 @@ enum Command {
         /// Create the folder of --output if it is missing (else refused).
         #[arg(long)]
         mkdir: bool,
+        /// Override a parameter: component.parameter=value (repeatable).
+        #[arg(long = "set")]
+        overrides: Vec<String>,
     },
     /// Run a truck over the FUDS (or another cycle).
     Fuds {
@@ -376,12 +379,14 @@ fn run(cli: Cli) -> Result<()> {
             interval,
             vars,
             mkdir,
+            overrides,
         } => {
             if mkdir {
                 make_folders([Some(output.as_path())])?;
             }
             run_system(
                 &system,
+                &overrides,
                 start,
                 stop,
                 step,
@@ -636,6 +641,7 @@ fn make_folders<'a>(files: impl IntoIterator<Item = Option<&'a Path>>) -> Result
 #[allow(clippy::too_many_arguments)]
 fn run_system(
     path: &Path,
+    overrides: &[String],
     start: f64,
     stop: Option<f64>,
     step: Option<f64>,
@@ -644,7 +650,10 @@ fn run_system(
     vars: Vec<String>,
     logging: bool,
 ) -> Result<()> {
-    let file = SystemFile::open(path)?;
+    let mut file = SystemFile::open(path)?;
+    file.ssd
+        .set_parameters(overrides)
+        .map_err(anyhow::Error::msg)?;
     let system = file.build(logging)?;
     let (default_stop, default_step) = cosim::run::default_experiment(&file.ssd, &system);
     let stop = match (stop, default_stop) {
