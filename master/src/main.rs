@@ -495,7 +495,10 @@ fn run(cli: Cli) -> Result<()> {
             &output,
         ),
         Command::Report { step, out, fmu_dir } => {
-            let files = figures::report(&truck::fmu_dir(fmu_dir.as_deref())?, &out, step)?;
+            let bar = report::spinner("drawing the figures (and running the launches they show)");
+            let files = figures::report(&truck::fmu_dir(fmu_dir.as_deref())?, &out, step);
+            bar.finish_and_clear();
+            let files = files?;
             println!(
                 "{} figures and {}",
                 files.len(),
@@ -577,7 +580,12 @@ fn run(cli: Cli) -> Result<()> {
                 .collect::<Result<Vec<_>>>()?;
             let base =
                 master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
-            let c = calibrate::calibrate(&dir, step, &base, &free, &targets)?;
+            let bar = report::spinner(
+                "calibrating: runs of the conventional truck until the targets are met",
+            );
+            let c = calibrate::calibrate(&dir, step, &base, &free, &targets);
+            bar.finish_and_clear();
+            let c = c?;
             calibrate::write(&c, params.as_deref(), &output)?;
             report::print_calibration(&c);
             println!("parameter file: {}", output.display());
