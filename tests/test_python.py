@@ -72,3 +72,20 @@ def test_params_is_a_table_with_units_and_the_package_runs_from_any_folder(tmp_p
     monkeypatch.delenv("HEVESIM_FMU_DIR", raising=False)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
     assert hevesim.run(truck="conventional", cycle=SHORT).summary["fuel_kg"] > 0
+
+
+def test_dp_and_the_launches_equal_the_command_line(tmp_path):
+    result = tmp_path / "dp.json"
+    subprocess.run([str(HEVESIM), "dp", "--soc-points", "101", "--torque-levels", "11", "--json", str(result), "--fmu-dir", str(FMU_DIR)], check=True, capture_output=True)
+    cli = json.loads(result.read_text())
+    study = hevesim.dp(soc_points=101, torque_levels=11, fmu_dir=FMU_DIR)
+    for part in ("dp", "rules", "dp_at_rules_soc", "dp_fuel_only"):
+        assert study[part]["fuel_kg"] == cli[part]["fuel_kg"], part
+    with pytest.raises(ValueError, match="at least 2"):
+        hevesim.dp(soc_points=1, fmu_dir=FMU_DIR)
+    launches = hevesim.accel(fmu_dir=FMU_DIR).set_index(["test", "truck"])["seconds"]
+    out = subprocess.run([str(HEVESIM), "accel", "--fmu-dir", str(FMU_DIR)], check=True, capture_output=True, text=True).stdout
+    rows = {line.split()[0]: line.split()[1:] for line in out.splitlines()[1:]}
+    conv, hyb = map(float, rows["0-60"][1:3])
+    assert launches[("0-60 mph", "conventional")] == pytest.approx(conv, abs=0.05)
+    assert launches[("0-60 mph", "hybrid")] == pytest.approx(hyb, abs=0.05)

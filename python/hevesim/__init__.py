@@ -17,7 +17,7 @@ import pandas as pd
 
 from . import _hevesim
 
-__all__ = ["run", "params", "Result"]
+__all__ = ["run", "params", "dp", "accel", "Result"]
 
 
 class Result:
@@ -70,3 +70,24 @@ def params(truck="hybrid", component=None, fmu_dir=None):
     unit, min, max, description, and what a linked parameter follows."""
     rows = json.loads(_hevesim.params(truck, component, None if fmu_dir is None else os.fspath(fmu_dir)))
     return pd.DataFrame(rows)
+
+
+def dp(soc0=0.6, soc_points=1001, torque_levels=41, fmu_dir=None):
+    """The DP over FUDS on the simplified hybrid (built from the FMUs' own models), beside the
+    rules on the same model, as `hevesim dp` computes it: a dict with "dp" (from `soc0` back to
+    it), "rules", "dp_at_rules_soc" and "dp_fuel_only", each with mpg, fuel_kg, soc_end, shifts,
+    engine_starts and solve_seconds."""
+    return json.loads(_hevesim.dp(float(soc0), int(soc_points), int(torque_levels),
+                                  None if fmu_dir is None else os.fspath(fmu_dir)))
+
+
+def accel(step=0.01, fmu_dir=None):
+    """The paper's launches at full pedal, both trucks: a DataFrame of test ("0-60 mph",
+    "30-50 mph"), truck and seconds, as `hevesim accel` prints them."""
+    rows = []
+    for cycle, test in (("accel_0_60", "0-60 mph"), ("accel_30_50", "30-50 mph")):
+        for truck in ("conventional", "hybrid"):
+            s = run(truck=truck, cycle=cycle, step=step, raw=True, fmu_dir=fmu_dir).summary
+            rows.append({"test": test, "truck": truck, "seconds": s["launch_time"]})
+    return pd.DataFrame(rows)
+

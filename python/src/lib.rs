@@ -79,9 +79,37 @@ fn params(truck: &str, component: Option<&str>, fmu_dir: Option<PathBuf>) -> PyR
     serde_json::to_string(&list).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// The DP over FUDS on the simplified hybrid built from the FMUs' own models, beside the rules
+/// on the same model (what `hevesim dp` prints), as JSON; the GIL released while it solves.
+#[pyfunction]
+#[pyo3(signature = (soc0, soc_points, torque_levels, fmu_dir=None))]
+fn dp(
+    py: Python<'_>,
+    soc0: f64,
+    soc_points: usize,
+    torque_levels: usize,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<String> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    if soc_points < 2 || torque_levels < 2 {
+        return Err(PyValueError::new_err(
+            "soc_points and torque_levels must be at least 2",
+        ));
+    }
+    let study = py
+        .allow_threads(|| -> Result<_, String> {
+            let model = master::optimal::HybridModel::load(&dir)?;
+            let cycle = master::comparison::fuds(&dir).map_err(|e| e.to_string())?;
+            master::optimal::study(&model, &cycle, soc0, soc_points, torque_levels, None)
+        })
+        .map_err(PyValueError::new_err)?;
+    serde_json::to_string(&study.0).map_err(|e| PyRuntimeError::new_err(e.to_string()))
+}
+
 #[pymodule]
 fn _hevesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
+    m.add_function(wrap_pyfunction!(dp, m)?)?;
     Ok(())
 }
