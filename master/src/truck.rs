@@ -30,12 +30,25 @@ impl Truck {
     }
 
     /// The truck's name as the command line spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Truck::Conventional => "conventional",
-            Truck::Hybrid => "hybrid",
-        }
+    pub fn name(self) -> String {
+        spelling(&self)
     }
+}
+
+/// A value's name as the command line spells it (clap's, the one list of spellings).
+fn spelling(value: &impl clap::ValueEnum) -> String {
+    value
+        .to_possible_value()
+        .map_or_else(String::new, |v| v.get_name().to_owned())
+}
+
+/// The value of `T` that `text` names, as the command line takes it (aliases included), or an
+/// error listing the choices.
+pub fn parse_choice<T: clap::ValueEnum>(what: &str, text: &str) -> Result<T, String> {
+    T::from_str(text, false).map_err(|_| {
+        let choices: Vec<String> = T::value_variants().iter().map(spelling).collect();
+        format!("{what} \"{text}\": choose one of {}", choices.join(", "))
+    })
 }
 
 /// Default communication step [s], from the convergence study in the README.
@@ -55,12 +68,8 @@ pub enum Strategy {
 
 impl Strategy {
     /// The strategy's name as the command line spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Strategy::Conventional => "conventional",
-            Strategy::RuleBased => "rule-based",
-            Strategy::Dp => "dp",
-        }
+    pub fn name(self) -> String {
+        spelling(&self)
     }
 
     /// The controller FMU's `strategy` value.

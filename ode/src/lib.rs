@@ -38,22 +38,9 @@ pub fn jacobian<const N: usize>(
     j
 }
 
-/// One linearly implicit Euler step of size `h`. Falls back to an explicit step only if
-/// `I − h·J` is singular, which an L-stable system does not produce.
-pub fn step<const N: usize>(
-    f: &impl System<N>,
-    x: &SVector<f64, N>,
-    h: f64,
-    scale: &SVector<f64, N>,
-) -> SVector<f64, N>
-where
-    Const<N>: DimMin<Const<N>, Output = Const<N>>,
-{
-    let fx = f.derivative(x);
-    step_with_jacobian(x, &fx, &jacobian(f, x, &fx, scale), h)
-}
-
-/// [`step`] for a system that knows its own Jacobian `j` (and derivative `fx`) at `x`.
+/// One linearly implicit Euler step of size `h` from `x`, for a system whose Jacobian `j` and
+/// derivative `fx` at `x` are given (exact, or [`jacobian`]'s finite differences). Falls back to
+/// an explicit step only if `I − h·J` is singular, which an L-stable system does not produce.
 #[inline]
 pub fn step_with_jacobian<const N: usize>(
     x: &SVector<f64, N>,
@@ -192,6 +179,20 @@ where
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A step with the finite-difference Jacobian, as the tests drive the method.
+    fn step<const N: usize>(
+        f: &impl System<N>,
+        x: &SVector<f64, N>,
+        h: f64,
+        scale: &SVector<f64, N>,
+    ) -> SVector<f64, N>
+    where
+        Const<N>: DimMin<Const<N>, Output = Const<N>>,
+    {
+        let fx = f.derivative(x);
+        step_with_jacobian(x, &fx, &jacobian(f, x, &fx, scale), h)
+    }
 
     #[test]
     fn a_very_stiff_decay_is_damped_at_a_huge_step() {

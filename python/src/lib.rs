@@ -8,25 +8,13 @@ use pyo3::prelude::*;
 use std::path::PathBuf;
 
 fn truck_of(name: &str) -> PyResult<Truck> {
-    match name {
-        "conventional" => Ok(Truck::Conventional),
-        "hybrid" => Ok(Truck::Hybrid),
-        other => Err(PyValueError::new_err(format!(
-            "truck \"{other}\": choose \"conventional\" or \"hybrid\""
-        ))),
-    }
+    truck::parse_choice("truck", name).map_err(PyValueError::new_err)
 }
 
 fn strategy_of(name: Option<&str>, truck: Truck) -> PyResult<Strategy> {
-    match name {
-        None => Ok(truck.paper_strategy()),
-        Some("conventional") => Ok(Strategy::Conventional),
-        Some("rule-based" | "rule_based") => Ok(Strategy::RuleBased),
-        Some("dp") => Ok(Strategy::Dp),
-        Some(other) => Err(PyValueError::new_err(format!(
-            "strategy \"{other}\": choose \"conventional\", \"rule-based\" or \"dp\""
-        ))),
-    }
+    name.map_or(Ok(truck.paper_strategy()), |n| {
+        truck::parse_choice("strategy", n).map_err(PyValueError::new_err)
+    })
 }
 
 fn fmu_dir(given: Option<PathBuf>) -> PyResult<PathBuf> {

@@ -181,17 +181,14 @@ impl Ssd {
             let (comp, name) = target
                 .split_once('.')
                 .ok_or_else(|| format!("\"{target}\" is not component.parameter"))?;
-            let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
-            let unknown = format!(
-                "no component \"{comp}\" (in \"{a}\"){} (the system has {})",
-                crate::names::did_you_mean(comp, names.iter().copied()),
-                names.join(", ")
-            );
-            let c = self
-                .components
-                .iter_mut()
-                .find(|c| c.name == comp)
-                .ok_or(unknown)?;
+            let Some(c) = self.components.iter_mut().find(|c| c.name == comp) else {
+                let names: Vec<&str> = self.components.iter().map(|c| c.name.as_str()).collect();
+                return Err(format!(
+                    "no component \"{comp}\" (in \"{a}\"){} (the system has {})",
+                    crate::names::did_you_mean(comp, names.iter().copied()),
+                    names.join(", ")
+                ));
+            };
             c.parameters.retain(|(n, _)| n != name);
             c.parameters
                 .push((name.to_owned(), ParameterValue::from_text(value)));
