@@ -74,6 +74,10 @@ pub const BUILT_IN: &[(&str, &str)] = &[
         "EPA heavy-duty UDDS (1060 s, 5.55 mi); not in the paper",
     ),
     (
+        "hwfet",
+        "EPA Highway Fuel Economy Test (765 s, 10.26 mi); not in the paper",
+    ),
+    (
         "accel_0_60",
         "0-60 mph launch: standstill for 2 s, then full pedal until 60 mph (60 s)",
     ),
@@ -97,6 +101,7 @@ impl DriveCycle {
         match name_or_path {
             "udds" | "fuds" => Self::from_csv(&resources.join("cycle_udds_1hz.csv"), "udds"),
             "udds_hdv" => Self::from_csv(&resources.join("cycle_udds_hdv_1hz.csv"), "udds_hdv"),
+            "hwfet" => Self::from_csv(&resources.join("cycle_hwfet_1hz.csv"), "hwfet"),
             path => {
                 let p = Path::new(path);
                 if !p.is_file() {

@@ -41,7 +41,7 @@ impl FmuModel for ControllerFmu {
                           heavy-duty UDDS, 0-60 and 30-50 mph launches, or a user CSV), the ADVISOR speed/load shift \
                           schedule, and the power management: conventional or the paper's rule-based strategy",
             version: env!("CARGO_PKG_VERSION"),
-            resources: &["cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv"],
+            resources: &["cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv"],
             default_experiment: Some((0.0, 1369.0, 0.01)),
         }
     }
@@ -119,7 +119,7 @@ impl FmuModel for ControllerFmu {
                 .min(1.0)
                 .max(2.0)
                 .rw(|m| m.driver_mode, |m, v| m.driver_mode = v),
-            d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
+            d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, hwfet, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
                 .parameter("udds")
                 .rw(|m| &m.cycle, |m, v| m.cycle = v.to_owned()),
             d.boolean("end_at_cycle_end", "End the simulation when the drive cycle ends: a step past its end returns fmi2Discard with fmi2Terminated = true, so a master stops there")
