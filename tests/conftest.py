@@ -25,12 +25,21 @@ TABLES = {
     "engine": {"engine_7p3L_fuel_map.csv", "engine_7p3L_max_torque.csv"},
     "driveline": {"torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
     "vehicle": set(),
-    "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv"},
+    "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv"},
 }
 FMUS = list(TABLES)
 
 
 HEVESIM = ROOT / "target" / "release" / "hevesim"
+
+
+@pytest.fixture(scope="session")
+def table1_run(tmp_path_factory):
+    """`hevesim table1` run once for the session: (its stdout, its output folder)."""
+    folder = tmp_path_factory.mktemp("table1")
+    out = subprocess.run([str(HEVESIM), "table1", "--out", str(folder), "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return out.stdout, folder
 
 
 def build_pythonfmu(folder: pathlib.Path, source: str, module: str = "slave") -> pathlib.Path:

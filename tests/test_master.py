@@ -87,8 +87,8 @@ def test_an_fmpy_co_simulation_of_the_hybrid_agrees_with_the_master(tmp_path):
     assert values["vehicle.distance"] / 1609.344 == pytest.approx(ours["miles"], rel=5e-3)
 
 
-def test_table1_prints_every_row_and_sane_figures(tmp_path):
-    out = hevesim("table1", "--out", tmp_path, "--fmu-dir", FMU_DIR)
+def test_table1_prints_every_row_and_sane_figures(table1_run):
+    out, tmp_path = table1_run
     for row in ["MPG", "fuel [gal]", "gain over conventional", "raw run from SOC 0.6", "charge balance", "fit RMS", "miles driven", "speed error", "simplified model, from 0.6", "simplified model, at the rules' SOC", "energy audit residual", "passes its own checks"]:
         assert row in out, out
     # Three columns: public data, calibrated on the conventional truck alone, the paper.

@@ -89,3 +89,22 @@ def test_dp_and_the_launches_equal_the_command_line(tmp_path):
     conv, hyb = map(float, rows["0-60"][1:3])
     assert launches[("0-60 mph", "conventional")] == pytest.approx(conv, abs=0.05)
     assert launches[("0-60 mph", "hybrid")] == pytest.approx(hyb, abs=0.05)
+
+
+def test_table1_equals_the_command_lines(table1_run, tmp_path):
+    cli = json.loads((table1_run[1] / "table1.json").read_text())
+    t = hevesim.table1(out=tmp_path, fmu_dir=FMU_DIR).set_index("truck")
+    assert list(t.index) == ["conventional", "rule-based", "DP"]
+    for key, row in (("conventional", "conventional"), ("rule_based", "rule-based"), ("dp", "DP")):
+        assert t.loc[row, "model [mi/gal]"] == cli["reported"][key]["mpg"]
+        assert t.loc[row, "calibrated [mi/gal]"] == cli["calibrated"]["reported"][key]["mpg"]
+        assert t.loc[row, "paper [mi/gal]"] == cli["paper"][key]["mpg"]
+    assert t.loc["DP", "paper gain [%]"] == 33.3 and pd.isna(t.loc["conventional", "model gain [%]"])
+    assert t.loc["rule-based", "model gain [%]"] == pytest.approx(100 * (t.loc["rule-based", "model [mi/gal]"] / t.loc["conventional", "model [mi/gal]"] - 1))
+
+
+def test_a_result_converts_to_polars_with_the_same_columns():
+    r = hevesim.run(truck="conventional", cycle=SHORT, fmu_dir=FMU_DIR)
+    p = r.to_polars()
+    assert p.columns == list(r.to_pandas().columns) and p.height == len(r.to_pandas())
+    assert p["vehicle.speed [m/s]"].to_list() == r.to_pandas()["vehicle.speed [m/s]"].tolist()

@@ -20,6 +20,8 @@ pub struct Parameter {
     pub value: String,
     /// The FMU's start value.
     pub default: String,
+    /// The FMI type: Real, Integer, Boolean, String or Enumeration.
+    pub kind: &'static str,
     /// SI unit, for Reals.
     pub unit: Option<String>,
     pub min: Option<f64>,
@@ -80,6 +82,7 @@ pub fn parameters(
                 name,
                 value,
                 default,
+                kind: kind(v),
                 unit: v.unit().map(str::to_owned),
                 min,
                 max,
@@ -92,6 +95,7 @@ pub fn parameters(
                 name: linked::TOTAL_MASS.into(),
                 value: number(total),
                 default: number(total),
+                kind: "Real",
                 unit: Some("kg".into()),
                 min: None,
                 max: None,
@@ -127,6 +131,20 @@ fn start(v: &ScalarVariable) -> String {
         e.start.map_or_else(String::new, |x| x.to_string())
     } else {
         String::new()
+    }
+}
+
+fn kind(v: &ScalarVariable) -> &'static str {
+    if v.real.is_some() {
+        "Real"
+    } else if v.integer.is_some() {
+        "Integer"
+    } else if v.boolean.is_some() {
+        "Boolean"
+    } else if v.string.is_some() {
+        "String"
+    } else {
+        "Enumeration"
     }
 }
 

@@ -4,6 +4,7 @@
 
 use crate::charge_balance::charge_balanced;
 use crate::optimal::{self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage};
+use crate::params::ParamFile;
 use crate::truck::{self, RunSpec, Strategy, Summary, Truck};
 use anyhow::{Context, Result};
 use fmu_controller::DriveCycle;
@@ -16,6 +17,21 @@ pub const DP_TORQUE_LEVELS: usize = 41;
 
 /// The start SOC of every raw run and of the DP's plan (paper).
 pub const SOC0: f64 = 0.6;
+
+/// The paper's Table 1 (FUDS): (MPG, US gallons) per truck.
+pub const PAPER_CONVENTIONAL: (f64, f64) = (10.39, 0.7005);
+pub const PAPER_RULE_BASED: (f64, f64) = (12.65, 0.5757);
+pub const PAPER_DP: (f64, f64) = (13.85, 0.5259);
+
+/// The paper's hybrid gains over the conventional truck [%]: (rule-based, DP).
+pub const PAPER_GAINS: (f64, f64) = (21.8, 33.3);
+
+/// The calibration Table 1 reports beside the public-data model unless given another:
+/// `hevesim calibrate --target conventional.fuds.mpg=10.39 --free engine.fuel_map_scale`.
+pub fn shipped_calibration() -> Result<ParamFile> {
+    const SHIPPED: &str = include_str!("../../data/calibration.json");
+    serde_json::from_str(SHIPPED).context("the shipped data/calibration.json")
+}
 
 /// What to compare and where.
 #[derive(Debug, Clone)]
@@ -154,4 +170,72 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         dp_plan,
         planned,
     })
+}
+
+/// Table 1: the comparison on the public-data model (with the DP study) and on the model
+/// calibrated on the conventional truck, side by side.
+#[derive(Debug, Clone)]
+pub struct Table1 {
+    pub public: Comparison,
+    pub calibrated: Comparison,
+    pub parameters: ParamFile,
+}
+
+/// Computes Table 1 with the FMUs in `fmu_dir`: the public column's results CSVs, DP policy and
+/// plan go to `out`, the calibrated column's to `out/calibrated`.
+pub fn table1(
+    fmu_dir: &Path,
+    step: f64,
+    out: &Path,
+    calibrated: &ParamFile,
+    progress: bool,
+) -> Result<Table1> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let spec = |overrides: Vec<String>, out: PathBuf, study: bool| ComparisonSpec {
+        fmu_dir: fmu_dir.to_owned(),
+        step,
+        overrides,
+        out: Some(out),
+        progress,
+        study,
+    };
+    // The two columns are independent: computed side by side.
+    let (public, fitted) = rayon::join(
+        || compare(&spec(Vec::new(), out.to_owned(), true)),
+        || compare(&spec(calibrated.overrides(), out.join("calibrated"), false)),
+    );
+    Ok(Table1 {
+        public: public?,
+        calibrated: fitted?,
+        parameters: calibrated.clone(),
+    })
+}
+
+impl Table1 {
+    /// `table1.json`: the paper's figures, both columns as reported, and the public column's
+    /// runs and DP in full.
+    pub fn json(&self) -> serde_json::Value {
+        let reported = |c: &Comparison| {
+            serde_json::json!({
+                "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
+                "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
+                "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
+                "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp)}})
+        };
+        let (public, fitted) = (&self.public, &self.calibrated);
+        serde_json::json!({
+            "paper": {"conventional": {"mpg": PAPER_CONVENTIONAL.0, "gal": PAPER_CONVENTIONAL.1},
+                      "rule_based": {"mpg": PAPER_RULE_BASED.0, "gal": PAPER_RULE_BASED.1},
+                      "dp": {"mpg": PAPER_DP.0, "gal": PAPER_DP.1},
+                      "gain_percent": {"rule_based": PAPER_GAINS.0, "dp": PAPER_GAINS.1}},
+            "reported": reported(public),
+            "calibrated": {"parameters": &self.parameters, "reported": reported(fitted), "runs": fitted},
+            "conventional": public.conventional,
+            "rule_based": public.rule_based,
+            "gain_percent": public.gain(&public.rule_based),
+            "dp": public.dp,
+            "dp_prediction": public.dp_plan,
+            "dp_gain_percent": public.gain(&public.dp),
+        })
+    }
 }

@@ -6,6 +6,7 @@
 
 use anyhow::{anyhow, bail, Context, Result};
 use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
+use master::chart::{tick, FONT};
 use master::in_process::unpack_resources;
 use master::optimal::wheel_torque;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
@@ -20,7 +21,6 @@ use std::path::{Path, PathBuf};
 
 const MPH: f64 = 0.44704;
 const RPM: f64 = std::f64::consts::PI / 30.0;
-const FONT: &str = "sans-serif";
 
 /// The columns of a results CSV, by name.
 struct Columns(HashMap<String, Vec<f64>>);
@@ -289,17 +289,6 @@ fn panel<DB: DrawingBackend>(
         legend(&mut chart, emptiest_corner(lines, &x.1, &y))?;
     }
     Ok(())
-}
-
-/// A tick label with as many decimals as a tenth of the axis' span needs: 1200, 12.5, 0.595.
-fn tick(v: f64, span: f64) -> String {
-    let step = span.abs() / 10.0;
-    let decimals = if step > 0.0 {
-        (-step.log10()).ceil().clamp(0.0, 6.0) as usize
-    } else {
-        2
-    };
-    format!("{v:.decimals$}")
 }
 
 /// A figure of panels stacked vertically, with a title.
@@ -915,9 +904,7 @@ fn caption(stem: &str) -> &'static str {
 
 /// Registers the embedded font under the family name the figures use.
 fn register_font() -> Result<()> {
-    static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-    plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU)
-        .map_err(|_| anyhow!("the embedded font is not a valid TrueType font"))
+    master::chart::register_font().map_err(anyhow::Error::msg)
 }
 
 /// The largest swings shown per tornado panel.

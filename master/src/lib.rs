@@ -5,6 +5,7 @@
 
 pub mod catalog;
 pub mod charge_balance;
+pub mod chart;
 pub mod checks;
 pub mod comparison;
 pub mod embedded;
@@ -12,4 +13,5 @@ pub mod in_process;
 pub mod linked;
 pub mod optimal;
 pub mod params;
+pub mod sweep;
 pub mod truck;

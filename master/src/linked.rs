@@ -14,11 +14,22 @@ use fmu_vehicle::VehicleParams;
 /// The alias for the truck's total mass [kg].
 pub const TOTAL_MASS: &str = "vehicle.total_mass";
 
+/// Mass of one PB25 module [kg] (ADVISOR ESS_PB25, data/battery_modules.json).
+pub const MODULE_MASS: f64 = 11.0;
+
+/// Mass of the 49 kW motor with its inverter [kg] (data/motor_pm49.json: 45 + 15 kg); a scaled
+/// motor's mass is taken in proportion to its torque (docs/assumptions.md).
+pub const MOTOR_MASS: f64 = 60.0;
+
 /// What `hevesim params` says about each linked parameter: (parameter, what it follows).
 pub const RULES: &[(&str, &str)] = &[
     (
         TOTAL_MASS,
         "sets vehicle.sprung_mass to the total less the two unsprung masses (the payload rides on the springs; wheels and axles keep their mass)",
+    ),
+    (
+        "vehicle.sprung_mass",
+        "follows the hybrid's pack and motor: + 11 kg per module beyond the paper's 25 and + 60 kg × (motor.scale − 1), unless it or vehicle.total_mass is set",
     ),
     (
         "controller.driver_mass",
@@ -65,8 +76,10 @@ pub fn hint(e: cosim::system::SystemError) -> cosim::system::SystemError {
     }
 }
 
-/// `overrides` with `vehicle.total_mass` replaced by the sprung mass it implies and with every
-/// controller copy of a set plant number appended, unless the copy is set too.
+/// `overrides` with `vehicle.total_mass` replaced by the sprung mass it implies, the sprung mass
+/// following a resized pack or motor (the paper's 7258 kg holds 25 modules and the 49 kW
+/// motor), and every controller copy of a set plant number appended, unless the copy is set
+/// too.
 pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
     let mut out: Vec<String> = Vec::with_capacity(overrides.len());
     let mut total_mass = None;
@@ -100,6 +113,17 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
         }
         out.retain(|o| !o.starts_with("vehicle.sprung_mass="));
         out.push(format!("vehicle.sprung_mass={:?}", total - unsprung));
+    }
+    let sized = ["battery.module_count", "motor.scale"];
+    if total_mass.is_none()
+        && set(&out, "vehicle.sprung_mass").is_none()
+        && sized.iter().any(|k| set(&out, k).is_some())
+    {
+        let paper_modules = f64::from(fmu_battery::BatteryParams::default().modules);
+        let modules = real(&out, "battery.module_count", paper_modules)?;
+        let scale = real(&out, "motor.scale", 1.0)?;
+        let added = (modules - paper_modules) * MODULE_MASS + (scale - 1.0) * MOTOR_MASS;
+        out.push(format!("vehicle.sprung_mass={:?}", v.sprung_mass + added));
     }
     let mut derived = Vec::new();
     let follows = |out: &[String], sources: &[&str], copy: &str| {
@@ -202,6 +226,35 @@ mod tests {
         assert!(expand(&["vehicle.total_mass=heavy".into()])
             .unwrap_err()
             .contains("not a number"));
+    }
+
+    #[test]
+    fn a_resized_pack_or_motor_moves_the_mass_and_the_driver_follows() {
+        let v = VehicleParams::default();
+        let out = expand(&["battery.module_count=35".into(), "motor.scale=1.5".into()]).unwrap();
+        let sprung = value(&out, "vehicle.sprung_mass").unwrap();
+        assert!((sprung - v.sprung_mass - 10.0 * MODULE_MASS - 0.5 * MOTOR_MASS).abs() < 1e-9);
+        let driver = value(&out, "controller.driver_mass").unwrap();
+        assert!(
+            (driver - v.mass() - 140.0 - v.wheel_inertia / v.wheel_radius.powi(2)).abs() < 1e-9
+        );
+        // The paper's sizes weigh what the paper's truck weighs.
+        let out = expand(&["battery.module_count=25".into(), "motor.scale=1".into()]).unwrap();
+        assert_eq!(value(&out, "vehicle.sprung_mass"), Some(v.sprung_mass));
+        // A mass given by hand wins.
+        let out = expand(&[
+            "battery.module_count=35".into(),
+            "vehicle.total_mass=9000".into(),
+        ])
+        .unwrap();
+        let sprung = value(&out, "vehicle.sprung_mass").unwrap();
+        assert!((sprung + v.unsprung_mass_rear + v.unsprung_mass_front - 9000.0).abs() < 1e-9);
+        assert_eq!(
+            out.iter()
+                .filter(|o| o.starts_with("vehicle.sprung_mass="))
+                .count(),
+            1
+        );
     }
 
     #[test]

@@ -13,14 +13,13 @@ use clap::{Parser, Subcommand};
 use cosim::run::SystemFile;
 use cosim::simulate::{Recorder, RunError, Simulation};
 use master::truck::{self, RunSpec, Strategy, Truck};
-use master::{charge_balance, checks};
+use master::{charge_balance, checks, sweep};
 use std::path::{Path, PathBuf};
 
 use master::truck::DEFAULT_STEP;
 
-/// The calibration Table 1 reports beside the public-data model unless given another:
-/// `hevesim calibrate --target conventional.fuds.mpg=10.39 --free engine.fuel_map_scale`.
-const SHIPPED_CALIBRATION: &str = include_str!("../../data/calibration.json");
+/// The study `hevesim sweep --example` prints.
+const EXAMPLE_STUDY: &str = include_str!("../../docs/studies/sizing.toml");
 
 #[derive(Parser)]
 #[command(
@@ -232,6 +231,30 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
+    /// A design study from a TOML file: a full-factorial or Latin-hypercube design over named
+    /// parameters, every design over the study's cycles under its strategies (charge-balanced,
+    /// the DP solved per design and cycle) and its 0-60 mph launch, on every core; writes
+    /// results.csv and .json, pareto.png/.svg and report.md to --out. An interrupted sweep
+    /// resumes: each task's result is kept in <out>/points/ under a key made of its inputs.
+    Sweep {
+        /// The study (.toml, or .json); `hevesim sweep --example` prints one to start from.
+        #[arg(required_unless_present = "example")]
+        study: Option<PathBuf>,
+        #[arg(long, default_value = "sweep")]
+        out: PathBuf,
+        /// Threads; 0 = one per core.
+        #[arg(long, default_value_t = 0)]
+        jobs: usize,
+        /// List the designs and how many tasks are stored already, run nothing.
+        #[arg(long)]
+        dry_run: bool,
+        /// Print an example study (docs/studies/sizing.toml) and exit.
+        #[arg(long)]
+        example: bool,
+        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+        #[arg(long)]
+        fmu_dir: Option<PathBuf>,
+    },
     /// Benchmarks side by side (master vs in process vs fmpy, FMI call cost, DP, growth,
     /// parallel runs), written as Markdown.
     Bench {
@@ -298,7 +321,7 @@ struct TruckArgs {
     /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
     #[arg(long, value_enum)]
     strategy: Option<Strategy>,
-    /// Drive cycle: a built-in (udds = fuds, udds_hdv, accel_0_60, accel_30_50) or a CSV file
+    /// Drive cycle: a built-in (udds = fuds, udds_hdv, hwfet, accel_0_60, accel_30_50) or a CSV file
     /// with a time_s column and speed_m_s or speed_mph.
     #[arg(long, default_value = "udds")]
     cycle: String,
@@ -481,6 +504,52 @@ fn run(cli: Cli) -> Result<()> {
             let labelled = names.iter().copied().zip(&done);
             Ok(checks::verdict(cli.strict, labelled)?)
         }
+        Command::Sweep {
+            study,
+            out,
+            jobs,
+            dry_run,
+            example,
+            fmu_dir,
+        } => {
+            if example {
+                print!("{EXAMPLE_STUDY}");
+                return Ok(());
+            }
+            let path = study.context("give a study file")?;
+            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let study = sweep::Study::read(&path).map_err(anyhow::Error::msg)?;
+            let plan = sweep::plan(&study, &dir)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+            let stored = plan.tasks.len()
+                - plan
+                    .pending(&sweep::Store::open(&out).map_err(anyhow::Error::msg)?)
+                    .len();
+            eprintln!(
+                "{} designs, {} tasks: {stored} stored in {}, {} to run",
+                plan.designs.len(),
+                plan.tasks.len(),
+                out.join("points").display(),
+                plan.tasks.len() - stored
+            );
+            if dry_run {
+                report::print_designs(&plan);
+                return Ok(());
+            }
+            let start = std::time::Instant::now();
+            let ran = sweep::run_local(&plan, &dir, &out, jobs, true);
+            // What finished is tabled even when the sweep was stopped.
+            let bar = report::spinner("tabling the results, drawing the Pareto fronts");
+            let collected = sweep::collect(&plan, &dir, &out, start.elapsed().as_secs_f64());
+            bar.finish_and_clear();
+            let collected = collected.map_err(anyhow::Error::msg)?;
+            ran.map_err(anyhow::Error::msg)?;
+            report::print_sweep(&collected);
+            for f in &collected.files {
+                println!("{}", f.display());
+            }
+            Ok(())
+        }
         Command::Bench {
             runs,
             fmpy_runs,
@@ -516,11 +585,9 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
         } => {
             let calibrated = match params {
-                Some(p) => master::params::ParamFile::read(&p),
-                None => serde_json::from_str(SHIPPED_CALIBRATION)
-                    .map_err(|e| format!("the shipped data/calibration.json: {e}")),
-            }
-            .map_err(anyhow::Error::msg)?;
+                Some(p) => master::params::ParamFile::read(&p).map_err(anyhow::Error::msg)?,
+                None => master::comparison::shipped_calibration()?,
+            };
             report::table1(
                 &truck::fmu_dir(fmu_dir.as_deref())?,
                 step,

@@ -1,18 +1,15 @@
 //! What the truck commands print and write.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use cosim::output::write_atomically;
 use master::charge_balance::ChargeBalance;
 use master::checks;
-use master::comparison::{compare, Comparison, ComparisonSpec, DpPlan};
+use master::comparison::{
+    Comparison, DpPlan, PAPER_CONVENTIONAL, PAPER_DP, PAPER_GAINS, PAPER_RULE_BASED,
+};
 use master::params::ParamFile;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use std::path::Path;
-
-/// The paper's Table 1 (FUDS): (MPG, gallons).
-const PAPER_CONVENTIONAL: (f64, f64) = (10.39, 0.7005);
-const PAPER_RULE_BASED: (f64, f64) = (12.65, 0.5757);
-const PAPER_DP: (f64, f64) = (13.85, 0.5259);
 
 pub fn print_run(s: &Summary) {
     println!(
@@ -222,63 +219,24 @@ pub fn table1(
     strict: bool,
     calibrated: &ParamFile,
 ) -> Result<()> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let spec =
-        |overrides: Vec<String>, out: Option<std::path::PathBuf>, study: bool| ComparisonSpec {
-            fmu_dir: dir.to_owned(),
-            step,
-            overrides,
-            out,
-            progress: true,
-            study,
-        };
     let bar = spinner(
         "Table 1: two columns side by side, each the three trucks over FUDS through the FMUs (the hybrids charge-balanced) and a DP",
     );
-    // The two columns are independent: computed side by side.
-    let (public, fitted) = rayon::join(
-        || compare(&spec(Vec::new(), Some(out.to_owned()), true)),
-        || {
-            compare(&spec(
-                calibrated.overrides(),
-                Some(out.join("calibrated")),
-                false,
-            ))
-        },
-    );
+    let table = master::comparison::table1(dir, step, out, calibrated, true);
     bar.finish_and_clear();
-    let (public, fitted) = (public?, fitted?);
+    let table = table?;
+    let (public, fitted) = (&table.public, &table.calibrated);
     let mut w = csv::Writer::from_writer(Vec::new());
     for stage in &public.planned {
         w.serialize(stage)?;
     }
     write_atomically(&out.join("dp_plan.csv"), &w.into_inner()?)?;
 
-    print_three_columns(&public, &fitted, calibrated);
+    print_three_columns(public, fitted, calibrated);
     println!();
-    print_details(&public);
+    print_details(public);
 
-    let reported = |c: &Comparison| {
-        serde_json::json!({
-            "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
-            "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
-            "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
-            "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp)}})
-    };
-    let json = serde_json::json!({
-        "paper": {"conventional": {"mpg": PAPER_CONVENTIONAL.0, "gal": PAPER_CONVENTIONAL.1},
-                  "rule_based": {"mpg": PAPER_RULE_BASED.0, "gal": PAPER_RULE_BASED.1},
-                  "dp": {"mpg": PAPER_DP.0, "gal": PAPER_DP.1},
-                  "gain_percent": {"rule_based": PAPER_GAINS.0, "dp": PAPER_GAINS.1}},
-        "reported": reported(&public),
-        "calibrated": {"parameters": calibrated, "reported": reported(&fitted), "runs": &fitted},
-        "conventional": public.conventional,
-        "rule_based": public.rule_based,
-        "gain_percent": public.gain(&public.rule_based),
-        "dp": public.dp,
-        "dp_prediction": public.dp_plan,
-        "dp_gain_percent": public.gain(&public.dp),
-    });
+    let json = table.json();
     let path = out.join("table1.json");
     write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;
     println!("summary: {}", path.display());
@@ -306,9 +264,6 @@ pub fn table1(
         labels.iter().map(|(l, s)| (l.as_str(), *s)),
     )?)
 }
-
-/// The paper's hybrid gains over the conventional truck [%]: (rule-based, DP).
-const PAPER_GAINS: (f64, f64) = (21.8, 33.3);
 
 /// Table 1 in three columns: public data, calibrated on the conventional truck, the paper.
 fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &ParamFile) {
@@ -667,5 +622,65 @@ pub fn print_batch(names: &[&str], runs: &[Summary]) {
             soc,
             if s.trusted { "pass" } else { "FAIL" }
         );
+    }
+}
+
+/// The designs of a sweep, one per line, as `hevesim sweep --dry-run` lists them.
+pub fn print_designs(plan: &master::sweep::Plan) {
+    for (i, d) in plan.designs.iter().enumerate() {
+        let values: Vec<String> = d
+            .iter()
+            .map(|(n, x)| format!("{n}={}", master::catalog::number(*x)))
+            .collect();
+        println!("{i:>5}  {}", values.join("  "));
+    }
+}
+
+/// A finished sweep's best design per cycle and strategy, and the size of its fronts.
+pub fn print_sweep(c: &master::sweep::Collected) {
+    use master::sweep::table::Row;
+    println!(
+        "{:<10} {:<12} {:>7} {:>9} {:>10} {:>8} {:>8}  best design (highest trusted MPG)",
+        "cycle", "strategy", "results", "untrusted", "best MPG", "front 1", "front 2"
+    );
+    let mut groups: Vec<(String, String)> = Vec::new();
+    for r in &c.rows {
+        let g = (r.cycle.clone(), r.strategy.name());
+        if !groups.contains(&g) {
+            groups.push(g);
+        }
+    }
+    for (cycle, strategy) in groups {
+        let rows: Vec<&Row> = c
+            .rows
+            .iter()
+            .filter(|r| r.cycle == cycle && r.strategy.name() == strategy)
+            .collect();
+        let best = rows
+            .iter()
+            .filter(|r| r.trusted())
+            .max_by(|a, b| a.mpg().unwrap_or(0.0).total_cmp(&b.mpg().unwrap_or(0.0)));
+        let design = best.map_or("—".to_string(), |r| {
+            r.values
+                .iter()
+                .map(|(n, x)| format!("{n}={}", master::catalog::number(*x)))
+                .collect::<Vec<_>>()
+                .join(" ")
+        });
+        println!(
+            "{:<10} {:<12} {:>7} {:>9} {:>10} {:>8} {:>8}  {design}",
+            cycle,
+            strategy,
+            rows.len(),
+            rows.iter().filter(|r| !r.trusted()).count(),
+            best.and_then(|r| r.mpg())
+                .map_or("—".into(), |m| format!("{m:.2}")),
+            rows.iter().filter(|r| r.pareto_launch).count(),
+            rows.iter().filter(|r| r.pareto_pack).count(),
+        );
+    }
+    println!("front 1: fuel vs 0-60 mph time; front 2: fuel vs pack energy");
+    if c.missing > 0 {
+        println!("{} tasks have no result yet", c.missing);
     }
 }

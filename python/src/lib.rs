@@ -1,7 +1,8 @@
-//! The Python module `hevesim._hevesim`: truck runs and the parameter listing of the hevesim
-//! master, through the same FMUs (those the extension carries, or `fmu_dir`). The pandas
+//! The Python module `hevesim._hevesim`: truck runs, the parameter listing, Table 1, the DP and
+//! the sweep tasks of the hevesim master, through the same FMUs (those the extension carries, or `fmu_dir`). The pandas
 //! wrapping lives in `hevesim/__init__.py`; here only what needs Rust.
 
+use master::sweep;
 use master::truck::{self, RunSpec, Strategy, Truck};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -94,10 +95,139 @@ fn dp(
     serde_json::to_string(&study.0).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// Table 1 as `hevesim table1` computes it (its CSVs, DP policy and plan written to `out`), as
+/// the JSON of `table1.json`; the calibrated column from `params` (a parameter file), else the
+/// shipped calibration. The GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (step, out, params=None, fmu_dir=None))]
+fn table1(
+    py: Python<'_>,
+    step: f64,
+    out: PathBuf,
+    params: Option<PathBuf>,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<String> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    let calibrated = match params {
+        Some(p) => master::params::ParamFile::read(&p).map_err(PyValueError::new_err)?,
+        None => master::comparison::shipped_calibration().map_err(runtime)?,
+    };
+    let table = py
+        .allow_threads(|| master::comparison::table1(&dir, step, &out, &calibrated, false))
+        .map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
+    serde_json::to_string(&table.json()).map_err(runtime)
+}
+
+fn runtime(e: impl std::fmt::Display) -> PyErr {
+    PyRuntimeError::new_err(e.to_string())
+}
+
+/// A study from its JSON text or its file, checked and planned against the FMUs.
+fn plan_of(
+    text: Option<&str>,
+    path: Option<PathBuf>,
+    dir: &std::path::Path,
+) -> PyResult<sweep::Plan> {
+    let study: sweep::Study = match (text, path) {
+        (Some(t), _) => {
+            serde_json::from_str(t).map_err(|e| PyValueError::new_err(format!("study: {e}")))?
+        }
+        (None, Some(p)) => sweep::Study::read(&p).map_err(PyValueError::new_err)?,
+        (None, None) => return Err(PyValueError::new_err("give a study: a dict or a path")),
+    };
+    sweep::plan(&study, dir).map_err(PyValueError::new_err)
+}
+
+/// Runs a study's pending tasks on `jobs` threads here (0: every core), each result stored in
+/// `out/points` as it finishes; returns how many ran. The GIL is released while they run.
+#[pyfunction]
+#[pyo3(signature = (text, path, out, jobs, progress, fmu_dir=None))]
+fn sweep_local(
+    py: Python<'_>,
+    text: Option<&str>,
+    path: Option<PathBuf>,
+    out: PathBuf,
+    jobs: usize,
+    progress: bool,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<usize> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    let plan = plan_of(text, path, &dir)?;
+    py.allow_threads(|| sweep::run_local(&plan, &dir, &out, jobs, progress))
+        .map_err(runtime)
+}
+
+/// The study's tasks with no stored result in `out`, as (key, task JSON) pairs for a cluster.
+#[pyfunction]
+#[pyo3(signature = (text, path, out, fmu_dir=None))]
+fn sweep_pending(
+    text: Option<&str>,
+    path: Option<PathBuf>,
+    out: PathBuf,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<Vec<(String, String)>> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    let plan = plan_of(text, path, &dir)?;
+    let store = sweep::Store::open(&out).map_err(runtime)?;
+    plan.pending(&store)
+        .iter()
+        .map(|t| Ok((t.key(), serde_json::to_string(t).map_err(runtime)?)))
+        .collect()
+}
+
+/// Runs one task (from [`sweep_pending`]) with the FMUs here and returns its record as JSON;
+/// the GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (task, fmu_dir=None))]
+fn sweep_task(py: Python<'_>, task: &str, fmu_dir: Option<PathBuf>) -> PyResult<String> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    let task: sweep::Task =
+        serde_json::from_str(task).map_err(|e| PyValueError::new_err(format!("task: {e}")))?;
+    let record = py.allow_threads(|| task.run(&dir)).map_err(runtime)?;
+    serde_json::to_string(&record).map_err(runtime)
+}
+
+/// Stores a record (from [`sweep_task`]) atomically in `out/points`.
+#[pyfunction]
+fn sweep_save(record: &str, out: PathBuf) -> PyResult<()> {
+    let record: sweep::Record =
+        serde_json::from_str(record).map_err(|e| PyValueError::new_err(format!("record: {e}")))?;
+    sweep::Store::open(&out)
+        .and_then(|s| s.save(&record))
+        .map_err(runtime)
+}
+
+/// Makes the sweep's table, figure and report in `out` from its stored results; returns
+/// {"files": [...], "missing": n} as JSON.
+#[pyfunction]
+#[pyo3(signature = (text, path, out, wall_seconds, fmu_dir=None))]
+fn sweep_collect(
+    py: Python<'_>,
+    text: Option<&str>,
+    path: Option<PathBuf>,
+    out: PathBuf,
+    wall_seconds: f64,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<String> {
+    let dir = self::fmu_dir(fmu_dir)?;
+    let plan = plan_of(text, path, &dir)?;
+    let c = py
+        .allow_threads(|| sweep::collect(&plan, &dir, &out, wall_seconds))
+        .map_err(runtime)?;
+    let files: Vec<String> = c.files.iter().map(|f| f.display().to_string()).collect();
+    Ok(serde_json::json!({"files": files, "missing": c.missing}).to_string())
+}
+
 #[pymodule]
 fn _hevesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(dp, m)?)?;
+    m.add_function(wrap_pyfunction!(table1, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_local, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_pending, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_task, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_save, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_collect, m)?)?;
     Ok(())
 }

@@ -1,0 +1,352 @@
+//! One unit of a sweep's work — a design over a cycle under a strategy, or a design's launch —
+//! with everything its result depends on, so that its key (a hash of exactly that) names its
+//! result file, and any process holding the same FMUs (a thread here, a Dask worker elsewhere)
+//! computes the same result.
+
+use crate::charge_balance;
+use crate::optimal::{self, HybridDp, HybridModel};
+use crate::truck::{self, RunSpec, Strategy, Truck};
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use super::design::Values;
+use super::study::{FactorKind, Study};
+
+/// What a task runs.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "run", rename_all = "snake_case")]
+pub enum Run {
+    /// The design over `cycle` under `strategy`, a hybrid charge-balanced (the DP solved for
+    /// this design and cycle first).
+    Cycle { cycle: String, strategy: Strategy },
+    /// The design's 0–60 mph launch at full pedal.
+    Launch,
+}
+
+/// Settings every task of a study shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Settings {
+    pub truck: Truck,
+    pub soc0: f64,
+    pub step: f64,
+    pub dp_soc_points: usize,
+    pub dp_torque_levels: usize,
+    /// The study's fixed `component.parameter=value` overrides.
+    pub fixed: Vec<String>,
+    /// Which factors are Integer parameters (written without a decimal point).
+    pub integers: Vec<String>,
+    /// The FMUs' identity ([`fmu_identity`]): a result holds only for the FMUs that made it.
+    pub fmus: String,
+}
+
+/// One task: its design's number in the study (for tables, not part of the key), the factor
+/// values, what to run and the shared settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Task {
+    pub design: usize,
+    pub values: Values,
+    #[serde(flatten)]
+    pub run: Run,
+    pub settings: Settings,
+}
+
+/// A cycle run's figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CycleResult {
+    /// Charge-balanced per SAE J2711 for a hybrid, else the run's own [mi/US gal].
+    pub mpg: f64,
+    /// The single run from `soc0` [mi/US gal].
+    pub mpg_raw: f64,
+    /// Fuel as reported (like `mpg`) and raw [kg].
+    pub fuel_kg: f64,
+    pub fuel_kg_raw: f64,
+    pub soc_end: f64,
+    /// How the charge-balanced figure was made ("regression", "EXTRAPOLATED"); none for a
+    /// conventional truck.
+    pub balance: Option<String>,
+    /// Whether the result passed its own checks; `warnings` says why not.
+    pub trusted: bool,
+    pub warnings: Vec<String>,
+    pub engine_starts: u32,
+    pub shifts: u32,
+    pub rms_speed_error_mph: f64,
+    /// Energy audit residual over the fuel energy [1].
+    pub audit_residual: f64,
+    /// The DP's own plan on the simplified model [mi/US gal], for a `dp` task.
+    pub dp_plan_mpg: Option<f64>,
+}
+
+/// What a task gives: its figures, or the model's refusal (a design the truck cannot drive is a
+/// result of the sweep, kept like any other).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    Cycle(CycleResult),
+    /// Seconds from standstill to 60 mph; none if 60 mph was not reached.
+    Launch {
+        zero_to_sixty_s: Option<f64>,
+    },
+    Failed {
+        error: String,
+    },
+}
+
+/// A task's stored result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Record {
+    pub key: String,
+    pub task: Task,
+    pub outcome: Outcome,
+    /// Wall time of the task [s] (not part of what must repeat).
+    pub seconds: f64,
+}
+
+impl Task {
+    /// The tasks of `study` for `designs`: per design its launch (if asked), then each cycle
+    /// under each strategy.
+    pub fn all(
+        study: &Study,
+        designs: &[Values],
+        kinds: &BTreeMap<String, FactorKind>,
+        fmus: &str,
+    ) -> Vec<Task> {
+        let settings = Settings {
+            truck: study.truck,
+            soc0: study.soc0,
+            step: study.step,
+            dp_soc_points: study.dp_soc_points,
+            dp_torque_levels: study.dp_torque_levels,
+            fixed: study.fixed_overrides(),
+            integers: kinds
+                .iter()
+                .filter(|(_, k)| **k == FactorKind::Integer)
+                .map(|(n, _)| n.clone())
+                .collect(),
+            fmus: fmus.to_owned(),
+        };
+        let mut tasks = Vec::new();
+        for (design, values) in designs.iter().enumerate() {
+            let task = |run| Task {
+                design,
+                values: values.clone(),
+                run,
+                settings: settings.clone(),
+            };
+            if study.launch {
+                tasks.push(task(Run::Launch));
+            }
+            for cycle in &study.cycles {
+                for strategy in study.strategies() {
+                    tasks.push(task(Run::Cycle {
+                        cycle: cycle.clone(),
+                        strategy,
+                    }));
+                }
+            }
+        }
+        tasks
+    }
+
+    /// A hash of everything the result depends on (not the design's number): 32 hex digits.
+    pub fn key(&self) -> String {
+        #[derive(Serialize)]
+        struct Inputs<'a> {
+            values: &'a Values,
+            run: &'a Run,
+            settings: &'a Settings,
+        }
+        let inputs = Inputs {
+            values: &self.values,
+            run: &self.run,
+            settings: &self.settings,
+        };
+        let json = serde_json::to_vec(&inputs).unwrap_or_default();
+        Sha256::digest(&json)[..16]
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// The run's overrides: the fixed ones, then the factors'.
+    pub fn overrides(&self) -> Vec<String> {
+        let factors = self.values.iter().map(|(name, x)| {
+            if self.settings.integers.contains(name) {
+                format!("{name}={}", *x as i64)
+            } else {
+                format!("{name}={x:?}")
+            }
+        });
+        self.settings.fixed.iter().cloned().chain(factors).collect()
+    }
+
+    /// The task as a person reads it: `motor.scale=0.5 battery.module_count=15, udds, dp`.
+    pub fn label(&self) -> String {
+        let values: Vec<String> = self
+            .values
+            .iter()
+            .map(|(n, x)| format!("{n}={}", crate::catalog::number(*x)))
+            .collect();
+        let run = match &self.run {
+            Run::Cycle { cycle, strategy } => format!("{cycle}, {}", strategy.name()),
+            Run::Launch => "0-60 mph".into(),
+        };
+        format!("{}, {run}", values.join(" "))
+    }
+
+    /// Runs the task with the FMUs in `fmu_dir`, which must be the FMUs the task was planned
+    /// for. A model's refusal is an [`Outcome::Failed`]; only a run stopped by a signal, or
+    /// FMUs other than the planned ones, is an error.
+    pub fn run(&self, fmu_dir: &Path) -> Result<Record, TaskError> {
+        let here = fmu_identity(fmu_dir, self.settings.truck).map_err(TaskError::Fmus)?;
+        if here != self.settings.fmus {
+            return Err(TaskError::Fmus(format!(
+                "the FMUs in {} ({here}) are not those the sweep was planned with ({}): run it with the same hevesim",
+                fmu_dir.display(),
+                self.settings.fmus
+            )));
+        }
+        let start = Instant::now();
+        let outcome = match self.outcome(fmu_dir) {
+            Ok(o) => o,
+            Err(Failure::Interrupted(e)) => return Err(TaskError::Interrupted(e)),
+            Err(Failure::Model(error)) => Outcome::Failed { error },
+        };
+        Ok(Record {
+            key: self.key(),
+            task: self.clone(),
+            outcome,
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    fn outcome(&self, fmu_dir: &Path) -> Result<Outcome, Failure> {
+        let s = &self.settings;
+        let spec = |cycle: &str, strategy: Strategy| RunSpec {
+            strategy,
+            soc_initial: s.soc0,
+            step: s.step,
+            overrides: self.overrides(),
+            ..RunSpec::new(s.truck, cycle, fmu_dir)
+        };
+        match &self.run {
+            Run::Launch => {
+                let summary = truck::run(&spec("accel_0_60", s.truck.paper_strategy()))?;
+                Ok(Outcome::Launch {
+                    zero_to_sixty_s: summary.launch_time,
+                })
+            }
+            Run::Cycle { cycle, strategy } => {
+                let mut spec = spec(cycle, *strategy);
+                let scratch = tempfile::tempdir().map_err(|e| Failure::Model(e.to_string()))?;
+                let mut plan = None;
+                if *strategy == Strategy::Dp {
+                    let model = HybridModel::with_overrides(fmu_dir, &spec.overrides)?;
+                    let drive = truck::load_cycle(fmu_dir, cycle)?;
+                    let problem =
+                        HybridDp::for_cycle(&model, &drive, s.dp_soc_points, s.dp_torque_levels);
+                    let policy = scratch.path().join("dp_policy.bin");
+                    let (result, _) = optimal::solve(&problem, s.soc0, Some(&policy))?;
+                    plan = Some(result.mpg);
+                    spec.overrides
+                        .push(format!("controller.dp_policy_file={}", policy.display()));
+                }
+                let r = charge_balance::reported(&spec, false)?;
+                Ok(Outcome::Cycle(CycleResult {
+                    mpg: r.reported_mpg(),
+                    mpg_raw: r.mpg,
+                    fuel_kg: r.reported_fuel_kg(),
+                    fuel_kg_raw: r.fuel_kg,
+                    soc_end: r.soc_end,
+                    balance: r
+                        .charge_balance
+                        .as_ref()
+                        .map(|b| b.method.label().to_owned()),
+                    trusted: r.trusted,
+                    warnings: r.warnings.clone(),
+                    engine_starts: r.engine_starts,
+                    shifts: r.shifts,
+                    rms_speed_error_mph: r.rms_speed_error_mph,
+                    audit_residual: r.audit.residual_fraction,
+                    dp_plan_mpg: plan,
+                }))
+            }
+        }
+    }
+}
+
+/// Why a task gave no record.
+#[derive(Debug, thiserror::Error)]
+pub enum TaskError {
+    /// A signal stopped its run: the sweep stops, the task is not stored.
+    #[error("{0}")]
+    Interrupted(cosim::simulate::RunError),
+    /// The FMUs here are not those the task was planned with, or cannot be read.
+    #[error("{0}")]
+    Fmus(String),
+}
+
+enum Failure {
+    Interrupted(cosim::simulate::RunError),
+    Model(String),
+}
+
+impl From<cosim::simulate::RunError> for Failure {
+    fn from(e: cosim::simulate::RunError) -> Failure {
+        if e.signal().is_some() {
+            Failure::Interrupted(e)
+        } else {
+            Failure::Model(e.to_string())
+        }
+    }
+}
+
+impl From<String> for Failure {
+    fn from(e: String) -> Failure {
+        Failure::Model(e)
+    }
+}
+
+/// The identity of the FMUs `truck` runs in `fmu_dir`: a SHA-256 of their names and bytes
+/// (16 hex digits), computed once per folder and file times in a process.
+pub fn fmu_identity(fmu_dir: &Path, truck: Truck) -> Result<String, String> {
+    /// A folder and its files' modification times → their identity.
+    type Seen = HashMap<(PathBuf, Vec<std::time::SystemTime>), String>;
+    static SEEN: Mutex<Option<Seen>> = Mutex::new(None);
+    let ssd = truck::system(truck, truck.paper_strategy(), "udds", 0.6);
+    let mut files: Vec<PathBuf> = ssd
+        .components
+        .iter()
+        .map(|c| fmu_dir.join(&c.source))
+        .collect();
+    files.sort();
+    let read_err = |p: &Path, e: std::io::Error| format!("{}: {e}", p.display());
+    let times = files
+        .iter()
+        .map(|f| {
+            f.metadata()
+                .and_then(|m| m.modified())
+                .map_err(|e| read_err(f, e))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let at = (fmu_dir.to_owned(), times);
+    if let Some(id) = SEEN.lock().ok().and_then(|s| s.as_ref()?.get(&at).cloned()) {
+        return Ok(id);
+    }
+    let mut hash = Sha256::new();
+    for f in &files {
+        hash.update(f.file_name().unwrap_or_default().as_encoded_bytes());
+        hash.update(std::fs::read(f).map_err(|e| read_err(f, e))?);
+    }
+    let id: String = hash.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    if let Ok(mut seen) = SEEN.lock() {
+        seen.get_or_insert_with(HashMap::new).insert(at, id.clone());
+    }
+    Ok(id)
+}
