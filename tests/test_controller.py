@@ -165,3 +165,32 @@ def test_dp_policy_without_a_policy_file_is_a_clear_error(instance):
     with pytest.raises(FMICallException):
         fmu.slave.exitInitializationMode()
     assert fmu.logged("strategy dp_policy needs a policy")
+
+
+@pytest.mark.parametrize("name,bad,why", [
+    ("ecms_s0", -1.0, "outside [0, 10]"), ("ecms_kp", -1.0, "outside [0, 1000]"), ("ecms_ki", -0.1, "outside [0, 100]"),
+    ("ecms_soc_target", 0.95, "outside [0.3, 0.9]"), ("ecms_start_penalty", -1.0, "outside [0, inf]"),
+    ("ecms_charge_efficiency", 1.5, "outside [0.01, 1]"), ("ecms_motor_scale", 0.0, "outside [0.01, inf]"),
+    ("ecms_engine_cylinders", 9, "outside [1, 8]"),
+])
+def test_every_ecms_parameter_is_range_checked(instance, name, bad, why):
+    fmu = instance("controller")
+    fmu.slave.setupExperiment(startTime=0.0)
+    with pytest.raises(FMICallException):
+        fmu.set(**{name: bad})
+    assert fmu.logged(why), fmu.messages
+
+
+def ecms(instance, soc, pedal):
+    fmu = instance("controller")
+    fmu.start(strategy=4, driver=2, ratio_set=2, soc=soc, pedal_input=pedal, **RUNNING)
+    step(fmu)
+    return fmu.get("engine_power_command", "motor_power_command")
+
+
+def test_ecms_drives_on_the_motor_when_the_pack_is_full_and_charges_from_the_engine_when_it_is_low(instance):
+    request = 15e3
+    p_e, p_m = ecms(instance, soc=0.70, pedal=request / P_FULL)
+    assert (p_e, p_m) == (0.0, pytest.approx(request)), "above the target the battery is cheap"
+    p_e, p_m = ecms(instance, soc=0.45, pedal=request / P_FULL)
+    assert p_e > request and p_m < 0, "below it the engine drives and charges"

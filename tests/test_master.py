@@ -131,6 +131,11 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     assert like["soc_end"] >= rules["soc_end"] - 1e-9
     assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"
     assert (tmp_path / "dp_plan.csv").stat().st_size > 10_000
+    # Beyond the paper: adaptive ECMS, charge sustaining on its own (J2711's 1 %), ahead of the rules.
+    ecms = t["ecms"]
+    assert ecms["trusted"] and ecms["charge_balance"]["raw_within_j2711"], ecms["charge_balance"]
+    assert t["reported"]["ecms"]["mpg"] > t["reported"]["rule_based"]["mpg"]
+    assert "ECMS MPG (beyond the paper)" in out
     figures = sorted((tmp_path / "figures").iterdir())
     stems = {"fig10_11_launch", "fig12_fuds", "fig13_rule_based_430_540", "fig14_dp_vs_rules_690_765", "fig15_bsfc_operating_points"}
     assert {f.stem for f in figures} == stems

@@ -148,11 +148,13 @@ def test_a_study_with_a_wrong_name_or_range_is_refused_before_anything_runs(tmp_
 
 
 def test_a_dp_design_is_solved_for_its_own_cycle_and_replayed(tmp_path):
-    study = {"strategies": ["rule-based", "dp"], "cycles": ["hwfet"], "launch": False,
+    study = {"strategies": ["rule-based", "dp", "ecms"], "cycles": ["hwfet"], "launch": False,
              "design": {"factors": {"motor.scale": [1.0]}}}
     t = hevesim.sweep(study, out=tmp_path / "dp", fmu_dir=FMU_DIR, progress=False).table.set_index("strategy")
-    assert t.loc["dp", "trusted"] and t.loc["rule-based", "trusted"]
+    assert t.loc["dp", "trusted"] and t.loc["rule-based", "trusted"] and t.loc["ecms", "trusted"]
     assert pd.isna(t.loc["rule-based", "dp_plan_mpg [mi/gal]"])
+    # On the highway too, ECMS (causal) does better than the rules.
+    assert t.loc["ecms", "mpg [mi/gal]"] > t.loc["rule-based", "mpg [mi/gal]"]
     # The replay through the six FMUs stays near its plan on the simplified model.
     assert t.loc["dp", "mpg [mi/gal]"] == pytest.approx(t.loc["dp", "dp_plan_mpg [mi/gal]"], rel=0.10)
 

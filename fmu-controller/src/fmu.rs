@@ -26,6 +26,8 @@ pub struct ControllerFmu {
     cycle: String,
     end_at_cycle_end: bool,
     dp_policy_file: String,
+    ecms_engine_cylinders: i32,
+    ecms_motor_scale: f64,
     m: Measurements,
     controller: Option<Controller>,
     cycle_duration: f64,
@@ -39,9 +41,20 @@ impl FmuModel for ControllerFmu {
             model_identifier: "hevesim_controller",
             description: "Driver (IVS speed follower with feed-forward and anti-windup PI), drive cycles (UDDS/FUDS, \
                           heavy-duty UDDS, 0-60 and 30-50 mph launches, or a user CSV), the ADVISOR speed/load shift \
-                          schedule, and the power management: conventional or the paper's rule-based strategy",
+                          schedule, and the power management: conventional, the paper's rule-based strategy, a DP policy's \
+                          replay, or adaptive ECMS (with its own copies of the engine and motor maps)",
             version: env!("CARGO_PKG_VERSION"),
-            resources: &["cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv"],
+            resources: &[
+                "cycle_udds_1hz.csv",
+                "cycle_udds_hdv_1hz.csv",
+                "cycle_hwfet_1hz.csv",
+                "engine_7p3L_fuel_map.csv",
+                "engine_7p3L_max_torque.csv",
+                "motor_pm49_efficiency_map.csv",
+                "motor_pm49_torque_limits.csv",
+                "torque_converter_medium_duty.csv",
+                "torque_converter_medium_duty_coast.csv",
+            ],
             default_experiment: Some((0.0, 1369.0, 0.01)),
         }
     }
@@ -109,10 +122,10 @@ impl FmuModel for ControllerFmu {
             d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
             d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
             d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
-            d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop)")
+            d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop), 4 ecms (adaptive equivalent consumption minimisation)")
                 .parameter(1)
                 .min(1.0)
-                .max(3.0)
+                .max(4.0)
                 .rw(|m| m.strategy, |m, v| m.strategy = v),
             d.integer("driver", "Who drives: 1 cycle (the IVS follows the drive cycle), 2 external (pedal_input and brake_input: another driver model, a human, a test)")
                 .parameter(1)
@@ -132,6 +145,44 @@ impl FmuModel for ControllerFmu {
                 .parameter(ControllerParams::default().dp_soc_gain)
                 .min(0.0)
                 .rw(|m| m.params.dp_soc_gain, |m, v| m.params.dp_soc_gain = v),
+            d.real("ecms_s0", "1", "ecms: equivalence factor at the SOC target, fuel power per electrical power [1]")
+                .parameter(crate::ecms::EcmsParams::default().s0)
+                .min(0.0)
+                .max(10.0)
+                .rw(|m| m.params.ecms.s0, |m, v| m.params.ecms.s0 = v),
+            d.real("ecms_kp", "1", "ecms: rise of the equivalence factor per unit SOC below the target [1]")
+                .parameter(crate::ecms::EcmsParams::default().kp)
+                .min(0.0)
+                .max(1000.0)
+                .rw(|m| m.params.ecms.kp, |m, v| m.params.ecms.kp = v),
+            d.real("ecms_ki", "1/s", "ecms: rise of the equivalence factor per unit SOC x second below the target [1/s]")
+                .parameter(crate::ecms::EcmsParams::default().ki)
+                .min(0.0)
+                .max(100.0)
+                .rw(|m| m.params.ecms.ki, |m, v| m.params.ecms.ki = v),
+            d.real("ecms_soc_target", "1", "ecms: the SOC the equivalence factor steers to [1]")
+                .parameter(crate::ecms::EcmsParams::default().soc_target)
+                .min(0.3)
+                .max(0.9)
+                .rw(|m| m.params.ecms.soc_target, |m, v| m.params.ecms.soc_target = v),
+            d.real("ecms_start_penalty", "W", "ecms: cost added to running the engine while it is off, for its start [W]")
+                .parameter(crate::ecms::EcmsParams::default().start_penalty)
+                .min(0.0)
+                .rw(|m| m.params.ecms.start_penalty, |m, v| m.params.ecms.start_penalty = v),
+            d.real("ecms_charge_efficiency", "1", "ecms: energy stored over electrical energy when charging (the pack's coulombic efficiency and resistance) [1]")
+                .parameter(crate::ecms::EcmsParams::default().charge_efficiency)
+                .min(0.01)
+                .max(1.0)
+                .rw(|m| m.params.ecms.charge_efficiency, |m, v| m.params.ecms.charge_efficiency = v),
+            d.integer("ecms_engine_cylinders", "ecms: cylinders of the engine it minimises over (follows engine.cylinders) [1]")
+                .parameter(6)
+                .min(1.0)
+                .max(8.0)
+                .rw(|m| m.ecms_engine_cylinders, |m, v| m.ecms_engine_cylinders = v),
+            d.real("ecms_motor_scale", "1", "ecms: torque scale of the motor it minimises over (follows motor.scale) [1]")
+                .parameter(1.0)
+                .min(0.01)
+                .rw(|m| m.ecms_motor_scale, |m, v| m.ecms_motor_scale = v),
             d.integer("ratio_set", "Gear ratios the shift schedule reads input speed with, as the driveline's: 1 conventional (3.45 / 2.24 / 1.41 / 1.00), 2 hybrid (2.59 / 1.68 / 1.06 / 0.75)")
                 .parameter(1)
                 .min(1.0)
@@ -191,6 +242,8 @@ impl FmuModel for ControllerFmu {
             cycle: String::new(),
             end_at_cycle_end: false,
             dp_policy_file: String::new(),
+            ecms_engine_cylinders: 6,
+            ecms_motor_scale: 1.0,
             m: Measurements::default(),
             controller: None,
             cycle_duration: 0.0,
@@ -212,7 +265,18 @@ impl FmuModel for ControllerFmu {
         self.params.strategy = match self.strategy {
             2 => Strategy::RuleBased,
             3 => Strategy::DpPolicy,
+            4 => Strategy::Ecms,
             _ => Strategy::Conventional,
+        };
+        self.params.ecms_plant = if self.strategy == 4 {
+            Some(std::sync::Arc::new(crate::ecms::Plant::load(
+                &self.resources,
+                self.ecms_engine_cylinders as u32,
+                self.ecms_motor_scale,
+                self.params.idle_speed,
+            )?))
+        } else {
+            None
         };
         self.params.external_driver = self.driver_mode == 2;
         self.params.dp_policy = if self.strategy == 3 && !self.dp_policy_file.is_empty() {

@@ -1,9 +1,10 @@
 //! The controller FMU: the driver (the paper's IVS), the drive cycles, the shift schedule of the
-//! 4-speed automatic, and the power management — conventional, or the paper's rule-based
-//! strategy. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
+//! 4-speed automatic, and the power management — conventional, the paper's rule-based
+//! strategy, a DP policy's replay, or adaptive ECMS. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
 
 mod cycle;
 mod driver;
+pub mod ecms;
 mod fmu;
 mod model;
 mod policy;

@@ -11,6 +11,7 @@
 
 use crate::cycle::DriveCycle;
 use crate::driver::{Driver, DriverCommand, DriverParams};
+use crate::ecms::{Ecms, EcmsParams, Plant};
 use crate::rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 use crate::shift::{ShiftSchedule, Shifter};
 use serde::{Deserialize, Serialize};
@@ -22,6 +23,8 @@ pub enum Strategy {
     RuleBased = 2,
     /// A dynamic-programming policy table (from `hevesim dp`), replayed in closed loop.
     DpPolicy = 3,
+    /// Adaptive ECMS ([`crate::ecms`]): the split of least equivalent fuel power, causal.
+    Ecms = 4,
 }
 
 /// Controller parameters beyond the driver, schedule and rule thresholds.
@@ -51,6 +54,9 @@ pub struct ControllerParams {
     /// Engine power added per unit of SOC below the DP's planned SOC while the engine runs
     /// [W]: pulls the full model back onto the plan its simplified model could not foresee.
     pub dp_soc_gain: f64,
+    /// The ECMS strategy's settings, and the engine and motor it minimises over.
+    pub ecms: EcmsParams,
+    pub ecms_plant: Option<std::sync::Arc<Plant>>,
 }
 
 impl Default for ControllerParams {
@@ -69,6 +75,8 @@ impl Default for ControllerParams {
             idle_speed: 800.0 * std::f64::consts::PI / 30.0,
             dp_policy: None,
             dp_soc_gain: 1.0e7,
+            ecms: EcmsParams::default(),
+            ecms_plant: None,
         }
     }
 }
@@ -134,6 +142,7 @@ pub struct Controller {
     /// The gear the DP policy is in (its state, kept while the engine is off) and its engine state.
     dp_gear: u8,
     dp_engine_on: bool,
+    ecms: Ecms,
 }
 
 fn clip(value: f64, lower: f64, upper: f64) -> (f64, Clip) {
@@ -154,6 +163,12 @@ impl Controller {
         schedule: ShiftSchedule,
         cycle: DriveCycle,
     ) -> Result<Self, String> {
+        if params.strategy == Strategy::Ecms && params.ecms_plant.is_none() {
+            return Err(
+                "strategy ecms needs its engine and motor maps (the controller FMU's resources)"
+                    .into(),
+            );
+        }
         if params.strategy == Strategy::DpPolicy && params.dp_policy.is_none() {
             return Err("strategy dp_policy needs a policy: set dp_policy_file to a file written by `hevesim dp --policy`".into());
         }
@@ -172,6 +187,7 @@ impl Controller {
             launched: false,
             dp_gear: 1,
             dp_engine_on: false,
+            ecms: Ecms::default(),
         })
     }
 
@@ -188,7 +204,7 @@ impl Controller {
     fn full_force(&self, m: &Measurements) -> f64 {
         let p = &self.params;
         let power = match p.strategy {
-            Strategy::RuleBased => p.thresholds.p_e_max + p.thresholds.p_m_max,
+            Strategy::RuleBased | Strategy::Ecms => p.thresholds.p_e_max + p.thresholds.p_m_max,
             _ => p.engine_rated_power,
         };
         (p.driveline_efficiency * power / m.vehicle_speed.max(3.0)).min(p.max_tractive_force)
@@ -242,6 +258,7 @@ impl Controller {
         match self.params.strategy {
             Strategy::RuleBased => self.rule_based(t, m, driver, gear, wheel_brake),
             Strategy::DpPolicy => self.dp_policy(t, m, driver, wheel_brake),
+            Strategy::Ecms => self.ecms(t, h, m, driver, gear, wheel_brake),
             _ => self.conventional(m, driver, gear, wheel_brake),
         }
     }
@@ -311,6 +328,86 @@ impl Controller {
         (p_req, p_m_max, p_m_min)
     }
 
+    /// Keeps the engine on while it is `wanted` and at least engine_min_on_time once started;
+    /// whether it is on now.
+    fn engine_state(&mut self, t: f64, wanted: bool) -> bool {
+        let on = match self.engine_on_since {
+            Some(since) if !wanted && t - since >= self.params.engine_min_on_time => None,
+            Some(since) => Some(since),
+            None if wanted => Some(t),
+            None => None,
+        };
+        self.engine_on_since = on;
+        on.is_some()
+    }
+
+    /// Adaptive ECMS: the equivalence factor from the SOC error, then the split of the request
+    /// of least fuel power + factor × motor electrical power at the engine's speed in `gear`;
+    /// braking as in the rule table.
+    fn ecms(
+        &mut self,
+        t: f64,
+        h: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        gear: u8,
+        wheel_brake: f64,
+    ) -> Commands {
+        let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
+        let plant = self
+            .params
+            .ecms_plant
+            .clone()
+            .expect("checked when the controller was built");
+        let factor = self.ecms.factor(&self.params.ecms, m.soc, h);
+        let th = &self.params.thresholds;
+        let s = if p_req <= 0.0 {
+            split(p_req, false, th, p_m_max, p_m_min)
+        } else {
+            // The gear's input speed: the converter's turbine if the engine drives.
+            let ratio = self.params.ratios[usize::from(gear.clamp(1, 4)) - 1];
+            let w_t = m.output_speed * ratio;
+            let w_m = m.motor_speed.max(self.params.min_conversion_speed);
+            let c = Ecms::choose(
+                &plant,
+                &self.params.ecms,
+                self.engine_on_since.is_some(),
+                factor,
+                p_req,
+                w_t,
+                w_m,
+                p_m_max,
+                p_m_min,
+                th.p_e_max,
+            );
+            Split {
+                p_req,
+                p_tot: p_req,
+                p_e: c.p_e,
+                p_m: c.p_m,
+                p_b: 0.0,
+                mode: if c.p_m < 0.0 {
+                    Mode::Charging
+                } else {
+                    Mode::Normal
+                },
+                row: Row::Coast,
+            }
+        };
+        let engine_on = self.engine_state(t, s.p_e > 0.0);
+        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
+        self.actuate(
+            m,
+            driver,
+            s,
+            engine_on,
+            s.p_e / w_e,
+            gear,
+            p_m_max,
+            wheel_brake,
+        )
+    }
+
     fn rule_based(
         &mut self,
         t: f64,
@@ -323,15 +420,7 @@ impl Controller {
         let charging = self.charge_flag.update(m.soc, &self.params.thresholds);
         let s = split(p_req, charging, &self.params.thresholds, p_m_max, p_m_min);
         // The engine runs while the rules give it power, and at least engine_min_on_time once started.
-        let wanted = s.p_e > 0.0;
-        let on = match self.engine_on_since {
-            Some(since) if !wanted && t - since >= self.params.engine_min_on_time => None,
-            Some(since) => Some(since),
-            None if wanted => Some(t),
-            None => None,
-        };
-        self.engine_on_since = on;
-        let engine_on = on.is_some();
+        let engine_on = self.engine_state(t, s.p_e > 0.0);
         let w_e = m.engine_speed.max(self.params.min_conversion_speed);
         let mut c = self.actuate(
             m,

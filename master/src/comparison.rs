@@ -1,6 +1,7 @@
 //! The paper's comparison on one parameter set: the conventional truck, the rule-based hybrid
 //! and the DP hybrid over FUDS, the hybrids charge-balanced per SAE J2711 — what Table 1, the
-//! sensitivity study and the calibration each evaluate.
+//! sensitivity study and the calibration each evaluate — and beyond the paper, the hybrid under
+//! adaptive ECMS.
 
 use crate::charge_balance::charge_balanced;
 use crate::optimal::{self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage};
@@ -75,6 +76,8 @@ pub struct Comparison {
     pub conventional: Summary,
     pub rule_based: Summary,
     pub dp: Summary,
+    /// Adaptive ECMS, a causal strategy beyond the paper.
+    pub ecms: Summary,
     pub dp_plan: DpPlan,
     /// The DP's planned trajectory, stage by stage.
     #[serde(skip)]
@@ -87,12 +90,13 @@ impl Comparison {
         100.0 * (hybrid.reported_mpg() / self.conventional.reported_mpg() - 1.0)
     }
 
-    /// The three results with their labels.
-    pub fn results(&self) -> [(&'static str, &Summary); 3] {
+    /// The results with their labels: the paper's three, then ECMS.
+    pub fn results(&self) -> [(&'static str, &Summary); 4] {
         [
             ("conventional", &self.conventional),
             ("rule-based", &self.rule_based),
             ("DP", &self.dp),
+            ("ECMS", &self.ecms),
         ]
     }
 }
@@ -131,7 +135,8 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
             "conventional",
         ))?;
         let rule_based = charge_balanced(&run(Truck::Hybrid, Strategy::RuleBased, "rule_based"))?;
-        Ok((conventional, rule_based))
+        let ecms = charge_balanced(&run(Truck::Hybrid, Strategy::Ecms, "ecms"))?;
+        Ok((conventional, rule_based, ecms))
     };
     let policy = out.join("dp_policy.bin");
     let plan = || -> Result<_> {
@@ -157,7 +162,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         })
     };
     let (runs, plan) = rayon::join(runs, plan);
-    let ((conventional, rule_based), (dp_plan, planned)) = (runs?, plan?);
+    let ((conventional, rule_based, ecms), (dp_plan, planned)) = (runs?, plan?);
     let mut replay = run(Truck::Hybrid, Strategy::Dp, "dp");
     replay
         .overrides
@@ -167,6 +172,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         conventional,
         rule_based,
         dp,
+        ecms,
         dp_plan,
         planned,
     })
@@ -220,7 +226,8 @@ impl Table1 {
                 "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
                 "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
                 "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
-                "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp)}})
+                "ecms": {"mpg": c.ecms.reported_mpg(), "gal": truck::gallons(c.ecms.reported_fuel_kg())},
+                "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp), "ecms": c.gain(&c.ecms)}})
         };
         let (public, fitted) = (&self.public, &self.calibrated);
         serde_json::json!({
@@ -236,6 +243,7 @@ impl Table1 {
             "dp": public.dp,
             "dp_prediction": public.dp_plan,
             "dp_gain_percent": public.gain(&public.dp),
+            "ecms": public.ecms,
         })
     }
 }

@@ -814,6 +814,12 @@ fn write_markdown(
     )?;
     writeln!(
         md,
+        "\nBeyond the paper, adaptive ECMS (causal: the split of least fuel + equivalence factor × electrical power, the factor adapted on the SOC error) gets {:.2} MPG ({:+.1} % over the conventional truck), charge-balanced.\n",
+        f(&reported["ecms"], "mpg"),
+        f(&reported["gain_percent"], "ecms")
+    )?;
+    writeln!(
+        md,
         "\n## Launches (full pedal)\n\n| truck | 0–60 mph [s] | 30–50 mph [s] |\n|---|---|---|"
     )?;
     for ((truck, s, _), p) in launches.iter().zip(passing) {

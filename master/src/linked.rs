@@ -44,6 +44,14 @@ pub const RULES: &[(&str, &str)] = &[
         "follows motor.scale: −45 kW × scale",
     ),
     (
+        "controller.ecms_motor_scale",
+        "follows motor.scale",
+    ),
+    (
+        "controller.ecms_engine_cylinders",
+        "follows engine.cylinders",
+    ),
+    (
         "controller.p_e_max",
         "follows engine.cylinders: 157 hp × cylinders / 6 (the V6's rating per cylinder)",
     ),
@@ -168,6 +176,14 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
             }
         }
     }
+    for (plant, copy) in [
+        ("motor.scale", "controller.ecms_motor_scale"),
+        ("engine.cylinders", "controller.ecms_engine_cylinders"),
+    ] {
+        if follows(&out, &[plant], copy) {
+            derived.push(format!("{copy}={}", set(&out, plant).unwrap_or_default()));
+        }
+    }
     if follows(&out, &["driveline.ratio_set"], "controller.ratio_set") {
         let ratio_set = set(&out, "driveline.ratio_set").unwrap_or_default();
         derived.push(format!("controller.ratio_set={ratio_set}"));
@@ -264,6 +280,8 @@ mod tests {
         assert_eq!(value(&out, "controller.p_m_min"), Some(-90_000.0));
         let p_e_max = value(&out, "controller.p_e_max").unwrap();
         assert!((p_e_max - Thresholds::default().p_e_max * 4.0 / 6.0).abs() < 1e-6);
+        assert_eq!(value(&out, "controller.ecms_motor_scale"), Some(2.0));
+        assert_eq!(value(&out, "controller.ecms_engine_cylinders"), Some(4.0));
         let out = expand(&["driveline.ratio_set=1".into()]).unwrap();
         assert_eq!(value(&out, "controller.ratio_set"), Some(1.0));
     }

@@ -314,6 +314,19 @@ fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &Pa
         gain(fitted, &fitted.dp),
         format!("{:+.1} %", PAPER_GAINS.1),
     );
+    // Beyond the paper: adaptive ECMS, causal.
+    row(
+        "ECMS MPG (beyond the paper)",
+        format!("{}{}", mpg(&public.ecms), checked(&public.ecms)),
+        format!("{}{}", mpg(&fitted.ecms), checked(&fitted.ecms)),
+        "—".into(),
+    );
+    row(
+        "ECMS gain",
+        gain(public, &public.ecms),
+        gain(fitted, &fitted.ecms),
+        "—".into(),
+    );
     println!(
         "(*) calibrated on the conventional truck alone ({}): its hybrid columns are predictions, not fits.",
         calibrated.overrides().join(", ")

@@ -64,6 +64,9 @@ pub enum Strategy {
     RuleBased,
     /// Replays a dynamic-programming policy (controller.dp_policy_file).
     Dp,
+    /// Adaptive ECMS: the split of least fuel + equivalence factor × electrical power, the
+    /// factor adapted on the SOC error (beyond the paper).
+    Ecms,
 }
 
 impl Strategy {
@@ -78,6 +81,7 @@ impl Strategy {
             Strategy::Conventional => 1,
             Strategy::RuleBased => 2,
             Strategy::Dp => 3,
+            Strategy::Ecms => 4,
         }
     }
 }
