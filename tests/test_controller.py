@@ -172,8 +172,11 @@ def test_dp_policy_without_a_policy_file_is_a_clear_error(instance):
     ("ecms_soc_target", 0.95, "outside [0.3, 0.9]"), ("ecms_start_penalty", -1.0, "outside [0, inf]"),
     ("ecms_charge_efficiency", 1.5, "outside [0.01, 1]"), ("ecms_motor_scale", 0.0, "outside [0.01, inf]"),
     ("ecms_engine_cylinders", 9, "outside [1, 8]"),
+    ("learned_p_on", -1.0, "outside [0, inf]"), ("learned_v_on", 60.0, "outside [0, 50]"),
+    ("learned_gain", 6.0, "outside [0, 5]"), ("learned_offset", 3e5, "outside [-200000, 200000]"),
+    ("learned_p_on_soc", 2e8, "outside [-100000000, 100000000]"), ("learned_soc_gain", -2e8, "outside [-100000000, 100000000]"),
 ])
-def test_every_ecms_parameter_is_range_checked(instance, name, bad, why):
+def test_every_ecms_and_learned_parameter_is_range_checked(instance, name, bad, why):
     fmu = instance("controller")
     fmu.slave.setupExperiment(startTime=0.0)
     with pytest.raises(FMICallException):

@@ -135,7 +135,8 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     ecms = t["ecms"]
     assert ecms["trusted"] and ecms["charge_balance"]["raw_within_j2711"], ecms["charge_balance"]
     assert t["reported"]["ecms"]["mpg"] > t["reported"]["rule_based"]["mpg"]
-    assert "ECMS MPG (beyond the paper)" in out
+    assert "ECMS MPG (beyond the paper)" in out and "learned rules MPG (beyond)" in out
+    assert t["learned"]["charge_balance"]["method"] == "regression" and t["learned"]["trusted"]
     figures = sorted((tmp_path / "figures").iterdir())
     stems = {"fig10_11_launch", "fig12_fuds", "fig13_rule_based_430_540", "fig14_dp_vs_rules_690_765", "fig15_bsfc_operating_points"}
     assert {f.stem for f in figures} == stems

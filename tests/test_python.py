@@ -94,11 +94,11 @@ def test_dp_and_the_launches_equal_the_command_line(tmp_path):
 def test_table1_equals_the_command_lines(table1_run, tmp_path):
     cli = json.loads((table1_run[1] / "table1.json").read_text())
     t = hevesim.table1(out=tmp_path, fmu_dir=FMU_DIR).set_index("truck")
-    assert list(t.index) == ["conventional", "rule-based", "DP"]
-    for key, row in (("conventional", "conventional"), ("rule_based", "rule-based"), ("dp", "DP")):
+    assert list(t.index) == ["conventional", "rule-based", "DP", "ECMS", "learned rules"]
+    for key, row in (("conventional", "conventional"), ("rule_based", "rule-based"), ("dp", "DP"), ("ecms", "ECMS"), ("learned", "learned rules")):
         assert t.loc[row, "model [mi/gal]"] == cli["reported"][key]["mpg"]
         assert t.loc[row, "calibrated [mi/gal]"] == cli["calibrated"]["reported"][key]["mpg"]
-        assert t.loc[row, "paper [mi/gal]"] == cli["paper"][key]["mpg"]
+        assert pd.isna(t.loc[row, "paper [mi/gal]"]) if key in ("ecms", "learned") else t.loc[row, "paper [mi/gal]"] == cli["paper"][key]["mpg"]
     assert t.loc["DP", "paper gain [%]"] == 33.3 and pd.isna(t.loc["conventional", "model gain [%]"])
     assert t.loc["rule-based", "model gain [%]"] == pytest.approx(100 * (t.loc["rule-based", "model [mi/gal]"] / t.loc["conventional", "model [mi/gal]"] - 1))
 

@@ -186,7 +186,8 @@ impl Ecms {
                 continue;
             };
             let delivered = t_turbine * w_t;
-            let p_m = (p_req - delivered).clamp(p_m_min, p_m_max);
+            // max then min, not clamp: limits that cross (or are NaN) must not panic.
+            let p_m = (p_req - delivered).max(p_m_min).min(p_m_max);
             let start = if running { 0.0 } else { p.start_penalty };
             let c = cost(fuel * lhv + start, delivered, p_m);
             if c < best.0 {

@@ -64,6 +64,7 @@ impl FmuModel for ControllerFmu {
         let t = Thresholds::default();
         let p = ControllerParams::default();
         let dr = DriverParams::default();
+        let l = crate::learned::LearnedRules::default();
         vec![
             d.real("vehicle_speed", "m/s", "Vehicle speed [m/s]").input(0.0).display("mph").rw(|m| m.m.vehicle_speed, |m, v| m.m.vehicle_speed = v),
             d.real("engine_speed", "rad/s", "Engine speed [rad/s]").input(83.8).display("rpm").rw(|m| m.m.engine_speed, |m, v| m.m.engine_speed = v),
@@ -122,10 +123,10 @@ impl FmuModel for ControllerFmu {
             d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
             d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
             d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
-            d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop), 4 ecms (adaptive equivalent consumption minimisation)")
+            d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop), 4 ecms (adaptive equivalent consumption minimisation), 5 learned (rules fitted to the DP by `hevesim learn`)")
                 .parameter(1)
                 .min(1.0)
-                .max(4.0)
+                .max(5.0)
                 .rw(|m| m.strategy, |m, v| m.strategy = v),
             d.integer("driver", "Who drives: 1 cycle (the IVS follows the drive cycle), 2 external (pedal_input and brake_input: another driver model, a human, a test)")
                 .parameter(1)
@@ -183,6 +184,35 @@ impl FmuModel for ControllerFmu {
                 .parameter(1.0)
                 .min(0.01)
                 .rw(|m| m.ecms_motor_scale, |m, v| m.ecms_motor_scale = v),
+            d.real("learned_p_on", "W", "learned: the engine runs above this request at the SOC target [W]")
+                .parameter(l.p_on)
+                .min(0.0)
+                .rw(|m| m.params.learned.p_on, |m, v| m.params.learned.p_on = v),
+            d.real("learned_p_on_soc", "W", "learned: change of the engine-on request per unit SOC above the target [W]")
+                .parameter(l.p_on_soc)
+                .min(-1e8)
+                .max(1e8)
+                .rw(|m| m.params.learned.p_on_soc, |m, v| m.params.learned.p_on_soc = v),
+            d.real("learned_v_on", "m/s", "learned: below this speed the engine stays off unless the motor cannot deliver [m/s]")
+                .parameter(l.v_on)
+                .min(0.0)
+                .max(50.0)
+                .rw(|m| m.params.learned.v_on, |m, v| m.params.learned.v_on = v),
+            d.real("learned_gain", "1", "learned: engine power per watt of request while it runs [1]")
+                .parameter(l.gain)
+                .min(0.0)
+                .max(5.0)
+                .rw(|m| m.params.learned.gain, |m, v| m.params.learned.gain = v),
+            d.real("learned_offset", "W", "learned: engine power at zero request while it runs [W]")
+                .parameter(l.offset)
+                .min(-2e5)
+                .max(2e5)
+                .rw(|m| m.params.learned.offset, |m, v| m.params.learned.offset = v),
+            d.real("learned_soc_gain", "W", "learned: engine power added per unit SOC below the target [W]")
+                .parameter(l.soc_gain)
+                .min(-1e8)
+                .max(1e8)
+                .rw(|m| m.params.learned.soc_gain, |m, v| m.params.learned.soc_gain = v),
             d.integer("ratio_set", "Gear ratios the shift schedule reads input speed with, as the driveline's: 1 conventional (3.45 / 2.24 / 1.41 / 1.00), 2 hybrid (2.59 / 1.68 / 1.06 / 0.75)")
                 .parameter(1)
                 .min(1.0)
@@ -266,6 +296,7 @@ impl FmuModel for ControllerFmu {
             2 => Strategy::RuleBased,
             3 => Strategy::DpPolicy,
             4 => Strategy::Ecms,
+            5 => Strategy::Learned,
             _ => Strategy::Conventional,
         };
         self.params.ecms_plant = if self.strategy == 4 {

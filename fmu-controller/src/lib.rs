@@ -1,11 +1,12 @@
 //! The controller FMU: the driver (the paper's IVS), the drive cycles, the shift schedule of the
 //! 4-speed automatic, and the power management — conventional, the paper's rule-based
-//! strategy, a DP policy's replay, or adaptive ECMS. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
+//! strategy, a DP policy's replay, adaptive ECMS, or rules learned from the DP. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
 
 mod cycle;
 mod driver;
 pub mod ecms;
 mod fmu;
+mod learned;
 mod model;
 mod policy;
 mod rule_based;
@@ -15,6 +16,7 @@ pub mod thresholds;
 pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
 pub use driver::{Driver, DriverCommand, DriverParams};
 pub use fmu::ControllerFmu;
+pub use learned::LearnedRules;
 pub use model::{Clip, Commands, Controller, ControllerParams, Measurements, Strategy};
 pub use policy::{DpPolicy, PolicyCommand};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};

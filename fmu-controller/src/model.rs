@@ -12,6 +12,7 @@
 use crate::cycle::DriveCycle;
 use crate::driver::{Driver, DriverCommand, DriverParams};
 use crate::ecms::{Ecms, EcmsParams, Plant};
+use crate::learned::LearnedRules;
 use crate::rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 use crate::shift::{ShiftSchedule, Shifter};
 use serde::{Deserialize, Serialize};
@@ -25,6 +26,8 @@ pub enum Strategy {
     DpPolicy = 3,
     /// Adaptive ECMS ([`crate::ecms`]): the split of least equivalent fuel power, causal.
     Ecms = 4,
+    /// Rules fitted to the DP's decisions ([`crate::learned`]).
+    Learned = 5,
 }
 
 /// Controller parameters beyond the driver, schedule and rule thresholds.
@@ -57,6 +60,8 @@ pub struct ControllerParams {
     /// The ECMS strategy's settings, and the engine and motor it minimises over.
     pub ecms: EcmsParams,
     pub ecms_plant: Option<std::sync::Arc<Plant>>,
+    /// The learned rules' thresholds and power law.
+    pub learned: LearnedRules,
 }
 
 impl Default for ControllerParams {
@@ -77,6 +82,7 @@ impl Default for ControllerParams {
             dp_soc_gain: 1.0e7,
             ecms: EcmsParams::default(),
             ecms_plant: None,
+            learned: LearnedRules::default(),
         }
     }
 }
@@ -204,7 +210,9 @@ impl Controller {
     fn full_force(&self, m: &Measurements) -> f64 {
         let p = &self.params;
         let power = match p.strategy {
-            Strategy::RuleBased | Strategy::Ecms => p.thresholds.p_e_max + p.thresholds.p_m_max,
+            Strategy::RuleBased | Strategy::Ecms | Strategy::Learned => {
+                p.thresholds.p_e_max + p.thresholds.p_m_max
+            }
             _ => p.engine_rated_power,
         };
         (p.driveline_efficiency * power / m.vehicle_speed.max(3.0)).min(p.max_tractive_force)
@@ -259,6 +267,7 @@ impl Controller {
             Strategy::RuleBased => self.rule_based(t, m, driver, gear, wheel_brake),
             Strategy::DpPolicy => self.dp_policy(t, m, driver, wheel_brake),
             Strategy::Ecms => self.ecms(t, h, m, driver, gear, wheel_brake),
+            Strategy::Learned => self.learned(t, m, driver, gear, wheel_brake),
             _ => self.conventional(m, driver, gear, wheel_brake),
         }
     }
@@ -387,6 +396,61 @@ impl Controller {
                 p_m: c.p_m,
                 p_b: 0.0,
                 mode: if c.p_m < 0.0 {
+                    Mode::Charging
+                } else {
+                    Mode::Normal
+                },
+                row: Row::Coast,
+            }
+        };
+        let engine_on = self.engine_state(t, s.p_e > 0.0);
+        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
+        self.actuate(
+            m,
+            driver,
+            s,
+            engine_on,
+            s.p_e / w_e,
+            gear,
+            p_m_max,
+            wheel_brake,
+        )
+    }
+
+    /// The rules learned from the DP: the engine on above a power line that moves with SOC
+    /// (and above a speed), its power a linear law of the request and the SOC error, the motor
+    /// the rest within its limits; braking as in the rule table.
+    fn learned(
+        &mut self,
+        t: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        gear: u8,
+        wheel_brake: f64,
+    ) -> Commands {
+        let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
+        let th = &self.params.thresholds;
+        let r = &self.params.learned;
+        let s = if p_req <= 0.0 {
+            split(p_req, false, th, p_m_max, p_m_min)
+        } else {
+            let p_e = if r.engine_wanted(p_req, m.vehicle_speed, m.soc) || p_req > p_m_max {
+                // At least what the motor cannot give, at most the engine's rating (which wins
+                // when the two cross: the truck then falls short, as under the rules).
+                r.engine_power(p_req, m.soc)
+                    .max(p_req - p_m_max)
+                    .min(th.p_e_max.min(p_req - p_m_min))
+                    .max(0.0)
+            } else {
+                0.0
+            };
+            Split {
+                p_req,
+                p_tot: p_req,
+                p_e,
+                p_m: p_req - p_e,
+                p_b: 0.0,
+                mode: if p_e > p_req {
                     Mode::Charging
                 } else {
                     Mode::Normal

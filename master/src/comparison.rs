@@ -1,7 +1,7 @@
 //! The paper's comparison on one parameter set: the conventional truck, the rule-based hybrid
 //! and the DP hybrid over FUDS, the hybrids charge-balanced per SAE J2711 — what Table 1, the
 //! sensitivity study and the calibration each evaluate — and beyond the paper, the hybrid under
-//! adaptive ECMS.
+//! adaptive ECMS and under the rules learned from the DP.
 
 use crate::charge_balance::charge_balanced;
 use crate::optimal::{self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage};
@@ -78,6 +78,8 @@ pub struct Comparison {
     pub dp: Summary,
     /// Adaptive ECMS, a causal strategy beyond the paper.
     pub ecms: Summary,
+    /// The rules learned from the DP (the controller's defaults: the fit over FUDS and HWFET).
+    pub learned: Summary,
     pub dp_plan: DpPlan,
     /// The DP's planned trajectory, stage by stage.
     #[serde(skip)]
@@ -90,13 +92,14 @@ impl Comparison {
         100.0 * (hybrid.reported_mpg() / self.conventional.reported_mpg() - 1.0)
     }
 
-    /// The results with their labels: the paper's three, then ECMS.
-    pub fn results(&self) -> [(&'static str, &Summary); 4] {
+    /// The results with their labels: the paper's three, then ECMS and the learned rules.
+    pub fn results(&self) -> [(&'static str, &Summary); 5] {
         [
             ("conventional", &self.conventional),
             ("rule-based", &self.rule_based),
             ("DP", &self.dp),
             ("ECMS", &self.ecms),
+            ("learned rules", &self.learned),
         ]
     }
 }
@@ -136,7 +139,8 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         ))?;
         let rule_based = charge_balanced(&run(Truck::Hybrid, Strategy::RuleBased, "rule_based"))?;
         let ecms = charge_balanced(&run(Truck::Hybrid, Strategy::Ecms, "ecms"))?;
-        Ok((conventional, rule_based, ecms))
+        let learned = charge_balanced(&run(Truck::Hybrid, Strategy::Learned, "learned"))?;
+        Ok((conventional, rule_based, ecms, learned))
     };
     let policy = out.join("dp_policy.bin");
     let plan = || -> Result<_> {
@@ -162,7 +166,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         })
     };
     let (runs, plan) = rayon::join(runs, plan);
-    let ((conventional, rule_based, ecms), (dp_plan, planned)) = (runs?, plan?);
+    let ((conventional, rule_based, ecms, learned), (dp_plan, planned)) = (runs?, plan?);
     let mut replay = run(Truck::Hybrid, Strategy::Dp, "dp");
     replay
         .overrides
@@ -173,6 +177,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         rule_based,
         dp,
         ecms,
+        learned,
         dp_plan,
         planned,
     })
@@ -227,7 +232,8 @@ impl Table1 {
                 "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
                 "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
                 "ecms": {"mpg": c.ecms.reported_mpg(), "gal": truck::gallons(c.ecms.reported_fuel_kg())},
-                "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp), "ecms": c.gain(&c.ecms)}})
+                "learned": {"mpg": c.learned.reported_mpg(), "gal": truck::gallons(c.learned.reported_fuel_kg())},
+                "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp), "ecms": c.gain(&c.ecms), "learned": c.gain(&c.learned)}})
         };
         let (public, fitted) = (&self.public, &self.calibrated);
         serde_json::json!({
@@ -244,6 +250,7 @@ impl Table1 {
             "dp_prediction": public.dp_plan,
             "dp_gain_percent": public.gain(&public.dp),
             "ecms": public.ecms,
+            "learned": public.learned,
         })
     }
 }

@@ -820,6 +820,12 @@ fn write_markdown(
     )?;
     writeln!(
         md,
+        "The rules learned from the DP (`hevesim learn`: an engine-on power line that moves with SOC, a speed below which the engine stays off, an engine power linear in the request and the SOC error, fitted to the DP's plans over FUDS and HWFET) get {:.2} MPG ({:+.1} %).\n",
+        f(&reported["learned"], "mpg"),
+        f(&reported["gain_percent"], "learned")
+    )?;
+    writeln!(
+        md,
         "\n## Launches (full pedal)\n\n| truck | 0–60 mph [s] | 30–50 mph [s] |\n|---|---|---|"
     )?;
     for ((truck, s, _), p) in launches.iter().zip(passing) {

@@ -10,6 +10,7 @@ pub mod checks;
 pub mod comparison;
 pub mod embedded;
 pub mod in_process;
+pub mod learned;
 pub mod linked;
 pub mod optimal;
 pub mod params;

@@ -327,6 +327,18 @@ fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &Pa
         gain(fitted, &fitted.ecms),
         "—".into(),
     );
+    row(
+        "learned rules MPG (beyond)",
+        format!("{}{}", mpg(&public.learned), checked(&public.learned)),
+        format!("{}{}", mpg(&fitted.learned), checked(&fitted.learned)),
+        "—".into(),
+    );
+    row(
+        "learned rules gain",
+        gain(public, &public.learned),
+        gain(fitted, &fitted.learned),
+        "—".into(),
+    );
     println!(
         "(*) calibrated on the conventional truck alone ({}): its hybrid columns are predictions, not fits.",
         calibrated.overrides().join(", ")

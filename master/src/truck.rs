@@ -67,6 +67,8 @@ pub enum Strategy {
     /// Adaptive ECMS: the split of least fuel + equivalence factor × electrical power, the
     /// factor adapted on the SOC error (beyond the paper).
     Ecms,
+    /// Rules fitted to the DP's decisions (`hevesim learn`; beyond the paper).
+    Learned,
 }
 
 impl Strategy {
@@ -82,6 +84,7 @@ impl Strategy {
             Strategy::RuleBased => 2,
             Strategy::Dp => 3,
             Strategy::Ecms => 4,
+            Strategy::Learned => 5,
         }
     }
 }

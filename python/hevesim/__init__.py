@@ -84,19 +84,22 @@ def params(truck="hybrid", component=None, fmu_dir=None):
 
 def table1(out="out", step=0.01, params=None, fmu_dir=None):
     """The paper's Table 1 as `hevesim table1` computes it (its CSVs and DP files written to
-    `out`): a DataFrame with a row per truck (conventional, rule-based, DP) and the MPG of the
-    paper, of the public-data model and of the model calibrated on the conventional truck
+    `out`): a DataFrame with a row per truck (conventional, rule-based, DP, and beyond the paper
+    ECMS and the learned rules) and the MPG of the paper, of the public-data model and of the model calibrated on the conventional truck
     (`params`: a parameter file, default the shipped calibration), hybrids charge-balanced, with
     the gains over the conventional truck in %. The full JSON is in `.attrs["table1"]`."""
     j = json.loads(_hevesim.table1(float(step), os.fspath(out),
                                    None if params is None else os.fspath(params),
                                    None if fmu_dir is None else os.fspath(fmu_dir)))
     rows = []
-    for key, label in (("conventional", "conventional"), ("rule_based", "rule-based"), ("dp", "DP")):
-        row = {"truck": label, "paper [mi/gal]": j["paper"][key]["mpg"],
+    strategies = (("conventional", "conventional"), ("rule_based", "rule-based"), ("dp", "DP"),
+                  ("ecms", "ECMS"), ("learned", "learned rules"))
+    for key, label in strategies:
+        paper = j["paper"].get(key)  # the paper has no ECMS or learned rules
+        row = {"truck": label, "paper [mi/gal]": paper["mpg"] if paper else None,
                "model [mi/gal]": j["reported"][key]["mpg"],
                "calibrated [mi/gal]": j["calibrated"]["reported"][key]["mpg"]}
-        gain = lambda t: None if key == "conventional" else t["gain_percent"][key]
+        gain = lambda t: None if key == "conventional" else t["gain_percent"].get(key)
         row.update({"paper gain [%]": gain(j["paper"]), "model gain [%]": gain(j["reported"]),
                     "calibrated gain [%]": gain(j["calibrated"]["reported"])})
         rows.append(row)

@@ -1,0 +1,51 @@
+//! Rules learned from the dynamic programme (the paper's stated next step): the DP's optimal
+//! engine on/off and engine power over FUDS and HWFET, fitted (`hevesim learn`) as thresholds
+//! in the rule-based controller's own terms — a power line that moves with SOC and a speed
+//! below which the engine stays off, and an engine power that follows the request and the SOC
+//! error. The defaults are that fit; a test refits and compares.
+
+use serde::{Deserialize, Serialize};
+
+/// The learned rules' parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LearnedRules {
+    /// The engine runs when the request exceeds `p_on + p_on_soc × (SOC − soc_target)` [W] …
+    pub p_on: f64,
+    /// … [W per unit SOC] …
+    pub p_on_soc: f64,
+    /// … and the truck is at least this fast [m/s].
+    pub v_on: f64,
+    /// Engine power when on: `gain × P_req + offset + soc_gain × (soc_target − SOC)` [1, W, W].
+    pub gain: f64,
+    pub offset: f64,
+    pub soc_gain: f64,
+    /// The SOC both laws are centred on [1].
+    pub soc_target: f64,
+}
+
+impl Default for LearnedRules {
+    /// The fit over the DP's plans for FUDS and HWFET from SOC 0.6 (`hevesim learn`).
+    fn default() -> Self {
+        LearnedRules {
+            p_on: 16_000.0,
+            p_on_soc: 200_000.0,
+            v_on: 2.0,
+            gain: 0.8483,
+            offset: 6_743.0,
+            soc_gain: 101_160.0,
+            soc_target: 0.6,
+        }
+    }
+}
+
+impl LearnedRules {
+    /// Whether the rules want the engine on for request `p_req` [W] at `speed` [m/s] and `soc`.
+    pub fn engine_wanted(&self, p_req: f64, speed: f64, soc: f64) -> bool {
+        p_req > self.p_on + self.p_on_soc * (soc - self.soc_target) && speed >= self.v_on
+    }
+
+    /// The engine's power when it runs [W], never below 0.
+    pub fn engine_power(&self, p_req: f64, soc: f64) -> f64 {
+        (self.gain * p_req + self.offset + self.soc_gain * (self.soc_target - soc)).max(0.0)
+    }
+}
