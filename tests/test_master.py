@@ -130,6 +130,12 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     rules, like = study["rules"], study["dp_at_rules_soc"]
     assert like["soc_end"] >= rules["soc_end"] - 1e-9
     assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"
+    # Beyond the paper, on the same simplified model: the DP also beats ECMS and the learned rules
+    # between the same start and end SOCs.
+    for name in ("ecms", "learned"):
+        run, like = study[name], study[f"dp_at_{name}_soc"]
+        assert run["infeasible_stages"] == 0 and like["soc_end"] >= run["soc_end"] - 1e-9, name
+        assert like["cost_kg"] < run["cost_kg"] and like["fuel_kg"] < run["fuel_kg"], name
     assert (tmp_path / "dp_plan.csv").stat().st_size > 10_000
     # Beyond the paper: adaptive ECMS, charge sustaining on its own (J2711's 1 %), ahead of the rules.
     ecms = t["ecms"]

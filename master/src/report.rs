@@ -619,6 +619,27 @@ pub fn print_dp(s: &master::optimal::DpStudy) {
         "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
         100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
     );
+    for (label, run, dp) in [
+        ("adaptive ECMS", &s.ecms, &s.dp_at_ecms_soc),
+        (
+            "the rules learned from the DP",
+            &s.learned,
+            &s.dp_at_learned_soc,
+        ),
+    ] {
+        println!(
+            "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}  (the DP to its end SOC: {:+.1} % fuel)",
+            label,
+            run.mpg,
+            run.fuel_kg,
+            run.soc_start,
+            run.soc_end,
+            run.shifts,
+            run.engine_starts,
+            "—",
+            100.0 * (dp.fuel_kg / run.fuel_kg - 1.0)
+        );
+    }
 }
 
 /// `hevesim batch`'s results as a table, one row per run.

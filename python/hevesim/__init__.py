@@ -110,9 +110,10 @@ def table1(out="out", step=0.01, params=None, fmu_dir=None):
 
 def dp(soc0=0.6, soc_points=1001, torque_levels=41, fmu_dir=None):
     """The DP over FUDS on the simplified hybrid (built from the FMUs' own models), beside the
-    rules on the same model, as `hevesim dp` computes it: a dict with "dp" (from `soc0` back to
-    it), "rules", "dp_at_rules_soc" and "dp_fuel_only", each with mpg, fuel_kg, soc_end, shifts,
-    engine_starts and solve_seconds."""
+    rules, adaptive ECMS and the learned rules on the same model, as `hevesim dp` computes it: a
+    dict with "dp" (from `soc0` back to it), "rules", "dp_at_rules_soc", "dp_fuel_only", "ecms",
+    "dp_at_ecms_soc", "learned" and "dp_at_learned_soc", each with mpg, fuel_kg, soc_end,
+    shifts, engine_starts (and the DPs' solve_seconds)."""
     return json.loads(_hevesim.dp(float(soc0), int(soc_points), int(torque_levels),
                                   None if fmu_dir is None else os.fspath(fmu_dir)))
 

@@ -22,4 +22,4 @@ pub use problem::{
     wheel_torque, Action, Demand, HybridDp, Penalties, SHIFT_PENALTY, SHORTFALL_PENALTY,
     SOC_WINDOW, STAGE, START_PENALTY,
 };
-pub use rules::{rule_based, SimplifiedRun};
+pub use rules::{ecms, learned, rule_based, SimplifiedRun};

@@ -189,6 +189,12 @@ pub struct DpStudy {
     pub dp_at_rules_soc: DpResult,
     /// The same without drivability penalties: the least fuel the model allows.
     pub dp_fuel_only: DpResult,
+    /// Beyond the paper: adaptive ECMS and the learned rules from the same initial SOC, and the
+    /// DP to at least each one's final SOC.
+    pub ecms: SimplifiedRun,
+    pub dp_at_ecms_soc: DpResult,
+    pub learned: SimplifiedRun,
+    pub dp_at_learned_soc: DpResult,
 }
 
 /// Solves the DP of `cycle` from `soc0` (writing the policy to `policy_file` if given), runs the
@@ -217,6 +223,16 @@ pub fn study(
         hi: f64::INFINITY,
     };
     let (dp_at_rules_soc, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
+    let th = &controller.thresholds;
+    let on = controller.engine_min_on_time;
+    let ecms = super::ecms(&problem, model, th, &controller.ecms, on, soc0);
+    let learned = super::learned(&problem, model, th, &controller.learned, on, soc0);
+    let at_least = |end: f64| Target {
+        lo: end,
+        hi: f64::INFINITY,
+    };
+    let (dp_at_ecms_soc, _) = solve_to(&problem, soc0, at_least(ecms.soc_end), None)?;
+    let (dp_at_learned_soc, _) = solve_to(&problem, soc0, at_least(learned.soc_end), None)?;
     problem.set_penalties(Penalties {
         shift: 0.0,
         start: 0.0,
@@ -228,6 +244,10 @@ pub fn study(
             rules,
             dp_at_rules_soc,
             dp_fuel_only,
+            ecms,
+            dp_at_ecms_soc,
+            learned,
+            dp_at_learned_soc,
         },
         planned,
     ))
