@@ -182,7 +182,8 @@ def sweep(study, out="sweep", engine="local", client=None, jobs=0, retries=2, pr
     engine="local" runs the tasks on `jobs` threads here (0: every core). engine="dask" submits
     one task per point to the Dask distributed `client` (default: a new local cluster, one worker
     process per core), each retried up to `retries` times if its worker dies; results come back
-    to this process, so workers need hevesim installed but no shared folder."""
+    to this process, so workers need hevesim installed but no shared folder. A script that lets
+    it start its own local cluster needs the `if __name__ == "__main__":` guard."""
     text, path = _study_arguments(study)
     fmu = None if fmu_dir is None else os.fspath(fmu_dir)
     out = os.fspath(out)
