@@ -349,8 +349,8 @@ def test_sensitivity_of_two_parameters_moves_every_truck_the_way_physics_says(tm
     for s in swings.values():
         assert s["low_value"] < s["base_value"] < s["high_value"]
         assert s["low"]["trusted"] and s["high"]["trusted"]
-        for key in ("conventional_mpg", "rule_based_mpg", "dp_mpg"):
-            # More rolling resistance or a thirstier engine: lower MPG for every truck.
+        for key in ("conventional_mpg", "rule_based_mpg", "dp_mpg", "ecms_mpg", "learned_mpg"):
+            # More rolling resistance or a thirstier engine: lower MPG for every truck and strategy.
             assert s["low"][key] > study["base"][key] > s["high"][key], (s["name"], key)
     rr = swings["vehicle.rolling_resistance"]
     assert rr["low_value"] == pytest.approx(0.0081) and rr["high_value"] == pytest.approx(0.0099)

@@ -668,7 +668,7 @@ fn run(cli: Cli) -> Result<()> {
                 master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
             eprintln!(
-                "{} parameters at two ends each: {} comparisons (conventional, rules and DP, charge-balanced)",
+                "{} parameters at two ends each: {} comparisons (conventional; rules, DP, ECMS and learned rules charge-balanced)",
                 chosen.len(),
                 1 + 2 * chosen.len()
             );

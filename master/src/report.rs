@@ -510,8 +510,8 @@ pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
 pub fn print_sensitivity(study: &crate::sensitivity::Study) {
     let b = study.base;
     println!(
-        "base: conventional {:.2} MPG, rule-based {:.2} ({:+.1} %), DP {:.2} ({:+.1} %)",
-        b.conventional_mpg, b.rule_based_mpg, b.rule_based_gain, b.dp_mpg, b.dp_gain
+        "base: conventional {:.2} MPG, rule-based {:.2} ({:+.1} %), DP {:.2} ({:+.1} %), ECMS {:.2}, learned rules {:.2}",
+        b.conventional_mpg, b.rule_based_mpg, b.rule_based_gain, b.dp_mpg, b.dp_gain, b.ecms_mpg, b.learned_mpg
     );
     for (k, (figure, _)) in b.figures().iter().enumerate() {
         let mut swings: Vec<&crate::sensitivity::Swing> = study.swings.iter().collect();

@@ -77,7 +77,8 @@ pub const UNCERTAIN: &[Uncertain] = &[
     Uncertain { name: "controller.upshift_full_load_speed", range: Range::Absolute(2250.0 * RPM, 2450.0 * RPM), why: "chosen 2350 rpm full-load upshift; ±100 rpm" },
 ];
 
-/// Table 1's five figures for one parameter set.
+/// Table 1's five figures for one parameter set, and beyond the paper the MPG of ECMS and of
+/// the learned rules.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct Outcome {
     pub conventional_mpg: f64,
@@ -86,7 +87,10 @@ pub struct Outcome {
     /// Charge-balanced gains over the conventional truck [%].
     pub rule_based_gain: f64,
     pub dp_gain: f64,
-    /// Whether all three results passed their own checks.
+    /// Beyond the paper, charge-balanced [mi/gal].
+    pub ecms_mpg: f64,
+    pub learned_mpg: f64,
+    /// Whether every result passed its own checks.
     pub trusted: bool,
 }
 
@@ -98,18 +102,23 @@ impl Outcome {
             dp_mpg: c.dp.reported_mpg(),
             rule_based_gain: c.gain(&c.rule_based),
             dp_gain: c.gain(&c.dp),
+            ecms_mpg: c.ecms.reported_mpg(),
+            learned_mpg: c.learned.reported_mpg(),
             trusted: c.results().iter().all(|(_, s)| s.trusted),
         }
     }
 
-    /// The five figures with their names and units, in a fixed order.
-    pub fn figures(&self) -> [(&'static str, f64); 5] {
+    /// The figures with their names and units, in a fixed order: Table 1's five, then ECMS
+    /// and the learned rules.
+    pub fn figures(&self) -> [(&'static str, f64); 7] {
         [
             ("conventional MPG", self.conventional_mpg),
             ("rule-based MPG", self.rule_based_mpg),
             ("DP MPG", self.dp_mpg),
             ("rule-based gain [%]", self.rule_based_gain),
             ("DP gain [%]", self.dp_gain),
+            ("ECMS MPG", self.ecms_mpg),
+            ("learned rules MPG", self.learned_mpg),
         ]
     }
 }
@@ -278,7 +287,7 @@ pub fn write(study: &Study, out: &Path) -> Result<Vec<PathBuf>> {
         }
     )?;
     writeln!(md, "![tornado](tornado.png)\n")?;
-    writeln!(md, "| parameter | range (SI) | conventional MPG | rule-based MPG | DP MPG | rule-based gain | DP gain | why this range |\n|---|---|---|---|---|---|---|---|")?;
+    writeln!(md, "| parameter | range (SI) | conventional MPG | rule-based MPG | DP MPG | rule-based gain | DP gain | ECMS MPG | learned rules MPG | why this range |\n|---|---|---|---|---|---|---|---|---|---|")?;
     let mut sorted: Vec<&Swing> = study.swings.iter().collect();
     sorted.sort_by(|a, b| {
         b.swing(0)
@@ -292,7 +301,7 @@ pub fn write(study: &Study, out: &Path) -> Result<Vec<PathBuf>> {
         };
         writeln!(
             md,
-            "| `{}` | {:.4} → {:.4} (base {:.4}) | {} | {} | {} | {} | {} | {}{} |",
+            "| `{}` | {:.4} → {:.4} (base {:.4}) | {} | {} | {} | {} | {} | {} | {} | {}{} |",
             s.name,
             s.low_value,
             s.high_value,
@@ -302,6 +311,8 @@ pub fn write(study: &Study, out: &Path) -> Result<Vec<PathBuf>> {
             cell(2),
             cell(3),
             cell(4),
+            cell(5),
+            cell(6),
             s.why,
             if s.low.trusted && s.high.trusted {
                 ""
