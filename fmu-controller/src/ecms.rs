@@ -8,7 +8,7 @@
 use fmu_driveline::{
     TorqueConverter, CONVERTER_COAST_TABLE, CONVERTER_DRIVE_TABLE, CONVERTER_K_SCALE,
 };
-use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
+use fmu_engine::Engine;
 use fmu_motor::{Motor, MotorMaps, MotorParams};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -72,14 +72,8 @@ impl Plant {
     /// The engine of `cylinders` cylinders, the converter and the motor of torque `scale`, with
     /// the maps in `resources` (the same files the engine, driveline and motor FMUs carry).
     pub fn load(resources: &Path, cylinders: u32, scale: f64, idle: f64) -> Result<Plant, String> {
-        let data = MapData::read(
-            &resources.join("engine_7p3L_fuel_map.csv"),
-            &resources.join("engine_7p3L_max_torque.csv"),
-            8,
-        )
-        .map_err(|e| format!("ECMS engine map: {e}"))?;
-        let map = CylinderMap::from_data(&data)?;
-        let engine = Engine::new(EngineParams::with_cylinders(cylinders), map, 100.0)?;
+        let engine = Engine::from_default_tables(resources, cylinders)
+            .map_err(|e| format!("ECMS engine map: {e}"))?;
         let converter = TorqueConverter::read(
             &resources.join(CONVERTER_DRIVE_TABLE),
             &resources.join(CONVERTER_COAST_TABLE),
@@ -88,8 +82,8 @@ impl Plant {
         .map_err(|e| format!("ECMS converter map: {e}"))?;
 
         let maps = MotorMaps::read(
-            &resources.join("motor_pm49_efficiency_map.csv"),
-            &resources.join("motor_pm49_torque_limits.csv"),
+            &resources.join(fmu_motor::DEFAULT_EFFICIENCY),
+            &resources.join(fmu_motor::DEFAULT_LIMITS),
         )
         .map_err(|e| format!("ECMS motor map: {e}"))?;
         let motor = Motor::new(

@@ -362,58 +362,36 @@ impl Controller {
         gear: u8,
         wheel_brake: f64,
     ) -> Commands {
-        let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
-        let plant = self
-            .params
-            .ecms_plant
-            .clone()
-            .expect("checked when the controller was built");
         let factor = self.ecms.factor(&self.params.ecms, m.soc, h);
-        let th = &self.params.thresholds;
-        let s = if p_req <= 0.0 {
-            split(p_req, false, th, p_m_max, p_m_min)
-        } else {
-            // The gear's input speed: the converter's turbine if the engine drives.
-            let ratio = self.params.ratios[usize::from(gear.clamp(1, 4)) - 1];
-            let w_t = m.output_speed * ratio;
-            let w_m = m.motor_speed.max(self.params.min_conversion_speed);
-            let c = Ecms::choose(
-                &plant,
-                &self.params.ecms,
-                self.engine_on_since.is_some(),
-                factor,
-                p_req,
-                w_t,
-                w_m,
-                p_m_max,
-                p_m_min,
-                th.p_e_max,
-            );
-            Split {
-                p_req,
-                p_tot: p_req,
-                p_e: c.p_e,
-                p_m: c.p_m,
-                p_b: 0.0,
-                mode: if c.p_m < 0.0 {
-                    Mode::Charging
-                } else {
-                    Mode::Normal
-                },
-                row: Row::Coast,
-            }
-        };
-        let engine_on = self.engine_state(t, s.p_e > 0.0);
-        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
-        self.actuate(
+        let running = self.engine_on_since.is_some();
+        self.traction_split(
+            t,
             m,
             driver,
-            s,
-            engine_on,
-            s.p_e / w_e,
             gear,
-            p_m_max,
             wheel_brake,
+            |p, p_req, p_m_max, p_m_min| {
+                let plant = p
+                    .ecms_plant
+                    .as_deref()
+                    .expect("checked when the controller was built");
+                // The gear's input speed: the converter's turbine if the engine drives.
+                let w_t = m.output_speed * p.ratios[usize::from(gear.clamp(1, 4)) - 1];
+                let w_m = m.motor_speed.max(p.min_conversion_speed);
+                let c = Ecms::choose(
+                    plant,
+                    &p.ecms,
+                    running,
+                    factor,
+                    p_req,
+                    w_t,
+                    w_m,
+                    p_m_max,
+                    p_m_min,
+                    p.thresholds.p_e_max,
+                );
+                (c.p_e, c.p_m)
+            },
         )
     }
 
@@ -428,29 +406,53 @@ impl Controller {
         gear: u8,
         wheel_brake: f64,
     ) -> Commands {
+        self.traction_split(
+            t,
+            m,
+            driver,
+            gear,
+            wheel_brake,
+            |p, p_req, p_m_max, p_m_min| {
+                let r = &p.learned;
+                let p_e = if r.engine_wanted(p_req, m.vehicle_speed, m.soc) || p_req > p_m_max {
+                    // At least what the motor cannot give, at most the engine's rating (which wins
+                    // when the two cross: the truck then falls short, as under the rules).
+                    r.engine_power(p_req, m.soc)
+                        .max(p_req - p_m_max)
+                        .min(p.thresholds.p_e_max.min(p_req - p_m_min))
+                        .max(0.0)
+                } else {
+                    0.0
+                };
+                (p_e, p_req - p_e)
+            },
+        )
+    }
+
+    /// A strategy that decides only traction: `traction` gives the engine and motor powers for
+    /// a request above 0 (with the motor's window), braking and coasting follow the rule table;
+    /// the engine keeps its minimum on time; the split becomes actuator commands.
+    fn traction_split(
+        &mut self,
+        t: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        gear: u8,
+        wheel_brake: f64,
+        traction: impl FnOnce(&ControllerParams, f64, f64, f64) -> (f64, f64),
+    ) -> Commands {
         let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
-        let th = &self.params.thresholds;
-        let r = &self.params.learned;
         let s = if p_req <= 0.0 {
-            split(p_req, false, th, p_m_max, p_m_min)
+            split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
         } else {
-            let p_e = if r.engine_wanted(p_req, m.vehicle_speed, m.soc) || p_req > p_m_max {
-                // At least what the motor cannot give, at most the engine's rating (which wins
-                // when the two cross: the truck then falls short, as under the rules).
-                r.engine_power(p_req, m.soc)
-                    .max(p_req - p_m_max)
-                    .min(th.p_e_max.min(p_req - p_m_min))
-                    .max(0.0)
-            } else {
-                0.0
-            };
+            let (p_e, p_m) = traction(&self.params, p_req, p_m_max, p_m_min);
             Split {
                 p_req,
                 p_tot: p_req,
                 p_e,
-                p_m: p_req - p_e,
+                p_m,
                 p_b: 0.0,
-                mode: if p_e > p_req {
+                mode: if p_m < 0.0 {
                     Mode::Charging
                 } else {
                     Mode::Normal

@@ -8,8 +8,9 @@ use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-const DEFAULT_FUEL_MAP: &str = "engine_7p3L_fuel_map.csv";
-const DEFAULT_TORQUE_CURVES: &str = "engine_7p3L_max_torque.csv";
+/// The FMU's default fuel map and torque curves (the 8-cylinder measurement), in resources/.
+pub const DEFAULT_FUEL_MAP: &str = "engine_7p3L_fuel_map.csv";
+pub const DEFAULT_TORQUE_CURVES: &str = "engine_7p3L_max_torque.csv";
 
 /// Inputs, held over a step.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

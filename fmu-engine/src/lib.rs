@@ -10,7 +10,7 @@ mod map;
 mod model;
 
 pub use controller::{FuelCommand, FuelController, FuelLimit, GovernorParams, TurboParams};
-pub use fmu::EngineFmu;
+pub use fmu::{EngineFmu, DEFAULT_FUEL_MAP, DEFAULT_TORQUE_CURVES};
 pub use map::{CylinderMap, MapData};
 pub use model::{Engine, EngineParams, EngineState};
 

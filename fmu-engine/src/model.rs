@@ -102,6 +102,23 @@ pub struct Engine {
 const MAX_SUBSTEP: f64 = 5e-3;
 
 impl Engine {
+    /// The engine of `cylinders` cylinders from the FMU's default tables in `resources`, at
+    /// 100 rad/s and otherwise default parameters: the engine other models (a controller's
+    /// plant, a figure's BSFC map) compute with.
+    pub fn from_default_tables(
+        resources: &std::path::Path,
+        cylinders: u32,
+    ) -> Result<Self, String> {
+        let data = crate::map::MapData::read(
+            &resources.join(crate::DEFAULT_FUEL_MAP),
+            &resources.join(crate::DEFAULT_TORQUE_CURVES),
+            8,
+        )
+        .map_err(|e| e.to_string())?;
+        let map = CylinderMap::from_data(&data)?;
+        Engine::new(EngineParams::with_cylinders(cylinders), map, 100.0)
+    }
+
     /// An engine turning at `speed` with the boost and governor settled for idle.
     pub fn new(params: EngineParams, map: CylinderMap, speed: f64) -> Result<Self, String> {
         if params.cylinders == 0 {

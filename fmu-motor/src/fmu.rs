@@ -6,8 +6,9 @@ use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-const DEFAULT_EFFICIENCY: &str = "motor_pm49_efficiency_map.csv";
-const DEFAULT_LIMITS: &str = "motor_pm49_torque_limits.csv";
+/// The FMU's default efficiency map and torque limits (the 49 kW motor), in resources/.
+pub const DEFAULT_EFFICIENCY: &str = "motor_pm49_efficiency_map.csv";
+pub const DEFAULT_LIMITS: &str = "motor_pm49_torque_limits.csv";
 
 /// Inputs, held over a step.
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]

@@ -5,7 +5,7 @@
 mod fmu;
 mod model;
 
-pub use fmu::MotorFmu;
+pub use fmu::{MotorFmu, DEFAULT_EFFICIENCY, DEFAULT_LIMITS};
 pub use model::{Limit, Motor, MotorMaps, MotorParams, TorqueLimits};
 
 fmi_export::export_fmu!(MotorFmu);

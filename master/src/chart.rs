@@ -1,8 +1,10 @@
 //! What every hevesim figure shares: the embedded font (so no system font library is needed),
 //! tick labels with only the decimals their axis needs, and writing one drawing as PNG and SVG.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 /// The family name the figures' text uses: DejaVu Sans, embedded.
@@ -44,4 +46,50 @@ pub fn both(stem: &Path, size: (u32, u32), figure: &impl Drawing) -> Result<Vec<
     figure.draw(BitMapBackend::new(&png, size).into_drawing_area())?;
     figure.draw(SVGBackend::new(&svg, size).into_drawing_area())?;
     Ok(vec![png, svg])
+}
+
+/// The axes of every chart: f64 against f64.
+pub type Axes = Cartesian2d<RangedCoordf64, RangedCoordf64>;
+
+/// The legend every figure draws: white, framed, its labels at `size` pt, at `position`.
+pub fn legend<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<'a, DB, Axes>,
+    position: SeriesLabelPosition,
+    size: u32,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font((FONT, size))
+        .position(position)
+        .draw()
+        .map_err(plot_err)
+}
+
+/// The corner (or edge middle) of the plot `x` × `y` where a legend box — about a third wide,
+/// a quarter high — covers the fewest of `points`.
+pub fn emptiest_corner<'p>(
+    points: impl Iterator<Item = &'p (f64, f64)> + Clone,
+    x: &Range<f64>,
+    y: &Range<f64>,
+) -> SeriesLabelPosition {
+    use SeriesLabelPosition::*;
+    let boxes = [
+        (UpperLeft, (0.0, 0.38), (0.72, 1.0)),
+        (UpperRight, (0.62, 1.0), (0.72, 1.0)),
+        (LowerRight, (0.62, 1.0), (0.0, 0.28)),
+        (LowerLeft, (0.0, 0.38), (0.0, 0.28)),
+        (UpperMiddle, (0.31, 0.69), (0.72, 1.0)),
+        (LowerMiddle, (0.31, 0.69), (0.0, 0.28)),
+    ];
+    let (w, h) = (x.end - x.start, y.end - y.start);
+    let inside = |(fx, fy): ((f64, f64), (f64, f64)), p: &(f64, f64)| {
+        let (u, v) = ((p.0 - x.start) / w, (p.1 - y.start) / h);
+        (fx.0..=fx.1).contains(&u) && (fy.0..=fy.1).contains(&v)
+    };
+    boxes
+        .into_iter()
+        .min_by_key(|(_, fx, fy)| points.clone().filter(|p| inside((*fx, *fy), p)).count())
+        .map_or(UpperLeft, |(position, ..)| position)
 }

@@ -5,12 +5,11 @@
 //! system font library is needed.
 
 use anyhow::{anyhow, bail, Context, Result};
-use fmu_engine::{CylinderMap, Engine, EngineParams, MapData};
-use master::chart::{tick, FONT};
+use fmu_engine::Engine;
+use master::chart::{self, tick, Axes, FONT};
 use master::in_process::unpack_resources;
 use master::optimal::wheel_torque;
 use master::truck::{self, RunSpec, Strategy, Summary, Truck};
-use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -90,52 +89,17 @@ fn plot_err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
     anyhow!("drawing failed: {e:?}")
 }
 
-/// The axes of every chart here: f64 against f64.
-type Axes = Cartesian2d<RangedCoordf64, RangedCoordf64>;
-
-/// The legend every figure draws: white, framed, at `position`.
+/// The legend every figure draws ([`chart::legend`]), at 14 pt.
 fn legend<'a, DB: DrawingBackend + 'a>(
     chart: &mut ChartContext<'a, DB, Axes>,
     position: SeriesLabelPosition,
 ) -> Result<()> {
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font((FONT, 14))
-        .position(position)
-        .draw()
-        .map_err(plot_err)?;
-    Ok(())
+    chart::legend(chart, position, 14).map_err(anyhow::Error::msg)
 }
 
-/// The corner (or edge middle) of the plot where the legend covers the fewest data points.
+/// The corner (or edge middle) where the legend covers the fewest points of `lines`.
 fn emptiest_corner(lines: &[Line], x: &Range<f64>, y: &Range<f64>) -> SeriesLabelPosition {
-    use SeriesLabelPosition::*;
-    // The legend's box as fractions of the plot: about a third wide, a quarter high.
-    let boxes = [
-        (UpperLeft, (0.0, 0.38), (0.72, 1.0)),
-        (UpperRight, (0.62, 1.0), (0.72, 1.0)),
-        (LowerRight, (0.62, 1.0), (0.0, 0.28)),
-        (LowerLeft, (0.0, 0.38), (0.0, 0.28)),
-        (UpperMiddle, (0.31, 0.69), (0.72, 1.0)),
-        (LowerMiddle, (0.31, 0.69), (0.0, 0.28)),
-    ];
-    let (w, h) = (x.end - x.start, y.end - y.start);
-    let inside = |(fx, fy): ((f64, f64), (f64, f64)), p: &(f64, f64)| {
-        let (u, v) = ((p.0 - x.start) / w, (p.1 - y.start) / h);
-        (fx.0..=fx.1).contains(&u) && (fy.0..=fy.1).contains(&v)
-    };
-    boxes
-        .into_iter()
-        .min_by_key(|(_, fx, fy)| {
-            lines
-                .iter()
-                .flat_map(|l| &l.points)
-                .filter(|p| inside((*fx, *fy), p))
-                .count()
-        })
-        .map_or(UpperLeft, |(position, ..)| position)
+    chart::emptiest_corner(lines.iter().flat_map(|l| &l.points), x, y)
 }
 
 /// A shaded stretch of time behind every panel (what the controller was doing), named in the
@@ -349,17 +313,6 @@ macro_rules! both {
         }
         vec![png, svg]
     }};
-}
-
-/// The V8 (8 cylinders) or V6 (6) engine model with the engine FMU's maps.
-fn engine(resources: &Path, cylinders: u32) -> Result<Engine> {
-    let data = MapData::read(
-        &resources.join("engine_7p3L_fuel_map.csv"),
-        &resources.join("engine_7p3L_max_torque.csv"),
-        8,
-    )?;
-    let map = CylinderMap::from_data(&data).map_err(anyhow::Error::msg)?;
-    Engine::new(EngineParams::with_cylinders(cylinders), map, 100.0).map_err(anyhow::Error::msg)
 }
 
 /// Engine operating points (one a second while it delivers) on its BSFC map.
@@ -691,7 +644,8 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     // Fig. 15: engine operating points on the BSFC maps.
     let resources = tempfile::tempdir()?;
     unpack_resources(&dir.join("engine.fmu"), resources.path()).map_err(anyhow::Error::msg)?;
-    let (v8, v6) = (engine(resources.path(), 8)?, engine(resources.path(), 6)?);
+    let engine = |n| Engine::from_default_tables(resources.path(), n).map_err(anyhow::Error::msg);
+    let (v8, v6) = (engine(8)?, engine(6)?);
     let runs15 = [
         ("conventional, 7.3 L V8", &v8, &conv, red),
         ("rule-based hybrid, 5.5 L V6", &v6, &rb, blue),

@@ -45,14 +45,20 @@ impl ParamFile {
 
     /// The set as `component.parameter=value` overrides, as `--set` takes them.
     pub fn overrides(&self) -> Vec<String> {
-        self.parameters
-            .iter()
-            .map(|(k, v)| match v {
-                serde_json::Value::String(s) => format!("{k}={s}"),
-                other => format!("{k}={other}"),
-            })
-            .collect()
+        overrides_of(&self.parameters)
     }
+}
+
+/// `component.parameter` → value as `component.parameter=value` overrides (a string as it is,
+/// any other value as JSON writes it).
+pub fn overrides_of(parameters: &BTreeMap<String, serde_json::Value>) -> Vec<String> {
+    parameters
+        .iter()
+        .map(|(k, v)| match v {
+            serde_json::Value::String(s) => format!("{k}={s}"),
+            other => format!("{k}={other}"),
+        })
+        .collect()
 }
 
 /// The overrides of an optional parameter file (none without one).

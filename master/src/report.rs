@@ -314,31 +314,25 @@ fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &Pa
         gain(fitted, &fitted.dp),
         format!("{:+.1} %", PAPER_GAINS.1),
     );
-    // Beyond the paper: adaptive ECMS, causal.
-    row(
-        "ECMS MPG (beyond the paper)",
-        format!("{}{}", mpg(&public.ecms), checked(&public.ecms)),
-        format!("{}{}", mpg(&fitted.ecms), checked(&fitted.ecms)),
-        "—".into(),
-    );
-    row(
-        "ECMS gain",
-        gain(public, &public.ecms),
-        gain(fitted, &fitted.ecms),
-        "—".into(),
-    );
-    row(
-        "learned rules MPG (beyond)",
-        format!("{}{}", mpg(&public.learned), checked(&public.learned)),
-        format!("{}{}", mpg(&fitted.learned), checked(&fitted.learned)),
-        "—".into(),
-    );
-    row(
-        "learned rules gain",
-        gain(public, &public.learned),
-        gain(fitted, &fitted.learned),
-        "—".into(),
-    );
+    // Beyond the paper: adaptive ECMS (causal) and the rules learned from the DP.
+    for (mpg_label, gain_label, p, f) in [
+        (
+            "ECMS MPG (beyond the paper)",
+            "ECMS gain",
+            &public.ecms,
+            &fitted.ecms,
+        ),
+        (
+            "learned rules MPG (beyond)",
+            "learned rules gain",
+            &public.learned,
+            &fitted.learned,
+        ),
+    ] {
+        let with_check = |s: &Summary| format!("{}{}", mpg(s), checked(s));
+        row(mpg_label, with_check(p), with_check(f), "—".into());
+        row(gain_label, gain(public, p), gain(fitted, f), "—".into());
+    }
     println!(
         "(*) calibrated on the conventional truck alone ({}): its hybrid columns are predictions, not fits.",
         calibrated.overrides().join(", ")

@@ -82,39 +82,6 @@ fn span(values: impl Iterator<Item = f64>) -> Range<f64> {
     (lo - pad)..(hi + pad)
 }
 
-/// The corner of the plot whose legend-sized box (two fifths of the width, a quarter of the
-/// height) holds the fewest points.
-fn emptiest_corner(points: &[(f64, f64)], x: &Range<f64>, y: &Range<f64>) -> SeriesLabelPosition {
-    let (w, h) = (0.4 * (x.end - x.start), 0.25 * (y.end - y.start));
-    let count = |right: bool, upper: bool| {
-        points
-            .iter()
-            .filter(|p| {
-                let in_x = if right {
-                    p.0 > x.end - w
-                } else {
-                    p.0 < x.start + w
-                };
-                let in_y = if upper {
-                    p.1 > y.end - h
-                } else {
-                    p.1 < y.start + h
-                };
-                in_x && in_y
-            })
-            .count()
-    };
-    [
-        (SeriesLabelPosition::LowerRight, count(true, false)),
-        (SeriesLabelPosition::LowerLeft, count(false, false)),
-        (SeriesLabelPosition::UpperRight, count(true, true)),
-        (SeriesLabelPosition::UpperLeft, count(false, true)),
-    ]
-    .into_iter()
-    .min_by_key(|c| c.1)
-    .map_or(SeriesLabelPosition::LowerRight, |c| c.0)
-}
-
 impl Drawing for Pareto<'_> {
     fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(plot_err)?;
@@ -133,7 +100,7 @@ impl Drawing for Pareto<'_> {
             let points: Vec<(f64, f64)> = rows.iter().filter_map(|r| point(r)).collect();
             let xs = span(points.iter().map(|p| p.0));
             let ys = span(points.iter().map(|p| p.1));
-            let corner = emptiest_corner(&points, &xs, &ys);
+            let corner = crate::chart::emptiest_corner(points.iter(), &xs, &ys);
             let (x_span, y_span) = (xs.end - xs.start, ys.end - ys.start);
             let mut chart = ChartBuilder::on(area)
                 .caption(
@@ -194,14 +161,7 @@ impl Drawing for Pareto<'_> {
                     .draw_series(untrusted.map(|p| Circle::new(p, 4, color.stroke_width(1))))
                     .map_err(plot_err)?;
             }
-            chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .label_font((FONT, 13))
-                .position(corner)
-                .draw()
-                .map_err(plot_err)?;
+            crate::chart::legend(&mut chart, corner, 13)?;
         }
         root.present().map_err(plot_err)
     }

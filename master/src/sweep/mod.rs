@@ -31,6 +31,8 @@ use std::path::{Path, PathBuf};
 pub struct Plan {
     pub study: Study,
     pub designs: Vec<design::Values>,
+    /// What every task shares.
+    pub settings: task::Settings,
     pub tasks: Vec<Task>,
     /// The factors with their parameters' units, in the table's order.
     pub factors: Vec<(String, Option<String>)>,
@@ -38,23 +40,20 @@ pub struct Plan {
 
 /// Checks `study` against the FMUs in `fmu_dir` and lists its tasks.
 pub fn plan(study: &Study, fmu_dir: &Path) -> Result<Plan, String> {
-    let kinds = study.check(fmu_dir)?;
+    let checked = study.check(fmu_dir)?;
+    let kinds: BTreeMap<String, study::FactorKind> =
+        checked.iter().map(|(n, (k, _))| (n.clone(), *k)).collect();
     let designs = design::designs(study, &kinds)?;
-    let fmus = task::fmu_identity(fmu_dir, study.truck)?;
-    let units: BTreeMap<String, Option<String>> =
-        crate::catalog::parameters(study.truck, None, fmu_dir)?
-            .into_iter()
-            .map(|p| (p.name, p.unit))
-            .collect();
-    let factors = kinds
-        .keys()
-        .map(|n| (n.clone(), units.get(n).cloned().flatten()))
-        .collect();
+    let settings = task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
     Ok(Plan {
-        tasks: Task::all(study, &designs, &kinds, &fmus),
+        tasks: Task::all(study, &designs, &settings),
         designs,
+        settings,
         study: study.clone(),
-        factors,
+        factors: checked
+            .into_iter()
+            .map(|(n, (_, unit))| (n, unit))
+            .collect(),
     })
 }
 
@@ -164,13 +163,7 @@ pub fn collect(
             .par_iter()
             .enumerate()
             .filter_map(|(i, values)| {
-                let probe = Task {
-                    design: i,
-                    values: values.clone(),
-                    run: task::Run::Launch,
-                    settings: plan.tasks[0].settings.clone(),
-                };
-                table::Sizes::of(fmu_dir, &probe.overrides())
+                table::Sizes::of(fmu_dir, &plan.settings.overrides(values))
                     .ok()
                     .map(|s| (i, s))
             })

@@ -21,12 +21,10 @@ pub fn write_table(rows: &[Row], factors: &Factors, out: &Path) -> Result<Vec<Pa
     let mut json = Vec::new();
     for r in rows {
         let cells = table::cells(r, factors);
-        csv.write_record(&cells).map_err(fail)?;
-        let object: serde_json::Map<String, serde_json::Value> = header
-            .iter()
-            .zip(&cells)
-            .map(|(h, c)| (h.clone(), json_cell(c)))
-            .collect();
+        csv.write_record(cells.iter().map(table::csv_text))
+            .map_err(fail)?;
+        let object: serde_json::Map<String, serde_json::Value> =
+            header.iter().cloned().zip(cells).collect();
         json.push(serde_json::Value::Object(object));
     }
     let bytes = csv.into_inner().map_err(|e| e.to_string())?;
@@ -36,19 +34,6 @@ pub fn write_table(rows: &[Row], factors: &Factors, out: &Path) -> Result<Vec<Pa
     let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
     write_atomically(&json_path, text.as_bytes()).map_err(|e| io(&json_path, e))?;
     Ok(vec![csv_path, json_path])
-}
-
-/// A CSV cell as JSON: a number, a boolean, null for empty, else the text.
-fn json_cell(c: &str) -> serde_json::Value {
-    if c.is_empty() {
-        serde_json::Value::Null
-    } else if let Ok(b) = c.parse::<bool>() {
-        serde_json::Value::Bool(b)
-    } else if let Some(n) = c.parse::<f64>().ok().and_then(serde_json::Number::from_f64) {
-        serde_json::Value::Number(n)
-    } else {
-        serde_json::Value::String(c.to_owned())
-    }
 }
 
 /// The factor values of a row as `name = value` text.

@@ -146,19 +146,16 @@ impl Study {
 
     /// The fixed parameters as `component.parameter=value` overrides.
     pub fn fixed_overrides(&self) -> Vec<String> {
-        self.params
-            .iter()
-            .map(|(name, v)| match v {
-                serde_json::Value::String(s) => format!("{name}={s}"),
-                other => format!("{name}={other}"),
-            })
-            .collect()
+        crate::params::overrides_of(&self.params)
     }
 
     /// Checks the study against the truck's parameters in `fmu_dir` and returns each factor's
-    /// kind: names exist (else a did-you-mean), factors are numbers within their parameter's
+    /// kind and unit: names exist (else a did-you-mean), factors are numbers within their parameter's
     /// range, the strategies suit the truck, the cycles load.
-    pub fn check(&self, fmu_dir: &Path) -> Result<BTreeMap<String, FactorKind>, String> {
+    pub fn check(
+        &self,
+        fmu_dir: &Path,
+    ) -> Result<BTreeMap<String, (FactorKind, Option<String>)>, String> {
         if self.design.factors.is_empty() {
             return Err("the design has no factors: give [design.factors] at least one \"component.parameter\" = [levels]".into());
         }
@@ -223,7 +220,7 @@ impl Study {
             if self.params.contains_key(name) {
                 return Err(format!("{name} is both a fixed parameter and a factor"));
             }
-            kinds.insert(name.clone(), kind);
+            kinds.insert(name.clone(), (kind, p.unit.clone()));
         }
         Ok(kinds)
     }

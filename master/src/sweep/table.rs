@@ -9,6 +9,7 @@ use super::task::{Outcome, Record, Run};
 use crate::optimal::HybridModel;
 use crate::truck::{Strategy, Truck};
 use serde::Serialize;
+use serde_json::{json, Value};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -210,43 +211,53 @@ pub fn header(factors: &[(String, Option<String>)]) -> Vec<String> {
     h
 }
 
-/// A row's cells, in [`header`]'s order.
-pub fn cells(row: &Row, factors: &[(String, Option<String>)]) -> Vec<String> {
-    let num = |x: Option<f64>| x.map_or_else(String::new, |x| format!("{x}"));
-    let mut c = vec![row.design.to_string()];
+/// A row's cells, in [`header`]'s order, typed: numbers, booleans, text, or null for none.
+pub fn cells(row: &Row, factors: &[(String, Option<String>)]) -> Vec<Value> {
+    let num = |x: Option<f64>| x.map_or(Value::Null, |x| json!(x));
+    let text = |t: String| Value::String(t);
+    let mut c = vec![json!(row.design)];
     c.extend(factors.iter().map(|(n, _)| num(row.values.get(n).copied())));
-    c.push(row.cycle.clone());
-    c.push(row.strategy.name());
+    c.push(text(row.cycle.clone()));
+    c.push(text(row.strategy.name()));
     c.push(num(row.sizes.map(|s| s.motor_peak_kw)));
     c.push(num(row.sizes.map(|s| s.pack_kwh)));
     match &row.outcome {
-        Outcome::Cycle(r) => {
-            c.extend([
-                num(Some(r.mpg)),
-                num(row.litres_per_100km()),
-                num(Some(r.mpg_raw)),
-                num(Some(r.fuel_kg)),
-                num(Some(r.fuel_kg_raw)),
-                num(Some(r.soc_end)),
-                r.balance.clone().unwrap_or_default(),
-                r.trusted.to_string(),
-                r.engine_starts.to_string(),
-                r.shifts.to_string(),
-                num(Some(r.rms_speed_error_mph)),
-                num(Some(100.0 * r.audit_residual)),
-                num(r.dp_plan_mpg),
-            ]);
-        }
-        _ => c.extend(std::iter::repeat_n(String::new(), 13)),
+        Outcome::Cycle(r) => c.extend([
+            json!(r.mpg),
+            num(row.litres_per_100km()),
+            json!(r.mpg_raw),
+            json!(r.fuel_kg),
+            json!(r.fuel_kg_raw),
+            json!(r.soc_end),
+            r.balance.clone().map_or(Value::Null, text),
+            json!(r.trusted),
+            json!(r.engine_starts),
+            json!(r.shifts),
+            json!(r.rms_speed_error_mph),
+            json!(100.0 * r.audit_residual),
+            num(r.dp_plan_mpg),
+        ]),
+        _ => c.extend(std::iter::repeat_n(Value::Null, 13)),
     }
     c.push(num(row.zero_to_sixty_s));
-    c.push(row.pareto_launch.to_string());
-    c.push(row.pareto_pack.to_string());
+    c.push(json!(row.pareto_launch));
+    c.push(json!(row.pareto_pack));
     c.push(match &row.outcome {
-        Outcome::Failed { error } => error.clone(),
-        _ => String::new(),
+        Outcome::Failed { error } => text(error.clone()),
+        _ => Value::Null,
     });
-    c.push(format!("{:.3}", row.seconds));
-    c.push(row.key.clone());
+    c.push(json!((row.seconds * 1e3).round() / 1e3));
+    c.push(text(row.key.clone()));
     c
+}
+
+/// A cell as the CSV writes it: counts as integers, other numbers in the shortest form that
+/// reads back exactly (20, 0.8), null as nothing.
+pub fn csv_text(v: &Value) -> String {
+    match v {
+        Value::Null => String::new(),
+        Value::String(s) => s.clone(),
+        Value::Number(n) if n.is_f64() => n.as_f64().map_or_else(String::new, |x| format!("{x}")),
+        other => other.to_string(),
+    }
 }

@@ -105,16 +105,11 @@ pub struct Record {
     pub seconds: f64,
 }
 
-impl Task {
-    /// The tasks of `study` for `designs`: per design its launch (if asked), then each cycle
-    /// under each strategy.
-    pub fn all(
-        study: &Study,
-        designs: &[Values],
-        kinds: &BTreeMap<String, FactorKind>,
-        fmus: &str,
-    ) -> Vec<Task> {
-        let settings = Settings {
+impl Settings {
+    /// The settings `study` gives every task, for factors of these `kinds` and FMUs of identity
+    /// `fmus`.
+    pub fn of(study: &Study, kinds: &BTreeMap<String, FactorKind>, fmus: &str) -> Settings {
+        Settings {
             truck: study.truck,
             soc0: study.soc0,
             step: study.step,
@@ -127,7 +122,26 @@ impl Task {
                 .map(|(n, _)| n.clone())
                 .collect(),
             fmus: fmus.to_owned(),
-        };
+        }
+    }
+
+    /// A design's overrides: the fixed ones, then the factors' (Integers without a point).
+    pub fn overrides(&self, values: &Values) -> Vec<String> {
+        let factors = values.iter().map(|(name, x)| {
+            if self.integers.contains(name) {
+                format!("{name}={}", *x as i64)
+            } else {
+                format!("{name}={x:?}")
+            }
+        });
+        self.fixed.iter().cloned().chain(factors).collect()
+    }
+}
+
+impl Task {
+    /// The tasks of `study` for `designs`: per design its launch (if asked), then each cycle
+    /// under each strategy.
+    pub fn all(study: &Study, designs: &[Values], settings: &Settings) -> Vec<Task> {
         let mut tasks = Vec::new();
         for (design, values) in designs.iter().enumerate() {
             let task = |run| Task {
@@ -173,14 +187,7 @@ impl Task {
 
     /// The run's overrides: the fixed ones, then the factors'.
     pub fn overrides(&self) -> Vec<String> {
-        let factors = self.values.iter().map(|(name, x)| {
-            if self.settings.integers.contains(name) {
-                format!("{name}={}", *x as i64)
-            } else {
-                format!("{name}={x:?}")
-            }
-        });
-        self.settings.fixed.iter().cloned().chain(factors).collect()
+        self.settings.overrides(&self.values)
     }
 
     /// The task as a person reads it: `motor.scale=0.5 battery.module_count=15, udds, dp`.
