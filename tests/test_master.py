@@ -127,6 +127,9 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     assert dp["charge_balance"]["mpg"] > rb["charge_balance"]["mpg"], "replayed on the full truck, the DP beats the rules"
     plan = study["dp"]
     assert 0.6 <= plan["soc_end"] < 0.6 + 4e-4, "the DP's own plan ends at least where it began"
+    # The plan knows the truck's starts, minimum on time, idling and tyre slip: the six FMUs
+    # follow it within 2 % of its fuel (charge-balanced).
+    assert abs(dp["charge_balance"]["fuel_kg"] / plan["fuel_kg"] - 1) <= 0.02, (dp["charge_balance"]["fuel_kg"], plan["fuel_kg"])
     rules, like = study["rules"], study["dp_at_rules_soc"]
     assert like["soc_end"] >= rules["soc_end"] - 1e-9
     assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"
@@ -195,11 +198,11 @@ def test_bench_writes_every_row_and_target(tmp_path):
                 "two hybrid FUDS runs at once", "driveline step, per 10 ms", "fmi2SetReal per value"]:
         assert row in text, row
     rows = [r for r in text.split("| target | measured | verdict |")[1].splitlines() if r.startswith("|") and not r.startswith("|---")]
-    assert len(rows) == 11, rows
+    assert len(rows) == 12, rows
     # Every target carries a verdict computed from its figure (a missed one says by how much);
     # only the skipped fmpy run has none.
     judged = [r for r in rows if not ("fmpy" in r and r.endswith("| not run |"))]
-    assert len(judged) == 10, rows
+    assert len(judged) == 11, rows
     for r in judged:
         verdict = r.rsplit("|", 2)[1].strip()
         assert verdict == "met" or (verdict.startswith("not met (") and verdict.endswith(")")), r

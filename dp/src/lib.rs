@@ -38,6 +38,15 @@ impl Grid {
         Some(values[j] as f64 + f * (values[j + 1] as f64 - values[j] as f64))
     }
 
+    /// Linear interpolation of two value rows at the same `x`, the segment located once;
+    /// `None` outside the grid.
+    #[inline]
+    pub fn interpolate_pair(&self, a: &[f32], b: &[f32], x: f64) -> Option<(f64, f64)> {
+        let (j, f) = self.locate(x)?;
+        let at = |v: &[f32]| v[j] as f64 + f * (v[j + 1] as f64 - v[j] as f64);
+        Some((at(a), at(b)))
+    }
+
     /// The grid segment holding `x` and the fraction along it; `None` outside the grid.
     #[inline]
     fn locate(&self, x: f64) -> Option<(usize, f64)> {
@@ -219,10 +228,7 @@ fn best_decision(
     for &(m_next, switch) in problem.successors(m) {
         let (cost_row, level_row) = solution.row(k + 1, m_next);
         problem.for_each_control(k, m_next, x, |u, next, stage| {
-            let (Some(j), Some(l)) = (
-                solution.grid.interpolate(cost_row, next),
-                solution.grid.interpolate(level_row, next),
-            ) else {
+            let Some((j, l)) = solution.grid.interpolate_pair(cost_row, level_row, next) else {
                 return;
             };
             let total = j + stage + switch;
@@ -254,10 +260,7 @@ fn best_control(
 ) -> Option<(f64, f64, usize)> {
     let mut best: Option<(f64, f64, usize)> = None;
     problem.for_each_control(k, m_next, x, |u, next, stage| {
-        let (Some(j), Some(l)) = (
-            grid.interpolate(cost_row, next),
-            grid.interpolate(level_row, next),
-        ) else {
+        let Some((j, l)) = grid.interpolate_pair(cost_row, level_row, next) else {
             return;
         };
         if beats((j + stage, l), best.map(|(c, l, _)| (c, l))) {

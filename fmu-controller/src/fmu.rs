@@ -34,6 +34,14 @@ pub struct ControllerFmu {
     out: Commands,
 }
 
+impl ControllerFmu {
+    /// The power management's parameters as set: the DP plans with the truck's own minimum on
+    /// time, and compares with its own thresholds.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
+    }
+}
+
 impl FmuModel for ControllerFmu {
     fn info() -> ModelInfo {
         ModelInfo {

@@ -27,12 +27,12 @@ impl Default for LearnedRules {
     /// The fit over the DP's plans for FUDS and HWFET from SOC 0.6 (`hevesim learn`).
     fn default() -> Self {
         LearnedRules {
-            p_on: 16_000.0,
-            p_on_soc: 200_000.0,
-            v_on: 2.0,
-            gain: 0.8483,
-            offset: 6_743.0,
-            soc_gain: 101_160.0,
+            p_on: 6_000.0,
+            p_on_soc: 0.0,
+            v_on: 0.0,
+            gain: 0.8467,
+            offset: 6_963.0,
+            soc_gain: 92_086.0,
             soc_target: 0.6,
         }
     }

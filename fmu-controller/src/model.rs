@@ -145,9 +145,11 @@ pub struct Controller {
     charge_flag: ChargeFlag,
     engine_on_since: Option<f64>,
     launched: bool,
-    /// The gear the DP policy is in (its state, kept while the engine is off) and its engine state.
-    dp_gear: u8,
-    dp_engine_on: bool,
+    /// The DP policy's mode in this stage, the mode of the stage before (its decisions start
+    /// from it) and the stage the first belongs to.
+    dp_mode: usize,
+    dp_from: usize,
+    dp_stage: Option<usize>,
     ecms: Ecms,
 }
 
@@ -191,8 +193,9 @@ impl Controller {
             charge_flag: ChargeFlag(false),
             engine_on_since: None,
             launched: false,
-            dp_gear: 1,
-            dp_engine_on: false,
+            dp_mode: 0,
+            dp_from: 0,
+            dp_stage: None,
             ecms: Ecms::default(),
         })
     }
@@ -503,8 +506,9 @@ impl Controller {
     }
 
     /// The dynamic-programming policy in closed loop: engine torque, on/off and gear from the
-    /// policy at the actual time, SOC and gear; the motor supplies the rest of the driver's
-    /// request; braking as in the rule table (the paper: both strategies brake alike).
+    /// policy at the actual time and SOC, from the DP mode of the stage before; the motor
+    /// supplies the rest of the driver's request; braking as in the rule table (the paper: both
+    /// strategies brake alike).
     fn dp_policy(
         &mut self,
         t: f64,
@@ -518,17 +522,22 @@ impl Controller {
             .dp_policy
             .clone()
             .expect("checked when the controller was built");
-        let cmd = policy.command(t, self.dp_gear, self.dp_engine_on, m.soc);
-        self.dp_gear = cmd.gear;
-        self.dp_engine_on = cmd.engine_on;
+        let k = policy.stage(t);
+        if self.dp_stage != Some(k) {
+            self.dp_from = self.dp_mode;
+            self.dp_stage = Some(k);
+        }
+        let cmd = policy.command(t, self.dp_from, m.soc);
+        self.dp_mode = cmd.mode;
         let s = if p_req < 0.0 {
             split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
         } else {
-            let p_e = if cmd.engine_on {
-                let behind = policy.planned_soc(t) - m.soc;
-                (cmd.engine_torque * m.engine_speed + self.params.dp_soc_gain * behind).max(0.0)
-            } else {
-                0.0
+            let p_e = match cmd.engine_torque {
+                Some(torque) if cmd.engine_on => {
+                    let behind = policy.planned_soc(t) - m.soc;
+                    (torque * m.engine_speed + self.params.dp_soc_gain * behind).max(0.0)
+                }
+                _ => 0.0,
             };
             Split {
                 p_req,
@@ -541,10 +550,10 @@ impl Controller {
             }
         };
         // Braking with the engine on (the driver's brake may come a moment before or after the
-        // DP's braking stage): the engine stays on at closed throttle and the policy alone
-        // decides when it stops.
+        // DP's braking stage), or the policy's closed throttle: the engine stays on at closed
+        // throttle and the policy alone decides when it stops.
         let w_e = m.engine_speed.max(self.params.min_conversion_speed);
-        let engine_torque = if p_req < 0.0 {
+        let engine_torque = if p_req < 0.0 || cmd.engine_torque.is_none() {
             m.engine_closed_throttle_torque
         } else {
             s.p_e / w_e
@@ -669,7 +678,8 @@ mod tests {
         (c, m)
     }
 
-    /// Engine on at 100 N·m in every stage, gear and SOC; the plan's SOC is 0.6 throughout.
+    /// Engine on in gear 2 at 100 N·m in every stage, mode and SOC; the plan's SOC is 0.6
+    /// throughout.
     fn always_on() -> DpPolicy {
         let (stages, n) = (2, 3);
         DpPolicy {
@@ -679,7 +689,8 @@ mod tests {
             soc_points: n,
             stages,
             torque_levels: vec![0.0, 100.0],
-            decision: vec![3; stages * 8 * n],
+            mode_gears: vec![0, 2],
+            decision: vec![3; stages * 2 * n],
             planned_soc: vec![0.6; stages + 1],
         }
     }
@@ -707,6 +718,36 @@ mod tests {
         assert!(cmd.engine_on, "the policy, not the brake, stops the engine");
         assert_eq!(cmd.engine_torque_demand, m.engine_closed_throttle_torque);
         assert!(cmd.motor_torque_request < 0.0, "the motor regenerates");
+    }
+
+    #[test]
+    fn the_dp_replay_steps_through_the_plans_modes_once_a_stage() {
+        // Modes: 0 off, 1 starting in gear 2, 2 running in gear 2. From off the policy starts the
+        // engine at level 1, a start runs on at closed throttle (level 0), running it stops.
+        let (stages, n, levels) = (4, 3, 2);
+        let next = [levels + 1, 2 * levels, 0];
+        let mut p = always_on();
+        p.stages = stages;
+        p.mode_gears = vec![0, 2, 2];
+        p.decision = (0..stages * 3 * n)
+            .map(|i| next[(i / n) % 3] as u16)
+            .collect();
+        p.planned_soc = vec![0.6; stages + 1];
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
+        m.pedal = 0.3;
+        let mut seen = Vec::new();
+        for step in 0..400 {
+            let cmd = c.step(step as f64 * 0.01, 0.01, &m);
+            if step % 100 == 50 {
+                seen.push((cmd.engine_on, cmd.gear_command, cmd.engine_torque_demand));
+            }
+        }
+        let closed = m.engine_closed_throttle_torque;
+        assert!(seen[0].0, "stage 0 starts the engine");
+        assert!(seen[0].2 > 50.0, "{seen:?}");
+        assert_eq!(seen[1], (true, 2, closed), "then closed throttle, in gear");
+        assert_eq!((seen[2].0, seen[2].1), (false, 0), "then it stops: neutral");
+        assert!(seen[3].0, "and starts again");
     }
 
     #[test]

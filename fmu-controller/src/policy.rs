@@ -1,11 +1,11 @@
-//! A dynamic-programming policy as the controller replays it: for every stage, gear and SOC
-//! grid point, the engine brake torque (0 = engine off) and the gear to be in; and the SOC the
-//! DP planned, which the replay may track.
+//! A dynamic-programming policy as the controller replays it: for every stage, DP mode (the
+//! engine off, or on in a gear for so many stages since its start) and SOC grid point, the mode
+//! to go to and the engine torque; and the SOC the DP planned, which the replay may track.
 
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
-/// u*(stage, gear, engine state, SOC) on a uniform SOC grid.
+/// u*(stage, mode, SOC) on a uniform SOC grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DpPolicy {
     /// Stage length [s].
@@ -14,11 +14,15 @@ pub struct DpPolicy {
     pub soc_max: f64,
     pub soc_points: usize,
     pub stages: usize,
-    /// Engine brake torque of each control level [N·m]; level 0 is the engine off (0 N·m).
+    /// Engine brake torque of each control level [N·m]; level 0 is the engine off, or with
+    /// the engine on its closed throttle.
     pub torque_levels: Vec<f32>,
-    /// The decision at `[(stage * 8 + 2 * gear_index + engine_on) * soc_points + j]`:
-    /// `(gear − 1) · torque_levels.len() + level`, two bytes a cell where a torque and a gear
-    /// took five (the FUDS table: 22 MB instead of 55).
+    /// The gear of each DP mode: 0 with the engine off, 1–4 with it on in that gear. The modes
+    /// are the DP's own (a started engine counts its stages, so the plan keeps its minimum on
+    /// time); the replay only follows them.
+    pub mode_gears: Vec<u8>,
+    /// The decision at `[(stage * modes + mode) * soc_points + j]`, from the mode of the
+    /// stage before: `next mode · torque_levels.len() + level`, two bytes a cell.
     pub decision: Vec<u16>,
     /// SOC of the DP's own trajectory at every stage boundary (`stages + 1` values) [1].
     pub planned_soc: Vec<f32>,
@@ -27,13 +31,17 @@ pub struct DpPolicy {
 /// What the policy says at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PolicyCommand {
+    /// The DP mode of this stage (what the next stage's decision starts from).
+    pub mode: usize,
     pub engine_on: bool,
-    pub engine_torque: f64,
+    /// Engine brake torque [N·m]; `None` with the engine on at closed throttle.
+    pub engine_torque: Option<f64>,
+    /// Gear 1–4 with the engine on, 0 (neutral) with it off.
     pub gear: u8,
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-3\0";
+const TAG: &[u8] = b"hevesim-dp-policy-4\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -46,9 +54,12 @@ impl DpPolicy {
     pub fn read(path: &Path) -> Result<DpPolicy, String> {
         let bytes =
             std::fs::read(path).map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
-        let body = bytes
-            .strip_prefix(TAG)
-            .ok_or_else(|| format!("dp_policy_file {}: not a hevesim DP policy", path.display()))?;
+        let body = bytes.strip_prefix(TAG).ok_or_else(|| {
+            format!(
+                "dp_policy_file {}: not a hevesim DP policy of this version (write it again with `hevesim dp --policy`)",
+                path.display()
+            )
+        })?;
         let p: DpPolicy = postcard::from_bytes(body)
             .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
         p.check()
@@ -56,11 +67,23 @@ impl DpPolicy {
         Ok(p)
     }
 
-    /// Everything the replay relies on: sizes that match the grid, finite numbers, real gears.
+    fn modes(&self) -> usize {
+        self.mode_gears.len()
+    }
+
+    /// Everything the replay relies on: sizes that match the grid, finite numbers, real gears
+    /// and modes.
     fn check(&self) -> Result<(), String> {
+        let modes = self.modes();
+        if modes == 0 || self.mode_gears[0] != 0 || self.mode_gears.iter().any(|&g| g > 4) {
+            return Err(format!(
+                "mode gears {:?}: mode 0 must be the engine off (0), the others gears 0-4",
+                self.mode_gears
+            ));
+        }
         let n = self
             .stages
-            .checked_mul(8)
+            .checked_mul(modes)
             .and_then(|m| m.checked_mul(self.soc_points))
             .ok_or("the grid size overflows")?;
         if self.stages == 0 || self.soc_points < 2 {
@@ -82,8 +105,10 @@ impl DpPolicy {
             ));
         }
         let levels = self.torque_levels.len();
-        if levels == 0 || 4 * levels > u16::MAX as usize + 1 {
-            return Err(format!("{levels} torque levels: need 1 to 16384"));
+        if levels == 0 || modes * levels > u16::MAX as usize + 1 {
+            return Err(format!(
+                "{levels} torque levels in {modes} modes: more decisions than two bytes hold"
+            ));
         }
         if !self
             .torque_levels
@@ -94,20 +119,29 @@ impl DpPolicy {
         {
             return Err("non-finite torque or SOC, or a level 0 that is not 0 N·m".into());
         }
-        if let Some(d) = self.decision.iter().find(|&&d| d as usize >= 4 * levels) {
+        if let Some(d) = self
+            .decision
+            .iter()
+            .find(|&&d| d as usize >= modes * levels)
+        {
             return Err(format!(
-                "decision {d} names gear {} (1-4)",
-                *d as usize / levels + 1
+                "decision {d} names mode {} of {modes}",
+                *d as usize / levels
             ));
         }
         Ok(())
     }
 
-    /// Engine torque [N·m] and gear (1–4) of the decision in `cell`.
-    fn decided(&self, cell: usize) -> (f32, u8) {
+    /// Next mode and torque level of the decision in `cell`.
+    fn decided(&self, cell: usize) -> (usize, usize) {
         let levels = self.torque_levels.len();
         let d = self.decision[cell] as usize;
-        (self.torque_levels[d % levels], (d / levels) as u8 + 1)
+        (d / levels, d % levels)
+    }
+
+    /// The stage holding time `t`.
+    pub fn stage(&self, t: f64) -> usize {
+        ((t / self.dt).max(0.0) as usize).min(self.stages - 1)
     }
 
     /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
@@ -118,32 +152,39 @@ impl DpPolicy {
         a + (s - k as f64) * (b - a)
     }
 
-    /// The decision at time `t` in `gear` (1–4) with the engine `on` at `soc`: engine torque
-    /// interpolated linearly in SOC, the discrete parts (on/off, gear) from the nearest point.
-    pub fn command(&self, t: f64, gear: u8, on: bool, soc: f64) -> PolicyCommand {
-        let k = ((t / self.dt) as usize).min(self.stages - 1);
-        let g = 2 * (gear.clamp(1, 4) as usize - 1) + on as usize;
+    /// The decision at time `t` from `mode` (the mode of the stage before) at `soc`: the mode
+    /// from the nearest grid point, the engine torque interpolated linearly in SOC between the
+    /// grid points that agree with it on the engine being on.
+    pub fn command(&self, t: f64, mode: usize, soc: f64) -> PolicyCommand {
+        let k = self.stage(t);
+        let m = mode.min(self.modes() - 1);
         let s = ((soc - self.soc_min) / (self.soc_max - self.soc_min)
             * (self.soc_points - 1) as f64)
             .clamp(0.0, (self.soc_points - 1) as f64);
+        // A SOC that is not a number reads as the grid's bottom, never as a torque.
+        let s = if s.is_nan() { 0.0 } else { s };
         let j = (s as usize).min(self.soc_points - 2);
         let f = s - j as f64;
-        let base = (k * 8 + g) * self.soc_points;
-        let nearest = base + j + (f >= 0.5) as usize;
-        let (nearest_torque, gear) = self.decided(nearest);
-        let on = nearest_torque > 0.0;
-        let (a, b) = (
-            self.decided(base + j).0 as f64,
-            self.decided(base + j + 1).0 as f64,
-        );
-        let torque = if on {
-            a.max(0.0) + f * (b.max(0.0) - a.max(0.0))
+        let base = (k * self.modes() + m) * self.soc_points;
+        let (next, level) = self.decided(base + j + (f >= 0.5) as usize);
+        let gear = self.mode_gears[next];
+        let on = gear > 0;
+        let torque = |cell: usize| {
+            let (n, l) = self.decided(cell);
+            (self.mode_gears[n] > 0 && l > 0).then(|| self.torque_levels[l] as f64)
+        };
+        let engine_torque = if !on || level == 0 {
+            None
         } else {
-            0.0
+            match (torque(base + j), torque(base + j + 1)) {
+                (Some(a), Some(b)) => Some(a + f * (b - a)),
+                _ => Some(self.torque_levels[level] as f64),
+            }
         };
         PolicyCommand {
+            mode: next,
             engine_on: on,
-            engine_torque: torque.max(if on { 1.0 } else { 0.0 }),
+            engine_torque,
             gear,
         }
     }
@@ -155,7 +196,7 @@ mod tests {
 
     fn small() -> DpPolicy {
         let (stages, soc_points) = (2, 3);
-        let n = stages * 8 * soc_points;
+        let n = stages * 3 * soc_points;
         DpPolicy {
             dt: 1.0,
             soc_min: 0.4,
@@ -163,6 +204,7 @@ mod tests {
             soc_points,
             stages,
             torque_levels: vec![0.0, 50.0],
+            mode_gears: vec![0, 1, 2],
             decision: vec![3; n],
             planned_soc: vec![0.6; stages + 1],
         }
@@ -179,7 +221,7 @@ mod tests {
     fn a_policy_reads_back_and_bad_ones_are_refused() {
         assert_eq!(read_back(&small()).unwrap(), small());
         type Spoil = fn(&mut DpPolicy);
-        let bad: [(&str, Spoil); 7] = [
+        let bad: [(&str, Spoil); 8] = [
             ("at least 1", |p| {
                 p.stages = 0;
                 p.decision.clear();
@@ -190,7 +232,8 @@ mod tests {
             ("must be positive", |p| p.dt = f64::INFINITY),
             ("not an interval", |p| p.soc_max = f64::NAN),
             ("non-finite", |p| p.torque_levels[1] = f32::NAN),
-            ("names gear 5", |p| p.decision[5] = 8),
+            ("names mode 3 of 3", |p| p.decision[5] = 6),
+            ("mode 0 must be the engine off", |p| p.mode_gears[0] = 1),
         ];
         for (why, spoil) in bad {
             let mut p = small();

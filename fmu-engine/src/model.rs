@@ -154,6 +154,27 @@ impl Engine {
         })
     }
 
+    /// This engine turning at `speed` [rad/s] without load, its boost settled and its counters
+    /// at zero: at rest where a restart begins, at idle where a start leaves it (the DP's model
+    /// of a start runs both).
+    pub fn unloaded_at(&self, speed: f64) -> Engine {
+        let mut controller = FuelController::new(
+            self.params.governor.clone(),
+            self.params.turbo.clone(),
+            &self.map,
+        );
+        controller.settle_boost(&self.map, speed, 0.0);
+        Engine {
+            controller,
+            speed,
+            fuel_used: 0.0,
+            brake_work: 0.0,
+            starter_work: 0.0,
+            state: EngineState::default(),
+            ..self.clone()
+        }
+    }
+
     fn n(&self) -> f64 {
         self.params.cylinders as f64
     }

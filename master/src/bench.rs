@@ -386,7 +386,9 @@ pub fn bench(
         "# Benchmarks\n\nMeasured by `cargo xtask bench` (= `hevesim bench`) on {} at a {} ms \
          communication step, {runs} runs per figure: median (min–max), the compared figures \
          measured alternately in one process run. Physics: the models of the driveline-physics \
-         issue (power shifts, the medium-duty converter) with the speed work of issue 20; the \
+         issue (power shifts, the medium-duty converter) with the speed work of issue 20, and \
+         the DP of issue 19 (13 modes: the engine off, starting, held on by its minimum on time \
+         or running, in each gear; the start simulated; idling; tyre slip); the rule-based \
          hybrid's FUDS fuel {fuel:.6} kg against {REFERENCE_FUEL_KG:.6} kg before it \
          ({:+.2e} relative), audit residual {:+.4} % against {:+.4} %. Regenerate with \
          `cargo xtask bench`.\n",
@@ -446,7 +448,7 @@ pub fn bench(
     )?;
     writeln!(
         md,
-        "| DP solve, 1001 SOC points × 4 gears × 41 torque levels × FUDS | {} | {:.1} M evaluations/s ({:.1}–{:.1}) |",
+        "| DP solve, 1001 SOC points × 13 modes (4 gears × engine phase) × 41 torque levels × FUDS | {} | {:.1} M evaluations/s ({:.1}–{:.1}) |",
         dp.cell("s", 2),
         evaluations.median / 1e6,
         evaluations.min / 1e6,
@@ -586,10 +588,17 @@ pub fn bench(
             false,
         ),
         Verdict::bound(
-            "4. one DP solve (1001 × 4 × 41, FUDS) ≤ 1.5 s",
+            "4. one DP solve (1001 × 4 × 41, FUDS) ≤ 1.5 s (set for the 8-mode DP before issue 19)",
             format!("{:.2} s", dp.median),
             dp.median,
             1.5,
+            false,
+        ),
+        Verdict::bound(
+            "issue 19: one solve of the DP the truck can follow (13 modes) ≤ 5 s",
+            format!("{:.2} s", dp.median),
+            dp.median,
+            5.0,
             false,
         ),
         Verdict {

@@ -2,7 +2,9 @@
 //! the DP's optimal decisions — the paper's next step (solve the DP, study its policy, extract
 //! rules). Each cycle's DP is solved on the simplified model from SOC 0.6; every traction stage
 //! of its plan is a sample (request, speed, SOC → engine on, engine power). The on/off line is
-//! the one that misclassifies the fewest stages (a grid search: three numbers, exhaustively,
+//! fitted to the stages where the DP chose (not those its minimum on time held the engine on
+//! in), the power law to the stages after the start's; the on/off line is the one that
+//! misclassifies the fewest stages (a grid search: three numbers, exhaustively,
 //! rather than an optimiser that could stop in a local minimum of a step function); the power
 //! law is the least-squares fit over the stages the DP ran the engine in.
 
@@ -23,6 +25,10 @@ pub struct Sample {
     pub engine_on: bool,
     /// Engine shaft power [W].
     pub p_e: f64,
+    /// The DP chose the engine's state (it was not held on by the minimum on time).
+    pub free: bool,
+    /// The engine ran in the stage before too (its power is not a start's).
+    pub running: bool,
 }
 
 /// The fit and how well it reproduces the DP.
@@ -47,6 +53,7 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
         crate::comparison::DP_TORQUE_LEVELS,
     );
     let (_, planned) = optimal::solve(&problem, crate::comparison::SOC0, None)?;
+    let held = 2..=problem.min_on_stages();
     Ok(problem
         .demand
         .iter()
@@ -62,6 +69,8 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
             } else {
                 0.0
             },
+            free: !held.contains(&p.on_stages),
+            running: p.on_stages >= 2,
         })
         .collect())
 }
@@ -99,16 +108,19 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
         ..LearnedRules::default()
     };
     // The on/off line: every combination of the grid, the fewest disagreements first, the
-    // simplest (lowest) values on ties.
+    // simplest (lowest) values on ties. The line may only rise with SOC (the engine comes on
+    // sooner as the charge falls): the plans stay within a few thousandths of 0.6, too close
+    // to fix the slope's sign, and a line that fell with SOC would run the pack flat.
     let grid: Vec<(f64, f64, f64)> = (0..=60)
         .flat_map(|p| {
-            (-10..=10).flat_map(move |s| {
+            (0..=10).flat_map(move |s| {
                 [0.0, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0]
                     .into_iter()
                     .map(move |v| (2000.0 * f64::from(p), 2.0e5 * f64::from(s), v))
             })
         })
         .collect();
+    let free: Vec<&Sample> = samples.iter().filter(|s| s.free).collect();
     let wrong = |&(p_on, p_on_soc, v_on): &(f64, f64, f64)| {
         let r = LearnedRules {
             p_on,
@@ -116,8 +128,7 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
             v_on,
             ..base.clone()
         };
-        samples
-            .iter()
+        free.iter()
             .filter(|s| r.engine_wanted(s.p_req, s.speed, s.soc) != s.engine_on)
             .count()
     };
@@ -126,8 +137,12 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
         .map(|g| (wrong(g), *g))
         .min_by(|a, b| a.0.cmp(&b.0).then(a.1 .0.total_cmp(&b.1 .0)))
         .map_or((base.p_on, 0.0, 0.0), |(_, g)| g);
-    // The power law: least squares of p_e on (p_req, 1, target − soc) over the engine-on stages.
-    let on: Vec<&Sample> = samples.iter().filter(|s| s.engine_on).collect();
+    // The power law: least squares of p_e on (p_req, 1, target − soc) over the stages the engine
+    // ran in by the DP's choice, its start's excepted.
+    let on: Vec<&Sample> = samples
+        .iter()
+        .filter(|s| s.engine_on && s.running && s.free)
+        .collect();
     let x = |s: &Sample| [s.p_req, 1.0, target - s.soc];
     let mut ata = [[0.0; 3]; 3];
     let mut atb = [0.0; 3];
@@ -150,7 +165,7 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
         soc_gain,
         soc_target: target,
     };
-    let agree = samples
+    let agree = free
         .iter()
         .filter(|s| rules.engine_wanted(s.p_req, s.speed, s.soc) == s.engine_on)
         .count();
@@ -163,7 +178,7 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
     Fit {
         rules,
         samples: samples.len(),
-        on_off_agreement: agree as f64 / samples.len().max(1) as f64,
+        on_off_agreement: agree as f64 / free.len().max(1) as f64,
         power_rms_w: rms,
         cycles: cycles.to_vec(),
     }
@@ -225,7 +240,7 @@ mod tests {
     fn the_fit_recovers_rules_that_made_the_samples() {
         let truth = LearnedRules {
             p_on: 24_000.0,
-            p_on_soc: -400_000.0,
+            p_on_soc: 400_000.0,
             v_on: 2.0,
             gain: 0.9,
             offset: 8_000.0,
@@ -248,6 +263,8 @@ mod tests {
                     } else {
                         0.0
                     },
+                    free: true,
+                    running: true,
                 }
             })
             .collect();

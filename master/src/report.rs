@@ -161,7 +161,7 @@ pub fn dp(
     trajectory: Option<&Path>,
 ) -> Result<master::optimal::DpStudy> {
     let bar = spinner(&format!(
-        "the DP over FUDS, {soc_points} SOC points × 4 gears × {levels} torque levels: three solves"
+        "the DP over FUDS, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: three solves"
     ));
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
     let cycle = master::comparison::fuds(dir)?;
@@ -465,7 +465,7 @@ fn print_details(c: &Comparison) {
             c.dp_plan.plan().solve_seconds
         ),
     );
-    println!("DP: solved on the simplified model (1001 SOC points x 4 gears x 41 torque levels) built from the FMUs' own models, replayed in closed loop through the six FMUs.");
+    println!("DP: solved on the simplified model (1001 SOC points x modes: the engine off, or in gear 1-4 starting, held on by its minimum on time or running; x 41 torque levels) built from the FMUs' own models, replayed in closed loop through the six FMUs.");
 }
 
 pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
@@ -577,7 +577,7 @@ pub fn print_parameters(list: &[master::catalog::Parameter]) {
 /// the drivability penalties.
 pub fn print_dp(s: &master::optimal::DpStudy) {
     println!(
-        "DP on the simplified hybrid over FUDS ({} SOC points × 4 gears × {} torque levels)",
+        "DP on the simplified hybrid over FUDS ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
         s.dp.soc_points, s.dp.torque_levels
     );
     println!(

@@ -3,7 +3,11 @@
 mod common;
 use common::fmu_dir;
 
-use master::optimal::{rule_based, solve, solve_to, HybridDp, HybridModel, Penalties};
+use dp::Problem;
+use master::optimal::{
+    rule_based, simulate_start, solve, solve_to, wheel_speed, HybridDp, HybridModel, Penalties,
+    Phase,
+};
 use master::truck::{self, RunSpec, Strategy, Truck};
 use std::path::{Path, PathBuf};
 
@@ -45,10 +49,11 @@ fn the_dp_is_charge_sustaining_and_grid_converged() {
         fine.fuel_kg
     );
     assert!(plan.iter().all(|s| (0.4..=0.8).contains(&s.soc)));
-    // Once the grid resolves one stage's SOC change (≈ 4e-4), halving its spacing changes little.
+    // Once the grid resolves one stage's SOC change (≈ 4e-4), halving its spacing changes the
+    // fuel by less than 0.3 %.
     let change = (finer.fuel_kg / fine.fuel_kg - 1.0).abs();
     assert!(
-        change < 0.01,
+        change < 0.003,
         "1001 points {} kg vs 2001 points {} kg",
         fine.fuel_kg,
         finer.fuel_kg
@@ -112,6 +117,7 @@ fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
         ..RunSpec::new(Truck::Hybrid, &cycle_file.display().to_string(), &dir)
     };
     let run = truck::run(&spec).unwrap();
+
     let mut reader = csv::Reader::from_path(&results).unwrap();
     let column = reader
         .headers()
@@ -127,22 +133,136 @@ fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
             worst = (off, k);
         }
     }
-    // Over FUDS the replay stays within 0.0050 of the plan; on this piece 0.0073, at the
-    // 196–207 s climb to 47 mph where the engine is at full load in both and only the full
-    // model's slower shifts (0.4 s without torque, the motor covering) draw the battery more.
+    // Over FUDS the replay stays within 0.0024 of the plan; on this piece within 0.0022, at the
+    // 199 s climb to 47 mph where the engine is at full load in both.
     assert!(
-        worst.0.abs() <= 0.008,
+        worst.0.abs() <= 0.004,
         "replayed SOC off the plan by {:.4} at {} s",
         worst.0,
         worst.1
     );
     assert!((run.soc_end - dp.soc_end).abs() <= 0.005);
-    // The full model burns more than the plan (starts, shifts, the driver's corrections) but
-    // not wildly more.
+    // The plan has the truck's starts, minimum on time and tyre slip: the full model burns
+    // little more (2.1 % here, its shifts and the engine's lag behind torque steps).
     assert!(
-        run.fuel_kg > dp.fuel_kg && run.fuel_kg < 1.15 * dp.fuel_kg,
+        run.fuel_kg > dp.fuel_kg && run.fuel_kg < 1.03 * dp.fuel_kg,
         "replay {} kg vs plan {} kg",
         run.fuel_kg,
         dp.fuel_kg
     );
+}
+
+#[test]
+fn a_start_is_the_engine_models_own_crank_idle_and_spin_up() {
+    let model = HybridModel::load(&fmu_dir()).unwrap();
+    let (e, tc, d) = (&model.engine, &model.converter, &model.driveline);
+    let (turbine, torque) = (60.0, 300.0);
+    let stages = simulate_start(
+        &e.unloaded_at(0.0),
+        tc,
+        d.charging_pump_torque,
+        d.gearbox.inertia_phase,
+        turbine,
+        torque,
+        1.0,
+        3,
+    );
+    let idle = e.params().governor.idle_speed;
+    let first = stages[0];
+    assert!(first.starter_work > 100.0, "{first:?}");
+    assert!(stages[1].starter_work == 0.0, "the starter only cranks");
+    assert!(first.fuel > 0.0 && first.end_speed > idle, "{first:?}");
+    // Steady at this torque and turbine speed the converter passes far more than a start does
+    // in its first second, and the start approaches it.
+    let steady_pump = tc
+        .pump_speed(turbine, torque - d.charging_pump_torque, 300.0)
+        .unwrap();
+    let steady = tc.torques(steady_pump, turbine).1;
+    assert!(first.turbine_torque < 0.8 * steady, "{first:?} vs {steady}");
+    assert!(
+        stages[2].turbine_torque > 0.9 * steady,
+        "{:?} vs {steady}",
+        stages[2]
+    );
+    // The same engine already at idle skips the crank.
+    let warm = simulate_start(
+        &e.unloaded_at(idle),
+        tc,
+        d.charging_pump_torque,
+        0.0,
+        turbine,
+        torque,
+        1.0,
+        1,
+    );
+    assert!(warm[0].starter_work == 0.0 && warm[0].turbine_torque > first.turbine_torque);
+}
+
+#[test]
+fn the_plan_keeps_the_controllers_minimum_on_time_and_idles_at_a_stop() {
+    let model = HybridModel::load(&fmu_dir()).unwrap();
+    let problem = HybridDp::for_cycle(&model, &first_300_s(), 1001, 21);
+    let min_on = (model.controller.engine_min_on_time / problem.dt).ceil() as usize;
+    assert_eq!(problem.min_on_stages(), min_on);
+    let (dp, plan) = solve(&problem, 0.6, None).unwrap();
+    assert!(dp.engine_starts > 0);
+    for w in plan.windows(2) {
+        if w[0].engine_on && !w[1].engine_on {
+            assert!(
+                w[0].on_stages >= min_on,
+                "stopped after {} stages",
+                w[0].on_stages
+            );
+        }
+    }
+    // At a stop the engine on in gear burns idle fuel against the converter and drives nothing;
+    // coasting down with the engine on, the turbine drags it without fuel and it takes some of
+    // what the motor would have regenerated.
+    let standing = problem.demand.iter().position(|d| d.speed == 0.0).unwrap();
+    let braking = problem
+        .demand
+        .iter()
+        .position(|d| (-12e3..-3e3).contains(&d.pinion_power) && d.speed > 8.0)
+        .unwrap();
+    let running = |g: usize| {
+        problem.mode_of(Phase::On {
+            gear: g,
+            stage: usize::MAX,
+        })
+    };
+    let idle = problem.action(standing, running(0), 0).unwrap();
+    assert!(idle.fuel > 0.0 && idle.electrical_power == 0.0, "{idle:?}");
+    let off = problem.action(braking, 0, 0).unwrap();
+    let coast = (0..4)
+        .find_map(|g| problem.action(braking, running(g), 0))
+        .unwrap();
+    assert!(coast.fuel == 0.0 && coast.engine_torque < 0.0, "{coast:?}");
+    assert!(
+        coast.electrical_power > off.electrical_power,
+        "{coast:?} vs {off:?}"
+    );
+    // Neither a stop nor a start is a control of a running mode, nor a closed throttle of a start.
+    let start = problem.mode_of(Phase::On { gear: 0, stage: 1 });
+    assert!(problem.action(standing, start, 0).is_none());
+    assert!(problem.step(braking, start, 3, 0.6).is_none());
+}
+
+#[test]
+fn the_dp_wheel_slips_as_the_vehicle_models_tyre() {
+    let v = fmu_vehicle::VehicleParams::default();
+    let rolling = 10.0 / v.wheel_radius;
+    let driving = wheel_speed(&v, 10.0, 1.0);
+    let braking = wheel_speed(&v, 10.0, -1.0);
+    assert!(driving > rolling && braking < rolling);
+    // The tyre law F = μ·N·tanh(C·slip/μ), slip relative to the faster speed, gives the force
+    // back: the truck's inertia and road load on the rear axle's load with its transfer.
+    let g = 9.80665;
+    let force = v.mass() * 1.0 + v.aero_coefficient * 100.0 + v.rolling_resistance * v.mass() * g;
+    let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * g
+        + v.mass() * 1.0 * v.cg_height_over_wheelbase;
+    let slip = (driving * v.wheel_radius - 10.0) / (driving * v.wheel_radius);
+    let mu = v.friction_coefficient;
+    let back = mu * normal * (v.slip_stiffness * slip / mu).tanh();
+    assert!((back / force - 1.0).abs() < 1e-9, "{back} vs {force} N");
+    assert!(slip > 0.005 && slip < 0.05, "{slip}");
 }

@@ -208,7 +208,7 @@ proptest! {
 /// A small policy as `hevesim dp` writes it: 3 stages, 4 SOC points.
 fn policy_bytes() -> Vec<u8> {
     let (stages, soc_points) = (3, 4);
-    let n = stages * 8 * soc_points;
+    let n = stages * 5 * soc_points;
     fmu_controller::DpPolicy {
         dt: 1.0,
         soc_min: 0.4,
@@ -216,7 +216,8 @@ fn policy_bytes() -> Vec<u8> {
         soc_points,
         stages,
         torque_levels: (0..7).map(|u| u as f32 * 40.0).collect(),
-        decision: (0..n).map(|i| (i % 4 * 7 + i % 7) as u16).collect(),
+        mode_gears: vec![0, 1, 2, 3, 4],
+        decision: (0..n).map(|i| (i % 5 * 7 + i % 7) as u16).collect(),
         planned_soc: vec![0.6, 0.59, 0.6, 0.61],
     }
     .to_bytes()
@@ -236,8 +237,9 @@ proptest! {
             for t in [0.0, 1.5, 1e9, f64::NAN] {
                 prop_assert!(p.planned_soc(t).is_finite() || t.is_nan());
                 for soc in [0.0, 0.6, 2.0, f64::NAN] {
-                    let c = p.command(t, 2, true, soc);
-                    prop_assert!(c.engine_torque.is_finite() && (1..=4).contains(&c.gear));
+                    let c = p.command(t, 2, soc);
+                    prop_assert!(c.engine_torque.is_none_or(f64::is_finite) && c.gear <= 4);
+                    prop_assert!(c.engine_on == (c.gear > 0));
                 }
             }
         }

@@ -1,12 +1,16 @@
-//! Dynamic-programming power management on the paper's simplified hybrid: states SOC and gear,
-//! controls engine torque (or engine off) and the shift command, the cycle's speed and
-//! acceleration followed exactly, cost = fuel plus a shift penalty, final SOC = initial SOC.
+//! Dynamic-programming power management on the paper's simplified hybrid: states SOC, gear and
+//! the engine's phase (off, starting, held on by the minimum on time, running), controls engine
+//! torque (or engine off, or closed throttle) and the shift command, the cycle's speed and
+//! acceleration followed exactly, cost = fuel plus shift and start penalties, final SOC =
+//! initial SOC.
 //!
 //! The quasi-static model is built from the very component code of the FMUs (their crates'
 //! library side) with the maps the packed FMUs ship: the V6 engine's steady fuel, the torque
 //! converter solved for the pump speed that carries the engine's torque, the gearbox's
 //! efficiency and churning, the differential and axle losses, the motor's envelope and
-//! electrical power, and the battery's open-circuit voltage, resistances and power limits.
+//! electrical power, and the battery's open-circuit voltage, resistances and power limits. A
+//! start is the engine model's own start, simulated: cranking, the governor to idle, the gear
+//! engaging, the spin-up through the converter while the motor carries the truck.
 //! Everything that does not depend on SOC is computed once per stage, gear and control; the
 //! SOC loop only solves the battery's quadratic for the current.
 
@@ -14,12 +18,13 @@ mod model;
 mod plan;
 mod problem;
 mod rules;
+mod start;
 
 pub use model::HybridModel;
 pub use plan::{policy, solve, solve_to, study, DpResult, DpStudy, PlannedStage};
-use problem::MODES;
 pub use problem::{
-    wheel_torque, Action, Demand, HybridDp, Penalties, SHIFT_PENALTY, SHORTFALL_PENALTY,
-    SOC_WINDOW, STAGE, START_PENALTY,
+    wheel_speed, wheel_torque, Action, Demand, HybridDp, Penalties, Phase, SHIFT_PENALTY,
+    SHORTFALL_PENALTY, SOC_WINDOW, STAGE, STARTER_FUEL_EQUIVALENT, START_PENALTY,
 };
 pub use rules::{ecms, learned, rule_based, SimplifiedRun};
+pub use start::{simulate as simulate_start, StartStage};

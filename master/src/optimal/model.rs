@@ -4,6 +4,7 @@
 use crate::in_process::initialized_model;
 use crate::truck::{self, Strategy, Truck};
 use fmu_battery::Battery;
+use fmu_controller::ControllerParams;
 use fmu_driveline::{DrivelineParams, TorqueConverter};
 use fmu_engine::Engine;
 use fmu_motor::Motor;
@@ -18,6 +19,8 @@ pub struct HybridModel {
     pub converter: TorqueConverter,
     pub driveline: DrivelineParams,
     pub vehicle: VehicleParams,
+    /// The controller's parameters: its minimum engine on time, rules and ECMS settings.
+    pub controller: ControllerParams,
 }
 
 impl HybridModel {
@@ -44,6 +47,8 @@ impl HybridModel {
         let driveline =
             initialized_model::<fmu_driveline::DrivelineFmu>(def("driveline")?, fmu_dir)?;
         let vehicle = initialized_model::<fmu_vehicle::VehicleFmu>(def("vehicle")?, fmu_dir)?;
+        let controller =
+            initialized_model::<fmu_controller::ControllerFmu>(def("controller")?, fmu_dir)?;
         let driveline = driveline.driveline().ok_or_else(|| unbuilt("driveline"))?;
         Ok(HybridModel {
             engine: engine.engine().cloned().ok_or_else(|| unbuilt("engine"))?,
@@ -59,6 +64,7 @@ impl HybridModel {
                 .ok_or_else(|| unbuilt("vehicle"))?
                 .params()
                 .clone(),
+            controller: controller.params().clone(),
         })
     }
 }

@@ -1,6 +1,6 @@
 //! Solving the DP over a cycle: the summary, the planned trajectory and the policy table.
 
-use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun, MODES};
+use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun};
 use dp::{Problem, Solution, Target};
 use fmu_controller::{DpPolicy, DriveCycle};
 use rayon::prelude::*;
@@ -22,7 +22,7 @@ pub struct DpResult {
     /// Stages where the truck could not deliver the cycle's demand.
     pub short_stages: usize,
     pub solve_seconds: f64,
-    /// Stage-model evaluations in the backward pass per second (4 gears × torque levels × SOC
+    /// Stage-model evaluations in the backward pass per second (modes × their controls × SOC
     /// points per stage).
     pub evaluations_per_second: f64,
 }
@@ -30,14 +30,14 @@ pub struct DpResult {
 /// The policy table u*(stage, gear, SOC grid point) the controller replays: the backward
 /// pass's own decisions, looked up, not re-optimized.
 pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage]) -> DpPolicy {
-    let (n, stages) = (problem.grid.points, problem.stages());
+    let (n, stages, modes) = (problem.grid.points, problem.stages(), problem.modes());
     let levels = problem.levels();
-    let decision = (0..stages * MODES * n)
+    let decision = (0..stages * modes * n)
         .into_par_iter()
         .map(|i| {
-            let (k, m, j) = (i / (MODES * n), (i / n) % MODES, i % n);
+            let (k, m, j) = (i / (modes * n), (i / n) % modes, i % n);
             let (mode, control) = solution.grid_decision(k, m, j).unwrap_or((m, 0));
-            ((mode / 2) * levels + control) as u16
+            (mode * levels + control) as u16
         })
         .collect();
     DpPolicy {
@@ -49,6 +49,7 @@ pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage])
         torque_levels: (0..levels)
             .map(|u| problem.level_torque(u) as f32)
             .collect(),
+        mode_gears: (0..modes).map(|m| problem.gear(m)).collect(),
         decision,
         planned_soc: planned
             .iter()
@@ -68,9 +69,11 @@ pub struct PlannedStage {
     /// SOC at the stage start and end [1].
     pub soc: f64,
     pub soc_next: f64,
-    /// Gear during the stage (1–4).
+    /// Gear during the stage (1–4), 0 (neutral) with the engine off.
     pub gear: u8,
     pub engine_on: bool,
+    /// Stages the engine has run since its start, this one included (1: the start; 0: off).
+    pub on_stages: usize,
     pub engine_torque_nm: f64,
     pub engine_speed_rad_s: f64,
     /// Fuel burnt in the stage [kg].
@@ -106,17 +109,24 @@ pub fn solve_to(
     let solve_seconds = start.elapsed().as_secs_f64();
     let trajectory = solution.trajectory(problem, 0, soc0);
     let mut soc = soc0;
+    let mut on_stages = 0;
     let planned: Vec<PlannedStage> = trajectory
         .iter()
         .enumerate()
         .map(|(k, d)| {
-            let a = problem.action(k, d.mode / 2, d.control);
+            let a = problem.action(k, d.mode, d.control);
+            on_stages = if problem.gear(d.mode) > 0 {
+                on_stages + 1
+            } else {
+                0
+            };
             let stage = PlannedStage {
                 time_s: k as f64 * problem.dt,
                 soc,
                 soc_next: d.next,
-                gear: (d.mode / 2) as u8 + 1,
-                engine_on: d.mode % 2 == 1,
+                gear: problem.gear(d.mode),
+                engine_on: problem.gear(d.mode) > 0,
+                on_stages,
                 engine_torque_nm: a.map_or(0.0, |a| a.engine_torque),
                 engine_speed_rad_s: a.map_or(0.0, |a| a.engine_speed),
                 fuel_kg: a.map_or(0.0, |a| a.fuel),
@@ -139,7 +149,7 @@ pub fn solve_to(
     let fuel: f64 = planned.iter().map(|p| p.fuel_kg).sum();
     let shifts = planned
         .windows(2)
-        .filter(|w| w[0].gear != w[1].gear)
+        .filter(|w| w[0].engine_on && w[1].engine_on && w[0].gear != w[1].gear)
         .count();
     let starts = planned
         .windows(2)
@@ -151,12 +161,14 @@ pub fn solve_to(
         .enumerate()
         .filter(|(k, d)| {
             problem
-                .action(*k, d.mode / 2, d.control)
+                .action(*k, d.mode, d.control)
                 .is_some_and(|a| a.short)
         })
         .count();
-    // Engine-on modes try every torque level, engine-off modes only "off".
-    let evaluations = (problem.stages() * 4 * levels * soc_points) as f64;
+    // The engine-off mode tries one control, a start every torque level, a running engine
+    // those and its closed throttle.
+    let per_point = 1 + (problem.modes() - 1) * levels - 4;
+    let evaluations = (problem.stages() * per_point * soc_points) as f64;
     Ok((
         DpResult {
             soc_points,
@@ -210,7 +222,7 @@ pub fn study(
 ) -> Result<(DpStudy, Vec<PlannedStage>), String> {
     let mut problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
     let (dp, planned) = solve(&problem, soc0, policy_file)?;
-    let controller = fmu_controller::ControllerParams::default();
+    let controller = &model.controller;
     let rules = rule_based(
         &problem,
         model,

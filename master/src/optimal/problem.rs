@@ -1,9 +1,11 @@
 //! The DP problem: per stage, gear and control, what the simplified model does, independent of SOC;
 //! the SOC step solves the battery's quadratic for the current.
 
+use super::start::StartTable;
 use super::HybridModel;
 use dp::{Grid, Problem};
 use fmu_controller::DriveCycle;
+use fmu_engine::Engine;
 use fmu_vehicle::VehicleParams;
 
 const GRAVITY: f64 = 9.80665;
@@ -36,14 +38,29 @@ struct Pack {
     max_charge: f64,
 }
 
-/// The DP problem: stages of `dt` along a cycle, modes = gears 1–4, controls = engine off or
-/// one of `levels − 1` engine torques.
+/// The DP problem: stages of `dt` along a cycle; modes = the engine off, or on in gear 1–4 for
+/// so many stages since its start (the start stage, then the stages the controller's minimum
+/// on time holds it on, then free to stop); controls = the engine off (or, running, its closed
+/// throttle) or one of `levels − 1` engine torques.
 pub struct HybridDp {
     pub dt: f64,
     levels: usize,
     /// The engine's peak torque, the top torque level [N·m].
     peak_torque: f64,
-    actions: Vec<Option<Action>>,
+    /// The engine off, per stage.
+    off: Vec<Option<Action>>,
+    /// Per stage, gear and control: the stage of a start, and a running engine (control 0 its
+    /// closed throttle).
+    starting: Vec<Option<Action>>,
+    running: Vec<Option<Action>>,
+    /// The same in the stages after the start that the minimum on time still holds: the
+    /// start's transient in its later stages (the engine still spinning up, its turbocharger
+    /// still building boost), at this stage's turbine speed and torque.
+    young: Vec<Vec<Option<Action>>>,
+    /// Stages a started engine runs at least (its start included), and the on phases the
+    /// modes count (the last holds every stage after the others).
+    min_on: usize,
+    phases: usize,
     successors: Vec<Vec<(usize, f64)>>,
     pub grid: Grid,
     pack: Vec<Pack>,
@@ -55,6 +72,17 @@ pub struct HybridDp {
     /// What the cycle asks of the powertrain in each stage.
     pub demand: Vec<Demand>,
     penalties: Penalties,
+}
+
+/// The engine's side of a DP mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Phase {
+    Off,
+    /// On in gear index `gear` (0–3), in its `stage`-th stage since the start (1: the start).
+    On {
+        gear: usize,
+        stage: usize,
+    },
 }
 
 /// Fuel-equivalent costs of drivability events [kg].
@@ -73,24 +101,6 @@ impl Default for Penalties {
     }
 }
 
-/// The modes each mode may go to (one gear up or down, engine on or off) and what that costs.
-fn successors(p: &Penalties) -> Vec<Vec<(usize, f64)>> {
-    (0..MODES)
-        .map(|m| {
-            let (g, on) = (m / 2, m % 2 == 1);
-            let mut next = Vec::new();
-            for g2 in [g.wrapping_sub(1), g, g + 1].into_iter().filter(|&n| n < 4) {
-                for on2 in [false, true] {
-                    let cost = if g2 == g { 0.0 } else { p.shift }
-                        + if on2 && !on { p.start } else { 0.0 };
-                    next.push((mode(g2, on2), cost));
-                }
-            }
-            next
-        })
-        .collect()
-}
-
 /// The cycle's demand in one stage, as the powertrain sees it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Demand {
@@ -107,17 +117,15 @@ pub struct Demand {
 /// Fuel-equivalent cost of one gear shift [kg]: keeps the DP from shifting for grams.
 pub const SHIFT_PENALTY: f64 = 0.5e-3;
 
-/// Fuel-equivalent cost of one engine start [kg]: the simplified model has no start, but in the
-/// full model a start costs the starter's work, the governor's fuel to spin the engine to idle
-/// (≈ 0.5 g) and about a second in which the motor alone carries the truck from the battery.
-pub const START_PENALTY: f64 = 1.5e-3;
+/// Fuel-equivalent cost of one engine start beyond what the start's own stage burns and draws
+/// [kg]: a drivability penalty, as the shift's; the start itself (the starter, the fuel to idle,
+/// the motor carrying the truck until the engine is ready and spun up) is in the start stage.
+pub const START_PENALTY: f64 = 0.5e-3;
 
-/// Modes: gear index 0–3 times engine off/on.
-pub(super) const MODES: usize = 8;
-
-pub(super) fn mode(gear: usize, on: bool) -> usize {
-    2 * gear + on as usize
-}
+/// Fuel-equivalent of the starter's work [kg/J]: the 12 V starter battery is recharged by the
+/// alternator off the engine, 1 J of starter work costing ≈ 6.5 J of fuel (engine 0.35 ×
+/// alternator 0.55 × battery 0.8) at 43 MJ/kg.
+pub const STARTER_FUEL_EQUIVALENT: f64 = 6.5 / 43.0e6;
 
 /// Fuel-equivalent cost of mechanical energy the truck cannot deliver [kg/J]: 1 kg per 10 MJ,
 /// about four times what the engine spends on a joule, so falling short is never a saving.
@@ -136,6 +144,29 @@ pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
     r * (v.mass() * accel + road) + v.wheel_inertia * accel / r + v.bearing_damping * speed / r
 }
 
+/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a level road [rad/s]:
+/// faster than rolling by the tyre's slip, which carries the tyre force on the rear axle's
+/// normal load (static plus the load transfer) through the vehicle model's own tyre law
+/// `F = μ·N·tanh(C·slip/μ)`, slip relative to the faster of wheel and road speed.
+pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
+    let rolling = speed / v.wheel_radius;
+    if speed < 0.05 {
+        return rolling;
+    }
+    let road = v.aero_coefficient * speed * speed + v.rolling_resistance * v.mass() * GRAVITY;
+    let force = v.mass() * accel + road;
+    let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * GRAVITY
+        + v.mass() * accel * v.cg_height_over_wheelbase;
+    let mu = v.friction_coefficient;
+    let grip = (force / (mu * normal.max(1.0))).clamp(-0.99, 0.99);
+    let slip = mu / v.slip_stiffness * grip.atanh();
+    if slip >= 0.0 {
+        rolling / (1.0 - slip)
+    } else {
+        rolling * (1.0 + slip)
+    }
+}
+
 /// Engine brake torque of control `u` of `levels` [N·m]: 0, then even steps up to `peak`.
 fn level_torque(u: usize, levels: usize, peak: f64) -> f64 {
     u as f64 / (levels - 1) as f64 * peak
@@ -146,6 +177,128 @@ pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 
 /// Stage length of the DP [s]: the cycle's own sampling.
 pub const STAGE: f64 = 1.0;
+
+/// What the engine gives in a stage: fuel [kg], gearbox output torque [N·m], brake torque [N·m]
+/// and speed [rad/s], and the fuel-equivalent of its starter's work [kg].
+#[derive(Debug, Clone, Copy, Default)]
+struct EngineStage {
+    fuel: f64,
+    output_torque: f64,
+    torque: f64,
+    speed: f64,
+    starter: f64,
+}
+
+/// The stage's quantities the engine's and motor's shares are computed from.
+struct StageCtx<'a> {
+    model: &'a HybridModel,
+    dt: f64,
+    /// Pinion torque the cycle asks [N·m] and transmission output speed [rad/s].
+    pinion: f64,
+    output_speed: f64,
+    motor_speed: f64,
+    standing: bool,
+}
+
+impl StageCtx<'_> {
+    /// The engine at steady torque `t_e` in gear `g` (1–4): the converter solved for the pump
+    /// speed that carries it; `None` while braking or standing, or where no speed does.
+    fn steady(&self, g: u8, t_e: f64) -> Option<EngineStage> {
+        let (m, d) = (self.model, &self.model.driveline);
+        if self.pinion <= 0.0 || self.standing {
+            return None;
+        }
+        let idle = m.engine.params().governor.idle_speed;
+        let governed = m.engine.params().governor.governed_speed;
+        let w_t = d.gearbox.ratio(g) * self.output_speed;
+        let w_e = m
+            .converter
+            .pump_speed(w_t, t_e - d.charging_pump_torque, governed)
+            .filter(|&w_e| w_e >= idle && t_e <= m.engine.max_torque(w_e))?;
+        let (_, t_turb) = m.converter.torques(w_e, w_t);
+        let fuel = m.engine.steady_fuel_rate(w_e, t_e)? * self.dt;
+        Some(EngineStage {
+            fuel,
+            output_torque: d.gearbox.output_torque(g, t_turb - d.gearbox.churn(g, w_t)),
+            torque: t_e,
+            speed: w_e,
+            starter: 0.0,
+        })
+    }
+
+    /// The engine on at closed throttle in gear `g`: dragged by the turbine above idle without
+    /// fuel, or held at idle by its governor against the converter (at a stop the brakes hold
+    /// the converter's creep); `None` where the turbine would over-speed it.
+    fn closed_throttle(&self, g: u8) -> Option<EngineStage> {
+        let (m, d) = (self.model, &self.model.driveline);
+        let gov = &m.engine.params().governor;
+        let w_t = d.gearbox.ratio(g) * self.output_speed;
+        if w_t > gov.governed_speed {
+            return None;
+        }
+        let load = |w: f64| m.converter.torques(w, w_t).0 + d.charging_pump_torque;
+        let friction = |w: f64| m.engine.friction_torque(w);
+        let (w_e, t_e, fuel) = if load(gov.idle_speed) <= friction(gov.idle_speed) {
+            let (mut lo, mut hi) = (gov.idle_speed, w_t.max(gov.idle_speed));
+            for _ in 0..50 {
+                let mid = 0.5 * (lo + hi);
+                if friction(mid) > load(mid) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            (lo, friction(lo), 0.0)
+        } else {
+            let t_e = load(gov.idle_speed);
+            let fuel = m.engine.steady_fuel_rate(gov.idle_speed, t_e)? * self.dt;
+            (gov.idle_speed, t_e, fuel)
+        };
+        let (_, t_turb) = m.converter.torques(w_e, w_t);
+        let output_torque = if self.standing {
+            0.0
+        } else {
+            d.gearbox.output_torque(g, t_turb - d.gearbox.churn(g, w_t))
+        };
+        Some(EngineStage {
+            fuel,
+            output_torque,
+            torque: t_e,
+            speed: w_e,
+            starter: 0.0,
+        })
+    }
+
+    /// The stage with the engine doing `e`: the motor makes up the pinion's demand within its
+    /// envelope. Braking, friction takes what regeneration cannot; short of torque (the cycle
+    /// asks more than engine and motor can give), the motor gives its most and the truck falls
+    /// slightly behind, at the shortfall penalty, as the full model does.
+    fn drive(&self, e: EngineStage) -> Option<Action> {
+        let (m, d) = (self.model, &self.model.driveline);
+        let w_m = self.motor_speed;
+        let t_mo = self.pinion - e.output_torque;
+        let eta_c = d.motor_coupling_efficiency;
+        let t_m = if t_mo >= 0.0 {
+            t_mo / (d.motor_ratio * eta_c)
+        } else {
+            t_mo * eta_c / d.motor_ratio
+        };
+        let (t_min, t_max) = m.motor.envelope(w_m);
+        let braking = self.pinion < 0.0;
+        let t_m = if braking { t_m.max(t_min) } else { t_m };
+        let short = t_m > t_max;
+        let unmet = (t_m - t_max).max(0.0) * w_m * self.dt;
+        (t_min <= t_m).then(|| Action {
+            fuel: e.fuel,
+            cost: e.fuel + e.starter + SHORTFALL_PENALTY * unmet,
+            electrical_power: m.motor.electrical_power(t_m.min(t_max), w_m),
+            braking,
+            short,
+            engine_torque: e.torque,
+            engine_speed: e.speed,
+        })
+    }
+}
 
 impl HybridDp {
     /// The problem of `cycle` at 1 s stages on `soc_points` points over [`SOC_WINDOW`].
@@ -163,7 +316,8 @@ impl HybridDp {
         HybridDp::new(model, cycle, STAGE, levels, grid)
     }
 
-    /// Precomputes every stage, gear and control of `cycle` at steps of `dt`.
+    /// Precomputes every stage, gear and control of `cycle` at steps of `dt`, with the
+    /// controller's minimum on time of `model`.
     pub fn new(
         model: &HybridModel,
         cycle: &DriveCycle,
@@ -174,13 +328,34 @@ impl HybridDp {
         let stages = (cycle.duration / dt).round() as usize;
         let v = &model.vehicle;
         let d = &model.driveline;
-        let r = v.wheel_radius;
         let peak = (1..=60)
             .map(|k| model.engine.max_torque(k as f64 * 5.0))
             .fold(0.0, f64::max);
-        let idle = model.engine.params().governor.idle_speed;
         let governed = model.engine.params().governor.governed_speed;
-        let mut actions = Vec::with_capacity(stages * 4 * levels);
+        let torques: Vec<f64> = (0..levels).map(|u| level_torque(u, levels, peak)).collect();
+        let min_on = ((model.controller.engine_min_on_time / dt).ceil() as usize).max(1);
+        let phases = min_on.max(2);
+        // A start from rest, and the stages the minimum on time holds the engine on after it,
+        // from idle (where the start leaves it: it barely gets beyond before its stage ends).
+        let idle = model.engine.params().governor.idle_speed;
+        let table = |engine: Engine, engagement: f64, stages: usize| {
+            StartTable::new(
+                &engine,
+                &model.converter,
+                d.charging_pump_torque,
+                engagement,
+                &torques,
+                governed,
+                dt,
+                stages,
+            )
+        };
+        let starts = table(model.engine.unloaded_at(0.0), d.gearbox.inertia_phase, 1);
+        let spin_up = table(model.engine.unloaded_at(idle), 0.0, phases - 2);
+        let mut off = Vec::with_capacity(stages);
+        let mut starting = Vec::with_capacity(stages * 4 * levels);
+        let mut running = Vec::with_capacity(stages * 4 * levels);
+        let mut young = vec![Vec::with_capacity(stages * 4 * levels); phases - 2];
         let mut distance = 0.0;
         let mut demand = Vec::with_capacity(stages);
         for k in 0..stages {
@@ -188,7 +363,7 @@ impl HybridDp {
             let speed = 0.5 * (v0 + v1);
             distance += speed * dt;
             let accel = (v1 - v0) / dt;
-            let w_w = speed / r;
+            let w_w = wheel_speed(v, speed, accel);
             let wheel = wheel_torque(v, speed, accel);
             let axle =
                 wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
@@ -200,68 +375,55 @@ impl HybridDp {
             };
             let w_o = i_d * w_w;
             let w_m = d.motor_ratio * w_o;
-            let standing = speed < 0.05 && wheel.abs() < 1.0;
             demand.push(Demand {
                 speed,
                 output_speed: w_o,
                 motor_speed: w_m,
                 pinion_power: pinion * w_o,
             });
+            let ctx = StageCtx {
+                model,
+                dt,
+                pinion,
+                output_speed: w_o,
+                motor_speed: w_m,
+                standing: speed < 0.05 && wheel.abs() < 1.0,
+            };
+            off.push(ctx.drive(EngineStage::default()));
             for g in 1..=4u8 {
-                for u in 0..levels {
-                    let engine = if u == 0 {
-                        Some((0.0, 0.0, 0.0, 0.0))
-                    } else if pinion <= 0.0 || standing {
-                        None
-                    } else {
-                        let t_e = level_torque(u, levels, peak);
-                        let w_t = d.gearbox.ratio(g) * w_o;
-                        model
-                            .converter
-                            .pump_speed(w_t, t_e - d.charging_pump_torque, governed)
-                            .filter(|&w_e| w_e >= idle && t_e <= model.engine.max_torque(w_e))
-                            .and_then(|w_e| {
-                                let (_, t_turb) = model.converter.torques(w_e, w_t);
-                                let t_go =
-                                    d.gearbox.output_torque(g, t_turb - d.gearbox.churn(g, w_t));
-                                model
-                                    .engine
-                                    .steady_fuel_rate(w_e, t_e)
-                                    .map(|f| (f * dt, t_go, t_e, w_e))
+                let w_t = d.gearbox.ratio(g) * w_o;
+                for (u, &t_e) in torques.iter().enumerate() {
+                    if u == 0 {
+                        let closed = ctx.closed_throttle(g).and_then(|e| ctx.drive(e));
+                        starting.push(None);
+                        young.iter_mut().for_each(|y| y.push(closed));
+                        running.push(closed);
+                        continue;
+                    }
+                    let steady = ctx.steady(g, t_e);
+                    let transient = |table: &StartTable, stage: usize| {
+                        steady.and_then(|_| {
+                            let s = table.at(w_t, u, stage);
+                            ctx.drive(EngineStage {
+                                fuel: s.fuel,
+                                output_torque: d
+                                    .gearbox
+                                    .output_torque(g, s.turbine_torque - d.gearbox.churn(g, w_t)),
+                                torque: t_e,
+                                speed: s.end_speed,
+                                starter: STARTER_FUEL_EQUIVALENT * s.starter_work,
                             })
-                    };
-                    let action = engine.and_then(|(fuel, t_go, t_e, w_e)| {
-                        let t_mo = pinion - t_go;
-                        let eta_c = d.motor_coupling_efficiency;
-                        let t_m = if t_mo >= 0.0 {
-                            t_mo / (d.motor_ratio * eta_c)
-                        } else {
-                            t_mo * eta_c / d.motor_ratio
-                        };
-                        let (t_min, t_max) = model.motor.envelope(w_m);
-                        let braking = pinion < 0.0 && u == 0;
-                        // Braking: friction takes what regeneration cannot. Short of torque (the
-                        // cycle asks more than engine and motor can give): the motor gives its
-                        // most and the truck falls slightly behind, as the full model does.
-                        let t_m = if braking { t_m.max(t_min) } else { t_m };
-                        let short = t_m > t_max;
-                        let unmet = (t_m - t_max).max(0.0) * w_m * dt;
-                        (t_min <= t_m).then(|| Action {
-                            fuel,
-                            cost: fuel + SHORTFALL_PENALTY * unmet,
-                            electrical_power: model.motor.electrical_power(t_m.min(t_max), w_m),
-                            braking,
-                            short,
-                            engine_torque: t_e,
-                            engine_speed: w_e,
                         })
-                    });
-                    actions.push(action);
+                    };
+                    starting.push(transient(&starts, 0));
+                    for (i, y) in young.iter_mut().enumerate() {
+                        y.push(transient(&spin_up, i));
+                    }
+                    running.push(steady.and_then(|e| ctx.drive(e)));
                 }
             }
         }
         let penalties = Penalties::default();
-        let successors = successors(&penalties);
         let pack = (0..grid.points)
             .map(|j| {
                 let b = model.battery.with_soc(grid.value(j));
@@ -276,12 +438,17 @@ impl HybridDp {
             })
             .collect();
         let p = model.battery.params();
-        HybridDp {
+        let mut problem = HybridDp {
             dt,
             levels,
             peak_torque: peak,
-            actions,
-            successors,
+            off,
+            starting,
+            running,
+            young,
+            min_on,
+            phases,
+            successors: Vec::new(),
             grid,
             pack,
             soc_per_coulomb: dt / (3600.0 * p.capacity_ah),
@@ -289,13 +456,49 @@ impl HybridDp {
             distance,
             demand,
             penalties,
-        }
+        };
+        problem.set_penalties(penalties);
+        problem
     }
 
     /// Changes the drivability penalties of the objective.
     pub fn set_penalties(&mut self, penalties: Penalties) {
-        self.successors = successors(&penalties);
         self.penalties = penalties;
+        self.successors = (0..self.modes())
+            .map(|m| self.successors_of(m, &penalties))
+            .collect();
+    }
+
+    /// The modes `mode` may go to and what that costs: a start from off (into any gear, the
+    /// engagement from neutral being in the start's stage); one gear up or down while on; off
+    /// once the minimum on time is done.
+    fn successors_of(&self, mode: usize, p: &Penalties) -> Vec<(usize, f64)> {
+        match self.phase(mode) {
+            Phase::Off => std::iter::once((0, 0.0))
+                .chain((0..4).map(|g| (self.mode_of(Phase::On { gear: g, stage: 1 }), p.start)))
+                .collect(),
+            Phase::On { gear, stage } => {
+                let next = (stage + 1).min(self.phases);
+                let mut to: Vec<(usize, f64)> = [gear.wrapping_sub(1), gear, gear + 1]
+                    .into_iter()
+                    .filter(|&g| g < 4)
+                    .map(|g| {
+                        let cost = if g == gear { 0.0 } else { p.shift };
+                        (
+                            self.mode_of(Phase::On {
+                                gear: g,
+                                stage: next,
+                            }),
+                            cost,
+                        )
+                    })
+                    .collect();
+                if stage >= self.min_on {
+                    to.push((0, 0.0));
+                }
+                to
+            }
+        }
     }
 
     /// The drivability penalties in the objective.
@@ -308,14 +511,76 @@ impl HybridDp {
         level_torque(u, self.levels, self.peak_torque)
     }
 
-    /// Number of controls: engine off, then the engine torque levels.
+    /// Number of controls: engine off (or closed throttle), then the engine torque levels.
     pub fn levels(&self) -> usize {
         self.levels
     }
 
-    /// The action of control `u` in gear index `g` (0–3) at stage `k`.
-    pub fn action(&self, k: usize, g: usize, u: usize) -> Option<&Action> {
-        self.actions[(k * 4 + g) * self.levels + u].as_ref()
+    /// Stages a started engine runs at least, its start included.
+    pub fn min_on_stages(&self) -> usize {
+        self.min_on
+    }
+
+    /// The mode of `phase`: 0 is the engine off, then the on phases gear by gear.
+    pub fn mode_of(&self, phase: Phase) -> usize {
+        match phase {
+            Phase::Off => 0,
+            Phase::On { gear, stage } => 1 + gear * self.phases + stage.clamp(1, self.phases) - 1,
+        }
+    }
+
+    /// The phase of `mode`.
+    pub fn phase(&self, mode: usize) -> Phase {
+        match mode {
+            0 => Phase::Off,
+            m => Phase::On {
+                gear: (m - 1) / self.phases,
+                stage: (m - 1) % self.phases + 1,
+            },
+        }
+    }
+
+    /// The gear of `mode`: 1–4 with the engine on, 0 (neutral) with it off.
+    pub fn gear(&self, mode: usize) -> u8 {
+        match self.phase(mode) {
+            Phase::Off => 0,
+            Phase::On { gear, .. } => gear as u8 + 1,
+        }
+    }
+
+    /// The action of control `u` in `mode` at stage `k`.
+    pub fn action(&self, k: usize, mode: usize, u: usize) -> Option<&Action> {
+        let (actions, controls) = self.actions(k, mode);
+        if controls.contains(&u) {
+            actions[u].as_ref()
+        } else {
+            None
+        }
+    }
+
+    /// The actions of `mode` at stage `k`, indexed by control, and the controls it has: the
+    /// engine off only "off", a start every torque, a running engine those and its closed
+    /// throttle.
+    #[inline]
+    fn actions(&self, k: usize, mode: usize) -> (&[Option<Action>], std::ops::Range<usize>) {
+        let levels = self.levels;
+        fn row(
+            table: &[Option<Action>],
+            k: usize,
+            gear: usize,
+            levels: usize,
+        ) -> &[Option<Action>] {
+            let at = (k * 4 + gear) * levels;
+            &table[at..at + levels]
+        }
+        match self.phase(mode) {
+            Phase::Off => (std::slice::from_ref(&self.off[k]), 0..1),
+            Phase::On { gear, stage: 1 } => (row(&self.starting, k, gear, levels), 1..levels),
+            Phase::On { gear, stage } if stage < self.phases => {
+                (row(&self.young[stage - 2], k, gear, levels), 0..levels)
+            }
+            Phase::On { gear, .. } => (row(&self.running, k, gear, levels), 0..levels),
+        }
     }
 
     fn pack_at(&self, soc: f64) -> Pack {
@@ -337,11 +602,11 @@ impl HybridDp {
 
 impl Problem for HybridDp {
     fn stages(&self) -> usize {
-        self.actions.len() / (4 * self.levels)
+        self.off.len()
     }
 
     fn modes(&self) -> usize {
-        MODES
+        1 + 4 * self.phases
     }
 
     fn controls(&self) -> usize {
@@ -354,11 +619,7 @@ impl Problem for HybridDp {
 
     #[inline]
     fn step(&self, k: usize, mode: usize, u: usize, soc: f64) -> Option<(f64, f64)> {
-        // With the engine off only control 0 (engine off) exists; with it on, only torques.
-        if (mode % 2 == 1) != (u > 0) {
-            return None;
-        }
-        self.step_with(k, mode, u, soc, &self.pack_at(soc))
+        self.step_with(self.action(k, mode, u)?, soc, &self.pack_at(soc))
     }
 
     /// The battery at `soc` is looked up once for all controls.
@@ -371,9 +632,12 @@ impl Problem for HybridDp {
         mut each: F,
     ) {
         let pack = self.pack_at(soc);
-        let controls = if mode % 2 == 1 { 1..self.levels } else { 0..1 };
+        let (actions, controls) = self.actions(k, mode);
         for u in controls {
-            if let Some((next, cost)) = self.step_with(k, mode, u, soc, &pack) {
+            let step = actions[u]
+                .as_ref()
+                .and_then(|a| self.step_with(a, soc, &pack));
+            if let Some((next, cost)) = step {
                 each(u, next, cost);
             }
         }
@@ -383,8 +647,7 @@ impl Problem for HybridDp {
 impl HybridDp {
     /// [`Problem::step`] with the battery at `soc` already looked up.
     #[inline]
-    fn step_with(&self, k: usize, mode: usize, u: usize, soc: f64, b: &Pack) -> Option<(f64, f64)> {
-        let a = self.action(k, mode / 2, u)?;
+    fn step_with(&self, a: &Action, soc: f64, b: &Pack) -> Option<(f64, f64)> {
         // Braking: friction takes what the battery cannot. Driving beyond the battery's
         // discharge limit: the motor gives what it can and the truck falls short, at the
         // shortfall penalty, as in the full model, whose motor limits include the battery's.

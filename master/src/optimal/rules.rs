@@ -2,9 +2,8 @@
 //! ECMS and the rules learned from the DP: the benchmarks the DP must beat on equal terms (same
 //! stages, controls, battery, penalties and final SOC).
 
-use super::problem::mode;
 use super::problem::Demand;
-use super::{HybridDp, HybridModel};
+use super::{HybridDp, HybridModel, Phase};
 use dp::Problem;
 use fmu_controller::ecms::{Ecms, EcmsParams};
 use fmu_controller::{split, ChargeFlag, LearnedRules, ShiftSchedule, Shifter, Thresholds};
@@ -33,14 +32,14 @@ pub struct SimplifiedRun {
 struct Stage<'a> {
     k: usize,
     d: &'a Demand,
-    /// Gear index (0–3) the shift schedule chose.
-    g: usize,
     soc: f64,
     /// The motor's power window now [W].
     p_m_max: f64,
     p_m_min: f64,
     /// Whether the engine ran in the stage before.
     running: bool,
+    /// The DP mode of the engine on in this stage's gear: starting, or running on.
+    on_mode: usize,
 }
 
 /// What a strategy asks for in a stage.
@@ -87,12 +86,16 @@ fn forward(
         let stage = Stage {
             k,
             d,
-            g,
             soc,
             p_m_max: th.p_m_max.min(t_max * d.motor_speed.max(10.0)),
             p_m_min: th.p_m_min.max(t_min * d.motor_speed),
             running: last_on,
+            on_mode: problem.mode_of(Phase::On {
+                gear: g,
+                stage: if last_on { usize::MAX } else { 1 },
+            }),
         };
+        let on_mode = stage.on_mode;
         let ask = decide(&stage);
         let wanted = match ask {
             Ask::EnginePower(p) => p > 0.0,
@@ -105,29 +108,26 @@ fn forward(
             None => None,
         };
         // The engine torque level asked for, or the one whose power is nearest the power asked
-        // for, among those the battery can take (none while braking or standing).
+        // for, among those the battery can take (a running engine also has its closed throttle,
+        // all it has while braking or standing).
         let engine = || {
             let target = match ask {
                 Ask::Level(u) if u > 0 => problem
-                    .action(k, g, u)
+                    .action(k, on_mode, u)
                     .map(|a| a.engine_torque * a.engine_speed),
                 Ask::EnginePower(p) => Some(p),
                 Ask::Level(_) => Some(0.0),
             }?;
-            (1..problem.levels())
+            (0..problem.levels())
                 .filter_map(|u| {
-                    let a = problem.action(k, g, u)?;
-                    let next = problem.step(k, mode(g, true), u, soc)?;
+                    let a = problem.action(k, on_mode, u)?;
+                    let next = problem.step(k, on_mode, u, soc)?;
                     Some(((a.engine_torque * a.engine_speed - target).abs(), u, next))
                 })
                 .min_by(|a, b| a.0.total_cmp(&b.0))
                 .map(|(_, u, next)| (u, true, next))
         };
-        let electric = || {
-            problem
-                .step(k, mode(g, false), 0, soc)
-                .map(|n| (0, false, n))
-        };
+        let electric = || problem.step(k, 0, 0, soc).map(|n| (0, false, n));
         let (preferred, other) = if on_since.is_some() {
             (engine(), electric())
         } else {
@@ -143,9 +143,10 @@ fn forward(
         } else if !on {
             on_since = None;
         }
-        run.fuel_kg += problem.action(k, g, u).map_or(0.0, |a| a.fuel);
+        let mode = if on { on_mode } else { 0 };
+        run.fuel_kg += problem.action(k, mode, u).map_or(0.0, |a| a.fuel);
         run.cost_kg += cost;
-        if gear != last_gear {
+        if on && last_on && gear != last_gear {
             run.shifts += 1;
             run.cost_kg += problem.penalties().shift;
         }
@@ -218,8 +219,9 @@ pub fn ecms(
     forward(problem, model, thresholds, min_on_time, soc0, |st| {
         let s = memory.factor(params, st.soc, problem.dt);
         let cost = |u: usize| -> Option<f64> {
-            let a = problem.action(st.k, st.g, u)?;
-            problem.step(st.k, mode(st.g, u > 0), u, st.soc)?;
+            let mode = if u > 0 { st.on_mode } else { 0 };
+            let a = problem.action(st.k, mode, u)?;
+            problem.step(st.k, mode, u, st.soc)?;
             let e = a.electrical_power;
             let e = if e < 0.0 {
                 e * params.charge_efficiency
