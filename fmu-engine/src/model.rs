@@ -139,10 +139,16 @@ impl Engine {
         if speed.is_nan() || speed < 0.0 {
             return Err(format!("initial speed {speed} must be >= 0"));
         }
+        Ok(Engine::settled(params, map, speed))
+    }
+
+    /// An engine of checked parameters at `speed`, its boost settled without load and its
+    /// counters at zero.
+    fn settled(params: EngineParams, map: CylinderMap, speed: f64) -> Engine {
         let mut controller =
             FuelController::new(params.governor.clone(), params.turbo.clone(), &map);
         controller.settle_boost(&map, speed, 0.0);
-        Ok(Engine {
+        Engine {
             params,
             map,
             controller,
@@ -151,28 +157,15 @@ impl Engine {
             brake_work: 0.0,
             starter_work: 0.0,
             state: EngineState::default(),
-        })
+        }
     }
 
-    /// This engine turning at `speed` [rad/s] without load, its boost settled and its counters
-    /// at zero: at rest where a restart begins, at idle where a start leaves it (the DP's model
-    /// of a start runs both).
+    /// This engine turning at `speed` [rad/s, a negative or NaN one reads as 0] without load,
+    /// its boost settled and its counters at zero: at rest where a restart begins, at idle where
+    /// a start leaves it (the DP's model of a start runs both).
     pub fn unloaded_at(&self, speed: f64) -> Engine {
-        let mut controller = FuelController::new(
-            self.params.governor.clone(),
-            self.params.turbo.clone(),
-            &self.map,
-        );
-        controller.settle_boost(&self.map, speed, 0.0);
-        Engine {
-            controller,
-            speed,
-            fuel_used: 0.0,
-            brake_work: 0.0,
-            starter_work: 0.0,
-            state: EngineState::default(),
-            ..self.clone()
-        }
+        let speed = if speed > 0.0 { speed } else { 0.0 };
+        Engine::settled(self.params.clone(), self.map.clone(), speed)
     }
 
     fn n(&self) -> f64 {

@@ -462,7 +462,7 @@ pub fn bench(
     )?;
     writeln!(
         md,
-        "| `hevesim table1` (both columns: 14 FUDS runs through the FMUs, 4 DP solves, figures) | {} | |",
+        "| `hevesim table1` (both columns: 26 FUDS runs through the FMUs, 6 DP solves, figures) | {} | |",
         table1.cell("s", 2)
     )?;
     writeln!(md, "| hybrid FUDS, one run | {} | |", one.cell("s", 3))?;

@@ -27,7 +27,7 @@ pub struct DpResult {
     pub evaluations_per_second: f64,
 }
 
-/// The policy table u*(stage, gear, SOC grid point) the controller replays: the backward
+/// The policy table u*(stage, mode, SOC grid point) the controller replays: the backward
 /// pass's own decisions, looked up, not re-optimized.
 pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage]) -> DpPolicy {
     let (n, stages, modes) = (problem.grid.points, problem.stages(), problem.modes());

@@ -1,5 +1,6 @@
-//! The DP problem: per stage, gear and control, what the simplified model does, independent of SOC;
-//! the SOC step solves the battery's quadratic for the current.
+//! The DP problem: per stage, mode (the engine off, or its phase in a gear) and control, what the
+//! simplified model does, independent of SOC; the SOC step solves the battery's quadratic for
+//! the current.
 
 use super::start::StartTable;
 use super::HybridModel;
