@@ -190,8 +190,9 @@ struct EngineStage {
     starter: f64,
 }
 
-/// The stage's quantities the engine's and motor's shares are computed from.
-struct StageCtx<'a> {
+/// What the cycle asks of the powertrain in one stage, with the model that meets it: the
+/// engine's and the motor's shares are computed from it.
+struct StageLoad<'a> {
     model: &'a HybridModel,
     dt: f64,
     /// Pinion torque the cycle asks [N·m] and transmission output speed [rad/s].
@@ -201,7 +202,7 @@ struct StageCtx<'a> {
     standing: bool,
 }
 
-impl StageCtx<'_> {
+impl StageLoad<'_> {
     /// The engine at steady torque `t_e` in gear `g` (1–4): the converter solved for the pump
     /// speed that carries it; `None` while braking or standing, or where no speed does.
     fn steady(&self, g: u8, t_e: f64) -> Option<EngineStage> {
@@ -382,7 +383,7 @@ impl HybridDp {
                 motor_speed: w_m,
                 pinion_power: pinion * w_o,
             });
-            let ctx = StageCtx {
+            let load = StageLoad {
                 model,
                 dt,
                 pinion,
@@ -390,22 +391,22 @@ impl HybridDp {
                 motor_speed: w_m,
                 standing: speed < 0.05 && wheel.abs() < 1.0,
             };
-            off.push(ctx.drive(EngineStage::default()));
+            off.push(load.drive(EngineStage::default()));
             for g in 1..=4u8 {
                 let w_t = d.gearbox.ratio(g) * w_o;
                 for (u, &t_e) in torques.iter().enumerate() {
                     if u == 0 {
-                        let closed = ctx.closed_throttle(g).and_then(|e| ctx.drive(e));
+                        let closed = load.closed_throttle(g).and_then(|e| load.drive(e));
                         starting.push(None);
                         young.iter_mut().for_each(|y| y.push(closed));
                         running.push(closed);
                         continue;
                     }
-                    let steady = ctx.steady(g, t_e);
+                    let steady = load.steady(g, t_e);
                     let transient = |table: &StartTable, stage: usize| {
                         steady.and_then(|_| {
                             let s = table.at(w_t, u, stage);
-                            ctx.drive(EngineStage {
+                            load.drive(EngineStage {
                                 fuel: s.fuel,
                                 output_torque: d
                                     .gearbox
@@ -420,7 +421,7 @@ impl HybridDp {
                     for (i, y) in young.iter_mut().enumerate() {
                         y.push(transient(&spin_up, i));
                     }
-                    running.push(steady.and_then(|e| ctx.drive(e)));
+                    running.push(steady.and_then(|e| load.drive(e)));
                 }
             }
         }
