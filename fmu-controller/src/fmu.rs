@@ -73,6 +73,7 @@ impl FmuModel for ControllerFmu {
         let p = ControllerParams::default();
         let dr = DriverParams::default();
         let l = crate::learned::LearnedRules::default();
+        let e = crate::ecms::EcmsParams::default();
         vec![
             d.real("vehicle_speed", "m/s", "Vehicle speed [m/s]").input(0.0).display("mph").rw(|m| m.m.vehicle_speed, |m, v| m.m.vehicle_speed = v),
             d.real("engine_speed", "rad/s", "Engine speed [rad/s]").input(83.8).display("rpm").rw(|m| m.m.engine_speed, |m, v| m.m.engine_speed = v),
@@ -155,31 +156,31 @@ impl FmuModel for ControllerFmu {
                 .min(0.0)
                 .rw(|m| m.params.dp_soc_gain, |m, v| m.params.dp_soc_gain = v),
             d.real("ecms_s0", "1", "ecms: equivalence factor at the SOC target, fuel power per electrical power [1]")
-                .parameter(crate::ecms::EcmsParams::default().s0)
+                .parameter(e.s0)
                 .min(0.0)
                 .max(10.0)
                 .rw(|m| m.params.ecms.s0, |m, v| m.params.ecms.s0 = v),
             d.real("ecms_kp", "1", "ecms: rise of the equivalence factor per unit SOC below the target [1]")
-                .parameter(crate::ecms::EcmsParams::default().kp)
+                .parameter(e.kp)
                 .min(0.0)
                 .max(1000.0)
                 .rw(|m| m.params.ecms.kp, |m, v| m.params.ecms.kp = v),
             d.real("ecms_ki", "1/s", "ecms: rise of the equivalence factor per unit SOC x second below the target [1/s]")
-                .parameter(crate::ecms::EcmsParams::default().ki)
+                .parameter(e.ki)
                 .min(0.0)
                 .max(100.0)
                 .rw(|m| m.params.ecms.ki, |m, v| m.params.ecms.ki = v),
             d.real("ecms_soc_target", "1", "ecms: the SOC the equivalence factor steers to [1]")
-                .parameter(crate::ecms::EcmsParams::default().soc_target)
+                .parameter(e.soc_target)
                 .min(0.3)
                 .max(0.9)
                 .rw(|m| m.params.ecms.soc_target, |m, v| m.params.ecms.soc_target = v),
             d.real("ecms_start_penalty", "W", "ecms: cost added to running the engine while it is off, for its start [W]")
-                .parameter(crate::ecms::EcmsParams::default().start_penalty)
+                .parameter(e.start_penalty)
                 .min(0.0)
                 .rw(|m| m.params.ecms.start_penalty, |m, v| m.params.ecms.start_penalty = v),
             d.real("ecms_charge_efficiency", "1", "ecms: energy stored over electrical energy when charging (the pack's coulombic efficiency and resistance) [1]")
-                .parameter(crate::ecms::EcmsParams::default().charge_efficiency)
+                .parameter(e.charge_efficiency)
                 .min(0.01)
                 .max(1.0)
                 .rw(|m| m.params.ecms.charge_efficiency, |m, v| m.params.ecms.charge_efficiency = v),

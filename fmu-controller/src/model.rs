@@ -463,6 +463,22 @@ impl Controller {
                 row: Row::Coast,
             }
         };
+        self.actuate_split(t, m, driver, s, gear, p_m_max, wheel_brake)
+    }
+
+    /// A split as actuator commands, the engine on while the split gives it power and at least
+    /// engine_min_on_time once started, at the torque of its power at its present speed.
+    #[allow(clippy::too_many_arguments)]
+    fn actuate_split(
+        &mut self,
+        t: f64,
+        m: &Measurements,
+        driver: DriverCommand,
+        s: Split,
+        gear: u8,
+        p_m_max: f64,
+        wheel_brake: f64,
+    ) -> Commands {
         let engine_on = self.engine_state(t, s.p_e > 0.0);
         let w_e = m.engine_speed.max(self.params.min_conversion_speed);
         self.actuate(
@@ -488,19 +504,7 @@ impl Controller {
         let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
         let charging = self.charge_flag.update(m.soc, &self.params.thresholds);
         let s = split(p_req, charging, &self.params.thresholds, p_m_max, p_m_min);
-        // The engine runs while the rules give it power, and at least engine_min_on_time once started.
-        let engine_on = self.engine_state(t, s.p_e > 0.0);
-        let w_e = m.engine_speed.max(self.params.min_conversion_speed);
-        let mut c = self.actuate(
-            m,
-            driver,
-            s,
-            engine_on,
-            s.p_e / w_e,
-            gear,
-            p_m_max,
-            wheel_brake,
-        );
+        let mut c = self.actuate_split(t, m, driver, s, gear, p_m_max, wheel_brake);
         c.charge_flag = charging;
         c
     }

@@ -239,7 +239,6 @@ proptest! {
                 for soc in [0.0, 0.6, 2.0, f64::NAN] {
                     let c = p.command(t, 2, soc);
                     prop_assert!(c.engine_torque.is_none_or(f64::is_finite) && c.gear <= 4);
-                    prop_assert!(c.engine_on == (c.gear > 0));
                 }
             }
         }

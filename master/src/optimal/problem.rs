@@ -203,6 +203,17 @@ struct StageLoad<'a> {
 }
 
 impl StageLoad<'_> {
+    /// Turbine (gearbox input) speed in gear `g` (1–4) [rad/s].
+    fn turbine_speed(&self, g: u8) -> f64 {
+        self.model.driveline.gearbox.ratio(g) * self.output_speed
+    }
+
+    /// Gearbox output torque in gear `g` from turbine torque `t_turb`, less the churning [N·m].
+    fn output_torque(&self, g: u8, t_turb: f64) -> f64 {
+        let gb = &self.model.driveline.gearbox;
+        gb.output_torque(g, t_turb - gb.churn(g, self.turbine_speed(g)))
+    }
+
     /// The engine at steady torque `t_e` in gear `g` (1–4): the converter solved for the pump
     /// speed that carries it; `None` while braking or standing, or where no speed does.
     fn steady(&self, g: u8, t_e: f64) -> Option<EngineStage> {
@@ -212,7 +223,7 @@ impl StageLoad<'_> {
         }
         let idle = m.engine.params().governor.idle_speed;
         let governed = m.engine.params().governor.governed_speed;
-        let w_t = d.gearbox.ratio(g) * self.output_speed;
+        let w_t = self.turbine_speed(g);
         let w_e = m
             .converter
             .pump_speed(w_t, t_e - d.charging_pump_torque, governed)
@@ -221,7 +232,7 @@ impl StageLoad<'_> {
         let fuel = m.engine.steady_fuel_rate(w_e, t_e)? * self.dt;
         Some(EngineStage {
             fuel,
-            output_torque: d.gearbox.output_torque(g, t_turb - d.gearbox.churn(g, w_t)),
+            output_torque: self.output_torque(g, t_turb),
             torque: t_e,
             speed: w_e,
             starter: 0.0,
@@ -234,7 +245,7 @@ impl StageLoad<'_> {
     fn closed_throttle(&self, g: u8) -> Option<EngineStage> {
         let (m, d) = (self.model, &self.model.driveline);
         let gov = &m.engine.params().governor;
-        let w_t = d.gearbox.ratio(g) * self.output_speed;
+        let w_t = self.turbine_speed(g);
         if w_t > gov.governed_speed {
             return None;
         }
@@ -260,7 +271,7 @@ impl StageLoad<'_> {
         let output_torque = if self.standing {
             0.0
         } else {
-            d.gearbox.output_torque(g, t_turb - d.gearbox.churn(g, w_t))
+            self.output_torque(g, t_turb)
         };
         Some(EngineStage {
             fuel,
@@ -393,7 +404,7 @@ impl HybridDp {
             };
             off.push(load.drive(EngineStage::default()));
             for g in 1..=4u8 {
-                let w_t = d.gearbox.ratio(g) * w_o;
+                let w_t = load.turbine_speed(g);
                 for (u, &t_e) in torques.iter().enumerate() {
                     if u == 0 {
                         let closed = load.closed_throttle(g).and_then(|e| load.drive(e));
@@ -408,9 +419,7 @@ impl HybridDp {
                             let s = table.at(w_t, u, stage);
                             load.drive(EngineStage {
                                 fuel: s.fuel,
-                                output_torque: d
-                                    .gearbox
-                                    .output_torque(g, s.turbine_torque - d.gearbox.churn(g, w_t)),
+                                output_torque: load.output_torque(g, s.turbine_torque),
                                 torque: t_e,
                                 speed: s.end_speed,
                                 starter: STARTER_FUEL_EQUIVALENT * s.starter_work,
