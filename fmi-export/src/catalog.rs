@@ -38,20 +38,21 @@ pub struct Catalog<M> {
 }
 
 impl<M: FmuModel> Catalog<M> {
-    /// The catalog of `M`, built and checked once per process.
+    /// The catalog of `M`, built and checked once per process. It is built without the lock
+    /// held, because one model's declaration may read another's (the controller's copies of
+    /// plant parameters read the plant's); two threads that race build it twice and keep the
+    /// first.
     pub fn get() -> Result<&'static Catalog<M>, String> {
-        static CATALOGS: OnceLock<Mutex<HashMap<TypeId, &'static (dyn Any + Send + Sync)>>> =
-            OnceLock::new();
-        let mut map = CATALOGS
-            .get_or_init(Default::default)
-            .lock()
-            .unwrap_or_else(|p| p.into_inner());
-        let entry = match map.get(&TypeId::of::<M>()) {
-            Some(e) => *e,
+        type Catalogs = Mutex<HashMap<TypeId, &'static (dyn Any + Send + Sync)>>;
+        static CATALOGS: OnceLock<Catalogs> = OnceLock::new();
+        let catalogs = CATALOGS.get_or_init(Default::default);
+        let lock = || catalogs.lock().unwrap_or_else(|p| p.into_inner());
+        let known = lock().get(&TypeId::of::<M>()).copied();
+        let entry = match known {
+            Some(e) => e,
             None => {
                 let built: &'static Result<Catalog<M>, String> = Box::leak(Box::new(Self::build()));
-                map.insert(TypeId::of::<M>(), built);
-                built
+                *lock().entry(TypeId::of::<M>()).or_insert(built)
             }
         };
         let built = entry

@@ -437,25 +437,6 @@ unsafe fn set_values<M: FmuModel, T: Copy>(
     }
 }
 
-/// Refuses a value outside the declared [min, max].
-#[inline]
-fn check_range<M>(v: &Variable<M>, x: f64) -> Result<(), String> {
-    if v.min.is_some_and(|m| x < m) || v.max.is_some_and(|m| x > m) {
-        return Err(out_of_range(v, x));
-    }
-    Ok(())
-}
-
-#[cold]
-#[inline(never)]
-fn out_of_range<M>(v: &Variable<M>, x: f64) -> String {
-    format!(
-        "{x} is outside [{}, {}]",
-        v.min.unwrap_or(f64::NEG_INFINITY),
-        v.max.unwrap_or(f64::INFINITY)
-    )
-}
-
 pub unsafe extern "C" fn get_real<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -561,10 +542,7 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
 ) -> Status {
     unsafe {
         set_values::<M, Real>(c, "fmi2SetReal", Family::Real, vr, nvr, value, |m, v, x| {
-            if !x.is_finite() {
-                return Err(format!("{x} is not a finite number"));
-            }
-            check_range(v, x)?;
+            v.check_real(x)?;
             match v.access {
                 Access::Real { set: Some(set), .. } => {
                     set(m, x);
@@ -591,12 +569,7 @@ pub unsafe extern "C" fn set_integer<M: FmuModel>(
             nvr,
             value,
             |m, v, x| {
-                check_range(v, x as f64)?;
-                if let Some(e) = v.enumeration {
-                    if x < 1 || x as usize > e.items.len() {
-                        return Err(format!("{x} is not an item of enumeration {}", e.type_name));
-                    }
-                }
+                v.check_integer(x)?;
                 match v.access {
                     Access::Integer { set: Some(set), .. } => {
                         set(m, x);
@@ -789,8 +762,15 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: FmuModel>(
                 if &data[STATE_TAG.len()..header_len] != inst.catalog.guid.as_bytes() {
                     return Err("the state was serialized by an FMU with another GUID".into());
                 }
-                postcard::from_bytes(&data[header_len..])
-                    .map_err(|e| format!("corrupt serialized state: {e}"))
+                crate::shared::take_missing();
+                let snap: Snapshot<M> = postcard::from_bytes(&data[header_len..]).map_err(|e| {
+                    crate::shared::take_missing()
+                        .unwrap_or_else(|| format!("corrupt serialized state: {e}"))
+                })?;
+                snap.model
+                    .check_state()
+                    .map_err(|why| format!("corrupt serialized state: {why}"))?;
+                Ok(snap)
             };
             match run() {
                 Ok(snap) => {

@@ -1,13 +1,15 @@
 //! A model driven from Rust the way the FMI functions drive it — declared start values
-//! applied, variables by value reference, initialization, then steps — without the C boundary
-//! or the glue's argument checks: the baseline an importer's cost is measured against, and a
-//! way to run the very same models inside a Rust program.
+//! applied, variables by value reference, initialization, then steps — without the C boundary:
+//! the baseline an importer's cost is measured against, and a way to run the very same models
+//! inside a Rust program. A value is checked as fmi2SetReal and its kin check it (finite,
+//! within the declared range, settable in the present state), so a model never sees in
+//! process what its FMU would have refused.
 
 use crate::catalog::Catalog;
 use crate::functions::apply_starts;
 use crate::model::{FmuModel, StepError};
-use crate::variables::Access;
-use crate::LogSink;
+use crate::variables::{Access, Variable};
+use crate::{LogSink, State};
 use std::path::Path;
 
 /// One instance of `M`, in this process.
@@ -20,6 +22,8 @@ pub struct InProcess<M: FmuModel> {
     /// Values were set since the outputs were last computed (as the glue's `init_dirty`).
     dirty: bool,
     start_time: f64,
+    /// The FMI state the calls have brought the model to: what may be set depends on it.
+    state: State,
 }
 
 impl<M: FmuModel> InProcess<M> {
@@ -35,6 +39,7 @@ impl<M: FmuModel> InProcess<M> {
             initializing: false,
             dirty: true,
             start_time: 0.0,
+            state: State::Instantiated,
         })
     }
 
@@ -45,6 +50,25 @@ impl<M: FmuModel> InProcess<M> {
 
     fn access(&self, vr: u32) -> Option<&'static Access<M>> {
         self.catalog.variables.get(vr as usize).map(|v| &v.access)
+    }
+
+    /// The variable at `vr` if it may be set now, else why not (in the glue's words).
+    fn settable(&self, vr: u32) -> Result<&'static Variable<M>, String> {
+        let v = self
+            .catalog
+            .variables
+            .get(vr as usize)
+            .ok_or_else(|| format!("unknown value reference {vr}"))?;
+        if !v.settable_in(self.state) {
+            return Err(format!(
+                "\"{}\" ({:?}, {:?}) cannot be set in state {}",
+                v.name,
+                v.causality,
+                v.variability,
+                self.state.name()
+            ));
+        }
+        Ok(v)
     }
 
     /// The Real at `vr`; `None` if there is no Real there.
@@ -82,54 +106,74 @@ impl<M: FmuModel> InProcess<M> {
         }
     }
 
-    /// Sets the Real at `vr`; false if it is not a settable Real.
+    /// Sets the Real at `vr`, checked as fmi2SetReal checks it; the error names the variable.
     #[inline]
-    pub fn set_real(&mut self, vr: u32, x: f64) -> bool {
-        match self.access(vr) {
-            Some(Access::Real { set: Some(set), .. }) => {
+    pub fn set_real(&mut self, vr: u32, x: f64) -> Result<(), String> {
+        let v = self.settable(vr)?;
+        match v.access {
+            Access::Real { set: Some(set), .. } => {
+                v.check_real(x)
+                    .map_err(|why| format!("\"{}\": {why}", v.name))?;
                 set(&mut self.model, x);
                 self.dirty = true;
-                true
+                Ok(())
             }
-            _ => false,
+            _ => Err(format!("\"{}\" is a {}, not a Real", v.name, v.type_name())),
         }
     }
 
-    /// Sets the Integer (or Enumeration) at `vr`.
+    /// Sets the Integer (or Enumeration) at `vr`, checked as fmi2SetInteger checks it.
     #[inline]
-    pub fn set_integer(&mut self, vr: u32, x: i32) -> bool {
-        match self.access(vr) {
-            Some(Access::Integer { set: Some(set), .. }) => {
+    pub fn set_integer(&mut self, vr: u32, x: i32) -> Result<(), String> {
+        let v = self.settable(vr)?;
+        match v.access {
+            Access::Integer { set: Some(set), .. } => {
+                v.check_integer(x)
+                    .map_err(|why| format!("\"{}\": {why}", v.name))?;
                 set(&mut self.model, x);
                 self.dirty = true;
-                true
+                Ok(())
             }
-            _ => false,
+            _ => Err(format!(
+                "\"{}\" is a {}, not an Integer",
+                v.name,
+                v.type_name()
+            )),
         }
     }
 
     /// Sets the Boolean at `vr`.
     #[inline]
-    pub fn set_boolean(&mut self, vr: u32, x: bool) -> bool {
-        match self.access(vr) {
-            Some(Access::Boolean { set: Some(set), .. }) => {
+    pub fn set_boolean(&mut self, vr: u32, x: bool) -> Result<(), String> {
+        let v = self.settable(vr)?;
+        match v.access {
+            Access::Boolean { set: Some(set), .. } => {
                 set(&mut self.model, x);
                 self.dirty = true;
-                true
+                Ok(())
             }
-            _ => false,
+            _ => Err(format!(
+                "\"{}\" is a {}, not a Boolean",
+                v.name,
+                v.type_name()
+            )),
         }
     }
 
     /// Sets the String at `vr`.
-    pub fn set_string(&mut self, vr: u32, x: &str) -> bool {
-        match self.access(vr) {
-            Some(Access::String { set: Some(set), .. }) => {
+    pub fn set_string(&mut self, vr: u32, x: &str) -> Result<(), String> {
+        let v = self.settable(vr)?;
+        match v.access {
+            Access::String { set: Some(set), .. } => {
                 set(&mut self.model, x);
                 self.dirty = true;
-                true
+                Ok(())
             }
-            _ => false,
+            _ => Err(format!(
+                "\"{}\" is a {}, not a String",
+                v.name,
+                v.type_name()
+            )),
         }
     }
 
@@ -138,6 +182,7 @@ impl<M: FmuModel> InProcess<M> {
         self.start_time = start_time;
         self.initializing = true;
         self.dirty = true;
+        self.state = State::InitializationMode;
     }
 
     /// In initialization mode, rebuilds the physics and outputs from the values set since the
@@ -155,6 +200,7 @@ impl<M: FmuModel> InProcess<M> {
     pub fn exit_initialization(&mut self) -> Result<(), String> {
         self.refresh()?;
         self.initializing = false;
+        self.state = State::StepComplete;
         Ok(())
     }
 

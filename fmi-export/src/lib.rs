@@ -15,6 +15,7 @@ pub mod functions;
 mod in_process;
 mod instance;
 mod model;
+pub mod shared;
 mod state;
 pub mod units;
 pub mod variables;
@@ -23,6 +24,7 @@ pub use catalog::{Catalog, LOG_CATEGORIES};
 pub use in_process::InProcess;
 pub use instance::{Category, LogSink};
 pub use model::{FmuModel, ModelInfo, StepError};
+pub use shared::Shared;
 pub use state::State;
 pub use variables::{Declare, Enumeration, Family, Variable};
 

@@ -62,4 +62,10 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
 
     /// Advances from `t` to `t + h` with the inputs held, then updates the outputs.
     fn do_step(&mut self, t: f64, h: f64, log: &LogSink) -> Result<(), StepError>;
+
+    /// What a state read back by fmi2DeSerializeFMUstate must hold beyond its types (a gear
+    /// that exists, say), or why it does not: such a state is refused, not stepped.
+    fn check_state(&self) -> Result<(), String> {
+        Ok(())
+    }
 }

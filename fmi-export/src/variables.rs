@@ -73,6 +73,47 @@ impl<M> Variable<M> {
         }
     }
 
+    /// Refuses a Real value the variable cannot take: not finite, or outside its [min, max].
+    /// The one check fmi2SetReal and the in-process path both apply.
+    #[inline]
+    pub fn check_real(&self, x: f64) -> Result<(), String> {
+        if !x.is_finite() {
+            return Err(format!("{x} is not a finite number"));
+        }
+        self.check_range(x)
+    }
+
+    /// Refuses an Integer value the variable cannot take: outside its [min, max], or not an
+    /// item of its enumeration.
+    #[inline]
+    pub fn check_integer(&self, x: i32) -> Result<(), String> {
+        self.check_range(f64::from(x))?;
+        if let Some(e) = self.enumeration {
+            if x < 1 || x as usize > e.items.len() {
+                return Err(format!("{x} is not an item of enumeration {}", e.type_name));
+            }
+        }
+        Ok(())
+    }
+
+    #[inline]
+    fn check_range(&self, x: f64) -> Result<(), String> {
+        if self.min.is_some_and(|m| x < m) || self.max.is_some_and(|m| x > m) {
+            return Err(self.out_of_range(x));
+        }
+        Ok(())
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn out_of_range(&self, x: f64) -> String {
+        format!(
+            "{x} is outside [{}, {}]",
+            self.min.unwrap_or(f64::NEG_INFINITY),
+            self.max.unwrap_or(f64::INFINITY)
+        )
+    }
+
     /// "Real", "Integer", "Boolean" or "String", for messages.
     pub fn type_name(&self) -> &'static str {
         self.family().name()

@@ -28,7 +28,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BatteryFmu {
     resources: PathBuf,
-    maps: ModuleMaps,
+    maps: fmi_export::Shared<ModuleMaps>,
     params: BatteryParams,
     module_count: i32,
     soc_initial: f64,
@@ -190,7 +190,7 @@ impl FmuModel for BatteryFmu {
         let maps = ModuleMaps::read(&resources.join(DEFAULT_TABLE)).map_err(|e| e.to_string())?;
         Ok(BatteryFmu {
             resources: resources.to_owned(),
-            maps,
+            maps: maps.into(),
             params: BatteryParams::default(),
             module_count: 0,
             soc_initial: 0.0,
@@ -203,7 +203,7 @@ impl FmuModel for BatteryFmu {
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         if self.module_table != DEFAULT_TABLE {
-            self.maps = self.load_maps()?;
+            self.maps = self.load_maps()?.into();
             log.event(|| format!("module map loaded from {}", self.module_table));
         }
         self.params.modules = self.module_count as u32;

@@ -116,7 +116,8 @@ pub struct PowerLimits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Battery {
     params: BatteryParams,
-    maps: ModuleMaps,
+    /// The module's maps, shared (read-only) with snapshots and copies.
+    maps: fmi_export::Shared<ModuleMaps>,
     soc: f64,
     /// Polarization branch voltage [V], positive while discharging.
     v_polarization: f64,
@@ -130,7 +131,12 @@ const MAX_SOC_PER_SUBSTEP: f64 = 0.001;
 
 impl Battery {
     /// A pack at rest (branches discharged) at `soc`.
-    pub fn new(params: BatteryParams, maps: ModuleMaps, soc: f64) -> Result<Self, String> {
+    pub fn new(
+        params: BatteryParams,
+        maps: impl Into<fmi_export::Shared<ModuleMaps>>,
+        soc: f64,
+    ) -> Result<Self, String> {
+        let maps = maps.into();
         let p = &params;
         let positive = [
             ("capacity_ah", p.capacity_ah),

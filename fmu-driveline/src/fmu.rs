@@ -164,6 +164,12 @@ impl FmuModel for DrivelineFmu {
                 .output()
                 .ro(|m| m.out.last_shift.clutch_energy),
             d.real("shift_time_total", "s", "Time spent shifting since the start [s]").output().ro(|m| m.out.shift_time_total),
+            d.integer("shifts_timed_out", "Shifts since the start whose inertia phase ran out of time before the new gear synchronised: the clutch then locked against its slip")
+                .output()
+                .ro(|m| m.driveline.as_ref().map_or(0, |d| d.irregular_shifts().0 as i32)),
+            d.integer("shifts_dropped", "Shifts since the start that a neutral command ended before they finished")
+                .output()
+                .ro(|m| m.driveline.as_ref().map_or(0, |d| d.irregular_shifts().1 as i32)),
             d.real("speed_ratio", "1", "Converter speed ratio turbine/pump [1]").output().ro(|m| m.out.speed_ratio),
             d.real("torque_ratio", "1", "Converter torque ratio turbine/pump [1]").output().ro(|m| m.out.torque_ratio),
             d.real("converter_loss_power", "W", "Power lost in the torque converter [W]")
@@ -320,12 +326,7 @@ impl FmuModel for DrivelineFmu {
             self.converter_k_scale,
         )
         .map_err(|e| e.to_string())?;
-        self.params.gearbox.ratios = if self.ratio_set == 2 {
-            RatioSet::Hybrid
-        } else {
-            RatioSet::Conventional
-        }
-        .ratios();
+        self.params.gearbox.ratios = RatioSet::of_parameter(self.ratio_set).ratios();
         let u = self.inputs();
         self.driveline = Some(Driveline::new(
             self.params.clone(),
@@ -335,6 +336,12 @@ impl FmuModel for DrivelineFmu {
         )?);
         self.update_outputs();
         Ok(())
+    }
+
+    fn check_state(&self) -> Result<(), String> {
+        self.driveline
+            .as_ref()
+            .map_or(Ok(()), Driveline::check_state)
     }
 
     fn do_step(&mut self, t: f64, h: f64, log: &LogSink) -> Result<(), StepError> {

@@ -19,6 +19,16 @@ pub enum RatioSet {
 }
 
 impl RatioSet {
+    /// The set the driveline's `ratio_set` parameter names: 2 the hybrid's, else the
+    /// conventional one (the model description bounds it to 1–2).
+    pub fn of_parameter(ratio_set: i32) -> RatioSet {
+        if ratio_set == 2 {
+            RatioSet::Hybrid
+        } else {
+            RatioSet::Conventional
+        }
+    }
+
     /// The four ratios, input over output speed.
     pub fn ratios(self) -> [f64; 4] {
         match self {

@@ -293,7 +293,8 @@ const SR_BAND: f64 = 0.01;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Driveline {
     params: DrivelineParams,
-    tc: TorqueConverter,
+    /// The converter's tables, shared (read-only) with snapshots and copies.
+    tc: fmi_export::Shared<TorqueConverter>,
     x: State,
     shift: Shift,
     shift_loss_energy: f64,
@@ -301,6 +302,12 @@ pub struct Driveline {
     shift_time_total: f64,
     /// The last shift that finished.
     last_shift: Option<ShiftRecord>,
+    /// Shifts whose inertia phase ran out of time before the new gear's clutch synchronised
+    /// (it then locked against its slip), and shifts a neutral command dropped unfinished.
+    #[serde(default)]
+    shifts_timed_out: u32,
+    #[serde(default)]
+    shifts_dropped: u32,
     /// The factorized step, kept while the coupling holds (see [`JACOBIAN_AGE`]).
     #[serde(default)]
     stepper: ode::CachedStepper<5>,
@@ -308,6 +315,20 @@ pub struct Driveline {
     #[serde(default)]
     stepper_key: Option<(u8, u8, u8)>,
     #[serde(default)]
+    stepper_sr: f64,
+}
+
+/// The part of the driveline a step changes ([`Driveline::step`] puts it back on a failure).
+struct DrivelineDynamics {
+    x: State,
+    shift: Shift,
+    shift_loss_energy: f64,
+    shift_time_total: f64,
+    last_shift: Option<ShiftRecord>,
+    shifts_timed_out: u32,
+    shifts_dropped: u32,
+    stepper: ode::CachedStepper<5>,
+    stepper_key: Option<(u8, u8, u8)>,
     stepper_sr: f64,
 }
 
@@ -323,7 +344,7 @@ impl Driveline {
     /// A driveline at rest relative to the wheels (no twist), in `gear` (0 = neutral).
     pub fn new(
         params: DrivelineParams,
-        tc: TorqueConverter,
+        tc: impl Into<fmi_export::Shared<TorqueConverter>>,
         wheel_speed: f64,
         gear: u8,
     ) -> Result<Self, String> {
@@ -371,12 +392,14 @@ impl Driveline {
         let x = State::from([w_t, w_d, 0.0, w_d, 0.0]);
         Ok(Driveline {
             params,
-            tc,
+            tc: tc.into(),
             x,
             shift,
             shift_loss_energy: 0.0,
             shift_time_total: 0.0,
             last_shift: None,
+            shifts_timed_out: 0,
+            shifts_dropped: 0,
             stepper: Default::default(),
             stepper_key: None,
             stepper_sr: 0.0,
@@ -566,10 +589,11 @@ impl Driveline {
                         };
                         need * sign > 0.0
                     };
+                    // max then min, not clamp: a capacity from a restored state may be NaN.
                     if need * slip_on > 0.0 {
-                        t_on = need.clamp(-cap, cap);
+                        t_on = need.max(-cap).min(cap);
                     } else if offgoing_can {
-                        t_off = need.clamp(-cap, cap);
+                        t_off = need.max(-cap).min(cap);
                     }
                 }
                 let (out_on, mesh_on, slip_on) = through(to, t_on);
@@ -695,7 +719,10 @@ impl Driveline {
     fn command(&mut self, gear: u8, u: &DrivelineInputs) {
         let gb = &self.params.gearbox;
         match self.shift {
-            _ if gear == 0 => self.shift = Shift::Neutral,
+            _ if gear == 0 => {
+                self.shifts_dropped += u32::from(matches!(self.shift, Shift::Shifting(_)));
+                self.shift = Shift::Neutral;
+            }
             Shift::Engaged(g) if g == gear => {}
             Shift::Shifting(_) => {}
             Shift::Engaged(from) => {
@@ -753,6 +780,7 @@ impl Driveline {
                 let slip = self.slip(s.to);
                 let synchronous = slip * slip0.signum() <= 0.0 || slip.abs() < SYNC_SLIP;
                 if synchronous || s.elapsed >= INERTIA_TIMEOUT * inertia_phase {
+                    self.shifts_timed_out += u32::from(!synchronous);
                     let lock_loss = self.lock(s.to);
                     self.shift_loss_energy += lock_loss;
                     s.clutch_energy += lock_loss;
@@ -777,9 +805,79 @@ impl Driveline {
         }
     }
 
+    /// Whether the gears the state names exist: a shift to or an engaged gear 1–4, from 0–4.
+    pub fn check_state(&self) -> Result<(), String> {
+        let gear = |g: u8, lowest: u8| (lowest..=4).contains(&g);
+        let fine = match self.shift {
+            Shift::Engaged(g) => gear(g, 1),
+            Shift::Neutral => true,
+            Shift::Shifting(s) => {
+                gear(s.to, 1)
+                    && gear(s.from, 0)
+                    && match s.phase {
+                        Phase::Torque {
+                            locked, ramping, ..
+                        } => gear(locked, 1) && gear(ramping, 0),
+                        Phase::Inertia { .. } => true,
+                    }
+            }
+        };
+        if fine {
+            Ok(())
+        } else {
+            Err(format!(
+                "the gearbox state {:?} names a gear it does not have",
+                self.shift
+            ))
+        }
+    }
+
+    /// Shifts ended by the inertia phase's timeout, and shifts a neutral command dropped.
+    pub fn irregular_shifts(&self) -> (u32, u32) {
+        (self.shifts_timed_out, self.shifts_dropped)
+    }
+
     /// Advances `dt` with the inputs held. A state that leaves the finite numbers is an error
-    /// naming the state, never a panic.
+    /// naming the state, never a panic, and leaves the driveline as it was before the step.
     pub fn step(&mut self, u: &DrivelineInputs, dt: f64) -> Result<(), String> {
+        let before = self.clone_dynamics();
+        let stepped = self.advance(u, dt);
+        if stepped.is_err() {
+            self.restore(before);
+        }
+        stepped
+    }
+
+    /// What a step changes: everything but the parameters and the converter's tables.
+    fn clone_dynamics(&self) -> DrivelineDynamics {
+        DrivelineDynamics {
+            x: self.x,
+            shift: self.shift,
+            shift_loss_energy: self.shift_loss_energy,
+            shift_time_total: self.shift_time_total,
+            last_shift: self.last_shift,
+            shifts_timed_out: self.shifts_timed_out,
+            shifts_dropped: self.shifts_dropped,
+            stepper: self.stepper.clone(),
+            stepper_key: self.stepper_key,
+            stepper_sr: self.stepper_sr,
+        }
+    }
+
+    fn restore(&mut self, d: DrivelineDynamics) {
+        self.x = d.x;
+        self.shift = d.shift;
+        self.shift_loss_energy = d.shift_loss_energy;
+        self.shift_time_total = d.shift_time_total;
+        self.last_shift = d.last_shift;
+        self.shifts_timed_out = d.shifts_timed_out;
+        self.shifts_dropped = d.shifts_dropped;
+        self.stepper = d.stepper;
+        self.stepper_key = d.stepper_key;
+        self.stepper_sr = d.stepper_sr;
+    }
+
+    fn advance(&mut self, u: &DrivelineInputs, dt: f64) -> Result<(), String> {
         self.command(u.gear_command.min(4), u);
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;

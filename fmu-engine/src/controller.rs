@@ -125,6 +125,17 @@ impl FuelController {
         self.boost
     }
 
+    /// The controller's memory: the governor's integral and the boost.
+    pub(crate) fn memory(&self) -> (f64, f64) {
+        (self.integral, self.boost)
+    }
+
+    /// Puts back a memory [`Self::memory`] gave.
+    pub(crate) fn restore(&mut self, (integral, boost): (f64, f64)) {
+        self.integral = integral;
+        self.boost = boost;
+    }
+
     /// Highest fuel per cycle the limiters allow now at `speed` [kg], and which limit it is.
     pub fn fuel_ceiling(&self, map: &CylinderMap, speed: f64) -> (f64, FuelLimit) {
         self.ceiling(map.wot_fuel(speed), speed)
@@ -190,7 +201,8 @@ impl FuelController {
         } else {
             self.integral * (-h / g.idle_integral_time).exp()
         };
-        self.integral = self.integral.clamp(0.0, self.integral_limit);
+        // max then min, not clamp: a limit restored from a foreign state may be NaN or < 0.
+        self.integral = self.integral.max(0.0).min(self.integral_limit);
         if wanted > ceiling {
             FuelCommand {
                 fuel: ceiling,

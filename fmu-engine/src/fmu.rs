@@ -2,7 +2,7 @@
 //! [`Engine`] model.
 
 use crate::controller::{GovernorParams, TurboParams};
-use crate::map::{CylinderMap, MapData};
+use crate::map::CylinderMap;
 use crate::model::{Engine, EngineParams};
 use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use serde::{Deserialize, Serialize};
@@ -248,14 +248,12 @@ impl FmuModel for EngineFmu {
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
-        let data = MapData::read(
+        let map = CylinderMap::read(
             &fmi_export::resource_path(&self.resources, &self.fuel_map_table),
             &fmi_export::resource_path(&self.resources, &self.torque_curve_table),
             self.map_cylinders as u32,
-        )
-        .map_err(|e| e.to_string())?
-        .with_fuel_scale(self.fuel_map_scale);
-        let map = CylinderMap::from_data(&data)?;
+            self.fuel_map_scale,
+        )?;
         if !map.pooled().is_empty() {
             log.event(|| {
                 format!(
@@ -277,6 +275,7 @@ impl FmuModel for EngineFmu {
             .as_mut()
             .ok_or_else(|| StepError::Error("not initialized".into()))?;
         let before = self.out.fuel_limit;
+        let dynamics = engine.dynamics();
         engine.step(
             self.u.torque_demand,
             self.u.engine_on,
@@ -285,9 +284,10 @@ impl FmuModel for EngineFmu {
             h,
         );
         if !engine.speed().is_finite() {
+            let speed = engine.speed();
+            engine.restore(dynamics);
             return Err(StepError::Error(format!(
-                "engine speed became {} at t = {} s (load {} N.m, load slope {} N.m.s/rad)",
-                engine.speed(),
+                "engine speed became {speed} at t = {} s (load {} N.m, load slope {} N.m.s/rad); the engine is left as it was before the step",
                 t + h,
                 self.u.load_torque,
                 self.u.load_torque_slope

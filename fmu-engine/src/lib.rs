@@ -12,6 +12,6 @@ mod model;
 pub use controller::{FuelCommand, FuelController, FuelLimit, GovernorParams, TurboParams};
 pub use fmu::{EngineFmu, DEFAULT_FUEL_MAP, DEFAULT_TORQUE_CURVES};
 pub use map::{CylinderMap, MapData};
-pub use model::{Engine, EngineParams, EngineState};
+pub use model::{Engine, EngineDynamics, EngineParams, EngineState};
 
 fmi_export::export_fmu!(EngineFmu);

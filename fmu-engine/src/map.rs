@@ -109,6 +109,21 @@ fn monotone_blocks(y: &[f64]) -> Vec<(usize, usize, f64)> {
 const TOP_EXTENSION: f64 = 1.15;
 
 impl CylinderMap {
+    /// The map of the fuel-map and torque-curve files measured on an engine of `cylinders`,
+    /// its fuel scaled by `fuel_scale` ([`MapData::with_fuel_scale`]): how the engine FMU builds
+    /// its map, so every other model of the same engine (a controller's) is built the same way.
+    pub fn read(
+        fuel_map: &Path,
+        torque_curves: &Path,
+        cylinders: u32,
+        fuel_scale: f64,
+    ) -> Result<Self, String> {
+        let data = MapData::read(fuel_map, torque_curves, cylinders)
+            .map_err(|e| e.to_string())?
+            .with_fuel_scale(fuel_scale);
+        CylinderMap::from_data(&data)
+    }
+
     /// Inverts the measured map into torque per cylinder over fuel per cycle.
     pub fn from_data(d: &MapData) -> Result<Self, String> {
         let n = d.cylinders as f64;
@@ -208,7 +223,12 @@ impl CylinderMap {
         }
     }
 
-    /// Full-load (wide-open-throttle) torque of one cylinder at `speed` [N·m].
+    /// The full-load (wide-open-throttle) torque of one cylinder over speed [N·m].
+    pub fn wot_curve(&self) -> &Table1D {
+        &self.wot_torque
+    }
+
+    /// Full-load torque of one cylinder at `speed` [N·m].
     pub fn wot_torque(&self, speed: f64) -> f64 {
         self.wot_torque.eval(speed)
     }

@@ -8,6 +8,7 @@
 
 use crate::controller::{FuelCommand, FuelController, GovernorParams, TurboParams};
 use crate::map::{cycles_per_second, CylinderMap};
+use fmi_export::Shared;
 use serde::{Deserialize, Serialize};
 
 /// Engine parameters. The cylinder map is per cylinder, so `cylinders` scales torque and fuel
@@ -84,11 +85,23 @@ pub struct EngineState {
     pub starter_power: f64,
 }
 
+/// The part of the engine a step changes ([`Engine::dynamics`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EngineDynamics {
+    speed: f64,
+    fuel_used: f64,
+    brake_work: f64,
+    starter_work: f64,
+    state: EngineState,
+    controller: (f64, f64),
+}
+
 /// The engine: speed, fuel integral, brake work, and its fuel controller.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Engine {
     params: EngineParams,
-    map: CylinderMap,
+    /// The map, shared (read-only) between an engine, its snapshots and its copies.
+    map: Shared<CylinderMap>,
     controller: FuelController,
     speed: f64,
     fuel_used: f64,
@@ -109,18 +122,21 @@ impl Engine {
         resources: &std::path::Path,
         cylinders: u32,
     ) -> Result<Self, String> {
-        let data = crate::map::MapData::read(
+        let map = CylinderMap::read(
             &resources.join(crate::DEFAULT_FUEL_MAP),
             &resources.join(crate::DEFAULT_TORQUE_CURVES),
             8,
-        )
-        .map_err(|e| e.to_string())?;
-        let map = CylinderMap::from_data(&data)?;
+            1.0,
+        )?;
         Engine::new(EngineParams::with_cylinders(cylinders), map, 100.0)
     }
 
     /// An engine turning at `speed` with the boost and governor settled for idle.
-    pub fn new(params: EngineParams, map: CylinderMap, speed: f64) -> Result<Self, String> {
+    pub fn new(
+        params: EngineParams,
+        map: impl Into<Shared<CylinderMap>>,
+        speed: f64,
+    ) -> Result<Self, String> {
         if params.cylinders == 0 {
             return Err("the engine needs at least one cylinder".into());
         }
@@ -139,12 +155,12 @@ impl Engine {
         if speed.is_nan() || speed < 0.0 {
             return Err(format!("initial speed {speed} must be >= 0"));
         }
-        Ok(Engine::settled(params, map, speed))
+        Ok(Engine::settled(params, map.into(), speed))
     }
 
     /// An engine of checked parameters at `speed`, its boost settled without load and its
     /// counters at zero.
-    fn settled(params: EngineParams, map: CylinderMap, speed: f64) -> Engine {
+    fn settled(params: EngineParams, map: Shared<CylinderMap>, speed: f64) -> Engine {
         let mut controller =
             FuelController::new(params.governor.clone(), params.turbo.clone(), &map);
         controller.settle_boost(&map, speed, 0.0);
@@ -217,6 +233,17 @@ impl Engine {
         self.n() * self.map.wot_torque(speed)
     }
 
+    /// The most power the engine gives in steady running, its full-load torque times speed at
+    /// the best speed from idle to where the overspeed governor starts to cut fuel [W]: the
+    /// engine's rating as this map has it (the paper's 210 hp at 2400 rpm is the real V8's).
+    pub fn peak_power(&self) -> f64 {
+        let g = &self.params.governor;
+        self.map
+            .wot_curve()
+            .peak_product(g.idle_speed, g.governed_speed)
+            .map_or(0.0, |per_cylinder| self.n() * per_cylinder)
+    }
+
     /// Closed-throttle (motoring) torque at `speed`, ≤ 0 [N·m].
     pub fn friction_torque(&self, speed: f64) -> f64 {
         self.n() * self.map.friction(speed)
@@ -236,6 +263,29 @@ impl Engine {
         }
         let fuel = self.map.fuel_for_torque(speed, torque / self.n());
         Some(self.n() * fuel * cycles_per_second(speed))
+    }
+
+    /// What a step changes: speed, counters, the last step's state, the controller's memory.
+    pub fn dynamics(&self) -> EngineDynamics {
+        EngineDynamics {
+            speed: self.speed,
+            fuel_used: self.fuel_used,
+            brake_work: self.brake_work,
+            starter_work: self.starter_work,
+            state: self.state,
+            controller: self.controller.memory(),
+        }
+    }
+
+    /// Puts the engine back where [`Self::dynamics`] found it: a step that failed leaves the
+    /// engine as it was before it.
+    pub fn restore(&mut self, d: EngineDynamics) {
+        self.speed = d.speed;
+        self.fuel_used = d.fuel_used;
+        self.brake_work = d.brake_work;
+        self.starter_work = d.starter_work;
+        self.state = d.state;
+        self.controller.restore(d.controller);
     }
 
     /// Advances `dt` with the demand, on/off command and load held. The load is

@@ -35,7 +35,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MotorFmu {
     resources: PathBuf,
-    maps: MotorMaps,
+    maps: fmi_export::Shared<MotorMaps>,
     params: MotorParams,
     efficiency_table: String,
     limits_table: String,
@@ -185,7 +185,7 @@ impl FmuModel for MotorFmu {
         .map_err(|e| e.to_string())?;
         Ok(MotorFmu {
             resources: resources.to_owned(),
-            maps,
+            maps: maps.into(),
             params: MotorParams::default(),
             efficiency_table: String::new(),
             limits_table: String::new(),
@@ -201,7 +201,8 @@ impl FmuModel for MotorFmu {
                 &fmi_export::resource_path(&self.resources, &self.efficiency_table),
                 &fmi_export::resource_path(&self.resources, &self.limits_table),
             )
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| e.to_string())?
+            .into();
             log.event(|| {
                 format!(
                     "motor maps loaded from {} and {}",

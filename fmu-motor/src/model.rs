@@ -105,13 +105,17 @@ pub struct TorqueLimits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Motor {
     params: MotorParams,
-    maps: MotorMaps,
+    /// The maps, shared (read-only) with snapshots and copies.
+    maps: fmi_export::Shared<MotorMaps>,
     torque: f64,
 }
 
 impl Motor {
     /// A motor at rest (zero torque).
-    pub fn new(params: MotorParams, maps: MotorMaps) -> Result<Self, String> {
+    pub fn new(
+        params: MotorParams,
+        maps: impl Into<fmi_export::Shared<MotorMaps>>,
+    ) -> Result<Self, String> {
         let checks = [
             ("scale", params.scale),
             ("time_constant", params.time_constant),
@@ -123,7 +127,7 @@ impl Motor {
         }
         Ok(Motor {
             params,
-            maps,
+            maps: maps.into(),
             torque: 0.0,
         })
     }
@@ -148,6 +152,19 @@ impl Motor {
         (
             s * self.maps.min_torque.eval(w),
             s * self.maps.max_torque.eval(w),
+        )
+    }
+
+    /// The most mechanical power the envelope allows at any speed up to the motor's maximum:
+    /// (generating ≤ 0, motoring ≥ 0) [W], the motor's rating in both directions.
+    pub fn peak_powers(&self) -> (f64, f64) {
+        let (s, top) = (self.params.scale, self.params.max_speed);
+        let peak = |t: &lookup::Table1D, sign: f64| {
+            sign * s * t.scaled(sign).peak_product(0.0, top).unwrap_or(0.0)
+        };
+        (
+            peak(&self.maps.min_torque, -1.0),
+            peak(&self.maps.max_torque, 1.0),
         )
     }
 
@@ -293,7 +310,8 @@ impl Motor {
                 }
             }
         };
-        let mut t = s * q.clamp(inner.min(outer), inner.max(outer));
+        // max then min, not clamp: NaN ends (a map or state beyond the finite) must not panic.
+        let mut t = s * q.max(inner.min(outer)).min(inner.max(outer));
         // Rounding may leave the root a hair outside: step back to the side that fits.
         while excess(t) > 0.0 && t * sign > 0.0 {
             t -= 4.0 * f64::EPSILON * t;

@@ -95,6 +95,23 @@ impl VehicleParams {
         self.cg_from_front * self.sprung_mass
     }
 
+    /// Mass that a force along the road accelerates: the translating mass and the driven
+    /// wheels' rotational inertia as an equivalent mass at their radius, J/r² [kg].
+    pub fn effective_mass(&self) -> f64 {
+        self.mass() + self.wheel_inertia / (self.wheel_radius * self.wheel_radius)
+    }
+
+    /// The driven (rear) tyres' normal load at rest [N].
+    pub fn rear_static_load(&self) -> f64 {
+        (self.rear_sprung_mass() + self.unsprung_mass_rear) * GRAVITY
+    }
+
+    /// The largest tyre force the driven axle gives at rest, μ times its normal load [N]; load
+    /// transfer adds to it under acceleration.
+    pub fn static_traction_limit(&self) -> f64 {
+        self.friction_coefficient * self.rear_static_load()
+    }
+
     /// Static heave states (z_s, z_u) [m], measured from the unloaded spring and tyre.
     pub fn static_heave(&self) -> (f64, f64) {
         let m_sr = self.rear_sprung_mass();

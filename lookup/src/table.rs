@@ -76,11 +76,28 @@ pub fn locate(x: &[f64], q: f64) -> (usize, f64) {
     (i, (q - x[i]) / (x[i + 1] - x[i]))
 }
 
-/// y(x) by linear interpolation, held constant beyond the first and last breakpoint.
+/// y(x) by linear interpolation, held constant beyond the first and last breakpoint. A table
+/// read back from serialized form (an FMU state) is checked as [`Table1D::new`] checks it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Table1DData")]
 pub struct Table1D {
     x: Vec<f64>,
     y: Vec<f64>,
+}
+
+/// A [`Table1D`] as serialized, before its checks.
+#[derive(Deserialize)]
+struct Table1DData {
+    x: Vec<f64>,
+    y: Vec<f64>,
+}
+
+impl TryFrom<Table1DData> for Table1D {
+    type Error = TableError;
+
+    fn try_from(d: Table1DData) -> Result<Self, TableError> {
+        Table1D::new(d.x, d.y)
+    }
 }
 
 impl Table1D {
@@ -116,6 +133,32 @@ impl Table1D {
             return 0.0;
         }
         (self.y[i + 1] - self.y[i]) / (self.x[i + 1] - self.x[i])
+    }
+
+    /// The largest `q·y(q)` for `q` in [`lo`, `hi`], exactly: on each linear segment the
+    /// product is a parabola, so the candidates are the interval's ends, the breakpoints inside
+    /// and each segment's vertex inside it (a torque curve's peak power over a speed range).
+    /// `None` for an empty interval.
+    pub fn peak_product(&self, lo: f64, hi: f64) -> Option<f64> {
+        let interval = lo <= hi;
+        if !interval {
+            return None;
+        }
+        let mut candidates = vec![lo, hi];
+        candidates.extend(self.x.iter().copied().filter(|&b| lo < b && b < hi));
+        for (x, y) in self.x.windows(2).zip(self.y.windows(2)) {
+            let s = (y[1] - y[0]) / (x[1] - x[0]);
+            if s != 0.0 {
+                let vertex = -(y[0] - s * x[0]) / (2.0 * s);
+                if x[0] < vertex && vertex < x[1] && lo < vertex && vertex < hi {
+                    candidates.push(vertex);
+                }
+            }
+        }
+        candidates
+            .into_iter()
+            .map(|q| q * self.eval(q))
+            .max_by(f64::total_cmp)
     }
 
     /// The breakpoints.
@@ -180,10 +223,27 @@ impl AtX<'_> {
 /// z(x, y) by bilinear interpolation on a rectangular grid, clamped at the edges.
 /// Values are stored row-major: `z[i * ny + j]` belongs to `(x[i], y[j])`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Table2DData")]
 pub struct Table2D {
     x: Vec<f64>,
     y: Vec<f64>,
     z: Vec<f64>,
+}
+
+/// A [`Table2D`] as serialized, before its checks.
+#[derive(Deserialize)]
+struct Table2DData {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+}
+
+impl TryFrom<Table2DData> for Table2D {
+    type Error = TableError;
+
+    fn try_from(d: Table2DData) -> Result<Self, TableError> {
+        Table2D::new(d.x, d.y, d.z)
+    }
 }
 
 impl Table2D {
@@ -262,6 +322,23 @@ impl Table2D {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn the_peak_product_is_the_parabolas_vertex_or_an_end() {
+        // y = 10 - x on [0, 10]: x·y peaks at x = 5 (25), inside the segment.
+        let t = Table1D::new(vec![0.0, 10.0], vec![10.0, 0.0]).unwrap();
+        assert_eq!(t.peak_product(0.0, 10.0), Some(25.0));
+        assert_eq!(
+            t.peak_product(0.0, 4.0),
+            Some(4.0 * 6.0),
+            "the interval's end"
+        );
+        // Held constant beyond the table: the product rises to the interval's end.
+        let flat = Table1D::new(vec![0.0, 1.0], vec![2.0, 2.0]).unwrap();
+        assert_eq!(flat.peak_product(0.0, 3.0), Some(6.0));
+        assert_eq!(flat.peak_product(2.0, 1.0), None);
+    }
+
     use super::*;
 
     #[test]
