@@ -3,16 +3,49 @@ charge flag, the braking split, the driver's PI, the shift schedule and bad cycl
 
 import math
 
+import numpy as np
 import pytest
 from fmpy.fmi1 import FMICallException
 
 from conftest import read_data
 
-P_E_ON, P_M_A, P_CH, P_M_MAX, P_E_MAX, P_M_MIN = 22.4e3, 104.4e3, 10e3, 49e3, 157 * 745.7, -45e3
-P_FULL = P_E_MAX + P_M_MAX
-BRAKE_FORCE = 0.6 * 9.80665 * 7257.4
 R = 0.4131
+
+
+def envelope_peak(speeds, torques, low, high):
+    """The largest torque x speed of a curve interpolated linearly in torque (and held beyond
+    its ends) for speeds in [low, high] [W]: each segment's product is a parabola, so its peak
+    is at an end, a breakpoint or the parabola's vertex."""
+    speeds, torques = np.asarray(speeds, float), np.asarray(torques, float)
+    candidates = [low, high] + [w for w in speeds if low < w < high]
+    for (w0, w1), (t0, t1) in zip(zip(speeds, speeds[1:]), zip(torques, torques[1:])):
+        slope = (t1 - t0) / (w1 - w0)
+        if slope != 0.0:
+            vertex = -(t0 - slope * w0) / (2.0 * slope)
+            if w0 < vertex < w1 and low < vertex < high:
+                candidates.append(vertex)
+    return max(w * float(np.interp(w, speeds, torques)) for w in candidates)
+
+
+def plant_ratings():
+    """The V6's and the 49 kW motor's peak powers from the data the FMUs ship [W]: what the
+    controller's copies of the plant must give it (the paper's P_e,max, P_m,max, P_m,min)."""
+    rpm = math.pi / 30.0
+    engine = read_data("engine_7p3L_max_torque.csv")
+    motor = read_data("motor_pm49_torque_limits.csv")
+    v6 = 6 / 8 * envelope_peak(engine["speed_rad_s"], engine["max_torque_Nm"], 800 * rpm, 2700 * rpm)
+    up = envelope_peak(motor["speed_rad_s"], motor["max_motoring_torque_Nm"], 0.0, 8500 * rpm)
+    down = -envelope_peak(motor["speed_rad_s"], -np.asarray(motor["max_generating_torque_Nm"]), 0.0, 8500 * rpm)
+    return v6, up, down
+
+
+P_E_ON, P_M_A, P_CH = 22.4e3, 104.4e3, 10e3
+P_E_MAX, P_M_MAX, P_M_MIN = plant_ratings()
+P_FULL = P_E_MAX + P_M_MAX
+BRAKE_FORCE = 0.6 * 9.80665 * (7257.4 + 18.755 / R**2)
 KP, KI = 1.5, 0.5
+#: The hybrid's plant as the controller's copies give it: the V6, the hybrid ratios.
+HYBRID = dict(engine_cylinders=6, driveline_ratio_set=2)
 
 #: A hybrid running along at 10 m/s: the motor can give 60 kW and take 30 kW.
 RUNNING = dict(vehicle_speed=10.0, engine_speed=150.0, engine_max_torque=450.0, engine_closed_throttle_torque=-70.0,
@@ -21,7 +54,7 @@ RUNNING = dict(vehicle_speed=10.0, engine_speed=150.0, engine_max_torque=450.0, 
 
 def rule_based(instance, **inputs):
     fmu = instance("controller")
-    fmu.start(strategy=2, driver=2, ratio_set=2, **{**RUNNING, **inputs})
+    fmu.start(strategy=2, driver=2, **HYBRID, **{**RUNNING, **inputs})
     return fmu
 
 
@@ -54,6 +87,10 @@ CODES = {"A1": 11, "A2": 12, "A3": 13, "A4": 14, "B1": 21, "B2": 22, "B3": 23, "
 def test_each_row_of_the_rule_table(instance, row, soc, pedal, brake, p_e, p_m, p_b):
     fmu = rule_based(instance, soc=soc, pedal_input=pedal, brake_input=brake)
     step(fmu)
+    # The rules' ratings are the plant's, computed from the very data the plant FMUs ship.
+    for name, value in [("plant_engine_max_power", P_E_MAX), ("plant_motor_max_power", P_M_MAX),
+                        ("plant_motor_min_power", P_M_MIN)]:
+        assert fmu.get(name) == pytest.approx(value, rel=1e-12), name
     assert ints(fmu, "rule")[0] == CODES[row]
     assert fmu.get("engine_power_command") == pytest.approx(p_e, rel=1e-9, abs=1e-6)
     assert fmu.get("motor_power_command") == pytest.approx(p_m, rel=1e-9, abs=1e-6)
@@ -170,8 +207,9 @@ def test_dp_policy_without_a_policy_file_is_a_clear_error(instance):
 @pytest.mark.parametrize("name,bad,why", [
     ("ecms_s0", -1.0, "outside [0, 10]"), ("ecms_kp", -1.0, "outside [0, 1000]"), ("ecms_ki", -0.1, "outside [0, 100]"),
     ("ecms_soc_target", 0.95, "outside [0.3, 0.9]"), ("ecms_start_penalty", -1.0, "outside [0, inf]"),
-    ("ecms_charge_efficiency", 1.5, "outside [0.01, 1]"), ("ecms_motor_scale", 0.0, "outside [0.01, inf]"),
-    ("ecms_engine_cylinders", 9, "outside [1, 8]"),
+    ("ecms_charge_efficiency", 1.5, "outside [0.01, 1]"),
+    # The controller's copies of plant parameters are range-checked as the plant's are.
+    ("motor_scale", 0.0, "outside [0.001, inf]"), ("engine_fuel_map_scale", 3.0, "outside [0.5, 2]"),
     ("learned_p_on", -1.0, "outside [0, inf]"), ("learned_v_on", 60.0, "outside [0, 50]"),
     ("learned_gain", 6.0, "outside [0, 5]"), ("learned_offset", 3e5, "outside [-200000, 200000]"),
     ("learned_p_on_soc", 2e8, "outside [-100000000, 100000000]"), ("learned_soc_gain", -2e8, "outside [-100000000, 100000000]"),
@@ -186,7 +224,7 @@ def test_every_ecms_and_learned_parameter_is_range_checked(instance, name, bad, 
 
 def ecms(instance, soc, pedal):
     fmu = instance("controller")
-    fmu.start(strategy=4, driver=2, ratio_set=2, soc=soc, pedal_input=pedal, **RUNNING)
+    fmu.start(strategy=4, driver=2, **HYBRID, soc=soc, pedal_input=pedal, **RUNNING)
     step(fmu)
     return fmu.get("engine_power_command", "motor_power_command")
 

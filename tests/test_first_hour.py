@@ -43,7 +43,8 @@ def test_params_lists_every_parameter_of_every_fmu_with_its_unit_and_range(truck
     # The truck's own settings are its values; the FMU's start values stay the defaults.
     if truck == "hybrid":
         assert (listed["engine.cylinders"]["value"], listed["engine.cylinders"]["default"]) == ("6", "8")
-    assert "follows" in listed["controller.driver_mass"]["linked"]
+    assert listed["controller.vehicle_sprung_mass"]["linked"] == "copies vehicle.sprung_mass"
+    assert "cylinders" in listed["engine.inertia"]["linked"]
     assert listed["vehicle.total_mass"]["unit"] == "kg"
 
 
@@ -59,7 +60,7 @@ def test_params_of_one_component_and_a_misspelt_one():
     ("vehicle.mass=9000", ['"sprung_mass"', "vehicle.total_mass"]),
     ("vehical.sprung_mass=9000", ['did you mean "vehicle"', "the system has"]),
     ("engine.cylindres=6", ['did you mean "cylinders"']),
-    ("vehicle.sprung_mass=abc", ['"abc" is not a number']),
+    ("vehicle.sprung_mass=abc", ['component "vehicle", parameter "sprung_mass"', 'cannot take the text "abc"']),
 ])
 def test_a_nearly_right_name_gets_a_suggestion_in_the_models_words(setting, hint, tmp_path):
     out = run("fuds", "--truck", "hybrid", "--raw", "--set", setting, "--fmu-dir", FMU_DIR)
@@ -91,19 +92,23 @@ def test_controller_copies_follow_the_plant_unless_set(tmp_path):
     p = ssd_parameters(ssp)
     unsprung = 430.9 + 244.9
     assert float(p["vehicle"]["sprung_mass"]) == pytest.approx(9000 - unsprung)
-    assert float(p["controller"]["driver_mass"]) == pytest.approx(9000 + 18.755 / 0.4131 ** 2)
-    assert float(p["controller"]["p_m_max"]) == pytest.approx(98_000)
-    assert float(p["controller"]["p_m_min"]) == pytest.approx(-90_000)
-    assert float(p["controller"]["p_e_max"]) == pytest.approx(157 * 745.7 * 4 / 6)
+    # Every copy is the plant's value, whatever set it: an override, a rule, the truck itself.
+    assert float(p["controller"]["vehicle_sprung_mass"]) == float(p["vehicle"]["sprung_mass"])
+    assert float(p["controller"]["motor_scale"]) == 2
+    assert int(p["controller"]["engine_cylinders"]) == 4
+    assert int(p["controller"]["driveline_ratio_set"]) == int(p["driveline"]["ratio_set"]) == 2
+    assert float(p["engine"]["inertia"]) == pytest.approx(1.70 * 4 / 8 + 0.109), "the inertia follows the cylinders"
     assert "total_mass" not in p["vehicle"], "the alias is hevesim's, not the FMU's"
-    # Set by hand, a copy is left alone.
+    # Set by hand to another value, a copy is kept and named on stderr.
     ssp = tmp_path / "hand.ssp"
-    ok("pack-ssp", "--truck", "hybrid", "--set", "motor.scale=2", "--set", "controller.p_m_max=60000", ssp, "--fmu-dir", FMU_DIR)
-    assert float(ssd_parameters(ssp)["controller"]["p_m_max"]) == 60_000
-    # Nothing set: nothing derived (the defaults stay the FMUs' own).
+    out = ok("pack-ssp", "--truck", "hybrid", "--set", "motor.scale=2", "--set", "controller.motor_scale=1.5", ssp,
+             "--fmu-dir", FMU_DIR)
+    assert float(ssd_parameters(ssp)["controller"]["motor_scale"]) == 1.5
+    assert "controller.motor_scale is set to 1.5 but motor.scale is 2" in out.stderr, out.stderr
+    # Nothing set: the copies of parameters the truck leaves alone stay at the FMUs' own values.
     ssp = tmp_path / "plain.ssp"
     ok("pack-ssp", "--truck", "hybrid", ssp, "--fmu-dir", FMU_DIR)
-    assert "driver_mass" not in ssd_parameters(ssp)["controller"]
+    assert "vehicle_sprung_mass" not in ssd_parameters(ssp)["controller"]
 
 
 def test_a_heavier_truck_burns_more_and_its_driver_still_follows_the_cycle(tmp_path):

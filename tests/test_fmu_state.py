@@ -76,3 +76,50 @@ def test_a_foreign_serialized_state_is_refused(name, instance):
     with pytest.raises(Exception):
         fmu.slave.deSerializeFMUstate(bytes(data))
     assert fmu.logged("not a serialized state of this FMU")
+
+
+@pytest.fixture(scope="module")
+def policy(tmp_path_factory):
+    """A DP policy of FUDS, as `hevesim dp --policy` writes it (6 MB on 101 SOC points; 60 MB on the
+    default 1001)."""
+    import subprocess
+    from conftest import FMU_DIR, HEVESIM
+    path = tmp_path_factory.mktemp("policy") / "fuds.bin"
+    subprocess.run([str(HEVESIM), "dp", "--soc-points", "101", "--policy", str(path), "--fmu-dir", str(FMU_DIR)], check=True,
+                   capture_output=True, timeout=600)
+    return path
+
+
+#: The controller under each strategy, the DP's with its policy (filled in by the test).
+CONTROLLERS = [{"strategy": 2}, {"strategy": 4}, {"strategy": 5}, {"strategy": 3}]
+
+
+@pytest.mark.parametrize("params", CONTROLLERS, ids=["rules", "ecms", "learned", "dp"])
+def test_a_controller_state_holds_its_state_not_its_tables(params, instance, policy):
+    """A state carries what changes, not the maps, the cycle or a 60 MB DP policy (issue 27):
+    it stays under 4 kB, and restores bit for bit in another instance with the same files."""
+    params = dict(params, **({"dp_policy_file": str(policy)} if params["strategy"] == 3 else {}))
+    fmu = instance("controller", "origin")
+    fmu.start(**params)
+    trajectory(fmu, "controller", 0.0, 20)
+    state = fmu.slave.getFMUState()
+    data = fmu.slave.serializeFMUstate(state)
+    assert len(data) < 4096, f"{len(data)} bytes"
+    first = trajectory(fmu, "controller", 2.0, 30)
+    other = instance("controller", "copy")
+    other.start(**params)
+    restored = other.slave.deSerializeFMUstate(data)
+    other.slave.setFMUState(restored)
+    assert trajectory(other, "controller", 2.0, 30) == first
+    fmu.slave.freeFMUState(state)
+    other.slave.freeFMUState(restored)
+
+
+@pytest.mark.parametrize("name", [n for n in FMUS if n != "controller"])
+def test_a_plant_state_holds_its_state_not_its_maps(name, instance):
+    fmu = instance(name)
+    fmu.start()
+    trajectory(fmu, name, 0.0, 20)
+    state = fmu.slave.getFMUState()
+    assert len(fmu.slave.serializeFMUstate(state)) < 2048
+    fmu.slave.freeFMUState(state)

@@ -382,7 +382,7 @@ def test_an_fmu_that_ends_the_simulation_ends_the_run_normally_with_its_last_row
         z.extractall(folder)
     ssd = folder / "SystemStructure.ssd"
     text = ssd.read_text()
-    marker = '<ssv:Parameter name="ratio_set"><ssv:Integer value="1"/></ssv:Parameter>'
+    marker = '<ssv:Parameter name="strategy"><ssv:Integer value="1"/></ssv:Parameter>'
     assert text.count(marker) >= 1
     ssd.write_text(text.replace(marker, marker + '<ssv:Parameter name="end_at_cycle_end"><ssv:Boolean value="true"/></ssv:Parameter>', 1))
     csv = tmp_path / "end.csv"

@@ -66,7 +66,7 @@ def test_params_is_a_table_with_units_and_the_package_runs_from_any_folder(tmp_p
     table = hevesim.params("hybrid", fmu_dir=FMU_DIR)
     row = table.set_index("name").loc["vehicle.sprung_mass"]
     assert row["unit"] == "kg" and float(row["value"]) == 6581.6
-    assert "follows" in table.set_index("name").loc["controller.driver_mass", "linked"]
+    assert table.set_index("name").loc["controller.vehicle_sprung_mass", "linked"] == "copies vehicle.sprung_mass"
     # The extension carries its FMUs: no fmu_dir, another folder, no environment.
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("HEVESIM_FMU_DIR", raising=False)

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// Standard gravity [m/s²].
 const GRAVITY: f64 = 9.80665;
 
-/// The driver's gains and its model of the truck.
+/// The driver's own settings: its gains, and how it expects the truck's pedals to act.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DriverParams {
     /// Proportional gain [1/(m/s)] of pedal (brake negative) per speed error.
@@ -21,16 +21,13 @@ pub struct DriverParams {
     pub ki: f64,
     /// How far ahead the driver reads the cycle's acceleration [s].
     pub preview: f64,
-    /// Mass the driver expects, including the wheels' rotational inertia [kg].
-    pub mass: f64,
-    /// ½ρC_dA the driver expects [kg/m].
-    pub aero_coefficient: f64,
-    /// Rolling resistance the driver expects [1].
-    pub rolling_resistance: f64,
-    /// Wheel force of a full brake pedal [N].
-    pub max_brake_force: f64,
     /// Brake demand held at standstill when the cycle asks for 0 [1].
     pub standstill_brake: f64,
+    /// Share of the full-pedal power the driver expects at the wheels [1]: converter slip,
+    /// gear and axle losses in one number, the driver's estimate, not a plant parameter.
+    pub driveline_efficiency: f64,
+    /// Deceleration a full brake pedal gives [m/s²].
+    pub max_brake_deceleration: f64,
 }
 
 impl Default for DriverParams {
@@ -39,13 +36,50 @@ impl Default for DriverParams {
             kp: 1.5,
             ki: 0.5,
             preview: 1.0,
-            mass: 7257.4 + 18.755 / (0.4131 * 0.4131),
-            aero_coefficient: 2.081,
-            rolling_resistance: fmu_vehicle::ROLLING_RESISTANCE,
-            max_brake_force: 0.6 * GRAVITY * 7257.4,
             standstill_brake: 0.3,
+            driveline_efficiency: 0.85,
+            max_brake_deceleration: 0.6 * GRAVITY,
         }
     }
+}
+
+/// The truck's road load as the driver reckons it, from the controller's copies of the
+/// vehicle's parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RoadLoad {
+    /// Translating mass [kg]: rolling resistance.
+    pub mass: f64,
+    /// The same with the driven wheels' inertia [kg]: acceleration.
+    pub effective_mass: f64,
+    /// ½ρC_dA [kg/m].
+    pub aero_coefficient: f64,
+    pub rolling_resistance: f64,
+}
+
+/// Wheel force of full pedal at `speed` [N], as a driver expects it: the full pedal's
+/// `power` [W] times the `efficiency` it expects to reach the wheels, over the speed (held at
+/// 3 m/s or more: near standstill the force is the tyres' `traction_limit` [N], which caps it).
+pub fn full_pedal_force(power: f64, efficiency: f64, traction_limit: f64, speed: f64) -> f64 {
+    (efficiency * power / speed.max(3.0)).min(traction_limit)
+}
+
+/// The power request [W] of a driver who holds the truck on its cycle, the wheels needing
+/// `force` [N] at `speed` [m/s]: the pedal is that force over the full pedal's (at most 1), the
+/// request the pedal times the full pedal's `power`; braking, the wheels' power (the friction
+/// brake's request, negative). What the controller's strategies split when the driver's
+/// feed-forward is right, and what a strategy on the DP's stage model is asked.
+pub fn steady_request(
+    force: f64,
+    speed: f64,
+    power: f64,
+    efficiency: f64,
+    traction_limit: f64,
+) -> f64 {
+    if force <= 0.0 {
+        return force * speed;
+    }
+    let full = full_pedal_force(power, efficiency, traction_limit, speed);
+    power * (force / full.max(1.0)).min(1.0)
 }
 
 /// The driver's decision at one instant.
@@ -67,6 +101,7 @@ pub struct DriverCommand {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Driver {
     pub params: DriverParams,
+    pub road: RoadLoad,
     integral: f64,
 }
 
@@ -74,21 +109,37 @@ pub struct Driver {
 const STANDSTILL: f64 = 0.2;
 
 impl Driver {
-    /// A driver with an empty integrator.
-    pub fn new(params: DriverParams) -> Self {
+    /// A driver of a truck of `road` load, its integrator empty.
+    pub fn new(params: DriverParams, road: RoadLoad) -> Self {
         Driver {
             params,
+            road,
             integral: 0.0,
         }
     }
 
+    /// The integrator's content, the driver's one memory.
+    pub(crate) fn integral(&self) -> f64 {
+        self.integral
+    }
+
+    /// Puts back an integrator content [`Self::integral`] gave.
+    pub(crate) fn restore(&mut self, integral: f64) {
+        self.integral = integral;
+    }
+
+    /// Wheel force of a full brake pedal [N].
+    pub fn max_brake_force(&self) -> f64 {
+        self.params.max_brake_deceleration * self.road.effective_mass
+    }
+
     /// Wheel force to follow the cycle from `v_now` to `v_ahead` over the preview, at road load.
     pub fn feed_forward_force(&self, v_now: f64, v_ahead: f64) -> f64 {
-        let p = &self.params;
-        let accel = (v_ahead - v_now) / p.preview;
-        let road = p.aero_coefficient * v_now * v_now
-            + p.rolling_resistance * p.mass * GRAVITY * (v_now / 0.05).tanh();
-        p.mass * accel + road
+        let r = &self.road;
+        let accel = (v_ahead - v_now) / self.params.preview;
+        let road = r.aero_coefficient * v_now * v_now
+            + r.rolling_resistance * r.mass * GRAVITY * (v_now / 0.05).tanh();
+        r.effective_mass * accel + road
     }
 
     /// Follows the cycle speed: `v_cycle` now and `v_ahead` a preview later, vehicle at `v`.
@@ -117,7 +168,7 @@ impl Driver {
         let feed_forward = if force >= 0.0 {
             force / full_force.max(1.0)
         } else {
-            force / p.max_brake_force
+            force / self.max_brake_force()
         };
         let unclipped = feed_forward + p.kp * error + self.integral;
         let u = unclipped.clamp(-1.0, 1.0);
@@ -164,17 +215,31 @@ impl Driver {
 mod tests {
     use super::*;
 
+    /// The paper's truck as the driver reckons it.
+    fn truck() -> Driver {
+        let v = fmu_vehicle::VehicleParams::default();
+        Driver::new(
+            DriverParams::default(),
+            RoadLoad {
+                mass: v.mass(),
+                effective_mass: v.effective_mass(),
+                aero_coefficient: v.aero_coefficient,
+                rolling_resistance: v.rolling_resistance,
+            },
+        )
+    }
+
     /// A point-mass truck whose wheel force is pedal × 20 kN or −brake × max brake force.
     fn simulate(driver: &mut Driver, target: impl Fn(f64) -> f64, seconds: f64) -> Vec<(f64, f64)> {
         let (mut v, h) = (target(0.0), 0.01);
-        let p = driver.params.clone();
+        let (p, r, brake) = (driver.params.clone(), driver.road, driver.max_brake_force());
         let mut trace = Vec::new();
         for k in 0..(seconds / h) as usize {
             let t = k as f64 * h;
             let cmd = driver.follow(target(t), target(t + p.preview), v, 20_000.0, h);
-            let force = cmd.pedal * 20_000.0 - cmd.brake * p.max_brake_force;
-            let road = p.aero_coefficient * v * v + p.rolling_resistance * p.mass * GRAVITY;
-            v = (v + h * (force - road) / p.mass).max(0.0);
+            let force = cmd.pedal * 20_000.0 - cmd.brake * brake;
+            let road = r.aero_coefficient * v * v + r.rolling_resistance * r.mass * GRAVITY;
+            v = (v + h * (force - road) / r.effective_mass).max(0.0);
             trace.push((t, v));
         }
         trace
@@ -182,7 +247,7 @@ mod tests {
 
     #[test]
     fn a_step_in_cycle_speed_is_followed_without_steady_error() {
-        let mut d = Driver::new(DriverParams::default());
+        let mut d = truck();
         let trace = simulate(&mut d, |t| if t < 1.0 { 10.0 } else { 12.0 }, 40.0);
         let (_, v_end) = *trace.last().unwrap();
         assert!(
@@ -198,7 +263,7 @@ mod tests {
 
     #[test]
     fn a_ramp_is_tracked_within_one_mph_by_the_feed_forward() {
-        let mut d = Driver::new(DriverParams::default());
+        let mut d = truck();
         let ramp = |t: f64| (t * 1.0).min(15.0);
         let trace = simulate(&mut d, ramp, 30.0);
         let worst = trace
@@ -210,7 +275,7 @@ mod tests {
 
     #[test]
     fn the_integrator_does_not_wind_up_at_full_pedal() {
-        let mut d = Driver::new(DriverParams::default());
+        let mut d = truck();
         for _ in 0..1000 {
             d.follow(30.0, 30.0, 5.0, 1000.0, 0.01);
         }

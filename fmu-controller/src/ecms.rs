@@ -5,16 +5,8 @@
 //! converter's slip and the motor's efficiency map, and s adapted on the SOC error so that the
 //! pack is charge sustaining. Causal: nothing of the cycle ahead is known.
 
-use fmu_driveline::{
-    TorqueConverter, CONVERTER_COAST_TABLE, CONVERTER_DRIVE_TABLE, CONVERTER_K_SCALE,
-};
-use fmu_engine::Engine;
-use fmu_motor::{Motor, MotorMaps, MotorParams};
+use crate::plant::PlantMaps;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
-
-/// The default start penalty [W] (chosen; see [`EcmsParams::start_penalty`]).
-const START_PENALTY: f64 = 5_000.0;
 
 /// What a watt of unmet request costs in the minimisation [W/W]: more than any fuel.
 const SHORTFALL_PRICE: f64 = 1.0e3;
@@ -42,63 +34,20 @@ pub struct EcmsParams {
 
 impl Default for EcmsParams {
     /// s0 = 1 / (0.40 × 0.90): electrical energy is worth the fuel that makes it at the V6's
-    /// best efficiency (≈ 210 g/kWh) through one motor pass; kp and ki chosen to hold SOC 0.6
-    /// within ±0.02 over FUDS.
+    /// best efficiency (≈ 210 g/kWh) through one motor pass. The start penalty, kp and ki were
+    /// chosen on HWFET and the heavy-duty UDDS, never on FUDS, which Table 1 reports
+    /// (docs/studies/ecms_tuning.toml): of 80 designs, the one of least charge-balanced fuel
+    /// over both whose runs end within ±0.02 of their start SOC.
     fn default() -> Self {
         EcmsParams {
             s0: 2.8,
-            kp: 40.0,
-            ki: 0.05,
+            kp: 20.0,
+            ki: 0.0,
             soc_target: 0.6,
             candidates: 41,
-            start_penalty: START_PENALTY,
+            start_penalty: 0.0,
             charge_efficiency: 0.87,
         }
-    }
-}
-
-/// The plant the strategy minimises over: the hybrid's engine, torque converter and motor
-/// models with their maps.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Plant {
-    engine: Engine,
-    converter: TorqueConverter,
-    motor: Motor,
-    /// The engine's idle speed: the converter is never driven below it [rad/s].
-    idle: f64,
-}
-
-impl Plant {
-    /// The engine of `cylinders` cylinders, the converter and the motor of torque `scale`, with
-    /// the maps in `resources` (the same files the engine, driveline and motor FMUs carry).
-    pub fn load(resources: &Path, cylinders: u32, scale: f64, idle: f64) -> Result<Plant, String> {
-        let engine = Engine::from_default_tables(resources, cylinders)
-            .map_err(|e| format!("ECMS engine map: {e}"))?;
-        let converter = TorqueConverter::read(
-            &resources.join(CONVERTER_DRIVE_TABLE),
-            &resources.join(CONVERTER_COAST_TABLE),
-            CONVERTER_K_SCALE,
-        )
-        .map_err(|e| format!("ECMS converter map: {e}"))?;
-
-        let maps = MotorMaps::read(
-            &resources.join(fmu_motor::DEFAULT_EFFICIENCY),
-            &resources.join(fmu_motor::DEFAULT_LIMITS),
-        )
-        .map_err(|e| format!("ECMS motor map: {e}"))?;
-        let motor = Motor::new(
-            MotorParams {
-                scale,
-                ..MotorParams::default()
-            },
-            maps,
-        )?;
-        Ok(Plant {
-            engine,
-            converter,
-            motor,
-            idle,
-        })
     }
 }
 
@@ -132,10 +81,12 @@ impl Ecms {
     /// the output, the motor (at `w_m`, within [`p_m_min`, `p_m_max`]) gives the rest.
     /// `p_e` is the engine's shaft power, within `p_e_max`. When no split meets the request, the
     /// one closest to it. With the engine off (`running` false), its candidates pay the start
-    /// penalty.
+    /// penalty. `plant` is the controller's model of the engine, converter and motor, `idle`
+    /// the engine's idle speed [rad/s].
     #[allow(clippy::too_many_arguments)]
     pub fn choose(
-        plant: &Plant,
+        plant: &PlantMaps,
+        idle: f64,
         p: &EcmsParams,
         running: bool,
         s: f64,
@@ -163,7 +114,7 @@ impl Ecms {
         let motor_only = p_req.min(p_m_max);
         let mut best = (cost(0.0, 0.0, motor_only), 0.0, motor_only);
         let engine = &plant.engine;
-        let (idle, governed) = (plant.idle, engine.params().governor.governed_speed);
+        let governed = engine.params().governor.governed_speed;
         // The converter ties the engine's torque to its speed: each pump speed from the
         // turbine's (or idle) to the governor's is one candidate, its torque read off the
         // converter directly.
@@ -199,22 +150,26 @@ impl Ecms {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::path::PathBuf;
+    use crate::plant::tests::hybrid;
 
-    fn plant() -> Plant {
-        let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../data");
-        Plant::load(&data, 6, 1.0, 800.0 * RPM).unwrap()
+    fn plant() -> PlantMaps {
+        (*hybrid().maps).clone()
     }
 
     const RPM: f64 = std::f64::consts::PI / 30.0;
+    const IDLE: f64 = 800.0 * RPM;
 
     #[test]
     fn a_dear_battery_makes_the_engine_carry_and_charge_a_cheap_one_makes_the_motor_drive() {
         let (p, plant) = (EcmsParams::default(), plant());
         let (w_t, w_m) = (1400.0 * RPM, 3000.0 * RPM);
-        let cheap = Ecms::choose(&plant, &p, true, 0.5, 20e3, w_t, w_m, 49e3, -45e3, 117e3);
+        let cheap = Ecms::choose(
+            &plant, IDLE, &p, true, 0.5, 20e3, w_t, w_m, 49e3, -45e3, 117e3,
+        );
         assert_eq!((cheap.p_e, cheap.p_m), (0.0, 20e3), "electric driving");
-        let dear = Ecms::choose(&plant, &p, true, 6.0, 20e3, w_t, w_m, 49e3, -45e3, 117e3);
+        let dear = Ecms::choose(
+            &plant, IDLE, &p, true, 6.0, 20e3, w_t, w_m, 49e3, -45e3, 117e3,
+        );
         assert!(
             dear.p_e > 20e3 && dear.p_m < 0.0,
             "the engine also charges: {dear:?}"
@@ -226,6 +181,7 @@ mod tests {
         let (p, plant) = (EcmsParams::default(), plant());
         let c = Ecms::choose(
             &plant,
+            IDLE,
             &p,
             true,
             0.5,
@@ -241,6 +197,7 @@ mod tests {
         // its most.
         let c = Ecms::choose(
             &plant,
+            IDLE,
             &p,
             true,
             2.8,

@@ -5,10 +5,10 @@
 use crate::cycle::{DriveCycle, BUILT_IN};
 use crate::driver::DriverParams;
 use crate::model::{Commands, Controller, ControllerParams, Measurements, Strategy};
+use crate::plant::{PlantCopies, PlantModel};
 use crate::rule_based::Thresholds;
 use crate::shift::ShiftSchedule;
 use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
-use fmu_driveline::RatioSet;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
@@ -22,12 +22,10 @@ pub struct ControllerFmu {
     upshift_full_load_speed: f64,
     strategy: i32,
     driver_mode: i32,
-    ratio_set: i32,
     cycle: String,
     end_at_cycle_end: bool,
     dp_policy_file: String,
-    ecms_engine_cylinders: i32,
-    ecms_motor_scale: f64,
+    pub(crate) copies: PlantCopies,
     m: Measurements,
     controller: Option<Controller>,
     cycle_duration: f64,
@@ -39,6 +37,25 @@ impl ControllerFmu {
     /// time, and compares with its own thresholds.
     pub fn params(&self) -> &ControllerParams {
         &self.params
+    }
+
+    /// The plant as the controller knows it, from its copies of the plant's parameters;
+    /// `None` before initialization.
+    pub fn plant(&self) -> Option<&PlantModel> {
+        self.controller.as_ref().map(|c| &c.plant)
+    }
+
+    /// The driver's own settings as set: a strategy on the DP's model reckons its request as
+    /// this driver would.
+    pub fn driver(&self) -> &DriverParams {
+        &self.driver
+    }
+
+    /// The shift schedule as set, with its full-load upshift speed: the DP's causal runner
+    /// shifts by the very schedule the truck does.
+    pub fn schedule(&self) -> Result<ShiftSchedule, String> {
+        self.schedule
+            .with_full_load_upshift(self.upshift_full_load_speed)
     }
 }
 
@@ -132,6 +149,21 @@ impl FmuModel for ControllerFmu {
             d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
             d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
             d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
+            d.real("plant_engine_max_power", "W", "The engine's peak power as the controller's model of the plant has it (from its copies of the engine's parameters): the rules' P_e,max, the full pedal's engine share [W]")
+                .output()
+                .display("kW")
+                .ro(|m| m.controller.as_ref().map_or(0.0, |c| c.plant.engine_max_power)),
+            d.real("plant_motor_max_power", "W", "The motor's peak motoring power as the controller's model of the plant has it: the rules' P_m,max [W]")
+                .output()
+                .display("kW")
+                .ro(|m| m.controller.as_ref().map_or(0.0, |c| c.plant.motor_max_power)),
+            d.real("plant_motor_min_power", "W", "The motor's peak generating power as the controller's model of the plant has it, <= 0: the rules' P_m,min [W]")
+                .output()
+                .display("kW")
+                .ro(|m| m.controller.as_ref().map_or(0.0, |c| c.plant.motor_min_power)),
+            d.integer("dp_off_plan_stages", "dp_policy: stages decided from a SOC the DP found no feasible decision for (the nearest SOC's decision was taken); 0 when the replay stays on its plan")
+                .output()
+                .ro(|m| m.controller.as_ref().map_or(0, |c| c.dp_off_plan_stages() as i32)),
             d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop), 4 ecms (adaptive equivalent consumption minimisation), 5 learned (rules fitted to the DP by `hevesim learn`)")
                 .parameter(1)
                 .min(1.0)
@@ -184,15 +216,6 @@ impl FmuModel for ControllerFmu {
                 .min(0.01)
                 .max(1.0)
                 .rw(|m| m.params.ecms.charge_efficiency, |m, v| m.params.ecms.charge_efficiency = v),
-            d.integer("ecms_engine_cylinders", "ecms: cylinders of the engine it minimises over (follows engine.cylinders) [1]")
-                .parameter(6)
-                .min(1.0)
-                .max(8.0)
-                .rw(|m| m.ecms_engine_cylinders, |m, v| m.ecms_engine_cylinders = v),
-            d.real("ecms_motor_scale", "1", "ecms: torque scale of the motor it minimises over (follows motor.scale) [1]")
-                .parameter(1.0)
-                .min(0.01)
-                .rw(|m| m.ecms_motor_scale, |m, v| m.ecms_motor_scale = v),
             d.real("learned_p_on", "W", "learned: the engine runs above this request at the SOC target [W]")
                 .parameter(l.p_on)
                 .min(0.0)
@@ -222,27 +245,15 @@ impl FmuModel for ControllerFmu {
                 .min(-1e8)
                 .max(1e8)
                 .rw(|m| m.params.learned.soc_gain, |m, v| m.params.learned.soc_gain = v),
-            d.integer("ratio_set", "Gear ratios the shift schedule reads input speed with, as the driveline's: 1 conventional (3.45 / 2.24 / 1.41 / 1.00), 2 hybrid (2.59 / 1.68 / 1.06 / 0.75)")
-                .parameter(1)
-                .min(1.0)
-                .max(2.0)
-                .rw(|m| m.ratio_set, |m, v| m.ratio_set = v),
             d.real("p_e_on", "W", "Rule-based 'engine on' power line P_e_on [W]").parameter(t.p_e_on).min(0.0).rw(|m| m.params.thresholds.p_e_on, |m, v| m.params.thresholds.p_e_on = v),
             d.real("p_m_a", "W", "Rule-based 'motor assist' power line P_m_a [W]").parameter(t.p_m_a).min(0.0).rw(|m| m.params.thresholds.p_m_a, |m, v| m.params.thresholds.p_m_a = v),
             d.real("p_ch", "W", "Rule-based recharge power P_ch [W]").parameter(t.p_ch).min(0.0).rw(|m| m.params.thresholds.p_ch, |m, v| m.params.thresholds.p_ch = v),
-            d.real("p_m_max", "W", "Rule-based motor maximum power P_m_max [W]").parameter(t.p_m_max).min(0.0).rw(|m| m.params.thresholds.p_m_max, |m, v| m.params.thresholds.p_m_max = v),
-            d.real("p_e_max", "W", "Rule-based engine maximum power P_e_max [W]").parameter(t.p_e_max).min(0.0).rw(|m| m.params.thresholds.p_e_max, |m, v| m.params.thresholds.p_e_max = v),
-            d.real("p_m_min", "W", "Rule-based regenerative braking capacity P_m_min, <= 0 [W]").parameter(t.p_m_min).max(0.0).rw(|m| m.params.thresholds.p_m_min, |m, v| m.params.thresholds.p_m_min = v),
             d.real("soc_min", "1", "Rule-based SOC_min: charging starts below it [1]").parameter(t.soc_min).min(0.0).max(1.0).rw(|m| m.params.thresholds.soc_min, |m, v| m.params.thresholds.soc_min = v),
             d.real("soc_max", "1", "Rule-based SOC_max: charging stops above it [1]").parameter(t.soc_max).min(0.0).max(1.0).rw(|m| m.params.thresholds.soc_max, |m, v| m.params.thresholds.soc_max = v),
             d.real("engine_min_on_time", "s", "Once started, the hybrid's engine runs at least this long [s]")
                 .parameter(p.engine_min_on_time)
                 .min(0.0)
                 .rw(|m| m.params.engine_min_on_time, |m, v| m.params.engine_min_on_time = v),
-            d.real("engine_rated_power", "W", "Rated engine power for the conventional driver's full-pedal force [W]")
-                .parameter(p.engine_rated_power)
-                .min(1.0)
-                .rw(|m| m.params.engine_rated_power, |m, v| m.params.engine_rated_power = v),
             d.real("driver_kp", "s/m", "Driver proportional gain: pedal per m/s of speed error [s/m]").parameter(dr.kp).min(0.0).rw(|m| m.driver.kp, |m, v| m.driver.kp = v),
             d.real("driver_ki", "s2/m", "Driver integral gain: pedal per m of accumulated speed error [s2/m]")
                 .parameter(dr.ki)
@@ -252,10 +263,15 @@ impl FmuModel for ControllerFmu {
                 .parameter(dr.preview)
                 .min(1e-3)
                 .rw(|m| m.driver.preview, |m, v| m.driver.preview = v),
-            d.real("driver_mass", "kg", "Mass the driver expects, with the wheels' rotational inertia [kg]")
-                .parameter(dr.mass)
-                .min(1.0)
-                .rw(|m| m.driver.mass, |m, v| m.driver.mass = v),
+            d.real("driver_driveline_efficiency", "1", "Share of the full-pedal power the driver expects at the wheels: converter slip, gear and axle losses in one number, the driver's estimate [1]")
+                .parameter(dr.driveline_efficiency)
+                .min(0.05)
+                .max(1.0)
+                .rw(|m| m.driver.driveline_efficiency, |m, v| m.driver.driveline_efficiency = v),
+            d.real("driver_max_brake_deceleration", "m/s2", "Deceleration a full brake pedal gives: the brake force is this times the mass the driver expects [m/s2]")
+                .parameter(dr.max_brake_deceleration)
+                .min(0.1)
+                .rw(|m| m.driver.max_brake_deceleration, |m, v| m.driver.max_brake_deceleration = v),
             d.real("upshift_full_load_speed", "rad/s", "Transmission input speed of the full-load upshifts (ADVISOR PTC_CONVAT: 278.5; 2350 rpm keeps the engine inside its measured map) [rad/s]")
                 .parameter(crate::shift::FULL_LOAD_UPSHIFT)
                 .min(1.0)
@@ -266,6 +282,9 @@ impl FmuModel for ControllerFmu {
                 .min(0.0)
                 .rw(|m| m.schedule.min_interval, |m, v| m.schedule.min_interval = v),
         ]
+        .into_iter()
+        .chain(crate::plant::declare())
+        .collect()
     }
 
     fn instantiate(resources: &Path) -> Result<Self, String> {
@@ -277,12 +296,10 @@ impl FmuModel for ControllerFmu {
             upshift_full_load_speed: crate::shift::FULL_LOAD_UPSHIFT,
             strategy: 1,
             driver_mode: 1,
-            ratio_set: 1,
             cycle: String::new(),
             end_at_cycle_end: false,
             dp_policy_file: String::new(),
-            ecms_engine_cylinders: 6,
-            ecms_motor_scale: 1.0,
+            copies: PlantCopies::default(),
             m: Measurements::default(),
             controller: None,
             cycle_duration: 0.0,
@@ -308,35 +325,23 @@ impl FmuModel for ControllerFmu {
             5 => Strategy::Learned,
             _ => Strategy::Conventional,
         };
-        self.params.ecms_plant = if self.strategy == 4 {
-            Some(std::sync::Arc::new(crate::ecms::Plant::load(
-                &self.resources,
-                self.ecms_engine_cylinders as u32,
-                self.ecms_motor_scale,
-                self.params.idle_speed,
-            )?))
-        } else {
-            None
-        };
         self.params.external_driver = self.driver_mode == 2;
         self.params.dp_policy = if self.strategy == 3 && !self.dp_policy_file.is_empty() {
-            Some(std::sync::Arc::new(crate::policy::DpPolicy::read(
+            Some(fmi_export::Shared::new(crate::policy::DpPolicy::read(
                 std::path::Path::new(&self.dp_policy_file),
             )?))
         } else {
             None
         };
-        self.params.ratios = if self.ratio_set == 2 {
-            RatioSet::Hybrid
-        } else {
-            RatioSet::Conventional
-        }
-        .ratios();
+        let plant = self
+            .copies
+            .model(&self.resources)
+            .map_err(|e| format!("the controller's model of the plant: {e}"))?;
         let mut c = Controller::new(
             self.params.clone(),
+            plant,
             self.driver.clone(),
-            self.schedule
-                .with_full_load_upshift(self.upshift_full_load_speed)?,
+            self.schedule()?,
             cycle,
         )?;
         self.out = c.step(start_time, 0.0, &self.m);
@@ -360,7 +365,19 @@ impl FmuModel for ControllerFmu {
             self.out.engine_on,
             self.out.gear_command,
         );
-        self.out = c.step(t + h, h, &self.m);
+        let dynamics = c.dynamics();
+        let out = c.step(t + h, h, &self.m);
+        if let Some(fault) = c.take_fault() {
+            c.restore(dynamics);
+            return Err(StepError::Error(format!(
+                "at t = {} s {fault} (vehicle speed {} m/s, engine speed {} rad/s, SOC {}); the controller is left as it was before the step",
+                t + h,
+                self.m.vehicle_speed,
+                self.m.engine_speed,
+                self.m.soc
+            )));
+        }
+        self.out = out;
         let after = (
             self.out.split.mode,
             self.out.engine_on,

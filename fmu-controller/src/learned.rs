@@ -30,9 +30,9 @@ impl Default for LearnedRules {
             p_on: 6_000.0,
             p_on_soc: 0.0,
             v_on: 0.0,
-            gain: 0.8467,
-            offset: 6_963.0,
-            soc_gain: 92_086.0,
+            gain: 0.9384,
+            offset: 9_218.0,
+            soc_gain: 66_003.0,
             soc_target: 0.6,
         }
     }
@@ -47,5 +47,30 @@ impl LearnedRules {
     /// The engine's power when it runs [W], never below 0.
     pub fn engine_power(&self, p_req: f64, soc: f64) -> f64 {
         (self.gain * p_req + self.offset + self.soc_gain * (self.soc_target - soc)).max(0.0)
+    }
+
+    /// The engine's share [W] of a traction request `p_req` > 0 at `speed` and `soc`, the motor
+    /// able to give `p_m_min`..`p_m_max` now and the engine `p_e_max`: on when the rules want it
+    /// or the motor alone falls short, then at least what the motor cannot give and at most the
+    /// engine's rating (which wins when the two cross: the truck then falls short, as under the
+    /// rules) and what the motor can absorb. The one law the controller FMU and the DP's causal
+    /// runner both apply.
+    pub fn engine_share(
+        &self,
+        p_req: f64,
+        speed: f64,
+        soc: f64,
+        (p_m_min, p_m_max): (f64, f64),
+        p_e_max: f64,
+    ) -> f64 {
+        if self.engine_wanted(p_req, speed, soc) || p_req > p_m_max {
+            // max then min, not clamp: limits that cross must not panic.
+            self.engine_power(p_req, soc)
+                .max(p_req - p_m_max)
+                .min(p_e_max.min(p_req - p_m_min))
+                .max(0.0)
+        } else {
+            0.0
+        }
     }
 }

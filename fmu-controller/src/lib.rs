@@ -8,17 +8,21 @@ pub mod ecms;
 mod fmu;
 mod learned;
 mod model;
+pub mod plant;
 mod policy;
 mod rule_based;
 mod shift;
 pub mod thresholds;
 
 pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
-pub use driver::{Driver, DriverCommand, DriverParams};
+pub use driver::{full_pedal_force, steady_request, Driver, DriverCommand, DriverParams, RoadLoad};
 pub use fmu::ControllerFmu;
 pub use learned::LearnedRules;
-pub use model::{Clip, Commands, Controller, ControllerParams, Measurements, Strategy};
-pub use policy::{DpPolicy, PolicyCommand};
+pub use model::{
+    Clip, Commands, Controller, ControllerParams, Measurements, Strategy, READY_SHARE_OF_IDLE,
+};
+pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
+pub use policy::{DpPolicy, PolicyCommand, NO_DECISION};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 pub use shift::{ShiftSchedule, Shifter};
 

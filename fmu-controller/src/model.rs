@@ -10,9 +10,11 @@
 //! (which include the battery's limits); the outputs say which limit was active.
 
 use crate::cycle::DriveCycle;
-use crate::driver::{Driver, DriverCommand, DriverParams};
-use crate::ecms::{Ecms, EcmsParams, Plant};
+use crate::driver::{Driver, DriverCommand, DriverParams, RoadLoad};
+use crate::ecms::{Ecms, EcmsParams};
 use crate::learned::LearnedRules;
+use crate::plant::PlantModel;
+use crate::policy::PolicyCommand;
 use crate::rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 use crate::shift::{ShiftSchedule, Shifter};
 use serde::{Deserialize, Serialize};
@@ -30,36 +32,25 @@ pub enum Strategy {
     Learned = 5,
 }
 
-/// Controller parameters beyond the driver, schedule and rule thresholds.
+/// The controller's own settings: the strategy and its parameters, nothing of the plant (that
+/// is the [`PlantModel`], from the controller's copies of the plant's parameters).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerParams {
     pub strategy: Strategy,
     pub thresholds: Thresholds,
-    /// Gear ratios the schedule reads the input speed with.
-    pub ratios: [f64; 4],
-    /// Rated engine power used for the conventional truck's full-pedal force [W].
-    pub engine_rated_power: f64,
-    /// Driveline efficiency the driver assumes from shaft to wheel [1].
-    pub driveline_efficiency: f64,
-    /// Tyre traction force the driver assumes available [N].
-    pub max_tractive_force: f64,
-    pub wheel_radius: f64,
     /// Once started, the hybrid's engine runs at least this long [s].
     pub engine_min_on_time: f64,
     /// Speed below which power commands are converted at this speed instead [rad/s].
     pub min_conversion_speed: f64,
     /// Pedal and brake come from [`Measurements`] instead of the driver following the cycle.
     pub external_driver: bool,
-    /// Engine idle speed: a started engine delivers once it turns at 90 % of it [rad/s].
-    pub idle_speed: f64,
     /// The policy the dp_policy strategy replays.
-    pub dp_policy: Option<std::sync::Arc<crate::policy::DpPolicy>>,
+    pub dp_policy: Option<fmi_export::Shared<crate::policy::DpPolicy>>,
     /// Engine power added per unit of SOC below the DP's planned SOC while the engine runs
     /// [W]: pulls the full model back onto the plan its simplified model could not foresee.
     pub dp_soc_gain: f64,
-    /// The ECMS strategy's settings, and the engine and motor it minimises over.
+    /// The ECMS strategy's settings.
     pub ecms: EcmsParams,
-    pub ecms_plant: Option<std::sync::Arc<Plant>>,
     /// The learned rules' thresholds and power law.
     pub learned: LearnedRules,
 }
@@ -69,23 +60,20 @@ impl Default for ControllerParams {
         ControllerParams {
             strategy: Strategy::Conventional,
             thresholds: Thresholds::default(),
-            ratios: fmu_driveline::RatioSet::Conventional.ratios(),
-            engine_rated_power: 210.0 * 745.7,
-            driveline_efficiency: 0.85,
-            max_tractive_force: 0.7 * 9.80665 * 4503.0,
-            wheel_radius: 0.4131,
             engine_min_on_time: 3.0,
             min_conversion_speed: 10.0,
             external_driver: false,
-            idle_speed: 800.0 * std::f64::consts::PI / 30.0,
             dp_policy: None,
             dp_soc_gain: 1.0e7,
             ecms: EcmsParams::default(),
-            ecms_plant: None,
             learned: LearnedRules::default(),
         }
     }
 }
+
+/// A started engine is asked for torque once it turns at this share of its idle speed (and its
+/// gear is in): the governor has it, and torque will not stall it [1].
+pub const READY_SHARE_OF_IDLE: f64 = 0.9;
 
 /// What the controller measures.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -139,17 +127,36 @@ pub struct Commands {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Controller {
     pub params: ControllerParams,
-    cycle: DriveCycle,
+    /// The plant as the controller knows it.
+    pub plant: PlantModel,
+    /// The cycle, shared (read-only) with snapshots and copies.
+    cycle: fmi_export::Shared<DriveCycle>,
     driver: Driver,
     shifter: Shifter,
     charge_flag: ChargeFlag,
     engine_on_since: Option<f64>,
     launched: bool,
-    /// The DP policy's mode in this stage, the mode of the stage before (its decisions start
-    /// from it) and the stage the first belongs to.
-    dp_mode: usize,
-    dp_from: usize,
-    dp_stage: Option<usize>,
+    /// The DP policy's decision for the present stage (taken once, at the stage's start) and
+    /// that stage; the stages decided off the plan (from a cell without a decision).
+    dp_decision: Option<(usize, PolicyCommand)>,
+    dp_off_plan: u32,
+    ecms: Ecms,
+    /// The first number of this step's decision that was not finite, named (see
+    /// [`Controller::take_fault`]).
+    #[serde(skip)]
+    fault: Option<String>,
+}
+
+/// The part of the controller a step changes ([`Controller::dynamics`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerDynamics {
+    driver: f64,
+    shifter: (u8, f64),
+    charge_flag: ChargeFlag,
+    engine_on_since: Option<f64>,
+    launched: bool,
+    dp_decision: Option<(usize, PolicyCommand)>,
+    dp_off_plan: u32,
     ecms: Ecms,
 }
 
@@ -164,39 +171,43 @@ fn clip(value: f64, lower: f64, upper: f64) -> (f64, Clip) {
 }
 
 impl Controller {
-    /// A controller for `cycle`; refuses the DP strategy until its policy exists.
+    /// A controller of `plant` for `cycle`; refuses the DP strategy until its policy exists.
     pub fn new(
         params: ControllerParams,
+        plant: PlantModel,
         driver: DriverParams,
         schedule: ShiftSchedule,
         cycle: DriveCycle,
     ) -> Result<Self, String> {
-        if params.strategy == Strategy::Ecms && params.ecms_plant.is_none() {
-            return Err(
-                "strategy ecms needs its engine and motor maps (the controller FMU's resources)"
-                    .into(),
-            );
-        }
         if params.strategy == Strategy::DpPolicy && params.dp_policy.is_none() {
             return Err("strategy dp_policy needs a policy: set dp_policy_file to a file written by `hevesim dp --policy`".into());
         }
         let t = &params.thresholds;
-        let ordered = t.soc_min < t.soc_max && t.p_e_on < t.p_m_a && t.p_m_min <= 0.0;
-        if !ordered {
-            return Err("need soc_min < soc_max, p_e_on < p_m_a and p_m_min <= 0".into());
+        if !(t.soc_min < t.soc_max && t.p_e_on < t.p_m_a) {
+            return Err(format!(
+                "need soc_min < soc_max and p_e_on < p_m_a: soc {} to {}, p_e_on {} W, p_m_a {} W",
+                t.soc_min, t.soc_max, t.p_e_on, t.p_m_a
+            ));
         }
+        let road = RoadLoad {
+            mass: plant.mass,
+            effective_mass: plant.effective_mass,
+            aero_coefficient: plant.aero_coefficient,
+            rolling_resistance: plant.rolling_resistance,
+        };
         Ok(Controller {
             params,
-            cycle,
-            driver: Driver::new(driver),
+            plant,
+            cycle: cycle.into(),
+            driver: Driver::new(driver, road),
             shifter: Shifter::new(schedule, 1),
             charge_flag: ChargeFlag(false),
             engine_on_since: None,
             launched: false,
-            dp_mode: 0,
-            dp_from: 0,
-            dp_stage: None,
+            dp_decision: None,
+            dp_off_plan: 0,
             ecms: Ecms::default(),
+            fault: None,
         })
     }
 
@@ -205,20 +216,78 @@ impl Controller {
         &self.cycle
     }
 
+    /// What a step changes: the driver's integrator, the schedule's and the strategies' memory.
+    pub fn dynamics(&self) -> ControllerDynamics {
+        ControllerDynamics {
+            driver: self.driver.integral(),
+            shifter: self.shifter.memory(),
+            charge_flag: self.charge_flag,
+            engine_on_since: self.engine_on_since,
+            launched: self.launched,
+            dp_decision: self.dp_decision,
+            dp_off_plan: self.dp_off_plan,
+            ecms: self.ecms.clone(),
+        }
+    }
+
+    /// Puts the controller back where [`Self::dynamics`] found it.
+    pub fn restore(&mut self, d: ControllerDynamics) {
+        self.driver.restore(d.driver);
+        self.shifter.restore(d.shifter);
+        self.charge_flag = d.charge_flag;
+        self.engine_on_since = d.engine_on_since;
+        self.launched = d.launched;
+        self.dp_decision = d.dp_decision;
+        self.dp_off_plan = d.dp_off_plan;
+        self.ecms = d.ecms;
+        self.fault = None;
+    }
+
+    /// The first number of the last step's decision that was not finite (the ECMS factor, an
+    /// engine power a strategy computed, a torque command), named with its value; the step
+    /// then commanded 0 for it. The FMU turns it into an error.
+    pub fn take_fault(&mut self) -> Option<String> {
+        self.fault.take()
+    }
+
+    /// `x` where it is finite; 0 otherwise, with the fault recorded under `what`.
+    fn finite(&mut self, what: &str, x: f64) -> f64 {
+        if x.is_finite() {
+            return x;
+        }
+        if self.fault.is_none() {
+            self.fault = Some(format!("{what} is {x}"));
+        }
+        0.0
+    }
+
+    /// Stages the DP replay decided from a SOC the plan had no decision for (0 under the
+    /// other strategies).
+    pub fn dp_off_plan_stages(&self) -> u32 {
+        self.dp_off_plan
+    }
+
     fn wheel_speed(&self, m: &Measurements) -> f64 {
-        m.vehicle_speed / self.params.wheel_radius
+        m.vehicle_speed / self.plant.wheel_radius
+    }
+
+    /// Power of full pedal [W]: the engine's rating in the conventional truck; the engine's
+    /// and the motor's in the hybrid, whatever its strategy (the paper's P_e,max + P_m,max).
+    pub fn full_pedal_power(&self) -> f64 {
+        match self.params.strategy {
+            Strategy::Conventional => self.plant.engine_max_power,
+            _ => self.plant.engine_max_power + self.plant.motor_max_power,
+        }
     }
 
     /// Wheel force of full pedal now, as the driver expects it [N].
     fn full_force(&self, m: &Measurements) -> f64 {
-        let p = &self.params;
-        let power = match p.strategy {
-            Strategy::RuleBased | Strategy::Ecms | Strategy::Learned => {
-                p.thresholds.p_e_max + p.thresholds.p_m_max
-            }
-            _ => p.engine_rated_power,
-        };
-        (p.driveline_efficiency * power / m.vehicle_speed.max(3.0)).min(p.max_tractive_force)
+        crate::driver::full_pedal_force(
+            self.full_pedal_power(),
+            self.driver.params.driveline_efficiency,
+            self.plant.traction_limit,
+            m.vehicle_speed,
+        )
     }
 
     /// The driver's pedal and brake at time `t`, advancing its integrator by `h`.
@@ -260,19 +329,23 @@ impl Controller {
         let gear = self.shifter.update(
             t,
             m.output_speed,
-            &self.params.ratios,
+            &self.plant.ratios,
             driver.pedal,
             m.vehicle_speed,
         );
-        let brake_force = self.driver.params.max_brake_force * driver.brake;
-        let wheel_brake = brake_force * self.params.wheel_radius;
-        match self.params.strategy {
+        let brake_force = self.driver.max_brake_force() * driver.brake;
+        let wheel_brake = brake_force * self.plant.wheel_radius;
+        let mut c = match self.params.strategy {
             Strategy::RuleBased => self.rule_based(t, m, driver, gear, wheel_brake),
             Strategy::DpPolicy => self.dp_policy(t, m, driver, wheel_brake),
             Strategy::Ecms => self.ecms(t, h, m, driver, gear, wheel_brake),
             Strategy::Learned => self.learned(t, m, driver, gear, wheel_brake),
             _ => self.conventional(m, driver, gear, wheel_brake),
-        }
+        };
+        c.engine_torque_demand = self.finite("the engine torque command", c.engine_torque_demand);
+        c.motor_torque_request = self.finite("the motor torque command", c.motor_torque_request);
+        c.brake_torque = self.finite("the brake torque command", c.brake_torque);
+        c
     }
 
     fn conventional(
@@ -328,15 +401,17 @@ impl Controller {
         driver: DriverCommand,
         wheel_brake: f64,
     ) -> (f64, f64, f64) {
-        let th = &self.params.thresholds;
         let p_req = if driver.brake > 0.0 {
             -wheel_brake * self.wheel_speed(m)
         } else {
-            driver.pedal * (th.p_e_max + th.p_m_max)
+            driver.pedal * self.full_pedal_power()
         };
         let w_m = m.motor_speed.max(self.params.min_conversion_speed);
-        let p_m_max = th.p_m_max.min(m.motor_max_torque * w_m);
-        let p_m_min = th.p_m_min.max(m.motor_min_torque * m.motor_speed.max(0.0));
+        let p_m_max = self.plant.motor_max_power.min(m.motor_max_torque * w_m);
+        let p_m_min = self
+            .plant
+            .motor_min_power
+            .max(m.motor_min_torque * m.motor_speed.max(0.0));
         (p_req, p_m_max, p_m_min)
     }
 
@@ -366,6 +441,7 @@ impl Controller {
         wheel_brake: f64,
     ) -> Commands {
         let factor = self.ecms.factor(&self.params.ecms, m.soc, h);
+        let factor = self.finite("the ECMS equivalence factor", factor);
         let running = self.engine_on_since.is_some();
         self.traction_split(
             t,
@@ -373,16 +449,13 @@ impl Controller {
             driver,
             gear,
             wheel_brake,
-            |p, p_req, p_m_max, p_m_min| {
-                let plant = p
-                    .ecms_plant
-                    .as_deref()
-                    .expect("checked when the controller was built");
+            |p, plant, p_req, p_m_max, p_m_min| {
                 // The gear's input speed: the converter's turbine if the engine drives.
-                let w_t = m.output_speed * p.ratios[usize::from(gear.clamp(1, 4)) - 1];
+                let w_t = m.output_speed * plant.ratios[usize::from(gear.clamp(1, 4)) - 1];
                 let w_m = m.motor_speed.max(p.min_conversion_speed);
                 let c = Ecms::choose(
-                    plant,
+                    &plant.maps,
+                    plant.idle_speed,
                     &p.ecms,
                     running,
                     factor,
@@ -391,7 +464,7 @@ impl Controller {
                     w_m,
                     p_m_max,
                     p_m_min,
-                    p.thresholds.p_e_max,
+                    plant.engine_max_power,
                 );
                 (c.p_e, c.p_m)
             },
@@ -415,18 +488,14 @@ impl Controller {
             driver,
             gear,
             wheel_brake,
-            |p, p_req, p_m_max, p_m_min| {
-                let r = &p.learned;
-                let p_e = if r.engine_wanted(p_req, m.vehicle_speed, m.soc) || p_req > p_m_max {
-                    // At least what the motor cannot give, at most the engine's rating (which wins
-                    // when the two cross: the truck then falls short, as under the rules).
-                    r.engine_power(p_req, m.soc)
-                        .max(p_req - p_m_max)
-                        .min(p.thresholds.p_e_max.min(p_req - p_m_min))
-                        .max(0.0)
-                } else {
-                    0.0
-                };
+            |p, plant, p_req, p_m_max, p_m_min| {
+                let p_e = p.learned.engine_share(
+                    p_req,
+                    m.vehicle_speed,
+                    m.soc,
+                    (p_m_min, p_m_max),
+                    plant.engine_max_power,
+                );
                 (p_e, p_req - p_e)
             },
         )
@@ -442,13 +511,18 @@ impl Controller {
         driver: DriverCommand,
         gear: u8,
         wheel_brake: f64,
-        traction: impl FnOnce(&ControllerParams, f64, f64, f64) -> (f64, f64),
+        traction: impl FnOnce(&ControllerParams, &PlantModel, f64, f64, f64) -> (f64, f64),
     ) -> Commands {
         let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
         let s = if p_req <= 0.0 {
-            split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
+            self.split(p_req, false, p_m_max, p_m_min)
         } else {
-            let (p_e, p_m) = traction(&self.params, p_req, p_m_max, p_m_min);
+            let (p_e, p_m) = traction(&self.params, &self.plant, p_req, p_m_max, p_m_min);
+            let what = match self.params.strategy {
+                Strategy::Ecms => "ECMS's engine power",
+                _ => "the learned rules' engine power",
+            };
+            let p_e = self.finite(what, p_e);
             Split {
                 p_req,
                 p_tot: p_req,
@@ -493,6 +567,19 @@ impl Controller {
         )
     }
 
+    /// The paper's rule table on this truck's engine rating and the motor's window now.
+    fn split(&self, p_req: f64, charging: bool, p_m_max: f64, p_m_min: f64) -> Split {
+        let t = &self.params.thresholds;
+        split(
+            p_req,
+            charging,
+            t,
+            self.plant.engine_max_power,
+            p_m_max,
+            p_m_min,
+        )
+    }
+
     fn rule_based(
         &mut self,
         t: f64,
@@ -503,16 +590,16 @@ impl Controller {
     ) -> Commands {
         let (p_req, p_m_max, p_m_min) = self.request(m, driver, wheel_brake);
         let charging = self.charge_flag.update(m.soc, &self.params.thresholds);
-        let s = split(p_req, charging, &self.params.thresholds, p_m_max, p_m_min);
+        let s = self.split(p_req, charging, p_m_max, p_m_min);
         let mut c = self.actuate_split(t, m, driver, s, gear, p_m_max, wheel_brake);
         c.charge_flag = charging;
         c
     }
 
-    /// The dynamic-programming policy in closed loop: engine torque, on/off and gear from the
-    /// policy at the actual time and SOC, from the DP mode of the stage before; the motor
-    /// supplies the rest of the driver's request; braking as in the rule table (the paper: both
-    /// strategies brake alike).
+    /// The dynamic-programming policy in closed loop: engine torque, on/off and gear decided
+    /// once a stage, as the DP decided them, from the SOC at the stage's start and the DP mode
+    /// of the stage before; the motor supplies the rest of the driver's request; braking as in
+    /// the rule table (the paper: both strategies brake alike).
     fn dp_policy(
         &mut self,
         t: f64,
@@ -527,19 +614,24 @@ impl Controller {
             .clone()
             .expect("checked when the controller was built");
         let k = policy.stage(t);
-        if self.dp_stage != Some(k) {
-            self.dp_from = self.dp_mode;
-            self.dp_stage = Some(k);
-        }
-        let cmd = policy.command(t, self.dp_from, m.soc);
-        self.dp_mode = cmd.mode;
+        let cmd = match self.dp_decision {
+            Some((stage, cmd)) if stage == k => cmd,
+            before => {
+                let from = before.map_or(0, |(_, c)| c.mode);
+                let cmd = policy.command(k, from, m.soc);
+                self.dp_off_plan += u32::from(cmd.off_plan);
+                self.dp_decision = Some((k, cmd));
+                cmd
+            }
+        };
         let s = if p_req < 0.0 {
-            split(p_req, false, &self.params.thresholds, p_m_max, p_m_min)
+            self.split(p_req, false, p_m_max, p_m_min)
         } else {
             let p_e = match cmd.engine_torque {
                 Some(torque) if cmd.engine_on => {
                     let behind = policy.planned_soc(t) - m.soc;
-                    (torque * m.engine_speed + self.params.dp_soc_gain * behind).max(0.0)
+                    let p_e = torque * m.engine_speed + self.params.dp_soc_gain * behind;
+                    self.finite("the DP replay's engine power", p_e).max(0.0)
                 }
                 _ => 0.0,
             };
@@ -593,7 +685,8 @@ impl Controller {
         // (during a gear-to-gear power shift the gear it leaves holds, so both trucks' engines are
         // fuelled through shifts); until then the motor covers the request within its limit (the
         // paper's launch: motor first, engine soon).
-        let engine_ready = m.engine_speed >= 0.9 * self.params.idle_speed && m.gear > 0;
+        let engine_ready =
+            m.engine_speed >= READY_SHARE_OF_IDLE * self.plant.idle_speed && m.gear > 0;
         let s = if engine_on && !engine_ready && s.p_req > 0.0 {
             Split {
                 p_m: s.p_req.min(p_m_max),
@@ -648,19 +741,19 @@ impl Controller {
 mod tests {
     use super::*;
     use crate::policy::DpPolicy;
-    use std::sync::Arc;
 
     /// A controller driven by external pedals, with the engine at idle and the motor free.
     fn controller(strategy: Strategy, policy: Option<DpPolicy>) -> (Controller, Measurements) {
         let params = ControllerParams {
             strategy,
             external_driver: true,
-            dp_policy: policy.map(Arc::new),
+            dp_policy: policy.map(fmi_export::Shared::new),
             ..Default::default()
         };
         let cycle = DriveCycle::load("udds", std::path::Path::new("../data")).unwrap();
         let c = Controller::new(
             params,
+            crate::plant::tests::hybrid(),
             DriverParams::default(),
             ShiftSchedule::default(),
             cycle,
@@ -707,7 +800,8 @@ mod tests {
         let shifting = c.step(0.0, 0.01, &m);
         assert!(shifting.engine_on);
         assert_eq!(shifting.engine_torque_demand, 0.0);
-        assert_eq!(shifting.split.p_m, shifting.split.p_req.min(49_000.0));
+        let p_m_max = c.plant.motor_max_power;
+        assert_eq!(shifting.split.p_m, shifting.split.p_req.min(p_m_max));
         m.gear = 2;
         let engaged = c.step(0.01, 0.01, &m);
         assert!(engaged.engine_torque_demand > 100.0);

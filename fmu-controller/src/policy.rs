@@ -22,14 +22,19 @@ pub struct DpPolicy {
     /// time); the replay only follows them.
     pub mode_gears: Vec<u8>,
     /// The decision at `[(stage * modes + mode) * soc_points + j]`, from the mode of the
-    /// stage before: `next mode · torque_levels.len() + level`, two bytes a cell.
+    /// stage before: `next mode · torque_levels.len() + level`, two bytes a cell;
+    /// [`NO_DECISION`] where the DP found no feasible control.
     pub decision: Vec<u16>,
     /// SOC of the DP's own trajectory at every stage boundary (`stages + 1` values) [1].
     pub planned_soc: Vec<f32>,
 }
 
+/// A cell from which the DP found no control the stage allows (the battery cannot take what
+/// any would ask of it).
+pub const NO_DECISION: u16 = u16::MAX;
+
 /// What the policy says at one instant.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PolicyCommand {
     /// The DP mode of this stage (what the next stage's decision starts from).
     pub mode: usize,
@@ -38,10 +43,13 @@ pub struct PolicyCommand {
     pub engine_torque: Option<f64>,
     /// Gear 1–4 with the engine on, 0 (neutral) with it off.
     pub gear: u8,
+    /// The cell of this SOC had no decision: this one is the nearest SOC's that has one, or
+    /// (none in the whole row) the engine off.
+    pub off_plan: bool,
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-4\0";
+const TAG: &[u8] = b"hevesim-dp-policy-5\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -122,7 +130,7 @@ impl DpPolicy {
         if let Some(d) = self
             .decision
             .iter()
-            .find(|&&d| d as usize >= modes * levels)
+            .find(|&&d| d != NO_DECISION && d as usize >= modes * levels)
         {
             return Err(format!(
                 "decision {d} names mode {} of {modes}",
@@ -139,9 +147,9 @@ impl DpPolicy {
         (d / levels, d % levels)
     }
 
-    /// The stage holding time `t`.
+    /// The stage holding time `t` (a time a rounding error short of a stage's start is in it).
     pub fn stage(&self, t: f64) -> usize {
-        ((t / self.dt).max(0.0) as usize).min(self.stages - 1)
+        ((t / self.dt + 1e-9).max(0.0) as usize).min(self.stages - 1)
     }
 
     /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
@@ -152,40 +160,66 @@ impl DpPolicy {
         a + (s - k as f64) * (b - a)
     }
 
-    /// The decision at time `t` from `mode` (the mode of the stage before) at `soc`: the mode
-    /// from the nearest grid point, the engine torque interpolated linearly in SOC between the
-    /// grid points that agree with it on the engine being on.
-    pub fn command(&self, t: f64, mode: usize, soc: f64) -> PolicyCommand {
-        let k = self.stage(t);
+    /// The decision for stage `k` from `mode` (the mode of the stage before) at `soc`: the
+    /// mode and torque level of the nearest SOC grid point, the torque interpolated linearly
+    /// in SOC with the neighbour only where that neighbour goes to the same mode. A cell with
+    /// no decision takes the nearest SOC's that has one, and says so.
+    pub fn command(&self, k: usize, mode: usize, soc: f64) -> PolicyCommand {
+        let k = k.min(self.stages - 1);
         let m = mode.min(self.modes() - 1);
-        let s = ((soc - self.soc_min) / (self.soc_max - self.soc_min)
-            * (self.soc_points - 1) as f64)
-            .clamp(0.0, (self.soc_points - 1) as f64);
+        let last = self.soc_points - 1;
+        let s = ((soc - self.soc_min) / (self.soc_max - self.soc_min) * last as f64)
+            .clamp(0.0, last as f64);
         // A SOC that is not a number reads as the grid's bottom, never as a torque.
         let s = if s.is_nan() { 0.0 } else { s };
-        let j = (s as usize).min(self.soc_points - 2);
+        let j = (s as usize).min(last - 1);
         let f = s - j as f64;
         let base = (k * self.modes() + m) * self.soc_points;
-        let (next, level) = self.decided(base + j + (f >= 0.5) as usize);
+        let nearest = j + usize::from(f >= 0.5);
+        let decided = |jj: usize| self.decision[base + jj] != NO_DECISION;
+        let found = (0..=last).find_map(|d| {
+            [
+                nearest.checked_sub(d),
+                Some(nearest + d).filter(|&x| x <= last),
+            ]
+            .into_iter()
+            .flatten()
+            .find(|&jj| decided(jj))
+        });
+        let Some(cell) = found else {
+            return PolicyCommand {
+                mode: 0,
+                engine_on: false,
+                engine_torque: None,
+                gear: 0,
+                off_plan: true,
+            };
+        };
+        let (next, level) = self.decided(base + cell);
         let gear = self.mode_gears[next];
         let on = gear > 0;
-        let torque = |cell: usize| {
-            let (n, l) = self.decided(cell);
-            (self.mode_gears[n] > 0 && l > 0).then(|| self.torque_levels[l] as f64)
+        let torque_at = |jj: usize| {
+            decided(jj)
+                .then(|| self.decided(base + jj))
+                .filter(|&(n, l)| n == next && l > 0)
+                .map(|(_, l)| f64::from(self.torque_levels[l]))
         };
         let engine_torque = if !on || level == 0 {
             None
-        } else {
-            match (torque(base + j), torque(base + j + 1)) {
+        } else if cell == nearest {
+            match (torque_at(j), torque_at(j + 1)) {
                 (Some(a), Some(b)) => Some(a + f * (b - a)),
-                _ => Some(self.torque_levels[level] as f64),
+                _ => Some(f64::from(self.torque_levels[level])),
             }
+        } else {
+            Some(f64::from(self.torque_levels[level]))
         };
         PolicyCommand {
             mode: next,
             engine_on: on,
             engine_torque,
             gear,
+            off_plan: cell != nearest,
         }
     }
 }
@@ -241,5 +275,37 @@ mod tests {
             let e = read_back(&p).unwrap_err();
             assert!(e.contains(why), "{why}: {e}");
         }
+    }
+
+    #[test]
+    fn a_cell_without_a_decision_takes_its_nearest_neighbours_and_says_so() {
+        // Stage 0 from mode 0 over SOC 0.4 / 0.6 / 0.8: no decision at 0.4, at 0.6 gear 1 at
+        // level 1, at 0.8 gear 2 at level 1.
+        let mut p = small();
+        let (levels, n) = (2, 3);
+        p.decision[0] = NO_DECISION;
+        p.decision[1] = (levels + 1) as u16;
+        p.decision[2] = (2 * levels + 1) as u16;
+        let low = p.command(0, 0, 0.41);
+        assert!(
+            low.off_plan && low.gear == 1 && low.engine_torque == Some(50.0),
+            "{low:?}"
+        );
+        let on_plan = p.command(0, 0, 0.6);
+        assert!(!on_plan.off_plan && on_plan.gear == 1);
+        // Between 0.6 (gear 1) and 0.8 (gear 2) the torque is the nearest's, never a mix of
+        // two gears' torques.
+        let between = p.command(0, 0, 0.68);
+        assert_eq!((between.gear, between.engine_torque), (1, Some(50.0)));
+        // A whole row without decisions: the engine off, off the plan.
+        for j in 0..n {
+            p.decision[j] = NO_DECISION;
+        }
+        let none = p.command(0, 0, 0.6);
+        assert!(
+            none.off_plan && !none.engine_on && none.gear == 0,
+            "{none:?}"
+        );
+        assert_eq!(read_back(&p).unwrap(), p, "the mark is stored");
     }
 }

@@ -3,7 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The thresholds of the rules [W] and the SOC window [1]. `p_m_min` is negative.
+/// The rules' own thresholds [W] and SOC window [1]. The engine's and the motor's ratings
+/// (the paper's P_e,max, P_m,max and P_m,min) are the plant's, not thresholds: the split takes
+/// them from the controller's model of the plant.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Thresholds {
     /// "Engine on" power line P_e_on.
@@ -12,27 +14,18 @@ pub struct Thresholds {
     pub p_m_a: f64,
     /// Recharge power P_ch.
     pub p_ch: f64,
-    /// Motor maximum power P_m_max.
-    pub p_m_max: f64,
-    /// Engine maximum power P_e_max.
-    pub p_e_max: f64,
-    /// Regenerative braking capacity P_m_min (negative).
-    pub p_m_min: f64,
     pub soc_min: f64,
     pub soc_max: f64,
 }
 
 impl Default for Thresholds {
-    /// P_e_on and P_m_a derived from the V6's BSFC map ([`crate::thresholds`]); P_e_max the V6's
-    /// rated 157 hp; P_m_max and P_m_min the 49 kW motor's motoring and generating power.
+    /// P_e_on and P_m_a derived from the V6's BSFC map ([`crate::thresholds`]); P_ch chosen;
+    /// the paper's 55–60 % SOC window.
     fn default() -> Self {
         Thresholds {
             p_e_on: 22_400.0,
             p_m_a: 104_400.0,
             p_ch: 10_000.0,
-            p_m_max: 49_000.0,
-            p_e_max: 157.0 * 745.7,
-            p_m_min: -45_000.0,
             soc_min: 0.55,
             soc_max: 0.60,
         }
@@ -96,9 +89,17 @@ impl ChargeFlag {
     }
 }
 
-/// The paper's split of the power request `p_req` [W]. `p_m_max` and `p_m_min` are the motor's
-/// limits now (its envelope and the battery's), already intersected with the thresholds.
-pub fn split(p_req: f64, charging: bool, t: &Thresholds, p_m_max: f64, p_m_min: f64) -> Split {
+/// The paper's split of the power request `p_req` [W]. `p_e_max` is the engine's rating;
+/// `p_m_max` and `p_m_min` are the motor's limits now (its envelope and the battery's), already
+/// intersected with its rating.
+pub fn split(
+    p_req: f64,
+    charging: bool,
+    t: &Thresholds,
+    p_e_max: f64,
+    p_m_max: f64,
+    p_m_min: f64,
+) -> Split {
     let p_tot = if charging { p_req + t.p_ch } else { p_req };
     let s = |p_e: f64, p_m: f64, p_b: f64, mode: Mode, row: Row| Split {
         p_req,
@@ -141,10 +142,10 @@ pub fn split(p_req: f64, charging: bool, t: &Thresholds, p_m_max: f64, p_m_min: 
         }
     } else if p_tot <= t.p_e_on {
         s(0.0, p_req, 0.0, Mode::Charging, Row::B1)
-    } else if p_tot <= t.p_e_max {
+    } else if p_tot <= p_e_max {
         s(p_tot, -t.p_ch, 0.0, Mode::Charging, Row::B2)
     } else {
-        s(t.p_e_max, p_req - t.p_e_max, 0.0, Mode::Charging, Row::B3)
+        s(p_e_max, p_req - p_e_max, 0.0, Mode::Charging, Row::B3)
     }
 }
 
@@ -157,13 +158,15 @@ mod tests {
             p_e_on: 20e3,
             p_m_a: 80e3,
             p_ch: 10e3,
-            p_m_max: 40e3,
-            p_e_max: 110e3,
-            p_m_min: -30e3,
             soc_min: 0.55,
             soc_max: 0.6,
         }
     }
+
+    /// The ratings the table is tried with: P_e,max, P_m,max, P_m,min [W].
+    const P_E_MAX: f64 = 110e3;
+    const P_M_MAX: f64 = 40e3;
+    const P_M_MIN: f64 = -30e3;
 
     #[test]
     fn every_row_of_the_table() {
@@ -180,7 +183,7 @@ mod tests {
             (-50e3, true, Row::C2, 0.0, -30e3, -20e3),
         ];
         for (p_req, charging, row, p_e, p_m, p_b) in rows {
-            let s = split(p_req, charging, &t, t.p_m_max, t.p_m_min);
+            let s = split(p_req, charging, &t, P_E_MAX, P_M_MAX, P_M_MIN);
             assert_eq!(
                 (s.row, s.p_e, s.p_m, s.p_b),
                 (row, p_e, p_m, p_b),

@@ -91,6 +91,17 @@ impl Shifter {
         self.gear
     }
 
+    /// The schedule's memory: the gear and the time of the last shift.
+    pub(crate) fn memory(&self) -> (u8, f64) {
+        (self.gear, self.last_shift)
+    }
+
+    /// Puts back a memory [`Self::memory`] gave.
+    pub(crate) fn restore(&mut self, (gear, last_shift): (u8, f64)) {
+        self.gear = gear;
+        self.last_shift = last_shift;
+    }
+
     /// Updates the gear at time `t` for transmission output speed `output_speed` [rad/s],
     /// gear `ratios`, pedal `load` and vehicle speed [m/s].
     pub fn update(

@@ -46,6 +46,9 @@ impl Target {
             .trim()
             .parse()
             .with_context(|| format!("target \"{text}\": \"{value}\" is not a number"))?;
+        if !(value.is_finite() && value > 0.0) {
+            bail!("target \"{text}\": {value} is not a positive finite number");
+        }
         let parts: Vec<&str> = name.split('.').collect();
         let [truck, cycle, metric] = parts[..] else {
             bail!("target \"{text}\" is not truck.cycle.metric=value (e.g. conventional.fuds.mpg=10.39)");
@@ -73,6 +76,12 @@ impl Target {
 
     fn measure(&self, s: &Summary) -> Result<f64> {
         match self.metric {
+            Metric::Mpg if !s.reported_mpg().is_finite() => bail!(
+                "{}: the run's fuel economy is {} MPG ({} kg of fuel): nothing to fit",
+                self.name,
+                s.reported_mpg(),
+                s.reported_fuel_kg()
+            ),
             Metric::Mpg => Ok(s.reported_mpg()),
             Metric::LaunchTime => s
                 .launch_time
@@ -91,8 +100,8 @@ pub struct Free {
 
 impl Free {
     /// Parses `component.parameter` (searched from half to twice its value in the conventional
-    /// truck) or `component.parameter=low:high`.
-    pub fn parse(text: &str, fmu_dir: &Path) -> Result<Free> {
+    /// truck with the `base` overrides) or `component.parameter=low:high`.
+    pub fn parse(text: &str, base: &[String], fmu_dir: &Path) -> Result<Free> {
         let (name, range) = match text.split_once('=') {
             Some((n, r)) => (n, Some(r)),
             None => (text, None),
@@ -110,7 +119,8 @@ impl Free {
                 (num(a)?, num(b)?)
             }
             None => {
-                let v = truck_value(name, Truck::Conventional, fmu_dir)?;
+                let v = truck::real_value(name, Truck::Conventional, base, fmu_dir)
+                    .map_err(anyhow::Error::msg)?;
                 if v == 0.0 {
                     bail!("free parameter \"{name}\" is 0 in the conventional truck: give its range as {name}=low:high");
                 }
@@ -127,35 +137,6 @@ impl Free {
             high,
         })
     }
-}
-
-/// A Real parameter's value in `truck`: its binding there, else its FMU's start value.
-pub fn truck_value(name: &str, truck: Truck, fmu_dir: &Path) -> Result<f64> {
-    let (component, parameter) = name
-        .split_once('.')
-        .with_context(|| format!("\"{name}\" is not component.parameter"))?;
-    let ssd = truck::system(truck, truck.paper_strategy(), "udds", 0.6);
-    let def = ssd
-        .components
-        .iter()
-        .find(|c| c.name == component)
-        .with_context(|| format!("the {truck:?} truck has no component \"{component}\""))?;
-    if let Some((_, cosim::ssp::ParameterValue::Real(x))) =
-        def.parameters.iter().find(|(n, _)| n == parameter)
-    {
-        return Ok(*x);
-    }
-    let md = cosim::importer::read_description(&fmu_dir.join(&def.source))?;
-    let v = md
-        .model_variables
-        .variables
-        .iter()
-        .find(|v| v.name == parameter)
-        .with_context(|| format!("{component} has no parameter \"{parameter}\""))?;
-    v.real
-        .as_ref()
-        .and_then(|r| r.start)
-        .with_context(|| format!("{name} is not a Real parameter with a start value"))
 }
 
 /// One evaluation of the model.

@@ -28,7 +28,7 @@ pub struct Parameter {
     pub max: Option<f64>,
     pub description: String,
     /// What this parameter follows when it is not set itself, or what it sets.
-    pub linked: Option<&'static str>,
+    pub linked: Option<String>,
 }
 
 /// The parameters of `truck`'s components (all of them, or only `component`), in the order the
@@ -50,12 +50,6 @@ pub fn parameters(
             ));
         }
     }
-    let link = |name: &str| {
-        linked::RULES
-            .iter()
-            .find(|(n, _)| *n == name)
-            .map(|(_, rule)| *rule)
-    };
     let mut out = Vec::new();
     for def in ssd
         .components
@@ -78,7 +72,7 @@ pub fn parameters(
                 .map_or_else(|| default.clone(), |(_, p)| text(p));
             let (min, max) = range(v);
             out.push(Parameter {
-                linked: link(&name),
+                linked: linked::rule(&name),
                 name,
                 value,
                 default,
@@ -101,7 +95,7 @@ pub fn parameters(
                 max: None,
                 description:
                     "The truck's total mass (not an FMU variable: a rule of hevesim's) [kg]".into(),
-                linked: link(linked::TOTAL_MASS),
+                linked: linked::rule(linked::TOTAL_MASS),
             });
         }
     }

@@ -128,6 +128,8 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
         let mut s = spec.clone();
         s.soc_initial = soc;
         s.output = None;
+        // The raw run showed its progress and said what it had to say before it ran.
+        s.progress = false;
         truck::run(&s)
     })?;
     if !balance.trusted() {
@@ -186,7 +188,8 @@ pub fn search(
             a.soc_start.min(b.soc_start) + margin,
             a.soc_start.max(b.soc_start) - margin,
         );
-        run(guess.clamp(low, high), &mut points)?;
+        // max then min, not clamp: a run whose SOC is NaN must not panic the search.
+        run(guess.max(low).min(high), &mut points)?;
     }
     let method = if bracket(&points).is_some() {
         BalanceMethod::Regression

@@ -33,6 +33,18 @@ impl Summary {
                 100.0 * AUDIT_LIMIT
             ));
         }
+        if !self.mpg.is_finite() {
+            self.warn(format!(
+                "the fuel economy is {} MPG: {} kg of fuel over {:.3} mi",
+                self.mpg, self.fuel_kg, self.miles
+            ));
+        }
+        if self.dp_off_plan_stages > 0 {
+            self.warn(format!(
+                "the DP replay left its plan: {} stage(s) began at a SOC the DP found no feasible decision for, and took the nearest SOC's",
+                self.dp_off_plan_stages
+            ));
+        }
         if self.max_tracked_error_mph.is_nan() || self.max_tracked_error_mph > TRACKING_LIMIT_MPH {
             self.warn(format!(
                 "the truck did not follow the cycle: {:.1} mph off where full pedal sufficed (limit {TRACKING_LIMIT_MPH} mph)",

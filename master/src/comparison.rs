@@ -50,7 +50,14 @@ pub struct ComparisonSpec {
     /// The full DP study (the rules and the DP on the simplified model too), not only the plan
     /// the truck replays.
     pub study: bool,
+    /// Also the conventional truck with the hybrid's engine (the V6 without motor or pack): how
+    /// much of each hybrid's gain is the smaller engine, how much the hybrid system.
+    pub twin: bool,
 }
+
+/// The hybrid's engine in the conventional truck: `engine.cylinders` as the hybrid has it (its
+/// inertia follows, as in the hybrid).
+pub const V6_TWIN: &str = "engine.cylinders=6";
 
 /// The DP's side of a comparison: its plan, and with `study` the simplified-model benchmarks.
 #[derive(Debug, Clone, Serialize)]
@@ -80,6 +87,8 @@ pub struct Comparison {
     pub ecms: Summary,
     /// The rules learned from the DP (the controller's defaults: the fit over FUDS and HWFET).
     pub learned: Summary,
+    /// The conventional truck with the hybrid's V6 (with [`ComparisonSpec::twin`]).
+    pub conventional_v6: Option<Summary>,
     pub dp_plan: DpPlan,
     /// The DP's planned trajectory, stage by stage.
     #[serde(skip)]
@@ -90,6 +99,17 @@ impl Comparison {
     /// Hybrid gain over the conventional truck [%], charge-balanced.
     pub fn gain(&self, hybrid: &Summary) -> f64 {
         100.0 * (hybrid.reported_mpg() / self.conventional.reported_mpg() - 1.0)
+    }
+
+    /// The gain of `hybrid` over the conventional V8 as two factors [%]: the smaller engine's
+    /// (the V6 twin over the V8) and the hybrid system's (the hybrid over the V6 twin), with
+    /// (1 + gain) = (1 + downsizing)(1 + hybridisation); `None` without the twin.
+    pub fn decomposition(&self, hybrid: &Summary) -> Option<(f64, f64)> {
+        let v6 = self.conventional_v6.as_ref()?.reported_mpg();
+        Some((
+            100.0 * (v6 / self.conventional.reported_mpg() - 1.0),
+            100.0 * (hybrid.reported_mpg() / v6 - 1.0),
+        ))
     }
 
     /// The results with their labels: the paper's three, then ECMS and the learned rules.
@@ -137,10 +157,21 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
             Strategy::Conventional,
             "conventional",
         ))?;
+        let conventional_v6 = if spec.twin {
+            let mut twin = run(
+                Truck::Conventional,
+                Strategy::Conventional,
+                "conventional_v6",
+            );
+            twin.overrides.push(V6_TWIN.into());
+            Some(truck::run(&twin)?)
+        } else {
+            None
+        };
         let rule_based = charge_balanced(&run(Truck::Hybrid, Strategy::RuleBased, "rule_based"))?;
         let ecms = charge_balanced(&run(Truck::Hybrid, Strategy::Ecms, "ecms"))?;
         let learned = charge_balanced(&run(Truck::Hybrid, Strategy::Learned, "learned"))?;
-        Ok((conventional, rule_based, ecms, learned))
+        Ok((conventional, conventional_v6, rule_based, ecms, learned))
     };
     let policy = out.join("dp_policy.bin");
     let plan = || -> Result<_> {
@@ -166,7 +197,8 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         })
     };
     let (runs, plan) = rayon::join(runs, plan);
-    let ((conventional, rule_based, ecms, learned), (dp_plan, planned)) = (runs?, plan?);
+    let ((conventional, conventional_v6, rule_based, ecms, learned), (dp_plan, planned)) =
+        (runs?, plan?);
     let mut replay = run(Truck::Hybrid, Strategy::Dp, "dp");
     replay
         .overrides
@@ -174,6 +206,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
     let dp = charge_balanced(&replay)?;
     Ok(Comparison {
         conventional,
+        conventional_v6,
         rule_based,
         dp,
         ecms,
@@ -209,6 +242,7 @@ pub fn table1(
         out: Some(out),
         progress,
         study,
+        twin: true,
     };
     // The two columns are independent: computed side by side.
     let (public, fitted) = rayon::join(
@@ -227,8 +261,15 @@ impl Table1 {
     /// runs and DP in full.
     pub fn json(&self) -> serde_json::Value {
         let reported = |c: &Comparison| {
+            let twin = c.conventional_v6.as_ref().map(|v6| serde_json::json!({"mpg": v6.reported_mpg(), "gal": truck::gallons(v6.reported_fuel_kg()), "miles": v6.miles, "shortfall": v6.shortfall}));
+            let parts = |s: &Summary| {
+                c.decomposition(s)
+                    .map(|(d, h)| serde_json::json!({"downsizing": d, "hybridisation": h}))
+            };
             serde_json::json!({
                 "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
+                "conventional_v6": twin,
+                "gain_factors_percent": {"rule_based": parts(&c.rule_based), "dp": parts(&c.dp), "ecms": parts(&c.ecms), "learned": parts(&c.learned)},
                 "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
                 "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
                 "ecms": {"mpg": c.ecms.reported_mpg(), "gal": truck::gallons(c.ecms.reported_fuel_kg())},

@@ -35,9 +35,15 @@ impl Columns {
             .map(|h| h.split_once(" [").map_or(h, |(n, _)| n).to_owned())
             .collect();
         let mut cols: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-        for row in reader.records() {
-            for (c, v) in cols.iter_mut().zip(row?.iter()) {
-                c.push(v.parse().unwrap_or(f64::NAN));
+        for (line, row) in reader.records().enumerate() {
+            for ((c, v), name) in cols.iter_mut().zip(row?.iter()).zip(&names) {
+                c.push(v.parse().with_context(|| {
+                    format!(
+                        "{} row {}: {name} is \"{v}\", not a number",
+                        path.display(),
+                        line + 2
+                    )
+                })?);
             }
         }
         Ok(Columns(names.into_iter().zip(cols).collect()))
@@ -460,7 +466,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
                 ..RunSpec::new(truck, "accel_30_50", dir)
             })?
             .launch_time
-            .unwrap_or(f64::NAN),
+            .ok_or_else(|| anyhow!("the {} truck never reached 50 mph", truck.name()))?,
         );
         let csv = out.join(format!(
             "accel_0_60_{}.csv",
@@ -472,6 +478,9 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             output: Some((csv.clone(), 0.1)),
             ..RunSpec::new(truck, "accel_0_60", dir)
         })?;
+        if s.launch_time.is_none() {
+            bail!("the {} truck never reached 60 mph", truck.name());
+        }
         launches.push((truck, s, Columns::read(&csv)?));
     }
     let figures = out.join("figures");
@@ -680,6 +689,15 @@ fn fig15<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The number at `path` (keys joined by dots) of table1.json, or an error naming the key: a
+/// report must not print NaN for a figure it could not find.
+fn number(table: &serde_json::Value, path: &str) -> Result<f64> {
+    path.split('.')
+        .try_fold(table, |v, key| v.get(key))
+        .and_then(serde_json::Value::as_f64)
+        .ok_or_else(|| anyhow!("table1.json has no number at {path}: run `hevesim table1` again"))
+}
+
 /// `report.md`: Table 1 beside the paper, the launch times, the energy audits, the figures.
 fn write_markdown(
     out: &Path,
@@ -688,16 +706,16 @@ fn write_markdown(
     passing: &[f64],
     files: &[PathBuf],
 ) -> Result<()> {
+    let n = |path: &str| number(table, path);
     let mut md = String::from("# hevesim report\n\n");
-    let conventional = &table["conventional"];
     writeln!(
         md,
         "Run settings: FUDS (EPA UDDS, {:.0} s, {:.3} mi) at a {} ms communication step; hybrids from SOC {}; \
          the calibrated column with {} ({}).\n",
-        conventional["duration"].as_f64().unwrap_or(f64::NAN),
-        conventional["cycle_miles"].as_f64().unwrap_or(f64::NAN),
-        1e3 * conventional["step"].as_f64().unwrap_or(f64::NAN),
-        table["rule_based"]["soc_start"].as_f64().unwrap_or(f64::NAN),
+        n("conventional.duration")?,
+        n("conventional.cycle_miles")?,
+        1e3 * n("conventional.step")?,
+        n("rule_based.soc_start")?,
         table["calibrated"]["parameters"]["parameters"]
             .as_object()
             .map_or(String::new(), |p| p
@@ -710,96 +728,109 @@ fn write_markdown(
             .unwrap_or("")
     )?;
     md.push_str("## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
-    let f = |v: &serde_json::Value, k: &str| v[k].as_f64().unwrap_or(f64::NAN);
-    let paper = &table["paper"];
     writeln!(
         md,
         "| | conventional | rule-based | DP |\n|---|---|---|---|"
     )?;
     let cols = ["conventional", "rule_based", "dp"];
-    let reported = &table["reported"];
-    let cell = |c: &str, k: &str, d: usize| {
-        format!(
-            "{:.d$} ({:.d$})",
-            f(&reported[c], k),
-            f(&paper[c], k),
-            d = d
-        )
+    let row = |k: &str, d: usize| -> Result<String> {
+        let cells = cols
+            .iter()
+            .map(|c| {
+                let (model, paper) = (
+                    n(&format!("reported.{c}.{k}"))?,
+                    n(&format!("paper.{c}.{k}"))?,
+                );
+                Ok(format!("{model:.d$} ({paper:.d$})", d = d))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(cells.join(" | "))
     };
-    writeln!(
-        md,
-        "| MPG | {} |",
-        cols.map(|c| cell(c, "mpg", 2)).join(" | ")
-    )?;
-    writeln!(
-        md,
-        "| fuel [gal] | {} |",
-        cols.map(|c| cell(c, "gal", 4)).join(" | ")
-    )?;
+    writeln!(md, "| MPG | {} |", row("mpg", 2)?)?;
+    writeln!(md, "| fuel [gal] | {} |", row("gal", 4)?)?;
     writeln!(
         md,
         "| gain over conventional | — | {:+.1} % (+21.8 %) | {:+.1} % (+33.3 %) |",
-        f(table, "gain_percent"),
-        f(table, "dp_gain_percent")
+        n("gain_percent")?,
+        n("dp_gain_percent")?
     )?;
-    let balance = |c: &str, k: &str| f(&table[c]["charge_balance"], k);
+    let factors = |c: &str| -> Result<String> {
+        Ok(format!(
+            "{:+.1} % × {:+.1} %",
+            n(&format!("reported.gain_factors_percent.{c}.downsizing"))?,
+            n(&format!("reported.gain_factors_percent.{c}.hybridisation"))?
+        ))
+    };
+    writeln!(
+        md,
+        "| the gain as the smaller engine × the hybrid system, over the conventional truck with the hybrid's V6 ({:.2} MPG) | — | {} | {} |",
+        n("reported.conventional_v6.mpg")?,
+        factors("rule_based")?,
+        factors("dp")?
+    )?;
     writeln!(
         md,
         "| raw run from SOC 0.6: MPG (net battery energy / fuel energy) | — | {:.2} ({:+.2} %) | {:.2} ({:+.2} %) |",
-        f(&table["rule_based"], "mpg"),
-        100.0 * balance("rule_based", "raw_net_energy_fraction"),
-        f(&table["dp"], "mpg"),
-        100.0 * balance("dp", "raw_net_energy_fraction"),
+        n("rule_based.mpg")?,
+        100.0 * n("rule_based.charge_balance.raw_net_energy_fraction")?,
+        n("dp.mpg")?,
+        100.0 * n("dp.charge_balance.raw_net_energy_fraction")?,
     )?;
-    let method = |c: &str| {
+    let method = |c: &str| -> Result<String> {
         let b = &table[c]["charge_balance"];
-        format!(
+        Ok(format!(
             "{}, {} runs, fit RMS {:.2} g",
-            b["method"].as_str().unwrap_or("?"),
+            b["method"]
+                .as_str()
+                .ok_or_else(|| anyhow!("table1.json has no {c}.charge_balance.method"))?,
             b["points"].as_array().map_or(0, Vec::len),
-            1e3 * b["fit_rms_kg"].as_f64().unwrap_or(f64::NAN)
-        )
+            1e3 * n(&format!("{c}.charge_balance.fit_rms_kg"))?
+        ))
     };
     writeln!(
         md,
         "| charge balance | — | {} | {} |",
-        method("rule_based"),
-        method("dp")
+        method("rule_based")?,
+        method("dp")?
     )?;
     writeln!(
         md,
         "\nBeyond the paper, adaptive ECMS (causal: the split of least fuel + equivalence factor × electrical power, the factor adapted on the SOC error) gets {:.2} MPG ({:+.1} % over the conventional truck), charge-balanced.\n",
-        f(&reported["ecms"], "mpg"),
-        f(&reported["gain_percent"], "ecms")
+        n("reported.ecms.mpg")?,
+        n("reported.gain_percent.ecms")?
     )?;
     writeln!(
         md,
         "The rules learned from the DP (`hevesim learn`: an engine-on power line that moves with SOC, a speed below which the engine stays off, an engine power linear in the request and the SOC error, fitted to the DP's plans over FUDS and HWFET) get {:.2} MPG ({:+.1} %).\n",
-        f(&reported["learned"], "mpg"),
-        f(&reported["gain_percent"], "learned")
+        n("reported.learned.mpg")?,
+        n("reported.gain_percent.learned")?
     )?;
     writeln!(
         md,
         "\n## Launches (full pedal)\n\n| truck | 0–60 mph [s] | 30–50 mph [s] |\n|---|---|---|"
     )?;
     for ((truck, s, _), p) in launches.iter().zip(passing) {
-        writeln!(
-            md,
-            "| {} | {:.2} | {:.2} |",
-            truck.name(),
-            s.launch_time.unwrap_or(f64::NAN),
-            p
-        )?;
+        let time = s.launch_time.ok_or_else(|| {
+            anyhow!(
+                "the {} truck's 0–60 mph run has no launch time",
+                truck.name()
+            )
+        })?;
+        writeln!(md, "| {} | {time:.2} | {p:.2} |", truck.name())?;
     }
     writeln!(md, "\n## Energy audits over FUDS [MJ]\n\n| | conventional | rule-based | DP |\n|---|---|---|---|")?;
-    let audit = |k: &str| {
-        cols.map(|c| {
-            format!(
-                "{:.3}",
-                table[c]["audit"][k].as_f64().unwrap_or(f64::NAN) / 1e6
-            )
-        })
-        .join(" | ")
+    let audit = |k: &str, scale: f64, d: usize| -> Result<String> {
+        let cells = cols
+            .iter()
+            .map(|c| {
+                Ok(format!(
+                    "{:.d$}",
+                    scale * n(&format!("{c}.audit.{k}"))?,
+                    d = d
+                ))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        Ok(cells.join(" | "))
     };
     for (label, key) in [
         ("fuel energy", "fuel_energy"),
@@ -815,19 +846,12 @@ fn write_markdown(
         ("brakes", "brakes"),
         ("wheel and tyre losses", "wheel_losses"),
     ] {
-        writeln!(md, "| {label} | {} |", audit(key))?;
+        writeln!(md, "| {label} | {} |", audit(key, 1e-6, 3)?)?;
     }
     writeln!(
         md,
         "| residual [% of fuel] | {} |",
-        cols.map(|c| format!(
-            "{:.3}",
-            100.0
-                * table[c]["audit"]["residual_fraction"]
-                    .as_f64()
-                    .unwrap_or(f64::NAN)
-        ))
-        .join(" | ")
+        audit("residual_fraction", 100.0, 3)?
     )?;
     md.push_str("\n## Figures\n\n");
     for png in files

@@ -60,9 +60,9 @@ impl<M: FmuModel> Unit for Local<M> {
     #[inline]
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError> {
         for (&r, &v) in vr.iter().zip(values) {
-            if !self.model.set_real(r, v) {
-                return Err(self.refused("fmi2SetReal", r));
-            }
+            self.model
+                .set_real(r, v)
+                .map_err(|why| self.fail("fmi2SetReal", why))?;
         }
         Ok(())
     }
@@ -84,9 +84,9 @@ impl<M: FmuModel> Unit for Local<M> {
     #[inline]
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
         for (&r, &v) in vr.iter().zip(values) {
-            if !self.model.set_integer(r, v) {
-                return Err(self.refused("fmi2SetInteger", r));
-            }
+            self.model
+                .set_integer(r, v)
+                .map_err(|why| self.fail("fmi2SetInteger", why))?;
         }
         Ok(())
     }
@@ -108,9 +108,9 @@ impl<M: FmuModel> Unit for Local<M> {
     #[inline]
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError> {
         for (&r, &v) in vr.iter().zip(values) {
-            if !self.model.set_boolean(r, v != 0) {
-                return Err(self.refused("fmi2SetBoolean", r));
-            }
+            self.model
+                .set_boolean(r, v != 0)
+                .map_err(|why| self.fail("fmi2SetBoolean", why))?;
         }
         Ok(())
     }
@@ -126,25 +126,19 @@ impl<M: FmuModel> Unit for Local<M> {
     }
 
     fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError> {
-        if self.model.set_string(vr, value) {
-            Ok(())
-        } else {
-            Err(self.refused("fmi2SetString", vr))
-        }
+        self.model
+            .set_string(vr, value)
+            .map_err(|why| self.fail("fmi2SetString", why))
     }
 
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError> {
-        let done = match value {
-            Value::Real(v) => self.model.set_real(vr, *v),
-            Value::Integer(v) => self.model.set_integer(vr, *v),
-            Value::Boolean(v) => self.model.set_boolean(vr, *v),
-            Value::String(v) => self.model.set_string(vr, v),
+        let (function, done) = match value {
+            Value::Real(v) => ("fmi2SetReal", self.model.set_real(vr, *v)),
+            Value::Integer(v) => ("fmi2SetInteger", self.model.set_integer(vr, *v)),
+            Value::Boolean(v) => ("fmi2SetBoolean", self.model.set_boolean(vr, *v)),
+            Value::String(v) => ("fmi2SetString", self.model.set_string(vr, v)),
         };
-        if done {
-            Ok(())
-        } else {
-            Err(self.refused("fmi2Set", vr))
-        }
+        done.map_err(|why| self.fail(function, why))
     }
 
     fn enter_initialization(&mut self, start: f64, _stop: Option<f64>) -> Result<(), FmiError> {

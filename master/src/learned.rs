@@ -1,7 +1,9 @@
 //! `hevesim learn`: the controller's learned rules ([`fmu_controller::LearnedRules`]) fitted to
 //! the DP's optimal decisions — the paper's next step (solve the DP, study its policy, extract
 //! rules). Each cycle's DP is solved on the simplified model from SOC 0.6; every traction stage
-//! of its plan is a sample (request, speed, SOC → engine on, engine power). The on/off line is
+//! of its plan is a sample (request, speed, SOC → engine on, engine power), the request being
+//! the controller's own: its driver's power request for the stage ([`optimal::Demand::request`]),
+//! the very quantity the controller applies the rules to. The on/off line is
 //! fitted to the stages where the DP chose (not those its minimum on time held the engine on
 //! in), the power law to the stages after the start's; the on/off line is the one that
 //! misclassifies the fewest stages (a grid search: three numbers, exhaustively,
@@ -18,12 +20,12 @@ use std::path::Path;
 /// One traction stage of a DP plan.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Sample {
-    /// Power the pinion must deliver [W], > 0.
+    /// The driver's power request [W], > 0.
     pub p_req: f64,
     pub speed: f64,
     pub soc: f64,
     pub engine_on: bool,
-    /// Engine shaft power [W].
+    /// Engine shaft power the DP chose [W]: what the controller's split commands the engine.
     pub p_e: f64,
     /// The DP chose the engine's state (it was not held on by the minimum on time).
     pub free: bool,
@@ -58,14 +60,14 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
         .demand
         .iter()
         .zip(&planned)
-        .filter(|(d, _)| d.pinion_power > 0.0)
+        .filter(|(d, _)| d.pinion_power > 0.0 && d.request > 0.0)
         .map(|(d, p)| Sample {
-            p_req: d.pinion_power,
+            p_req: d.request,
             speed: d.speed,
             soc: p.soc,
             engine_on: p.engine_on,
             p_e: if p.engine_on {
-                engine_share(model, d, p.motor_electrical_power_w)
+                p.engine_torque_nm * p.engine_speed_rad_s
             } else {
                 0.0
             },
@@ -75,33 +77,9 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
         .collect())
 }
 
-/// The engine's share of the pinion power [W]: what the motor does not give, its shaft power
-/// (the torque whose electrical power is the plan's, by bisection on the efficiency map) through
-/// the coupling. This is the controller's engine power command: the power the split assigns to
-/// the engine against the request, as the rule table does.
-fn engine_share(model: &HybridModel, d: &optimal::Demand, electrical: f64) -> f64 {
-    let (w_m, motor) = (d.motor_speed.max(1.0), &model.motor);
-    let (mut lo, mut hi) = motor.envelope(w_m);
-    for _ in 0..60 {
-        let mid = 0.5 * (lo + hi);
-        if motor.electrical_power(mid, w_m) < electrical {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    let shaft = 0.5 * (lo + hi) * w_m;
-    let eta = model.driveline.motor_coupling_efficiency;
-    let at_pinion = if shaft >= 0.0 {
-        shaft * eta
-    } else {
-        shaft / eta
-    };
-    d.pinion_power - at_pinion
-}
-
-/// Fits the rules to `samples` (centred on SOC 0.6).
-pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
+/// Fits the rules to `samples` (centred on SOC 0.6); refuses samples that cannot fix the power
+/// law (fewer than three independent running stages).
+pub fn fit(samples: &[Sample], cycles: &[String]) -> Result<Fit, String> {
     let target = crate::comparison::SOC0;
     let base = LearnedRules {
         soc_target: target,
@@ -155,7 +133,12 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
             }
         }
     }
-    let [gain, offset, soc_gain] = solve3(ata, atb).unwrap_or([1.0, 0.0, 0.0]);
+    let [gain, offset, soc_gain] = solve3(ata, atb).ok_or_else(|| {
+        format!(
+            "the engine power law cannot be fitted: its {} running stages of the DP's plans do not fix a slope in request and SOC (the system of least squares is singular)",
+            on.len()
+        )
+    })?;
     let rules = LearnedRules {
         p_on,
         p_on_soc,
@@ -175,16 +158,16 @@ pub fn fit(samples: &[Sample], cycles: &[String]) -> Fit {
         .sum::<f64>()
         / on.len().max(1) as f64)
         .sqrt();
-    Fit {
+    Ok(Fit {
         rules,
         samples: samples.len(),
         on_off_agreement: agree as f64 / free.len().max(1) as f64,
         power_rms_w: rms,
         cycles: cycles.to_vec(),
-    }
+    })
 }
 
-/// A 3 × 3 linear system by Cramer's rule; `None` when singular.
+/// A 3 × 3 symmetric (least-squares) system by Cramer's rule; `None` when singular.
 fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let det = |m: [[f64; 3]; 3]| {
         m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
@@ -192,7 +175,11 @@ fn solve3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
             + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
     };
     let d = det(a);
-    if d.abs() < 1e-300 {
+    // A Gram matrix's determinant over the product of its diagonal is 1 for independent
+    // columns and 0 for dependent ones, whatever their units (watts, SOC).
+    let diagonal = a[0][0] * a[1][1] * a[2][2];
+    let independent = d.abs() > 1e-12 * diagonal.abs();
+    if !independent {
         return None;
     }
     let mut out = [0.0; 3];
@@ -214,7 +201,7 @@ pub fn learn(fmu_dir: &Path, cycles: &[String], overrides: &[String]) -> Result<
         .par_iter()
         .map(|c| samples(fmu_dir, &model, c))
         .collect::<Result<_, _>>()?;
-    Ok(fit(&all.concat(), cycles))
+    fit(&all.concat(), cycles)
 }
 
 /// The fit as `controller.learned_*` overrides, as a parameter file holds them.
@@ -268,9 +255,28 @@ mod tests {
                 }
             })
             .collect();
-        let f = fit(&samples, &[]);
+        let f = fit(&samples, &[]).unwrap();
         assert_eq!(f.on_off_agreement, 1.0, "{:?}", f.rules);
         assert!((f.rules.gain - 0.9).abs() < 1e-9 && (f.rules.offset - 8_000.0).abs() < 1e-3);
         assert!((f.rules.soc_gain - 200_000.0).abs() < 1e-3 && f.power_rms_w < 1e-6);
+    }
+
+    #[test]
+    fn a_fit_that_cannot_fix_the_law_is_refused() {
+        // Every running stage at one request and one SOC: no slope to fit.
+        let same = Sample {
+            p_req: 30e3,
+            speed: 10.0,
+            soc: 0.6,
+            engine_on: true,
+            p_e: 35e3,
+            free: true,
+            running: true,
+        };
+        let e = fit(&[same; 50], &[]).unwrap_err();
+        assert!(
+            e.contains("cannot be fitted") && e.contains("50 running stages"),
+            "{e}"
+        );
     }
 }

@@ -14,5 +14,6 @@ pub mod learned;
 pub mod linked;
 pub mod optimal;
 pub mod params;
+pub mod studies;
 pub mod sweep;
 pub mod truck;

@@ -1,14 +1,22 @@
-//! Parameters that follow others when a truck is assembled: the controller's copies of plant
-//! numbers (the mass its driver expects, the motor and engine power its rules budget with, the
-//! gear ratios its shift schedule reads speeds with), and `vehicle.total_mass`, which is not a
-//! variable of any FMU but a rule for the vehicle's three masses.
+//! Parameters that follow others when a truck is assembled.
 //!
-//! A copy follows its plant number only when that number is set (by `--set` or a parameter
-//! file) and the copy is not: set both, and both are taken as given. The FMUs stay independent
-//! units; this is the truck application's wiring of their parameters, as a tool that assembles
-//! a system from components would do it.
+//! Two kinds. The plant's own rules: `vehicle.total_mass` (not a variable of any FMU) sets the
+//! vehicle's sprung mass; the sprung mass follows a resized pack or motor; the engine's inertia
+//! follows its cylinders. And the controller's copies of plant parameters
+//! ([`fmu_controller::PLANT_COPIES`]): each is set to the plant's value, whatever set that value
+//! (the truck itself, `--set`, a parameter file, a sensitivity end, a sweep design), so the
+//! controller computes with the truck it drives. The FMUs stay independent units; this is the
+//! truck application's wiring of their parameters, as a tool that assembles a system from
+//! components would do it, and the packed `.ssp` carries the result.
+//!
+//! A parameter a rule would set is left as given when it is set itself; a copy set by hand to
+//! another value than the plant's is kept, and named in a warning (a controller that believes
+//! another truck is a study one may want, never an accident one should not hear of).
 
-use fmu_controller::{ControllerParams, Thresholds};
+use cosim::ssp::{ParameterValue, Ssd};
+use fmi_export::variables::Access;
+use fmi_export::{Catalog, Family};
+use fmu_controller::{ControllerFmu, PLANT_COPIES};
 use fmu_vehicle::VehicleParams;
 
 /// The alias for the truck's total mass [kg].
@@ -21,7 +29,7 @@ pub const MODULE_MASS: f64 = 11.0;
 /// motor's mass is taken in proportion to its torque (docs/assumptions.md).
 pub const MOTOR_MASS: f64 = 60.0;
 
-/// What `hevesim params` says about each linked parameter: (parameter, what it follows).
+/// The plant's own rules, as `hevesim params` states them: (parameter, what it follows).
 pub const RULES: &[(&str, &str)] = &[
     (
         TOTAL_MASS,
@@ -32,38 +40,23 @@ pub const RULES: &[(&str, &str)] = &[
         "follows the hybrid's pack and motor: + 11 kg per module beyond the paper's 25 and + 60 kg × (motor.scale − 1), unless it or vehicle.total_mass is set",
     ),
     (
-        "controller.driver_mass",
-        "follows the vehicle: sprung + unsprung masses + wheel_inertia / wheel_radius²",
-    ),
-    (
-        "controller.p_m_max",
-        "follows motor.scale: 49 kW × scale",
-    ),
-    (
-        "controller.p_m_min",
-        "follows motor.scale: −45 kW × scale",
-    ),
-    (
-        "controller.ecms_motor_scale",
-        "follows motor.scale",
-    ),
-    (
-        "controller.ecms_engine_cylinders",
-        "follows engine.cylinders",
-    ),
-    (
-        "controller.p_e_max",
-        "follows engine.cylinders: 157 hp × cylinders / 6 (the V6's rating per cylinder)",
-    ),
-    (
-        "controller.engine_rated_power",
-        "follows engine.cylinders: 210 hp × cylinders / 8 (the V8's rating per cylinder)",
-    ),
-    (
-        "controller.ratio_set",
-        "follows driveline.ratio_set",
+        "engine.inertia",
+        "follows engine.cylinders: the V8's crank and flywheel × cylinders / 8, plus the converter pump's",
     ),
 ];
+
+/// What `name` (`component.parameter`) follows, if anything: a plant rule, or the plant
+/// parameter a controller copy copies.
+pub fn rule(name: &str) -> Option<String> {
+    if let Some((_, why)) = RULES.iter().find(|(n, _)| *n == name) {
+        return Some((*why).to_owned());
+    }
+    let copy = name.strip_prefix("controller.")?;
+    PLANT_COPIES
+        .iter()
+        .find(|c| c.name == copy)
+        .map(|c| format!("copies {}.{}", c.component, c.parameter))
+}
 
 /// An unknown parameter's error with the truck's own names for what it may have meant: a
 /// "mass" of the vehicle is [`TOTAL_MASS`]; see [`RULES`] for what follows what.
@@ -84,10 +77,9 @@ pub fn hint(e: cosim::system::SystemError) -> cosim::system::SystemError {
     }
 }
 
-/// `overrides` with `vehicle.total_mass` replaced by the sprung mass it implies, the sprung mass
-/// following a resized pack or motor (the paper's 7258 kg holds 25 modules and the 49 kW
-/// motor), and every controller copy of a set plant number appended, unless the copy is set
-/// too.
+/// `overrides` with `vehicle.total_mass` replaced by the sprung mass it implies, and the
+/// sprung mass following a resized pack or motor (the paper's 7258 kg holds 25 modules and the
+/// 49 kW motor) unless it is set.
 pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
     let mut out: Vec<String> = Vec::with_capacity(overrides.len());
     let mut total_mass = None;
@@ -101,12 +93,6 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
             out.push(o.clone());
         }
     }
-    let set = |out: &[String], key: &str| -> Option<String> {
-        out.iter()
-            .rev()
-            .find_map(|o| o.split_once('=').filter(|(k, _)| *k == key))
-            .map(|(_, v)| v.to_owned())
-    };
     let real = |out: &[String], key: &str, default: f64| -> Result<f64, String> {
         set(out, key).map_or(Ok(default), |v| number(key, &v))
     };
@@ -133,63 +119,117 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
         let added = (modules - paper_modules) * MODULE_MASS + (scale - 1.0) * MOTOR_MASS;
         out.push(format!("vehicle.sprung_mass={:?}", v.sprung_mass + added));
     }
-    let mut derived = Vec::new();
-    let follows = |out: &[String], sources: &[&str], copy: &str| {
-        sources.iter().any(|s| set(out, s).is_some()) && set(out, copy).is_none()
-    };
-    let vehicle_keys = [
-        "vehicle.sprung_mass",
-        "vehicle.unsprung_mass_rear",
-        "vehicle.unsprung_mass_front",
-        "vehicle.wheel_inertia",
-        "vehicle.wheel_radius",
-    ];
-    if follows(&out, &vehicle_keys, "controller.driver_mass") {
-        let mass = real(&out, "vehicle.sprung_mass", v.sprung_mass)?
-            + real(&out, "vehicle.unsprung_mass_rear", v.unsprung_mass_rear)?
-            + real(&out, "vehicle.unsprung_mass_front", v.unsprung_mass_front)?;
-        let r = real(&out, "vehicle.wheel_radius", v.wheel_radius)?;
-        let j = real(&out, "vehicle.wheel_inertia", v.wheel_inertia)?;
-        derived.push(format!("controller.driver_mass={:?}", mass + j / (r * r)));
-    }
-    let t = Thresholds::default();
-    if let Some(scale) = set(&out, "motor.scale") {
-        let scale = number("motor.scale", &scale)?;
-        for (copy, base) in [
-            ("controller.p_m_max", t.p_m_max),
-            ("controller.p_m_min", t.p_m_min),
-        ] {
-            if set(&out, copy).is_none() {
-                derived.push(format!("{copy}={:?}", base * scale));
-            }
-        }
-    }
-    if let Some(cylinders) = set(&out, "engine.cylinders") {
-        let cylinders = number("engine.cylinders", &cylinders)?;
-        let rated = ControllerParams::default().engine_rated_power;
-        for (copy, value) in [
-            ("controller.p_e_max", t.p_e_max * cylinders / 6.0),
-            ("controller.engine_rated_power", rated * cylinders / 8.0),
-        ] {
-            if set(&out, copy).is_none() {
-                derived.push(format!("{copy}={value:?}"));
-            }
-        }
-    }
-    for (plant, copy) in [
-        ("motor.scale", "controller.ecms_motor_scale"),
-        ("engine.cylinders", "controller.ecms_engine_cylinders"),
-    ] {
-        if follows(&out, &[plant], copy) {
-            derived.push(format!("{copy}={}", set(&out, plant).unwrap_or_default()));
-        }
-    }
-    if follows(&out, &["driveline.ratio_set"], "controller.ratio_set") {
-        let ratio_set = set(&out, "driveline.ratio_set").unwrap_or_default();
-        derived.push(format!("controller.ratio_set={ratio_set}"));
-    }
-    out.extend(derived);
     Ok(out)
+}
+
+/// The value the last of `overrides` gives `key`.
+fn set(overrides: &[String], key: &str) -> Option<String> {
+    overrides
+        .iter()
+        .rev()
+        .find_map(|o| o.split_once('=').filter(|(k, _)| *k == key))
+        .map(|(_, v)| v.to_owned())
+}
+
+/// Applies the rules that run on the assembled truck, whose parameters are the truck's own
+/// settings and the `overrides` (already set in `ssd`): the engine's inertia follows its
+/// cylinders, and every controller copy follows its plant parameter. The warnings name every
+/// copy that was set by hand to another value than the plant's.
+pub fn link(ssd: &mut Ssd, overrides: &[String]) -> Result<Vec<String>, String> {
+    let by_hand = |key: &str| set(overrides, key).is_some();
+    let value = |ssd: &Ssd, component: &str, parameter: &str| {
+        ssd.components
+            .iter()
+            .find(|c| c.name == component)
+            .and_then(|c| c.parameters.iter().rev().find(|(n, _)| n == parameter))
+            .map(|(_, v)| v.clone())
+    };
+    if let Some(cylinders) = value(ssd, "engine", "cylinders") {
+        if !by_hand("engine.inertia") {
+            if let ParameterValue::Integer(n) = cylinders {
+                let n = u32::try_from(n).map_err(|_| format!("engine.cylinders={n}"))?;
+                let inertia = fmu_engine::EngineParams::with_cylinders(n).inertia;
+                put(ssd, "engine", "inertia", ParameterValue::Real(inertia));
+            }
+        }
+    }
+    let catalog = Catalog::<ControllerFmu>::get()?;
+    let mut warnings = Vec::new();
+    for copy in PLANT_COPIES {
+        if !ssd.components.iter().any(|c| c.name == copy.component) {
+            continue;
+        }
+        let declared = catalog
+            .variables
+            .iter()
+            .find(|v| v.name == copy.name)
+            .ok_or_else(|| format!("the controller declares no copy \"{}\"", copy.name))?;
+        let plant = value(ssd, copy.component, copy.parameter)
+            .and_then(|v| canonical(&v, declared.family()));
+        let own = format!("controller.{}", copy.name);
+        if by_hand(&own) {
+            let given =
+                value(ssd, "controller", copy.name).and_then(|v| canonical(&v, declared.family()));
+            let plant = plant.clone().or_else(|| start(&declared.access));
+            if given != plant {
+                warnings.push(format!(
+                    "{own} is set to {} but {}.{} is {}: the controller computes with another truck than the one it drives",
+                    shown(given.as_ref()),
+                    copy.component,
+                    copy.parameter,
+                    shown(plant.as_ref())
+                ));
+            }
+        } else if let Some(plant) = plant {
+            put(ssd, "controller", copy.name, plant);
+        }
+    }
+    Ok(warnings)
+}
+
+/// Sets `component.parameter` in `ssd`, replacing any value it had.
+fn put(ssd: &mut Ssd, component: &str, parameter: &str, value: ParameterValue) {
+    if let Some(c) = ssd.components.iter_mut().find(|c| c.name == component) {
+        c.parameters.retain(|(n, _)| n != parameter);
+        c.parameters.push((parameter.to_owned(), value));
+    }
+}
+
+/// `value` as a variable of `family` takes it (an integer for a Real is its number), or
+/// `None` if it cannot: the plant's own binding then names the error in the plant's words.
+fn canonical(value: &ParameterValue, family: Family) -> Option<ParameterValue> {
+    use ParameterValue::*;
+    match (family, value) {
+        (Family::Real, Real(x)) => Some(Real(*x)),
+        (Family::Real, Integer(x)) => Some(Real(f64::from(*x))),
+        (Family::Integer, Integer(x)) => Some(Integer(*x)),
+        (Family::Boolean, Boolean(x)) => Some(Boolean(*x)),
+        (Family::String, String(x)) => Some(String(x.clone())),
+        (Family::String, Integer(x)) => Some(String(x.to_string())),
+        (Family::String, Real(x)) => Some(String(x.to_string())),
+        _ => None,
+    }
+}
+
+/// A declared start value as a parameter value.
+fn start<M>(access: &Access<M>) -> Option<ParameterValue> {
+    match access {
+        Access::Real { start, .. } => start.map(ParameterValue::Real),
+        Access::Integer { start, .. } => start.map(ParameterValue::Integer),
+        Access::Boolean { start, .. } => start.map(ParameterValue::Boolean),
+        Access::String { start, .. } => start.map(|s| ParameterValue::String(s.to_owned())),
+    }
+}
+
+/// A value as a person reads it.
+fn shown(value: Option<&ParameterValue>) -> String {
+    match value {
+        Some(ParameterValue::Real(x)) => crate::catalog::number(*x),
+        Some(ParameterValue::Integer(x)) => x.to_string(),
+        Some(ParameterValue::Boolean(x)) => x.to_string(),
+        Some(ParameterValue::String(x) | ParameterValue::Enumeration(x)) => format!("\"{x}\""),
+        None => "not a value it takes".into(),
+    }
 }
 
 fn number(key: &str, value: &str) -> Result<f64, String> {
@@ -214,30 +254,20 @@ mod tests {
     #[test]
     fn nothing_set_nothing_derived() {
         assert!(expand(&[]).unwrap().is_empty());
-        let out = expand(&["controller.p_m_max=30000".into()]).unwrap();
-        assert_eq!(out, ["controller.p_m_max=30000"]);
+        let out = expand(&["controller.p_ch=3000".into()]).unwrap();
+        assert_eq!(out, ["controller.p_ch=3000"]);
     }
 
     #[test]
-    fn the_total_mass_goes_to_the_springs_and_the_driver_follows() {
+    fn the_total_mass_goes_to_the_springs() {
         let v = VehicleParams::default();
         let out = expand(&["vehicle.total_mass=9000".into()]).unwrap();
         let sprung = value(&out, "vehicle.sprung_mass").unwrap();
         assert!((sprung + v.unsprung_mass_rear + v.unsprung_mass_front - 9000.0).abs() < 1e-9);
-        let driver = value(&out, "controller.driver_mass").unwrap();
-        let rotating = v.wheel_inertia / (v.wheel_radius * v.wheel_radius);
-        assert!((driver - 9000.0 - rotating).abs() < 1e-9, "{driver}");
         assert!(
             value(&out, TOTAL_MASS).is_none(),
             "the alias is not an FMU variable"
         );
-        // Set by hand, the driver's mass is kept.
-        let out = expand(&[
-            "vehicle.total_mass=9000".into(),
-            "controller.driver_mass=8000".into(),
-        ])
-        .unwrap();
-        assert_eq!(value(&out, "controller.driver_mass"), Some(8000.0));
         assert!(expand(&["vehicle.total_mass=500".into()]).is_err());
         assert!(expand(&["vehicle.total_mass=heavy".into()])
             .unwrap_err()
@@ -245,15 +275,11 @@ mod tests {
     }
 
     #[test]
-    fn a_resized_pack_or_motor_moves_the_mass_and_the_driver_follows() {
+    fn a_resized_pack_or_motor_moves_the_mass() {
         let v = VehicleParams::default();
         let out = expand(&["battery.module_count=35".into(), "motor.scale=1.5".into()]).unwrap();
         let sprung = value(&out, "vehicle.sprung_mass").unwrap();
         assert!((sprung - v.sprung_mass - 10.0 * MODULE_MASS - 0.5 * MOTOR_MASS).abs() < 1e-9);
-        let driver = value(&out, "controller.driver_mass").unwrap();
-        assert!(
-            (driver - v.mass() - 140.0 - v.wheel_inertia / v.wheel_radius.powi(2)).abs() < 1e-9
-        );
         // The paper's sizes weigh what the paper's truck weighs.
         let out = expand(&["battery.module_count=25".into(), "motor.scale=1".into()]).unwrap();
         assert_eq!(value(&out, "vehicle.sprung_mass"), Some(v.sprung_mass));
@@ -274,15 +300,12 @@ mod tests {
     }
 
     #[test]
-    fn power_limits_follow_motor_size_and_cylinders() {
-        let out = expand(&["motor.scale=2".into(), "engine.cylinders=4".into()]).unwrap();
-        assert_eq!(value(&out, "controller.p_m_max"), Some(98_000.0));
-        assert_eq!(value(&out, "controller.p_m_min"), Some(-90_000.0));
-        let p_e_max = value(&out, "controller.p_e_max").unwrap();
-        assert!((p_e_max - Thresholds::default().p_e_max * 4.0 / 6.0).abs() < 1e-6);
-        assert_eq!(value(&out, "controller.ecms_motor_scale"), Some(2.0));
-        assert_eq!(value(&out, "controller.ecms_engine_cylinders"), Some(4.0));
-        let out = expand(&["driveline.ratio_set=1".into()]).unwrap();
-        assert_eq!(value(&out, "controller.ratio_set"), Some(1.0));
+    fn every_copy_names_what_it_copies() {
+        for c in PLANT_COPIES {
+            let why = rule(&format!("controller.{}", c.name)).unwrap();
+            assert_eq!(why, format!("copies {}.{}", c.component, c.parameter));
+        }
+        assert!(rule("controller.p_ch").is_none());
+        assert!(rule("engine.inertia").unwrap().contains("cylinders"));
     }
 }

@@ -693,12 +693,12 @@ fn run(cli: Cli) -> Result<()> {
                 .iter()
                 .map(|t| calibrate::Target::parse(t))
                 .collect::<Result<Vec<_>>>()?;
-            let free = free
-                .iter()
-                .map(|f| calibrate::Free::parse(f, &dir))
-                .collect::<Result<Vec<_>>>()?;
             let base =
                 master::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
+            let free = free
+                .iter()
+                .map(|f| calibrate::Free::parse(f, &base, &dir))
+                .collect::<Result<Vec<_>>>()?;
             let bar = report::spinner(
                 "calibrating: runs of the conventional truck until the targets are met",
             );
@@ -737,7 +737,7 @@ fn run(cli: Cli) -> Result<()> {
             fmu_dir,
         } => {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
-            let mut ssd = truck::assemble(
+            let (mut ssd, notes) = truck::assemble(
                 the.truck,
                 the.strategy(),
                 &the.cycle,
@@ -745,6 +745,9 @@ fn run(cli: Cli) -> Result<()> {
                 &the.overrides()?,
             )
             .map_err(anyhow::Error::msg)?;
+            for note in notes {
+                eprintln!("warning: {note}");
+            }
             ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
             ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))

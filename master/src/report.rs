@@ -46,10 +46,19 @@ pub fn print_run(s: &Summary) {
         "  speed error     max {:.2} mph ({:.2} mph where full pedal sufficed), RMS {:.2} mph",
         s.max_speed_error_mph, s.max_tracked_error_mph, s.rms_speed_error_mph
     );
+    if let Some(f) = &s.shortfall {
+        println!(
+            "  full pedal      not enough for {:.1} s: at worst {:.1} mph short at t = {:.0} s, where the cycle asks {:.1} mph",
+            f.full_pedal_seconds, f.mph, f.time_s, f.cycle_speed_mph
+        );
+    }
     if s.soc_start.is_finite() {
         println!("  SOC             {:.4} -> {:.4}", s.soc_start, s.soc_end);
     }
-    println!("  shifts {}, engine starts {}", s.shifts, s.engine_starts);
+    println!(
+        "  shifts {} ({} timed out before the gear synchronised, {} dropped by a neutral command), engine starts {}",
+        s.shifts, s.shifts_timed_out, s.shifts_dropped, s.engine_starts
+    );
     let o = &s.operation;
     println!(
         "  shifting        {:.1} s in all, clutch slip {:.3} MJ; converter loss {:.2} MJ",
@@ -301,19 +310,44 @@ fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &Pa
             format!("{paper:.2}"),
         );
     }
+    let twin = |c: &Comparison| {
+        c.conventional_v6
+            .as_ref()
+            .map_or("—".into(), |s| format!("{}{}", mpg(s), checked(s)))
+    };
+    row(
+        "conventional with the V6 MPG",
+        twin(public),
+        twin(fitted),
+        "—".into(),
+    );
     let gain = |c: &Comparison, s: &Summary| format!("{:+.1} %", c.gain(s));
-    row(
-        "rule-based gain",
-        gain(public, &public.rule_based),
-        gain(fitted, &fitted.rule_based),
-        format!("{:+.1} %", PAPER_GAINS.0),
-    );
-    row(
-        "DP gain",
-        gain(public, &public.dp),
-        gain(fitted, &fitted.dp),
-        format!("{:+.1} %", PAPER_GAINS.1),
-    );
+    let parts = |c: &Comparison, s: &Summary| {
+        c.decomposition(s)
+            .map_or("—".into(), |(d, h)| format!("{d:+.1} / {h:+.1} %"))
+    };
+    for (label, p, f, paper) in [
+        (
+            "rule-based gain",
+            &public.rule_based,
+            &fitted.rule_based,
+            PAPER_GAINS.0,
+        ),
+        ("DP gain", &public.dp, &fitted.dp, PAPER_GAINS.1),
+    ] {
+        row(
+            label,
+            gain(public, p),
+            gain(fitted, f),
+            format!("{paper:+.1} %"),
+        );
+        row(
+            "  V6 / hybrid system",
+            parts(public, p),
+            parts(fitted, f),
+            "—".into(),
+        );
+    }
     // Beyond the paper: adaptive ECMS (causal) and the rules learned from the DP.
     for (mpg_label, gain_label, p, f) in [
         (
@@ -562,7 +596,7 @@ pub fn print_parameters(list: &[master::catalog::Parameter]) {
             master::catalog::range_text(p),
             p.description
         );
-        if let Some(rule) = p.linked {
+        if let Some(rule) = &p.linked {
             println!(
                 "  {:<28} {:>14} {:<8} {:<16} linked: {rule}",
                 "", "", "", ""

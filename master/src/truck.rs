@@ -51,6 +51,22 @@ pub fn parse_choice<T: clap::ValueEnum>(what: &str, text: &str) -> Result<T, Str
     })
 }
 
+/// The communication steps the truck is verified at [s]: the convergence study's range
+/// (`hevesim convergence`; its audit closes within 0.5 % up to 40 ms).
+pub const VERIFIED_STEPS: (f64, f64) = (0.0025, 0.04);
+
+/// A warning when `step` [s] is outside [`VERIFIED_STEPS`].
+pub fn unverified_step(step: f64) -> Option<String> {
+    let (lo, hi) = VERIFIED_STEPS;
+    (!(lo..=hi).contains(&step)).then(|| {
+        format!(
+            "a {step} s communication step is outside the {} to {} ms the truck is verified at (hevesim convergence): the run may fail or its audit may not close",
+            1e3 * lo,
+            1e3 * hi
+        )
+    })
+}
+
 /// Default communication step [s], from the convergence study in the README.
 pub const DEFAULT_STEP: f64 = 0.01;
 
@@ -136,6 +152,7 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
     use ParameterValue::*;
     let hybrid = truck == Truck::Hybrid;
     let ratio_set = Integer(if hybrid { 2 } else { 1 });
+    // The controller's copies of these follow them (crate::linked); so does the engine's inertia.
     let c = |name: &str, parameters: Vec<(&str, ParameterValue)>| ComponentDef {
         name: name.into(),
         source: format!("{name}.fmu"),
@@ -150,20 +167,12 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
             vec![
                 ("strategy", Integer(strategy.value())),
                 ("cycle", String(cycle.into())),
-                ("ratio_set", ratio_set.clone()),
             ],
         ),
         c(
             "engine",
             if hybrid {
-                // 6 of 8 cylinders; the engine's part of the inertia scales with them, the pump's not.
-                vec![
-                    ("cylinders", Integer(6)),
-                    (
-                        "inertia",
-                        Real(fmu_engine::EngineParams::with_cylinders(6).inertia),
-                    ),
-                ]
+                vec![("cylinders", Integer(6))]
             } else {
                 vec![]
             },
@@ -258,15 +267,16 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
     }
 }
 
-/// [`system`] with `component.parameter=value` overrides applied, the linked parameters
-/// ([`crate::linked`]) following what the overrides set.
+/// [`system`] with `component.parameter=value` overrides applied and the linked parameters
+/// ([`crate::linked`]) following the truck's settings and the overrides; with the warnings of
+/// the linking (a controller copy set by hand to another value than the plant's).
 pub fn assemble(
     truck: Truck,
     strategy: Strategy,
     cycle: &str,
     soc_initial: f64,
     overrides: &[String],
-) -> Result<Ssd, String> {
+) -> Result<(Ssd, Vec<String>), String> {
     if truck == Truck::Conventional && strategy != Strategy::Conventional {
         return Err(format!(
             "the conventional truck has no motor or battery to manage: strategy {} needs the hybrid truck",
@@ -274,8 +284,52 @@ pub fn assemble(
         ));
     }
     let mut ssd = system(truck, strategy, cycle, soc_initial);
-    ssd.set_parameters(&crate::linked::expand(overrides)?)?;
-    Ok(ssd)
+    let overrides = crate::linked::expand(overrides)?;
+    ssd.set_parameters(&overrides)?;
+    let warnings = crate::linked::link(&mut ssd, &overrides)?;
+    Ok((ssd, warnings))
+}
+
+/// The value of the Real parameter `name` (`component.parameter`) in `truck` assembled with
+/// `overrides`: its binding there (the truck's own setting, an override, or what it follows),
+/// else its FMU's start value in `fmu_dir`.
+pub fn real_value(
+    name: &str,
+    truck: Truck,
+    overrides: &[String],
+    fmu_dir: &Path,
+) -> Result<f64, String> {
+    let (component, parameter) = name
+        .split_once('.')
+        .ok_or_else(|| format!("\"{name}\" is not component.parameter"))?;
+    let (ssd, _) = assemble(truck, truck.paper_strategy(), "udds", 0.6, overrides)?;
+    let def = ssd
+        .components
+        .iter()
+        .find(|c| c.name == component)
+        .ok_or_else(|| {
+            format!(
+                "the {} truck has no component \"{component}\"",
+                truck.name()
+            )
+        })?;
+    match def.parameters.iter().rev().find(|(n, _)| n == parameter) {
+        Some((_, ParameterValue::Real(x))) => return Ok(*x),
+        Some((_, ParameterValue::Integer(x))) => return Ok(f64::from(*x)),
+        Some((_, other)) => return Err(format!("{name} is {}, not a number", other.describe())),
+        None => {}
+    }
+    let md =
+        cosim::importer::read_description(&fmu_dir.join(&def.source)).map_err(|e| e.to_string())?;
+    md.model_variables
+        .variables
+        .iter()
+        .find(|v| v.name == parameter)
+        .ok_or_else(|| format!("{component} has no parameter \"{parameter}\""))?
+        .real
+        .as_ref()
+        .and_then(|r| r.start)
+        .ok_or_else(|| format!("{name} is not a Real parameter with a start value"))
 }
 
 /// The driveline's loss outputs, summed in the energy audit.
@@ -330,11 +384,21 @@ pub struct Summary {
     pub max_speed_error_mph: f64,
     /// Largest error while full pedal was enough to follow the cycle.
     pub max_tracked_error_mph: f64,
+    /// Where full pedal was not enough to follow the cycle: how far the truck fell short at
+    /// worst, and where (none if full pedal always sufficed).
+    pub shortfall: Option<Shortfall>,
     pub rms_speed_error_mph: f64,
     pub soc_start: f64,
     pub soc_end: f64,
     pub shifts: u32,
+    /// Shifts whose inertia phase timed out before the new gear synchronised, and shifts a
+    /// neutral command dropped unfinished (both counted in `shifts` as well).
+    pub shifts_timed_out: u32,
+    pub shifts_dropped: u32,
     pub engine_starts: u32,
+    /// Stages the DP replay decided from a SOC its plan had no decision for (0 for the other
+    /// strategies).
+    pub dp_off_plan_stages: u32,
     pub wall_seconds: f64,
     pub audit: Audit,
     /// Time from full pedal to the launch's target speed [s], for launch cycles.
@@ -362,6 +426,18 @@ impl Summary {
             .as_ref()
             .map_or(self.fuel_kg, |b| b.fuel_kg)
     }
+}
+
+/// The worst speed error of a run while full pedal was not enough to follow the cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Shortfall {
+    /// How far below the cycle [mph].
+    pub mph: f64,
+    /// When [s], and what the cycle asked then [mph].
+    pub time_s: f64,
+    pub cycle_speed_mph: f64,
+    /// Time spent at full pedal, short of the cycle, over the whole run [s].
+    pub full_pedal_seconds: f64,
 }
 
 /// Where the engine ran and what the converter and the shifts cost over a run.
@@ -474,6 +550,9 @@ struct TruckProbes {
     shift_time: Probe,
     engine_speed: Probe,
     brake_torque: Probe,
+    dp_off_plan: Probe,
+    shifts_timed_out: Probe,
+    shifts_dropped: Probe,
     /// Stored energies: engine kinetic, driveline kinetic + strain, vehicle kinetic [J].
     stored: [Probe; 3],
     driveline_losses: [Probe; 8],
@@ -552,6 +631,9 @@ impl TruckProbes {
             "driveline.shift_time_total",
             "engine.speed",
             "engine.brake_torque",
+            "controller.dp_off_plan_stages",
+            "driveline.shifts_timed_out",
+            "driveline.shifts_dropped",
         ])?;
         Ok(TruckProbes {
             cycle_speed: scalars[0],
@@ -568,6 +650,9 @@ impl TruckProbes {
             shift_time: scalars[11],
             engine_speed: scalars[12],
             brake_torque: scalars[13],
+            dp_off_plan: scalars[14],
+            shifts_timed_out: scalars[15],
+            shifts_dropped: scalars[16],
             stored: [stored[0], stored[1], stored[2]],
             driveline_losses: losses,
             vehicle: [
@@ -658,7 +743,10 @@ impl Flows {
 /// run goes and keeps every row up to a failure.
 pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let wall = Instant::now();
-    let ssd = assemble(
+    if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
+        eprintln!("warning: {w}");
+    }
+    let (ssd, mut notes) = assemble(
         spec.truck,
         spec.strategy,
         &spec.cycle,
@@ -714,6 +802,8 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let mut integral = Flows::default();
     let mut previous = p.flows(&sim);
     let (mut max_err, mut max_tracked, mut sq_err) = (0.0f64, 0.0f64, 0.0);
+    let mut shortfall: Option<Shortfall> = None;
+    let mut saturated_time = 0.0;
     let (mut shifts, mut starts) = (0u32, 0u32);
     let mut gear = sim.value(p.gear);
     let mut engine_on = sim.value(p.engine_on);
@@ -743,6 +833,17 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         max_err = max_err.max(err);
         if sim.value(p.saturated) == 0.0 {
             max_tracked = max_tracked.max(err);
+        } else if launch.is_none() {
+            // A launch asks full pedal by design: nothing falls short of it.
+            saturated_time += spec.step;
+            if shortfall.is_none_or(|f| err > f.mph * MPH) {
+                shortfall = Some(Shortfall {
+                    mph: err / MPH,
+                    time_s: sim.time,
+                    cycle_speed_mph: now.cycle_speed / MPH,
+                    full_pedal_seconds: 0.0,
+                });
+            }
         }
         sq_err += err * err * spec.step;
         let g = sim.value(p.gear);
@@ -835,11 +936,18 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         mpg: miles / fuel_gal,
         max_speed_error_mph: max_err / MPH,
         max_tracked_error_mph: max_tracked / MPH,
+        shortfall: shortfall.map(|f| Shortfall {
+            full_pedal_seconds: saturated_time,
+            ..f
+        }),
         rms_speed_error_mph: (sq_err / t).sqrt() / MPH,
         soc_start,
         soc_end: p.soc(&sim),
         shifts,
         engine_starts: starts,
+        dp_off_plan_stages: sim.value(p.dp_off_plan) as u32,
+        shifts_timed_out: sim.value(p.shifts_timed_out) as u32,
+        shifts_dropped: sim.value(p.shifts_dropped) as u32,
         wall_seconds: wall.elapsed().as_secs_f64(),
         operation: Operation {
             engine_bsfc_g_per_kwh: fuel_kg * 1e3
@@ -854,7 +962,12 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         launch_time,
         charge_balance: None,
         trusted: true,
-        warnings: Vec::new(),
+        // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
+        // not a failed check (the checks themselves judge the run).
+        warnings: {
+            notes.extend(unverified_step(spec.step));
+            notes
+        },
     }
     .checked())
 }

@@ -5,8 +5,8 @@ use common::fmu_dir;
 
 use dp::Problem;
 use master::optimal::{
-    rule_based, simulate_start, solve, solve_to, wheel_speed, HybridDp, HybridModel, Penalties,
-    Phase,
+    ecms, learned, rule_based, simulate_start, solve, solve_to, wheel_speed, HybridDp, HybridModel,
+    Penalties, Phase,
 };
 use master::truck::{self, RunSpec, Strategy, Truck};
 use std::path::{Path, PathBuf};
@@ -64,8 +64,7 @@ fn the_dp_is_charge_sustaining_and_grid_converged() {
 fn the_dp_beats_the_rules_on_the_same_simplified_model() {
     let model = HybridModel::load(&fmu_dir()).unwrap();
     let mut problem = HybridDp::for_cycle(&model, &first_300_s(), 1001, 21);
-    let c = fmu_controller::ControllerParams::default();
-    let rules = rule_based(&problem, &model, &c.thresholds, c.engine_min_on_time, 0.6);
+    let rules = rule_based(&problem, &model, 0.6);
     assert_eq!(rules.infeasible_stages, 0);
     let no_worse = dp::Target {
         lo: rules.soc_end,
@@ -85,7 +84,7 @@ fn the_dp_beats_the_rules_on_the_same_simplified_model() {
         shift: 0.0,
         start: 0.0,
     });
-    let rules = rule_based(&problem, &model, &c.thresholds, c.engine_min_on_time, 0.6);
+    let rules = rule_based(&problem, &model, 0.6);
     let (fuel_only, _) = solve_to(&problem, 0.6, no_worse, None).unwrap();
     assert!(
         fuel_only.fuel_kg < rules.fuel_kg,
@@ -265,4 +264,49 @@ fn the_dp_wheel_slips_as_the_vehicle_models_tyre() {
     let back = mu * normal * (v.slip_stiffness * slip / mu).tanh();
     assert!((back / force - 1.0).abs() < 1e-9, "{back} vs {force} N");
     assert!(slip > 0.005 && slip < 0.05, "{slip}");
+}
+
+/// The causal strategies on the simplified model decide as the controller FMU does and take
+/// only paths the DP could take (issue 27, item 3): a start passes through the start's stage
+/// and the spin-up stages of the minimum on time, every move is one of the DP's, and the shift
+/// schedule and the gear ratios are the controller's, overrides included.
+#[test]
+fn the_causal_strategies_take_paths_the_dp_could_take_on_the_controllers_schedule() {
+    let dir = fmu_dir();
+    let cycle = first_300_s();
+    let model = HybridModel::load(&dir).unwrap();
+    let problem = HybridDp::for_cycle(&model, &cycle, 201, 21);
+    let runs = [
+        ("rules", rule_based(&problem, &model, 0.6)),
+        ("ECMS", ecms(&problem, &model, 0.6)),
+        ("learned rules", learned(&problem, &model, 0.6)),
+    ];
+    for (name, run) in &runs {
+        assert_eq!(run.infeasible_stages, 0, "{name}");
+        assert!(
+            run.engine_starts > 0,
+            "{name} never starts the engine: {run:?}"
+        );
+        let mut from = 0;
+        for (k, &(mode, u)) in run.decisions.iter().enumerate() {
+            assert!(
+                problem.successors(from).iter().any(|&(m, _)| m == mode),
+                "{name}, stage {k}: {:?} to {:?} is not a move the DP has",
+                problem.phase(from),
+                problem.phase(mode)
+            );
+            assert!(problem.action(k, mode, u).is_some(), "{name}, stage {k}");
+            from = mode;
+        }
+    }
+    // The controller's schedule and ratios, as set: a longer interval between shifts, or the
+    // conventional ratios, change how the rules shift.
+    let shifts = |overrides: &[&str]| {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        let m = HybridModel::with_overrides(&dir, &o).unwrap();
+        rule_based(&HybridDp::for_cycle(&m, &cycle, 201, 21), &m, 0.6).shifts
+    };
+    let base = runs[0].1.shifts;
+    assert_ne!(shifts(&["controller.shift_min_interval=8"]), base);
+    assert_ne!(shifts(&["driveline.ratio_set=1"]), base);
 }

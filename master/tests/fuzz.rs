@@ -237,7 +237,7 @@ proptest! {
             for t in [0.0, 1.5, 1e9, f64::NAN] {
                 prop_assert!(p.planned_soc(t).is_finite() || t.is_nan());
                 for soc in [0.0, 0.6, 2.0, f64::NAN] {
-                    let c = p.command(t, 2, soc);
+                    let c = p.command(p.stage(t), 2, soc);
                     prop_assert!(c.engine_torque.is_none_or(f64::is_finite) && c.gear <= 4);
                 }
             }

@@ -1085,7 +1085,9 @@ fn replacement_tables_with_bad_rows() {
             }
         }
     }
-    assert_eq!(cases, 10 * 7, "tables × corruptions tried");
+    // Seven tables of the plant FMUs' and the controller's cycle, the controller's six copies of
+    // the plant's tables; ten corruptions each.
+    assert_eq!(cases, 10 * 13, "tables × corruptions tried");
 }
 
 /// A resource file corrupted inside the FMU's own folder fails the same way.
@@ -1225,3 +1227,67 @@ fn corrupted_serialized_states_never_crash_or_hang() {
         "{refused} refused, {stepped} stepped"
     );
 }
+
+/// Serialized states with a number spoiled at every byte offset of the model's part (NaN,
+/// ±inf, huge, negative, zero): each is refused by fmi2DeSerializeFMUstate, or restored and
+/// stepped; no call ever panics (fmi2Fatal), whatever the state's parameters, limits and
+/// integrals now hold (issue 27: clamps whose bounds come from the state).
+#[test]
+fn spoiled_serialized_states_never_panic() {
+    let spoilers: [f64; 5] = [f64::NAN, f64::NEG_INFINITY, 1e300, -1.0, 0.0];
+    let mut restored = 0;
+    for name in FMUS {
+        let fmu = load(name);
+        let fixture = Fixture::new(&fmu);
+        let body = STATE_HEADER + fmu.description.guid.len();
+        let mut raw = Raw::new(&fmu);
+        raw.drive_to(StepComplete);
+        for at in body..fixture.bytes.len() {
+            for value in spoilers {
+                let mut bytes = fixture.bytes.clone();
+                let value = value.to_le_bytes();
+                let end = (at + 8).min(bytes.len());
+                bytes[at..end].copy_from_slice(&value[..end - at]);
+                let f = raw.f();
+                let mut s: FmuState = null_mut();
+                let status = unsafe {
+                    (f.deserialize_fmu_state)(raw.c, bytes.as_ptr().cast(), bytes.len(), &mut s)
+                };
+                assert_ne!(
+                    status,
+                    abi::FATAL,
+                    "{name}: deserializing with {value:?} at {at}"
+                );
+                if status != abi::OK {
+                    raw.error();
+                    continue;
+                }
+                let set = unsafe { (f.set_fmu_state)(raw.c, s) };
+                assert_ne!(set, abi::FATAL, "{name}: setting with {value:?} at {at}");
+                restored += 1;
+                for k in 0..5 {
+                    let step = unsafe { (f.do_step)(raw.c, H * (1 + k) as f64, H, abi::TRUE) };
+                    let why = raw.error();
+                    assert_ne!(
+                        step,
+                        abi::FATAL,
+                        "{name}: {value:?} at {at}, step {k}: {why}"
+                    );
+                    if step != abi::OK {
+                        break;
+                    }
+                }
+                // The next case's fmi2SetFMUstate brings a failed instance back (the FMU-state
+                // calls work in the error state), so no reset is needed between cases.
+                fixture.free(s);
+            }
+        }
+    }
+    assert!(
+        restored > 1000,
+        "only {restored} spoiled states were accepted: the test would prove little"
+    );
+}
+
+/// Bytes before the serialized model: the state tag (see fmi-export's functions.rs).
+const STATE_HEADER: usize = b"hevesim-fmu-state-1\0".len();

@@ -171,7 +171,7 @@ fn sweep_pending(
     let store = sweep::Store::open(&out).map_err(runtime)?;
     plan.pending(&store)
         .iter()
-        .map(|t| Ok((t.key(), serde_json::to_string(t).map_err(runtime)?)))
+        .map(|t| Ok((t.key().map_err(runtime)?, serde_json::to_string(t).map_err(runtime)?)))
         .collect()
 }
 

@@ -4,7 +4,7 @@
 use crate::in_process::initialized_model;
 use crate::truck::{self, Strategy, Truck};
 use fmu_battery::Battery;
-use fmu_controller::ControllerParams;
+use fmu_controller::{ControllerParams, DriverParams, PlantModel, ShiftSchedule};
 use fmu_driveline::{DrivelineParams, TorqueConverter};
 use fmu_engine::Engine;
 use fmu_motor::Motor;
@@ -21,6 +21,12 @@ pub struct HybridModel {
     pub vehicle: VehicleParams,
     /// The controller's parameters: its minimum engine on time, rules and ECMS settings.
     pub controller: ControllerParams,
+    /// The plant as the controller knows it (its ratings, ratios, maps), and the shift
+    /// schedule it shifts by: what a causal strategy on this model decides with.
+    pub controller_plant: PlantModel,
+    pub schedule: ShiftSchedule,
+    /// The controller's driver: how it turns the wheels' need into a power request.
+    pub driver: DriverParams,
 }
 
 impl HybridModel {
@@ -33,7 +39,7 @@ impl HybridModel {
     /// The same with `component.parameter=value` overrides, as a truck run takes them: each
     /// component is its FMU's model, parameters set and initialized as the FMU would be.
     pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
-        let ssd = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
+        let (ssd, _) = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
         let def = |name: &str| {
             ssd.components
                 .iter()
@@ -65,6 +71,12 @@ impl HybridModel {
                 .params()
                 .clone(),
             controller: controller.params().clone(),
+            controller_plant: controller
+                .plant()
+                .cloned()
+                .ok_or_else(|| unbuilt("controller"))?,
+            schedule: controller.schedule()?,
+            driver: controller.driver().clone(),
         })
     }
 }

@@ -2,7 +2,7 @@
 
 use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun};
 use dp::{Problem, Solution, Target};
-use fmu_controller::{DpPolicy, DriveCycle};
+use fmu_controller::{DpPolicy, DriveCycle, NO_DECISION};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -36,8 +36,11 @@ pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage])
         .into_par_iter()
         .map(|i| {
             let (k, m, j) = (i / (modes * n), (i / n) % modes, i % n);
-            let (mode, control) = solution.grid_decision(k, m, j).unwrap_or((m, 0));
-            (mode * levels + control) as u16
+            solution
+                .grid_decision(k, m, j)
+                .map_or(NO_DECISION, |(mode, control)| {
+                    (mode * levels + control) as u16
+                })
         })
         .collect();
     DpPolicy {
@@ -222,23 +225,14 @@ pub fn study(
 ) -> Result<(DpStudy, Vec<PlannedStage>), String> {
     let mut problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
     let (dp, planned) = solve(&problem, soc0, policy_file)?;
-    let controller = &model.controller;
-    let rules = rule_based(
-        &problem,
-        model,
-        &controller.thresholds,
-        controller.engine_min_on_time,
-        soc0,
-    );
+    let rules = rule_based(&problem, model, soc0);
     let no_worse = Target {
         lo: rules.soc_end,
         hi: f64::INFINITY,
     };
     let (dp_at_rules_soc, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
-    let th = &controller.thresholds;
-    let on = controller.engine_min_on_time;
-    let ecms = super::ecms(&problem, model, th, &controller.ecms, on, soc0);
-    let learned = super::learned(&problem, model, th, &controller.learned, on, soc0);
+    let ecms = super::ecms(&problem, model, soc0);
+    let learned = super::learned(&problem, model, soc0);
     let at_least = |end: f64| Target {
         lo: end,
         hi: f64::INFINITY,

@@ -113,6 +113,10 @@ pub struct Demand {
     pub motor_speed: f64,
     /// Power the pinion must deliver, negative when braking [W].
     pub pinion_power: f64,
+    /// The power request of the controller's driver holding the truck on the cycle: what the
+    /// causal strategies split, as the controller FMU's do ([`fmu_controller::steady_request`])
+    /// [W].
+    pub request: f64,
 }
 
 /// Fuel-equivalent cost of one gear shift [kg]: keeps the DP from shifting for grams.
@@ -388,11 +392,19 @@ impl HybridDp {
             };
             let w_o = i_d * w_w;
             let w_m = d.motor_ratio * w_o;
+            let plant = &model.controller_plant;
             demand.push(Demand {
                 speed,
                 output_speed: w_o,
                 motor_speed: w_m,
                 pinion_power: pinion * w_o,
+                request: fmu_controller::steady_request(
+                    wheel / v.wheel_radius,
+                    speed,
+                    plant.engine_max_power + plant.motor_max_power,
+                    model.driver.driveline_efficiency,
+                    plant.traction_limit,
+                ),
             });
             let load = StageLoad {
                 model,

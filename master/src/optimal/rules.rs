@@ -6,11 +6,10 @@ use super::problem::Demand;
 use super::{HybridDp, HybridModel, Phase};
 use dp::Problem;
 use fmu_controller::ecms::{Ecms, EcmsParams};
-use fmu_controller::{split, ChargeFlag, LearnedRules, ShiftSchedule, Shifter, Thresholds};
-use fmu_driveline::RatioSet;
+use fmu_controller::{split, ChargeFlag, Shifter};
 
 /// A forward run of a strategy over the simplified model.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SimplifiedRun {
     pub soc_start: f64,
     pub soc_end: f64,
@@ -26,6 +25,9 @@ pub struct SimplifiedRun {
     pub overridden_stages: usize,
     /// Stages where nothing the model allows was within the battery's limits: the run is void.
     pub infeasible_stages: usize,
+    /// The DP mode and control of every stage: a trajectory the DP could have taken.
+    #[serde(skip)]
+    pub decisions: Vec<(usize, usize)>,
 }
 
 /// A stage as a strategy sees it.
@@ -38,32 +40,40 @@ struct Stage<'a> {
     p_m_min: f64,
     /// Whether the engine ran in the stage before.
     running: bool,
-    /// The DP mode of the engine on in this stage's gear: starting, or running on.
+    /// The DP mode of the engine on in this stage's gear: starting, in the stages the minimum
+    /// on time holds it, or running on.
     on_mode: usize,
+    /// The DP mode of the engine running on in this gear, past its start: what a strategy that
+    /// prices the engine by its steady map (ECMS, as in the controller) sees.
+    running_mode: usize,
 }
 
 /// What a strategy asks for in a stage.
 enum Ask {
     /// This engine power [W] (0: the engine off); the nearest torque level is applied.
     EnginePower(f64),
-    /// This torque level (0: the engine off).
+    /// The power of this torque level of the engine running on (0: the engine off).
     Level(usize),
 }
 
-/// Runs a causal strategy over `problem`'s stages from `soc0`: the shift schedule picks the
-/// gear, `decide` the engine, the engine stays on for `min_on_time` once started (as in the
-/// controller FMU), and where the battery cannot do what it asks, the other choice is taken.
+/// Runs a causal strategy over `problem`'s stages from `soc0`, as the controller FMU runs it:
+/// the driver's request of each stage ([`Demand::request`]), the controller's shift schedule on
+/// its own gear ratios, `decide` the engine, which stays on for the controller's minimum on
+/// time once started and passes through the DP's start and spin-up stages as the DP's plan
+/// does; where the battery cannot do what it asks, the other choice is taken.
 fn forward(
     problem: &HybridDp,
     model: &HybridModel,
-    thresholds: &Thresholds,
-    min_on_time: f64,
     soc0: f64,
     mut decide: impl FnMut(&Stage) -> Ask,
 ) -> SimplifiedRun {
-    let ratios = RatioSet::Hybrid.ratios();
-    let mut shifter = Shifter::new(ShiftSchedule::default(), 1);
-    let (mut on_since, mut last_gear, mut last_on): (Option<f64>, u8, bool) = (None, 1, false);
+    let plant = &model.controller_plant;
+    let full_pedal = plant.engine_max_power + plant.motor_max_power;
+    let min_on_time = model.controller.engine_min_on_time;
+    let mut shifter = Shifter::new(model.schedule.clone(), 1);
+    let mut on_since: Option<f64> = None;
+    // The gear and the stages since the start of the engine in the stage before (0: off).
+    let (mut last_gear, mut on_stages) = (1u8, 0usize);
     let mut run = SimplifiedRun {
         soc_start: soc0,
         soc_end: soc0,
@@ -74,28 +84,35 @@ fn forward(
         engine_starts: 0,
         overridden_stages: 0,
         infeasible_stages: 0,
+        decisions: Vec::with_capacity(problem.demand.len()),
     };
     let mut soc = soc0;
-    let th = thresholds;
     for (k, d) in problem.demand.iter().enumerate() {
         let t = k as f64 * problem.dt;
-        let pedal = (d.pinion_power / (th.p_e_max + th.p_m_max)).clamp(0.0, 1.0);
-        let gear = shifter.update(t, d.output_speed, &ratios, pedal, d.speed);
+        let pedal = (d.request / full_pedal).clamp(0.0, 1.0);
+        let gear = shifter.update(t, d.output_speed, &plant.ratios, pedal, d.speed);
         let (t_min, t_max) = model.motor.envelope(d.motor_speed);
-        let g = gear as usize - 1;
+        let g = usize::from(gear.clamp(1, 4)) - 1;
+        let running = on_stages > 0;
         let stage = Stage {
             k,
             d,
             soc,
-            p_m_max: th.p_m_max.min(t_max * d.motor_speed.max(10.0)),
-            p_m_min: th.p_m_min.max(t_min * d.motor_speed),
-            running: last_on,
+            p_m_max: plant
+                .motor_max_power
+                .min(t_max * d.motor_speed.max(model.controller.min_conversion_speed)),
+            p_m_min: plant.motor_min_power.max(t_min * d.motor_speed),
+            running,
             on_mode: problem.mode_of(Phase::On {
                 gear: g,
-                stage: if last_on { usize::MAX } else { 1 },
+                stage: on_stages + 1,
+            }),
+            running_mode: problem.mode_of(Phase::On {
+                gear: g,
+                stage: usize::MAX,
             }),
         };
-        let on_mode = stage.on_mode;
+        let (on_mode, running_mode) = (stage.on_mode, stage.running_mode);
         let ask = decide(&stage);
         let wanted = match ask {
             Ask::EnginePower(p) => p > 0.0,
@@ -113,7 +130,7 @@ fn forward(
         let engine = || {
             let target = match ask {
                 Ask::Level(u) if u > 0 => problem
-                    .action(k, on_mode, u)
+                    .action(k, running_mode, u)
                     .map(|a| a.engine_torque * a.engine_speed),
                 Ask::EnginePower(p) => Some(p),
                 Ask::Level(_) => Some(0.0),
@@ -136,6 +153,7 @@ fn forward(
         run.overridden_stages += (preferred.is_none() && other.is_some()) as usize;
         let Some((u, on, (soc_next, cost))) = preferred.or(other) else {
             run.infeasible_stages += 1;
+            run.decisions.push((0, 0));
             continue;
         };
         if on && on_since.is_none() {
@@ -144,17 +162,19 @@ fn forward(
             on_since = None;
         }
         let mode = if on { on_mode } else { 0 };
+        run.decisions.push((mode, u));
         run.fuel_kg += problem.action(k, mode, u).map_or(0.0, |a| a.fuel);
         run.cost_kg += cost;
-        if on && last_on && gear != last_gear {
+        if on && running && gear != last_gear {
             run.shifts += 1;
             run.cost_kg += problem.penalties().shift;
         }
-        if on && !last_on {
+        if on && !running {
             run.engine_starts += 1;
             run.cost_kg += problem.penalties().start;
         }
-        (last_gear, last_on) = (gear, on);
+        last_gear = gear;
+        on_stages = if on { on_stages + 1 } else { 0 };
         soc = soc_next;
     }
     run.soc_end = soc;
@@ -162,64 +182,47 @@ fn forward(
     run
 }
 
-/// The paper's rule table over `problem`'s stages from `soc0`: [`split`] gives the engine
-/// power, the charge flag its hysteresis.
-pub fn rule_based(
-    problem: &HybridDp,
-    model: &HybridModel,
-    thresholds: &Thresholds,
-    min_on_time: f64,
-    soc0: f64,
-) -> SimplifiedRun {
+/// The paper's rule table over `problem`'s stages from `soc0`, with the controller's
+/// thresholds: [`split`] gives the engine power, the charge flag its hysteresis.
+pub fn rule_based(problem: &HybridDp, model: &HybridModel, soc0: f64) -> SimplifiedRun {
+    let thresholds = &model.controller.thresholds;
+    let p_e_max = model.controller_plant.engine_max_power;
     let mut flag = ChargeFlag(false);
-    forward(problem, model, thresholds, min_on_time, soc0, |s| {
+    forward(problem, model, soc0, |s| {
         let charging = flag.update(s.soc, thresholds);
-        Ask::EnginePower(split(s.d.pinion_power, charging, thresholds, s.p_m_max, s.p_m_min).p_e)
+        let p = s.d.request;
+        Ask::EnginePower(split(p, charging, thresholds, p_e_max, s.p_m_max, s.p_m_min).p_e)
     })
 }
 
-/// The rules learned from the DP (the controller's `learned` strategy) over `problem`'s
-/// stages from `soc0`.
-pub fn learned(
-    problem: &HybridDp,
-    model: &HybridModel,
-    thresholds: &Thresholds,
-    rules: &LearnedRules,
-    min_on_time: f64,
-    soc0: f64,
-) -> SimplifiedRun {
-    forward(problem, model, thresholds, min_on_time, soc0, |s| {
-        let p = s.d.pinion_power;
-        Ask::EnginePower(
-            if p > 0.0 && (rules.engine_wanted(p, s.d.speed, s.soc) || p > s.p_m_max) {
-                rules
-                    .engine_power(p, s.soc)
-                    .max(p - s.p_m_max)
-                    .min(thresholds.p_e_max)
-            } else {
-                0.0
-            },
-        )
+/// The rules learned from the DP (the controller's `learned` strategy, its law and its caps)
+/// over `problem`'s stages from `soc0`.
+pub fn learned(problem: &HybridDp, model: &HybridModel, soc0: f64) -> SimplifiedRun {
+    let rules = &model.controller.learned;
+    let p_e_max = model.controller_plant.engine_max_power;
+    forward(problem, model, soc0, |s| {
+        let p = s.d.request;
+        Ask::EnginePower(if p > 0.0 {
+            rules.engine_share(p, s.d.speed, s.soc, (s.p_m_min, s.p_m_max), p_e_max)
+        } else {
+            0.0
+        })
     })
 }
 
 /// Adaptive ECMS (the controller's `ecms` strategy) over `problem`'s stages from `soc0`: in each
 /// stage the torque level of least fuel + s × electrical energy (charging at the strategy's
-/// charge efficiency, a start penalty while the engine is off), s adapted on the SOC error.
-pub fn ecms(
-    problem: &HybridDp,
-    model: &HybridModel,
-    thresholds: &Thresholds,
-    params: &EcmsParams,
-    min_on_time: f64,
-    soc0: f64,
-) -> SimplifiedRun {
+/// charge efficiency, a start penalty while the engine is off), s adapted on the SOC error. As
+/// the controller's ECMS it prices the engine by its steady running, never the start's
+/// transient it cannot foresee; the runner then makes the start pay for it.
+pub fn ecms(problem: &HybridDp, model: &HybridModel, soc0: f64) -> SimplifiedRun {
+    let params: &EcmsParams = &model.controller.ecms;
     let mut memory = Ecms::default();
     let lhv = model.engine.params().fuel_lhv;
-    forward(problem, model, thresholds, min_on_time, soc0, |st| {
+    forward(problem, model, soc0, |st| {
         let s = memory.factor(params, st.soc, problem.dt);
         let cost = |u: usize| -> Option<f64> {
-            let mode = if u > 0 { st.on_mode } else { 0 };
+            let mode = if u > 0 { st.running_mode } else { 0 };
             let a = problem.action(st.k, mode, u)?;
             problem.step(st.k, mode, u, st.soc)?;
             let e = a.electrical_power;

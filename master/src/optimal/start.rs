@@ -56,7 +56,7 @@ pub fn simulate(
     stages: usize,
 ) -> Vec<StartStage> {
     let mut e = engine.clone();
-    let ready_speed = 0.9 * e.params().governor.idle_speed;
+    let ready_speed = fmu_controller::READY_SHARE_OF_IDLE * e.params().governor.idle_speed;
     let steps = (dt / STEP).round().max(1.0) as usize;
     let h = dt / steps as f64;
     let mut out = Vec::with_capacity(stages);

@@ -45,8 +45,12 @@ pub fn plan(study: &Study, fmu_dir: &Path) -> Result<Plan, String> {
         checked.iter().map(|(n, (k, _))| (n.clone(), *k)).collect();
     let designs = design::designs(study, &kinds)?;
     let settings = task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
+    let tasks = Task::all(study, &designs, &settings);
+    for t in &tasks {
+        t.key()?;
+    }
     Ok(Plan {
-        tasks: Task::all(study, &designs, &settings),
+        tasks,
         designs,
         settings,
         study: study.clone(),

@@ -25,9 +25,10 @@ impl Store {
     }
 
     /// The stored record of `task`, if one was written for exactly its inputs (a file that does
-    /// not parse, or holds other inputs, counts as not done and is rewritten).
+    /// not parse, or holds other inputs, counts as not done and is rewritten; a task without a
+    /// key, which planning refuses, has none).
     pub fn done(&self, task: &Task) -> Option<Record> {
-        let text = std::fs::read_to_string(self.file(&task.key())).ok()?;
+        let text = std::fs::read_to_string(self.file(&task.key().ok()?)).ok()?;
         let record: Record = serde_json::from_str(&text).ok()?;
         let same = record.task.values == task.values
             && record.task.run == task.run

@@ -165,8 +165,16 @@ impl Task {
         tasks
     }
 
-    /// A hash of everything the result depends on (not the design's number): 32 hex digits.
-    pub fn key(&self) -> String {
+    /// A hash of everything the result depends on (not the design's number): 32 hex digits;
+    /// an error naming the task where its inputs cannot be written down exactly (a value that
+    /// is not a finite number, which JSON would write as null).
+    pub fn key(&self) -> Result<String, String> {
+        if let Some((name, x)) = self.values.iter().find(|(_, x)| !x.is_finite()) {
+            return Err(format!(
+                "the task {} cannot be stored: {name} = {x} is not a finite number",
+                self.label()
+            ));
+        }
         #[derive(Serialize)]
         struct Inputs<'a> {
             values: &'a Values,
@@ -178,11 +186,12 @@ impl Task {
             run: &self.run,
             settings: &self.settings,
         };
-        let json = serde_json::to_vec(&inputs).unwrap_or_default();
-        Sha256::digest(&json)[..16]
+        let json = serde_json::to_vec(&inputs)
+            .map_err(|e| format!("the task {} cannot be stored: {e}", self.label()))?;
+        Ok(Sha256::digest(&json)[..16]
             .iter()
             .map(|b| format!("{b:02x}"))
-            .collect()
+            .collect())
     }
 
     /// The run's overrides: the fixed ones, then the factors'.
@@ -223,7 +232,7 @@ impl Task {
             Err(Failure::Model(error)) => Outcome::Failed { error },
         };
         Ok(Record {
-            key: self.key(),
+            key: self.key().map_err(TaskError::Key)?,
             task: self.clone(),
             outcome,
             seconds: start.elapsed().as_secs_f64(),
@@ -294,6 +303,9 @@ pub enum TaskError {
     /// The FMUs here are not those the task was planned with, or cannot be read.
     #[error("{0}")]
     Fmus(String),
+    /// The task's inputs cannot be written down to key its result ([`Task::key`]).
+    #[error("{0}")]
+    Key(String),
 }
 
 enum Failure {
