@@ -119,11 +119,12 @@ fn unit_loop(unit: &mut dyn Unit, iterations: usize) -> Result<f64> {
 }
 
 /// The hybrid's FUDS fuel [kg] and energy-audit residual [fraction of the fuel energy] on the
-/// physics of the driveline-physics issue as it landed (commit e8667dd, before the speed work):
-/// rule-based, one run from SOC 0.6 at 10 ms through the FMUs. Speed work must keep the fuel
-/// within 0.1 % of it and the residual where it was.
-const REFERENCE_FUEL_KG: f64 = 1.985_377_843_538_662;
-const REFERENCE_RESIDUAL: f64 = -7.546_467_220_868_929e-4;
+/// physics of issue 27 (the controller computing with the plant's own numbers: the V6 map's
+/// 128 kW, the motor envelope's 49.6 kW, the driver's road load from the vehicle's): rule-based,
+/// one run from SOC 0.6 at 10 ms through the FMUs. Speed work must keep the fuel within 0.1 %
+/// of it and the residual where it was. (Before issue 27: 1.985378 kg, −0.0755 %.)
+const REFERENCE_FUEL_KG: f64 = 1.985_355_940_957_266;
+const REFERENCE_RESIDUAL: f64 = -7.014_686_145_942_709e-4;
 
 /// The machine, named in the header: CPU model and the cores this process may use.
 fn machine() -> String {
@@ -386,10 +387,11 @@ pub fn bench(
         "# Benchmarks\n\nMeasured by `cargo xtask bench` (= `hevesim bench`) on {} at a {} ms \
          communication step, {runs} runs per figure: median (min–max), the compared figures \
          measured alternately in one process run. Physics: the models of the driveline-physics \
-         issue (power shifts, the medium-duty converter) with the speed work of issue 20, and \
+         issue (power shifts, the medium-duty converter) with the speed work of issue 20, \
          the DP of issue 19 (13 modes: the engine off, starting, held on by its minimum on time \
-         or running, in each gear; the start simulated; idling; tyre slip); the rule-based \
-         hybrid's FUDS fuel {fuel:.6} kg against {REFERENCE_FUEL_KG:.6} kg before it \
+         or running, in each gear; the start simulated; idling; tyre slip) and the controller \
+         of issue 27 (computing with the plant's own numbers); the rule-based \
+         hybrid's FUDS fuel {fuel:.6} kg against {REFERENCE_FUEL_KG:.6} kg of the reference \
          ({:+.2e} relative), audit residual {:+.4} % against {:+.4} %. Regenerate with \
          `cargo xtask bench`.\n",
         machine(),
