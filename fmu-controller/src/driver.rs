@@ -63,25 +63,6 @@ pub fn full_pedal_force(power: f64, efficiency: f64, traction_limit: f64, speed:
     (efficiency * power / speed.max(3.0)).min(traction_limit)
 }
 
-/// The power request [W] of a driver who holds the truck on its cycle, the wheels needing
-/// `force` [N] at `speed` [m/s]: the pedal is that force over the full pedal's (at most 1), the
-/// request the pedal times the full pedal's `power`; braking, the wheels' power (the friction
-/// brake's request, negative). What the controller's strategies split when the driver's
-/// feed-forward is right, and what a strategy on the DP's stage model is asked.
-pub fn steady_request(
-    force: f64,
-    speed: f64,
-    power: f64,
-    efficiency: f64,
-    traction_limit: f64,
-) -> f64 {
-    if force <= 0.0 {
-        return force * speed;
-    }
-    let full = full_pedal_force(power, efficiency, traction_limit, speed);
-    power * (force / full.max(1.0)).min(1.0)
-}
-
 /// The driver's decision at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct DriverCommand {

@@ -15,7 +15,7 @@ mod shift;
 pub mod thresholds;
 
 pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
-pub use driver::{full_pedal_force, steady_request, Driver, DriverCommand, DriverParams, RoadLoad};
+pub use driver::{full_pedal_force, Driver, DriverCommand, DriverParams, RoadLoad};
 pub use fmu::ControllerFmu;
 pub use learned::LearnedRules;
 pub use model::{

@@ -2,8 +2,8 @@
 //! the DP's optimal decisions — the paper's next step (solve the DP, study its policy, extract
 //! rules). Each cycle's DP is solved on the simplified model from SOC 0.6; every traction stage
 //! of its plan is a sample (request, speed, SOC → engine on, engine power), the request being
-//! the controller's own: its driver's power request for the stage ([`optimal::Demand::request`]),
-//! the very quantity the controller applies the rules to. The on/off line is
+//! the controller's own ([`optimal::HybridDp::request`]: the shafts' power of the way the plan
+//! runs when the stage begins), the very quantity the controller applies the rules to. The on/off line is
 //! fitted to the stages where the DP chose (not those its minimum on time held the engine on
 //! in), the power law to the stages after the start's; the on/off line is the one that
 //! misclassifies the fewest stages (a grid search: three numbers, exhaustively,
@@ -56,13 +56,22 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
     );
     let (_, planned) = optimal::solve(&problem, crate::comparison::SOC0, None)?;
     let held = 2..=problem.min_on_stages();
+    // The way the truck ran in the stage before each: what the controller's request follows.
+    let running: Vec<Option<(usize, usize)>> = std::iter::once(None)
+        .chain(planned.iter().map(|p| {
+            p.engine_on
+                .then(|| (usize::from(p.gear) - 1, p.torque_level))
+        }))
+        .collect();
     Ok(problem
         .demand
         .iter()
         .zip(&planned)
-        .filter(|(d, _)| d.pinion_power > 0.0 && d.request > 0.0)
-        .map(|(d, p)| Sample {
-            p_req: d.request,
+        .enumerate()
+        .map(|(k, (d, p))| (d, p, problem.request(k, running[k])))
+        .filter(|(d, _, request)| d.pinion_power > 0.0 && *request > 0.0)
+        .map(|(d, p, request)| Sample {
+            p_req: request,
             speed: d.speed,
             soc: p.soc,
             engine_on: p.engine_on,

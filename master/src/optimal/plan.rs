@@ -79,6 +79,8 @@ pub struct PlannedStage {
     pub on_stages: usize,
     pub engine_torque_nm: f64,
     pub engine_speed_rad_s: f64,
+    /// The engine torque level of the stage (0: off, or closed throttle).
+    pub torque_level: usize,
     /// Fuel burnt in the stage [kg].
     pub fuel_kg: f64,
     /// Motor electrical power, negative when generating [W].
@@ -132,6 +134,7 @@ pub fn solve_to(
                 on_stages,
                 engine_torque_nm: a.map_or(0.0, |a| a.engine_torque),
                 engine_speed_rad_s: a.map_or(0.0, |a| a.engine_speed),
+                torque_level: d.control,
                 fuel_kg: a.map_or(0.0, |a| a.fuel),
                 motor_electrical_power_w: a.map_or(0.0, |a| a.electrical_power),
             };

@@ -27,6 +27,17 @@ pub struct Action {
     /// Engine brake torque and speed [N·m, rad/s] (0 with the engine off).
     pub engine_torque: f64,
     pub engine_speed: f64,
+    /// Mechanical power at the motor's shaft, negative generating [W].
+    pub motor_shaft_power: f64,
+}
+
+impl Action {
+    /// The power the engine's and the motor's shafts deliver together [W]: what the
+    /// controller's power request settles at while the truck runs this way (its driver's PI
+    /// brings the pedal there; measured over FUDS at 1.02–1.06 × the shafts' power).
+    pub fn shaft_power(&self) -> f64 {
+        self.engine_torque.max(0.0) * self.engine_speed + self.motor_shaft_power
+    }
 }
 
 /// Battery quantities at one SOC.
@@ -113,10 +124,9 @@ pub struct Demand {
     pub motor_speed: f64,
     /// Power the pinion must deliver, negative when braking [W].
     pub pinion_power: f64,
-    /// The power request of the controller's driver holding the truck on the cycle: what the
-    /// causal strategies split, as the controller FMU's do ([`fmu_controller::steady_request`])
-    /// [W].
-    pub request: f64,
+    /// Power at the wheels, negative when braking [W]: a braking stage's power request, as the
+    /// controller's (the brake's wheel torque times the wheel speed).
+    pub wheel_power: f64,
 }
 
 /// Fuel-equivalent cost of one gear shift [kg]: keeps the DP from shifting for grams.
@@ -313,6 +323,7 @@ impl StageLoad<'_> {
             short,
             engine_torque: e.torque,
             engine_speed: e.speed,
+            motor_shaft_power: t_m.min(t_max) * w_m,
         })
     }
 }
@@ -392,19 +403,12 @@ impl HybridDp {
             };
             let w_o = i_d * w_w;
             let w_m = d.motor_ratio * w_o;
-            let plant = &model.controller_plant;
             demand.push(Demand {
                 speed,
                 output_speed: w_o,
                 motor_speed: w_m,
                 pinion_power: pinion * w_o,
-                request: fmu_controller::steady_request(
-                    wheel / v.wheel_radius,
-                    speed,
-                    plant.engine_max_power + plant.motor_max_power,
-                    model.driver.driveline_efficiency,
-                    plant.traction_limit,
-                ),
+                wheel_power: wheel * w_w,
             });
             let load = StageLoad {
                 model,
@@ -522,6 +526,29 @@ impl HybridDp {
                 to
             }
         }
+    }
+
+    /// The controller's power request at stage `k`, as its closed loop makes it: while the
+    /// truck drives, the shafts' power of the way it runs when the stage begins — the engine
+    /// off (`running` None: the motor alone meets the demand), or running in gear index `g` at
+    /// torque level `u` (`Some((g, u))`: the level held, the motor making up the rest);
+    /// braking, the wheels' power. A strategy decides on this, as the controller FMU does on
+    /// its request, which lags its own decision by the driver's PI.
+    pub fn request(&self, k: usize, running: Option<(usize, usize)>) -> f64 {
+        let d = &self.demand[k];
+        if d.pinion_power <= 0.0 {
+            return d.wheel_power;
+        }
+        let mode = running.map(|(g, u)| {
+            let m = self.mode_of(Phase::On {
+                gear: g,
+                stage: usize::MAX,
+            });
+            (m, u)
+        });
+        mode.and_then(|(m, u)| self.action(k, m, u))
+            .or_else(|| self.action(k, 0, 0))
+            .map_or(d.pinion_power, Action::shaft_power)
     }
 
     /// The drivability penalties in the objective.

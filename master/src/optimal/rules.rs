@@ -34,6 +34,8 @@ pub struct SimplifiedRun {
 struct Stage<'a> {
     k: usize,
     d: &'a Demand,
+    /// The controller's power request ([`HybridDp::request`]) [W].
+    request: f64,
     soc: f64,
     /// The motor's power window now [W].
     p_m_max: f64,
@@ -57,10 +59,11 @@ enum Ask {
 }
 
 /// Runs a causal strategy over `problem`'s stages from `soc0`, as the controller FMU runs it:
-/// the driver's request of each stage ([`Demand::request`]), the controller's shift schedule on
-/// its own gear ratios, `decide` the engine, which stays on for the controller's minimum on
-/// time once started and passes through the DP's start and spin-up stages as the DP's plan
-/// does; where the battery cannot do what it asks, the other choice is taken.
+/// the controller's power request of each stage ([`HybridDp::request`]: the shafts' power of
+/// the way the truck runs when the stage begins), the controller's shift schedule on its own
+/// gear ratios, `decide` the engine, which stays on for the controller's minimum on time once
+/// started and passes through the DP's start and spin-up stages as the DP's plan does; where
+/// the battery cannot do what it asks, the other choice is taken.
 fn forward(
     problem: &HybridDp,
     model: &HybridModel,
@@ -72,8 +75,10 @@ fn forward(
     let min_on_time = model.controller.engine_min_on_time;
     let mut shifter = Shifter::new(model.schedule.clone(), 1);
     let mut on_since: Option<f64> = None;
-    // The gear and the stages since the start of the engine in the stage before (0: off).
+    // The gear and the stages since the start of the engine in the stage before (0: off), and
+    // its gear index and torque level while it ran.
     let (mut last_gear, mut on_stages) = (1u8, 0usize);
+    let mut running_at: Option<(usize, usize)> = None;
     let mut run = SimplifiedRun {
         soc_start: soc0,
         soc_end: soc0,
@@ -89,7 +94,8 @@ fn forward(
     let mut soc = soc0;
     for (k, d) in problem.demand.iter().enumerate() {
         let t = k as f64 * problem.dt;
-        let pedal = (d.request / full_pedal).clamp(0.0, 1.0);
+        let request = problem.request(k, running_at);
+        let pedal = (request / full_pedal).clamp(0.0, 1.0);
         let gear = shifter.update(t, d.output_speed, &plant.ratios, pedal, d.speed);
         let (t_min, t_max) = model.motor.envelope(d.motor_speed);
         let g = usize::from(gear.clamp(1, 4)) - 1;
@@ -97,6 +103,7 @@ fn forward(
         let stage = Stage {
             k,
             d,
+            request,
             soc,
             p_m_max: plant
                 .motor_max_power
@@ -175,6 +182,7 @@ fn forward(
         }
         last_gear = gear;
         on_stages = if on { on_stages + 1 } else { 0 };
+        running_at = on.then_some((g, u));
         soc = soc_next;
     }
     run.soc_end = soc;
@@ -190,7 +198,7 @@ pub fn rule_based(problem: &HybridDp, model: &HybridModel, soc0: f64) -> Simplif
     let mut flag = ChargeFlag(false);
     forward(problem, model, soc0, |s| {
         let charging = flag.update(s.soc, thresholds);
-        let p = s.d.request;
+        let p = s.request;
         Ask::EnginePower(split(p, charging, thresholds, p_e_max, s.p_m_max, s.p_m_min).p_e)
     })
 }
@@ -201,7 +209,7 @@ pub fn learned(problem: &HybridDp, model: &HybridModel, soc0: f64) -> Simplified
     let rules = &model.controller.learned;
     let p_e_max = model.controller_plant.engine_max_power;
     forward(problem, model, soc0, |s| {
-        let p = s.d.request;
+        let p = s.request;
         Ask::EnginePower(if p > 0.0 {
             rules.engine_share(p, s.d.speed, s.soc, (s.p_m_min, s.p_m_max), p_e_max)
         } else {
