@@ -228,3 +228,40 @@ def test_dp_prints_a_table_and_writes_json_on_request(tmp_path):
     study = json.loads(result.read_text())
     assert {"dp", "rules", "dp_at_rules_soc", "dp_fuel_only"} <= study.keys()
     assert f"{study['dp']['mpg']:.2f}" in out
+
+
+def test_a_truck_that_cannot_follow_its_cycle_says_how_far_short_and_where(tmp_path):
+    """Trusted, rightly (full pedal was not enough), but the summary says how far the truck fell
+    short and when (issue 27)."""
+    cycle = tmp_path / "sprint.csv"
+    cycle.write_text("time_s,speed_mph\n0,0\n10,50\n40,50\n50,0\n60,0\n")
+    summary = tmp_path / "s.json"
+    out = ok("fuds", "--truck", "conventional", "--cycle", cycle, "--json", summary, "--fmu-dir", FMU_DIR)
+    s = json.loads(summary.read_text())
+    f = s["shortfall"]
+    assert s["trusted"] and f["mph"] > 10 and 5 < f["time_s"] < 30 and f["full_pedal_seconds"] > 5, f
+    assert f["cycle_speed_mph"] == pytest.approx(50, abs=1)
+    assert "full pedal      not enough for" in out.stdout
+    # Shifts that timed out or were dropped are counted (none here).
+    assert (s["shifts_timed_out"], s["shifts_dropped"]) == (0, 0)
+
+
+def test_a_step_beyond_the_verified_ones_is_warned_before_the_run(tmp_path):
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    summary = tmp_path / "s.json"
+    out = run("fuds", "--truck", "conventional", "--cycle", cycle, "--step", "0.1", "--json", summary,
+              "--fmu-dir", FMU_DIR)
+    warning = "outside the 2.5 to 40 ms the truck is verified at"
+    assert warning in out.stderr.splitlines()[0], out.stderr
+    assert any(warning in w for w in json.loads(summary.read_text())["warnings"])
+
+
+def test_an_infinite_fuel_economy_is_named_not_passed_as_a_number(tmp_path):
+    """A crawl the motor alone carries burns no fuel: its raw MPG is infinite, which the run
+    says instead of reporting it as a figure like any other (issue 27)."""
+    cycle = tmp_path / "crawl.csv"
+    cycle.write_text("time_s,speed_mph\n0,0\n10,5\n30,5\n40,0\n50,0\n")
+    out = run("fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--fmu-dir", FMU_DIR)
+    assert out.returncode == 0, out.stderr
+    assert "the fuel economy is inf MPG: 0 kg of fuel" in out.stderr, out.stderr

@@ -432,6 +432,39 @@ fn set_refuses_what_the_declaration_forbids() {
     );
 }
 
+/// The in-process path refuses what fmi2SetReal refuses, in the same words (issue 27): a
+/// model never sees in process a value its FMU would not take.
+#[test]
+fn the_in_process_path_checks_values_as_the_fmi_functions_do() {
+    let mut m = crate::InProcess::<M>::new(Path::new("."), "in process").unwrap();
+    let err = m.set_real(GAIN, -1.0).unwrap_err();
+    assert!(err.contains("\"gain\": -1 is outside [0, inf]"), "{err}");
+    assert!(m
+        .set_real(U, f64::NAN)
+        .unwrap_err()
+        .contains("NaN is not a finite number"));
+    assert!(m.set_real(Y, 1.0).unwrap_err().contains("\"y\" (Output"));
+    assert!(m
+        .set_integer(GAIN, 1)
+        .unwrap_err()
+        .contains("is a Real, not an Integer"));
+    assert!(m
+        .set_real(99, 1.0)
+        .unwrap_err()
+        .contains("unknown value reference 99"));
+    m.set_real(GAIN, 3.0).unwrap();
+    m.enter_initialization(0.0);
+    m.exit_initialization().unwrap();
+    let err = m.set_real(GAIN, 1.0).unwrap_err();
+    assert!(
+        err.contains("(Parameter, Fixed) cannot be set in state stepComplete"),
+        "{err}"
+    );
+    m.set_real(U, 2.0).unwrap();
+    m.do_step(0.0, 0.5).unwrap();
+    assert_eq!(m.get_real(Y), Some(3.0));
+}
+
 /// An instance whose first step the model discarded: in stepFailed.
 fn step_failed(name: &str) -> Fmu {
     let fmu = Fmu::new(name);

@@ -849,6 +849,69 @@ mod tests {
     }
 
     #[test]
+    fn the_dp_replay_decides_once_a_stage_at_the_soc_it_starts_at() {
+        // Stage 0 from off: at SOC 0.4 start in gear 2 (level 1), at 0.6 and 0.8 stay off.
+        let mut p = always_on();
+        let (n, levels) = (3, 2);
+        p.decision = vec![0; p.stages * 2 * n];
+        p.decision[0] = (levels + 1) as u16;
+        // Stage 1 from off: the same, at index (1 · 2 modes + 0) · 3 SOC points + 0.
+        p.decision[2 * n] = (levels + 1) as u16;
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
+        m.pedal = 0.3;
+        m.soc = 0.6;
+        assert!(
+            !c.step(0.1, 0.01, &m).engine_on,
+            "decided off at the stage's start"
+        );
+        m.soc = 0.4;
+        assert!(
+            !c.step(0.5, 0.01, &m).engine_on,
+            "a SOC change inside the stage does not move its decision"
+        );
+        // The next stage decides anew, at the SOC it starts at (0.4), from the mode the stage
+        // before ended in (off).
+        assert!(c.step(1.0, 0.01, &m).engine_on);
+        assert_eq!(c.dp_off_plan_stages(), 0);
+    }
+
+    #[test]
+    fn every_hybrid_strategy_asks_the_engines_and_the_motors_power_at_full_pedal() {
+        for strategy in [
+            Strategy::RuleBased,
+            Strategy::DpPolicy,
+            Strategy::Ecms,
+            Strategy::Learned,
+        ] {
+            let (c, _) = controller(strategy, Some(always_on()));
+            let p = &c.plant;
+            assert_eq!(
+                c.full_pedal_power(),
+                p.engine_max_power + p.motor_max_power,
+                "{strategy:?}"
+            );
+        }
+        let (c, _) = controller(Strategy::Conventional, None);
+        assert_eq!(c.full_pedal_power(), c.plant.engine_max_power);
+    }
+
+    #[test]
+    fn a_number_that_overflows_in_a_decision_is_named_and_commands_nothing() {
+        let (mut c, mut m) = controller(Strategy::Ecms, None);
+        m.pedal = 0.5;
+        assert!(c.take_fault().is_none());
+        let before = c.dynamics();
+        // A SOC no FMU input takes (fmi2SetReal bounds it), as a corrupt state might hold it.
+        m.soc = -1e308;
+        let cmd = c.step(0.0, 0.01, &m);
+        let fault = c.take_fault().expect("a fault");
+        assert_eq!(fault, "the ECMS equivalence factor is inf");
+        assert!(cmd.motor_torque_request.is_finite() && cmd.engine_torque_demand.is_finite());
+        c.restore(before.clone());
+        assert_eq!(c.dynamics(), before, "put back as it was");
+    }
+
+    #[test]
     fn the_dp_replay_adds_engine_power_in_proportion_to_the_soc_behind_plan() {
         let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
         m.pedal = 0.3;

@@ -329,7 +329,10 @@ impl Engine {
             self.controller
                 .update_boost(w, command.fuel, command.full_load_fuel, h);
             let net = brake + starter - load_torque - load_slope * (w - w0);
-            self.speed = (w + h * net / (self.params.inertia + h * load_slope)).max(0.0);
+            // Not `max(0.0)`: that would turn a NaN speed into a standing engine; a NaN must
+            // reach the caller, which refuses the step.
+            let next = w + h * net / (self.params.inertia + h * load_slope);
+            self.speed = if next < 0.0 { 0.0 } else { next };
             // At standstill, friction only balances what would turn the shaft backwards.
             let brake = if w == 0.0 && net <= 0.0 { 0.0 } else { brake };
             self.state = EngineState {

@@ -404,6 +404,18 @@ mod tests {
             ("hybrid.fuds.mpg=12.65", "conventional truck alone"),
             ("conventional.fuds.mpg", "is not truck.cycle.metric=value"),
             ("conventional.fuds.mpg=fast", "is not a number"),
+            (
+                "conventional.fuds.mpg=nan",
+                "is not a positive finite number",
+            ),
+            (
+                "conventional.fuds.mpg=inf",
+                "is not a positive finite number",
+            ),
+            (
+                "conventional.fuds.mpg=-3",
+                "is not a positive finite number",
+            ),
             ("conventional.fuds.speed=3", "no metric \"speed\""),
             ("truck.fuds.mpg=3", "no truck \"truck\""),
         ] {

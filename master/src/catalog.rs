@@ -38,7 +38,9 @@ pub fn parameters(
     component: Option<&str>,
     fmu_dir: &Path,
 ) -> Result<Vec<Parameter>, String> {
-    let ssd = truck::system(truck, truck.paper_strategy(), "udds", 0.6);
+    // As the truck is assembled: its own settings, and what follows them (the controller's
+    // copies of the hybrid's V6 and ratios, the V6's inertia).
+    let (ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
     if let Some(c) = component {
         if !ssd.components.iter().any(|d| d.name == c) {
             let names: Vec<&str> = ssd.components.iter().map(|d| d.name.as_str()).collect();

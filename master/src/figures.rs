@@ -799,11 +799,19 @@ fn write_markdown(
         n("reported.ecms.mpg")?,
         n("reported.gain_percent.ecms")?
     )?;
+    let l = fmu_controller::LearnedRules::default();
     writeln!(
         md,
-        "The rules learned from the DP (`hevesim learn`: an engine-on power line that moves with SOC, a speed below which the engine stays off, an engine power linear in the request and the SOC error, fitted to the DP's plans over FUDS and HWFET) get {:.2} MPG ({:+.1} %).\n",
+        "The rules learned from the DP (`hevesim learn`, fitted to the DP's plans over FUDS and HWFET: the engine on above {:.1} kW of request plus {:.0} kW per unit SOC above 0.6, from {:.1} m/s, delivering {:.3} × the request + {:.1} kW + {:.0} kW × (0.6 − SOC)) get {:.2} MPG ({:+.1} %); their raw run from SOC 0.6 ends at {:.3}.\n",
+        l.p_on / 1e3,
+        l.p_on_soc / 1e3,
+        l.v_on,
+        l.gain,
+        l.offset / 1e3,
+        l.soc_gain / 1e3,
         n("reported.learned.mpg")?,
-        n("reported.gain_percent.learned")?
+        n("reported.gain_percent.learned")?,
+        n("learned.soc_end")?
     )?;
     writeln!(
         md,
@@ -991,6 +999,14 @@ fn tornado_panels<DB: DrawingBackend>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_figure_table1_json_does_not_have_is_an_error_naming_it_never_nan() {
+        let table = serde_json::json!({"reported": {"dp": {"mpg": 12.0}}});
+        assert_eq!(number(&table, "reported.dp.mpg").unwrap(), 12.0);
+        let e = number(&table, "reported.ecms.mpg").unwrap_err().to_string();
+        assert!(e.contains("no number at reported.ecms.mpg"), "{e}");
+    }
 
     #[test]
     fn ticks_carry_the_decimals_their_axis_needs() {

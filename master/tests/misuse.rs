@@ -1291,3 +1291,50 @@ fn spoiled_serialized_states_never_panic() {
 
 /// Bytes before the serialized model: the state tag (see fmi-export's functions.rs).
 const STATE_HEADER: usize = b"hevesim-fmu-state-1\0".len();
+
+/// A step that fails leaves the model as it was before it (issue 27): the engine, whose speed
+/// leaves the finite numbers under an absurd load, reports the speed it had before the step.
+#[test]
+fn a_failed_step_leaves_the_engine_as_it_was() {
+    let fmu = load("engine");
+    let raw = Raw::new(&fmu);
+    let vr = |name: &str| {
+        variables(&fmu)
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap()
+            .value_reference
+    };
+    // The lightest engine the declaration allows, so that a huge load overflows its speed.
+    raw.enter_initialization(None);
+    raw.ok("inertia", unsafe {
+        (raw.f().set_real)(raw.c, &vr("inertia"), 1, &1e-3)
+    });
+    raw.ok("exit", raw.exit_initialization());
+    raw.ok("step", unsafe {
+        (raw.f().do_step)(raw.c, 0.0, H, abi::TRUE)
+    });
+    let (speed, fuel) = (vr("speed"), vr("fuel_used"));
+    let before = raw.reals(&[
+        variables(&fmu).iter().find(|v| v.name == "speed").unwrap(),
+        variables(&fmu)
+            .iter()
+            .find(|v| v.name == "fuel_used")
+            .unwrap(),
+    ]);
+    let f = raw.f();
+    raw.ok("set load", unsafe {
+        (f.set_real)(raw.c, &vr("load_torque"), 1, &-1e308)
+    });
+    let status = unsafe { (f.do_step)(raw.c, H, H, abi::TRUE) };
+    assert_eq!(status, abi::ERROR);
+    let why = raw.error();
+    assert!(
+        why.contains("engine speed became") && why.contains("left as it was before the step"),
+        "{why}"
+    );
+    let mut after = [0.0; 2];
+    let s = unsafe { (f.get_real)(raw.c, [speed, fuel].as_ptr(), 2, after.as_mut_ptr()) };
+    assert_eq!(s, abi::OK);
+    assert_eq!(after.map(f64::to_bits).to_vec(), before);
+}

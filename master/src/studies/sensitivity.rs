@@ -80,6 +80,7 @@ pub const UNCERTAIN: &[Uncertain] = &[
     Uncertain { name: "controller.driver_kp", range: TEN, why: "chosen driver gain" },
     Uncertain { name: "controller.driver_ki", range: TEN, why: "chosen driver gain" },
     Uncertain { name: "controller.driver_preview", range: TEN, why: "chosen driver preview" },
+    Uncertain { name: "controller.driver_driveline_efficiency", range: Range::Offset(0.15), why: "chosen 0.85; measured over FUDS at pedal above 0.8, the tyres get 0.70 (conventional) to 0.75 (hybrid) of the shaft power" },
     Uncertain { name: "controller.p_ch", range: TEN, why: "the paper gives no recharge power; chosen 10 kW" },
     Uncertain { name: "controller.engine_min_on_time", range: TEN, why: "chosen 3 s minimum on time (not in the paper)" },
     Uncertain { name: "controller.shift_min_interval", range: TEN, why: "chosen 2 s between shifts" },

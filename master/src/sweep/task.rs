@@ -369,3 +369,34 @@ pub fn fmu_identity(fmu_dir: &Path, truck: Truck) -> Result<String, String> {
     }
     Ok(id)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_task_whose_inputs_cannot_be_written_down_has_no_key() {
+        let settings = Settings {
+            truck: crate::truck::Truck::Hybrid,
+            soc0: 0.6,
+            step: 0.01,
+            dp_soc_points: 1001,
+            dp_torque_levels: 41,
+            fixed: Vec::new(),
+            integers: Vec::new(),
+            fmus: "test".into(),
+        };
+        let task = |x: f64| Task {
+            design: 0,
+            values: [("motor.scale".to_string(), x)].into_iter().collect(),
+            run: Run::Launch,
+            settings: settings.clone(),
+        };
+        assert_eq!(task(1.0).key().unwrap().len(), 32);
+        assert_ne!(task(1.0).key().unwrap(), task(1.5).key().unwrap());
+        for bad in [f64::NAN, f64::INFINITY] {
+            let e = task(bad).key().unwrap_err();
+            assert!(e.contains("is not a finite number"), "{e}");
+        }
+    }
+}
