@@ -32,7 +32,9 @@ TABLES = {
 FMUS = list(TABLES)
 
 
-HEVESIM = ROOT / "target" / "release" / "hevesim"
+#: The master under test: tests/run passes the release folder's linux64 build (glibc 2.17, the
+#: release FMUs embedded); elsewhere the native release build.
+HEVESIM = pathlib.Path(os.environ.get("HEVESIM_BIN", ROOT / "target" / "release" / "hevesim"))
 
 
 @pytest.fixture(scope="session")

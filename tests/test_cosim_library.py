@@ -7,7 +7,7 @@ import zipfile
 import numpy as np
 import pytest
 
-from conftest import FMU_DIR, ROOT, build_pythonfmu, pythonfmu_host_env
+from conftest import FMU_DIR, HEVESIM, ROOT, build_pythonfmu, pythonfmu_host_env
 
 CHAIN = ROOT / "target" / "release" / "examples" / "chain"
 
@@ -200,8 +200,6 @@ def test_a_connection_between_types_is_refused_naming_both_ends(typed_fmus, tmp_
     ok = chain(f"clock={clock}", f"reader={reader}", "--connect", "clock.t=reader.x", "--stop", 1, cwd=tmp_path)
     assert ok.returncode == 0, ok.stderr
 
-
-HEVESIM = ROOT / "target" / "release" / "hevesim"
 
 
 def test_run_takes_the_stop_time_and_step_from_the_fmus_when_the_system_has_none(tmp_path):

@@ -164,8 +164,10 @@ fn callbacks() -> CallbackFunctions {
     }
 }
 
+/// An existing folder as a `file:` URI on any platform (a Unix path such as
+/// CARGO_MANIFEST_DIR has no drive for a Windows build run under wine).
 fn resources_uri() -> CString {
-    let url = url::Url::from_directory_path(env!("CARGO_MANIFEST_DIR")).unwrap();
+    let url = url::Url::from_directory_path(std::env::temp_dir()).unwrap();
     CString::new(url.as_str()).unwrap()
 }
 
@@ -342,7 +344,16 @@ fn instantiate_checks_guid_type_and_resources() {
     assert!(log_contains("badguid", "GUID mismatch"));
     assert!(Fmu::with("me", &guid(), 0, &resources_uri()).is_none());
     assert!(log_contains("me", "Co-Simulation (1) only"));
-    let nowhere = CString::new("file:///no/such/folder/resources").unwrap();
+    let missing = std::env::temp_dir()
+        .join("hevesim-no-such-folder")
+        .join("resources");
+    let nowhere = CString::new(
+        url::Url::from_directory_path(missing)
+            .unwrap()
+            .as_str()
+            .to_owned(),
+    )
+    .unwrap();
     assert!(Fmu::with("nores", &guid(), CO_SIMULATION, &nowhere).is_none());
     assert!(log_contains("nores", "does not exist"));
     let http = CString::new("http://example.org/r").unwrap();

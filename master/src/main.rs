@@ -8,7 +8,7 @@ mod figures;
 mod report;
 mod sensitivity;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use cosim::run::SystemFile;
 use cosim::simulate::{Recorder, RunError, Simulation};
@@ -70,6 +70,20 @@ enum Command {
         /// Override a parameter: component.parameter=value (repeatable).
         #[arg(long = "set")]
         overrides: Vec<String>,
+    },
+    /// Whether FMUs work on this machine: each loaded with its binary for this platform and put
+    /// through every call an importer makes (instantiate, set up, initialize, get every
+    /// variable and set back each one the standard allows, steps, reset, terminate, free).
+    Check {
+        /// The .fmu files.
+        #[arg(required = true)]
+        fmus: Vec<PathBuf>,
+        /// Communication steps before the reset.
+        #[arg(long, default_value_t = 100)]
+        steps: usize,
+        /// Communication step [s].
+        #[arg(long, default_value_t = 0.01)]
+        step: f64,
     },
     /// Run a truck over the FUDS (or another cycle).
     Fuds {
@@ -375,6 +389,7 @@ fn main() {
     // Output piped into `head` and closed early ends the program quietly, as other command-line
     // tools do, instead of a panic in println!. SAFETY: restoring a default signal disposition
     // before any thread exists.
+    #[cfg(unix)]
     unsafe {
         libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
@@ -402,6 +417,42 @@ fn main() {
         let untrusted = e.chain().any(|c| c.is::<checks::Untrusted>());
         std::process::exit(signal.map_or(if untrusted { 2 } else { 1 }, |s| 128 + s));
     }
+}
+
+/// `hevesim check`: one line per FMU; fails naming each FMU that failed.
+fn check_fmus(fmus: &[PathBuf], steps: usize, step: f64) -> Result<()> {
+    if !(step.is_finite() && step > 0.0) {
+        bail!("--step {step} is not a positive number of seconds");
+    }
+    let mut failed = Vec::new();
+    for path in fmus {
+        match cosim::check::exercise(path, steps, step) {
+            Ok(e) => println!(
+                "{}: {} from binaries/{}: {} variables got, {} set initializing, {} set before each of {} steps of {} s, reset, initialized and stepped again, terminated, freed: ok",
+                path.display(),
+                e.model,
+                e.platform,
+                e.variables,
+                e.set_initializing,
+                e.set_stepping,
+                e.steps,
+                step
+            ),
+            Err(e) => {
+                eprintln!("{}: {e}", path.display());
+                failed.push(path.display().to_string());
+            }
+        }
+    }
+    if !failed.is_empty() {
+        bail!(
+            "{} of {} FMUs failed: {}",
+            failed.len(),
+            fmus.len(),
+            failed.join(", ")
+        );
+    }
+    Ok(())
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -432,6 +483,7 @@ fn run(cli: Cli) -> Result<()> {
                 cli.fmu_logging,
             )
         }
+        Command::Check { fmus, steps, step } => check_fmus(&fmus, steps, step),
         Command::Fuds {
             the,
             step,

@@ -2,7 +2,10 @@
 //! and packs each into `target/fmu/<name>.fmu`: modelDescription.xml (generated from the
 //! crate's variable declaration), binaries/linux64/<modelIdentifier>.so, and resources/ with
 //! the data tables, their provenance (SOURCES.md) and the ADVISOR licence notice.
+//! `cargo xtask dist` writes the release folder for other machines (linux64 and win64; see
+//! dist.rs).
 
+mod dist;
 mod documentation;
 mod package;
 
@@ -40,6 +43,14 @@ enum Task {
         /// Arguments passed on to `hevesim table1`.
         #[arg(trailing_var_arg = true)]
         args: Vec<String>,
+    },
+    /// The release folder (default target/dist): FMUs with linux64 (glibc 2.17) and win64
+    /// binaries, `hevesim` for both with them embedded, the trucks as .ssp, SHA256SUMS and a
+    /// README.txt. Cross-builds win64 with Debian's rustc-web, rust-web-src and mingw-w64.
+    Dist {
+        /// Output folder.
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Pack the FMUs, then run `hevesim bench`, which writes BENCHMARKS.md.
     Bench {
@@ -168,7 +179,7 @@ fn build(root: &Path, fmus: &[FmuCrate], glibc: Option<&str>) -> Result<PathBuf>
     })
 }
 
-/// The `--binaries PLATFORM=FOLDER` arguments, checked.
+/// The `--binaries PLATFORM=FOLDER` arguments, checked: each platform and its folder.
 fn extra_binaries(args: &[String]) -> Result<Vec<(String, PathBuf)>> {
     args.iter()
         .map(|a| {
@@ -187,6 +198,20 @@ fn extra_binaries(args: &[String]) -> Result<Vec<(String, PathBuf)>> {
         .collect()
 }
 
+/// The library for `id` in a `--binaries` folder: `<id>.dll`, `.dylib` or `.so`.
+fn library_in(platform: &str, folder: &Path, id: &str) -> Result<PathBuf> {
+    ["dll", "dylib", "so"]
+        .iter()
+        .map(|ext| folder.join(format!("{id}.{ext}")))
+        .find(|p| p.is_file())
+        .with_context(|| {
+            format!(
+                "--binaries {platform}: {} has no {id}.dll, {id}.dylib or {id}.so",
+                folder.display()
+            )
+        })
+}
+
 /// Builds and packs every FMU into `out` (default target/fmu).
 fn pack_all(out: Option<PathBuf>, glibc: Option<&str>, binaries: &[String]) -> Result<PathBuf> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
@@ -201,8 +226,13 @@ fn pack_all(out: Option<PathBuf>, glibc: Option<&str>, binaries: &[String]) -> R
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     for f in &fmus {
         let library = built.join(format!("lib{}.so", f.package.replace('-', "_")));
+        let mut binaries = vec![("linux64".to_owned(), library)];
+        for (platform, folder) in &extra {
+            let file = library_in(platform, folder, f.info.model_identifier)?;
+            binaries.push((platform.clone(), file));
+        }
         let path = out.join(format!("{}.fmu", f.file_stem));
-        package::write_fmu(&path, f, &library, &root.join("data"), &extra)?;
+        package::write_fmu(&path, f, &binaries, &root.join("data"))?;
         println!("{}", path.display());
     }
     Ok(out)
@@ -216,6 +246,7 @@ fn main() -> Result<()> {
             glibc,
             binaries,
         } => pack_all(out, glibc.as_deref(), &binaries).map(|_| ()),
+        Task::Dist { out } => dist::dist(out, &crates()).map(|_| ()),
         Task::Table1 { args } => hevesim("table1", &args),
         Task::Bench { args } => hevesim("bench", &args),
     }

@@ -16,16 +16,15 @@ const LICENSES: &[(&str, &str)] = &[
     ("data/ADVISOR-LICENSE.txt", "ADVISOR-LICENSE.txt"),
 ];
 
-/// Packs the model description, the linux64 library, any binaries for other platforms
-/// (`extra`: platform and the folder holding `<modelIdentifier>.dll`/`.dylib`/`.so`), the data
-/// files, the licences and the documentation into `path`. Entries carry a fixed timestamp so
-/// the same inputs give the same archive.
+/// Packs the model description, each platform's library (`binaries`: the FMI platform folder
+/// and the library file, packed as `binaries/<platform>/<modelIdentifier>.<extension>`), the
+/// data files, the licences and the documentation into `path`. Entries carry a fixed timestamp
+/// so the same inputs give the same archive.
 pub fn write_fmu(
     path: &Path,
     fmu: &FmuCrate,
-    library: &Path,
+    binaries: &[(String, PathBuf)],
     data: &Path,
-    extra: &[(String, PathBuf)],
 ) -> Result<()> {
     let xml = (fmu.model_description)().map_err(|e| anyhow!("{}: {e}", fmu.package))?;
     let file =
@@ -44,28 +43,15 @@ pub fn write_fmu(
         Ok(())
     };
     add("modelDescription.xml".into(), xml.as_bytes())?;
-    let so =
-        std::fs::read(library).with_context(|| format!("cannot read {}", library.display()))?;
-    add(
-        format!("binaries/linux64/{}.so", fmu.info.model_identifier),
-        &so,
-    )?;
-    for (platform, folder) in extra {
-        let id = fmu.info.model_identifier;
-        let found = ["dll", "dylib", "so"]
-            .iter()
-            .map(|ext| folder.join(format!("{id}.{ext}")))
-            .find(|p| p.is_file())
-            .with_context(|| {
-                format!(
-                    "--binaries {platform}: {} has no {id}.dll, {id}.dylib or {id}.so",
-                    folder.display()
-                )
-            })?;
-        let name = found.file_name().expect("a file").to_string_lossy();
+    for (platform, library) in binaries {
+        let extension = library
+            .extension()
+            .and_then(|e| e.to_str())
+            .with_context(|| format!("{}: a library without extension", library.display()))?;
         let bytes =
-            std::fs::read(&found).with_context(|| format!("cannot read {}", found.display()))?;
-        add(format!("binaries/{platform}/{name}"), &bytes)?;
+            std::fs::read(library).with_context(|| format!("cannot read {}", library.display()))?;
+        let id = fmu.info.model_identifier;
+        add(format!("binaries/{platform}/{id}.{extension}"), &bytes)?;
     }
     for name in fmu.info.resources.iter().chain(NOTICES) {
         let file = data.join(name);

@@ -1,4 +1,5 @@
-//! Stopping runs cleanly on SIGINT, SIGTERM or SIGHUP.
+//! Stopping runs cleanly on SIGINT, SIGTERM or SIGHUP (on Windows: Ctrl-C, SIGTERM and
+//! Ctrl-Break, the console's signals).
 //!
 //! A run that is killed outright leaves its unpacked FMU folders behind and its last results
 //! in a buffer. With [`install`] the first such signal only raises a flag; every simulation
@@ -6,12 +7,16 @@
 //! results file is flushed and the temporary folders are removed on the way out. A second
 //! signal ends the process at once, for a run that does not get to its next step.
 
-use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+use signal_hook::consts::{SIGINT, SIGTERM};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 
 /// The signals that stop a run.
-const SIGNALS: [i32; 3] = [SIGINT, SIGTERM, SIGHUP];
+#[cfg(unix)]
+const SIGNALS: [i32; 3] = [SIGINT, SIGTERM, signal_hook::consts::SIGHUP];
+/// The signals that stop a run.
+#[cfg(windows)]
+const SIGNALS: [i32; 3] = [SIGINT, SIGTERM, signal_hook::consts::SIGBREAK];
 
 /// `which` holds the number of the last stopping signal (0: none yet); `any` is the same fact
 /// as a flag, which signal-hook's conditional default action reads.
@@ -33,9 +38,25 @@ pub fn install() -> std::io::Result<()> {
     };
     for signal in SIGNALS {
         // The first handler sees `any` as it was before this signal: set means a second signal.
-        signal_hook::flag::register_conditional_default(signal, Arc::clone(&flags.any))?;
-        signal_hook::flag::register(signal, Arc::clone(&flags.any))?;
-        signal_hook::flag::register_usize(signal, Arc::clone(&flags.which), signal as usize)?;
+        let registered =
+            signal_hook::flag::register_conditional_default(signal, Arc::clone(&flags.any))
+                .and_then(|_| signal_hook::flag::register(signal, Arc::clone(&flags.any)))
+                .and_then(|_| {
+                    signal_hook::flag::register_usize(
+                        signal,
+                        Arc::clone(&flags.which),
+                        signal as usize,
+                    )
+                });
+        match registered {
+            Ok(_) => {}
+            // Ctrl-C must stop a run cleanly; a C runtime that knows no other console signal
+            // (wine's lacks SIGTERM's and Ctrl-Break's) only loses those.
+            Err(e) if signal != SIGINT => {
+                log::debug!("{} cannot stop runs cleanly here: {e}", name(signal));
+            }
+            Err(e) => return Err(e),
+        }
     }
     let _ = FLAGS.set(flags);
     Ok(())

@@ -48,6 +48,7 @@
 //! # }
 //! ```
 
+pub mod check;
 pub mod importer;
 pub mod interrupt;
 pub mod names;

@@ -15,9 +15,14 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     };
     // Readable by others as any file a tool writes (0666 less the umask), not the temporary
     // file's private 0600, which a rename would keep.
-    let mut builder = tempfile::Builder::new();
     #[cfg(unix)]
-    builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+    let builder = {
+        let mut builder = tempfile::Builder::new();
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        builder
+    };
+    #[cfg(not(unix))]
+    let builder = tempfile::Builder::new();
     let mut tmp = builder.tempfile_in(dir).map_err(named)?;
     tmp.write_all(bytes).map_err(named)?;
     tmp.as_file().sync_data().map_err(named)?;

@@ -84,7 +84,8 @@ pub fn read_description(path: &Path) -> Result<ModelDescription, ImportError> {
 
 impl Fmu {
     /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
-    /// loads `binaries/linux64/<modelIdentifier>.so` ([`Unpacked::new`] then [`Unpacked::load`]).
+    /// loads this machine's binary, `binaries/<platform>/<modelIdentifier>.<so|dll>`
+    /// ([`Unpacked::new`] then [`Unpacked::load`]).
     pub fn load(path: &Path) -> Result<Fmu, ImportError> {
         Unpacked::new(path)?.load()
     }
@@ -111,6 +112,19 @@ impl Fmu {
     }
 }
 
+/// The binaries folder and library extension this master loads (FMI 2.0 section 2.1: linux64,
+/// win64; `aarch64-linux` as fmpy and FMI 3.0 name it); `None` on a machine no FMU names.
+pub const PLATFORM: Option<(&str, &str)> = if cfg!(all(target_os = "linux", target_arch = "x86_64"))
+{
+    Some(("linux64", "so"))
+} else if cfg!(all(target_os = "windows", target_arch = "x86_64")) {
+    Some(("win64", "dll"))
+} else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    Some(("aarch64-linux", "so"))
+} else {
+    None
+};
+
 /// An FMU unpacked into its private folder and its model description read, its library not
 /// yet loaded: unpacking is file work that may run on any thread (several FMUs side by side),
 /// loading runs the library's initializers, which some exporters (an embedded Python) only
@@ -124,7 +138,7 @@ pub struct Unpacked {
 
 impl Unpacked {
     /// Unpacks `path` into a private temporary folder, reads its modelDescription.xml and
-    /// finds its linux64 binary.
+    /// finds the binary for this machine ([`PLATFORM`]).
     pub fn new(path: &Path) -> Result<Unpacked, ImportError> {
         let fmu = path.to_owned();
         let invalid = |what: String| ImportError::Invalid {
@@ -152,17 +166,34 @@ impl Unpacked {
             .co_simulation_identifier()
             .ok_or_else(|| invalid("the FMU has no Co-Simulation interface".into()))?
             .to_owned();
-        if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
-            return Err(invalid("this master loads linux64 binaries only".into()));
-        }
+        let (platform, extension) = PLATFORM.ok_or_else(|| {
+            invalid(format!(
+                "this master runs on {}-{}, for which FMI 2.0 names no binaries folder it loads",
+                std::env::consts::OS,
+                std::env::consts::ARCH
+            ))
+        })?;
         let binary = dir
             .path()
             .join("binaries")
-            .join("linux64")
-            .join(format!("{identifier}.so"));
+            .join(platform)
+            .join(format!("{identifier}.{extension}"));
         if !binary.is_file() {
+            let has: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
+                .map(|entries| {
+                    entries
+                        .filter_map(|e| e.ok())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
+                .unwrap_or_default();
+            let has = if has.is_empty() {
+                "no binaries at all".to_owned()
+            } else {
+                format!("binaries for {}", has.join(", "))
+            };
             return Err(invalid(format!(
-                "no binary binaries/linux64/{identifier}.so"
+                "no binary binaries/{platform}/{identifier}.{extension} for this machine (it has {has})"
             )));
         }
         Ok(Unpacked {

@@ -334,6 +334,47 @@ impl Instance {
         }
     }
 
+    /// Gets one value of `kind` (an enumeration travels as an Integer).
+    pub fn get(&mut self, vr: u32, kind: model_description::ValueKind) -> Result<Value, FmiError> {
+        use model_description::ValueKind;
+        Ok(match kind {
+            ValueKind::Real => {
+                let mut v = [0.0];
+                self.get_real(&[vr], &mut v)?;
+                Value::Real(v[0])
+            }
+            ValueKind::Integer | ValueKind::Enumeration => {
+                let mut v = [0];
+                self.get_integer(&[vr], &mut v)?;
+                Value::Integer(v[0])
+            }
+            ValueKind::Boolean => {
+                let mut v = [0];
+                self.get_boolean(&[vr], &mut v)?;
+                Value::Boolean(v[0] != 0)
+            }
+            ValueKind::String => Value::String(self.get_string(vr)?),
+        })
+    }
+
+    /// fmi2Reset: back to the state fmi2Instantiate left, for a new experiment.
+    pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.require(
+            "fmi2Reset",
+            &[
+                Phase::Instantiated,
+                Phase::Initializing,
+                Phase::Stepping,
+                Phase::Terminated,
+            ],
+        )?;
+        let s = unsafe { (self.fmu.functions.reset)(self.c) };
+        self.check("fmi2Reset", s)?;
+        self.phase = Phase::Instantiated;
+        self.time = 0.0;
+        Ok(())
+    }
+
     /// The instance's current time [s].
     pub fn time(&self) -> f64 {
         self.time
