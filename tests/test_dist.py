@@ -55,13 +55,15 @@ def test_every_file_is_listed_with_its_checksum_and_said_what_it_is():
     assert set(sums) == files
     expected = {f"fmu/{n}.fmu" for n in FMUS} | {"linux64/hevesim", "win64/hevesim.exe", "truck_hybrid.ssp",
                                                  "truck_conventional.ssp", "README.txt"}
-    assert files == expected
+    wheels = {f for f in files if f.startswith("python/")}
+    assert files - wheels == expected
+    assert len(wheels) == 1 and next(iter(wheels)).endswith(".whl"), wheels
     for name, digest in sums.items():
         assert hashlib.sha256((DIST / name).read_bytes()).hexdigest() == digest, name
     readme = (DIST / "README.txt").read_text()
     for name in expected - {"README.txt"}:
         assert pathlib.PurePath(name).name.split(".")[0] in readme, name
-    assert "glibc 2.17" in readme and "Windows 10" in readme
+    assert "glibc 2.17" in readme and "Windows 10" in readme and "python/hevesim-*.whl" in readme
 
 
 @pytest.mark.parametrize("name", FMUS)
@@ -181,3 +183,24 @@ def test_dist_without_the_cross_toolchain_names_the_packages_and_writes_nothing(
     assert out.returncode != 0
     assert "win64: no rustc at" in out.stderr and "rust-web-src" in out.stderr and "gcc-mingw-w64-x86-64" in out.stderr
     assert not (tmp_path / "dist").exists()
+
+
+def test_the_wheel_installs_into_a_fresh_venv_and_runs_a_truck_from_another_folder(tmp_path):
+    wheels = list((DIST / "python").glob("hevesim-*.whl"))
+    assert len(wheels) == 1 and "manylinux_2_17_x86_64" in wheels[0].name, wheels
+    venv = tmp_path / "venv"
+    subprocess.run(["python3", "-m", "venv", str(venv)], check=True)
+    subprocess.run([str(venv / "bin" / "pip"), "install", "-q", str(wheels[0])], check=True, timeout=600)
+    env = {k: v for k, v in os.environ.items() if not k.startswith("HEVESIM") and k != "CARGO_TARGET_DIR"}
+    env["PATH"] = "/usr/bin:/bin"
+    script = "import hevesim; r = hevesim.run(truck='hybrid', raw=True); print(r.summary['fuel_kg'], r.summary['miles'])"
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    out = subprocess.run([str(venv / "bin" / "python"), "-c", script], capture_output=True, text=True, cwd=elsewhere,
+                         env=env, timeout=600)
+    assert out.returncode == 0, out.stderr
+    fuel, miles = map(float, out.stdout.split())
+    linux = subprocess.run([str(LINUX_MASTER), "fuds", "--truck", "hybrid", "--raw", "--json", "l.json"],
+                           capture_output=True, text=True, cwd=tmp_path)
+    reference = json.loads((tmp_path / "l.json").read_text())
+    assert fuel == reference["fuel_kg"] and miles == reference["miles"], (fuel, reference["fuel_kg"])

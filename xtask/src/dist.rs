@@ -1,7 +1,8 @@
 //! `cargo xtask dist`: the release folder for machines other than the one that builds. Each
 //! FMU carries binaries for linux64 (linked against glibc 2.17, as manylinux2014) and win64
 //! (Windows 10 and later), with one model description; `hevesim` is built for both with these
-//! FMUs embedded; the two trucks are packed as .ssp; SHA256SUMS and README.txt say what is what.
+//! FMUs embedded; the two trucks are packed as .ssp; the Python package is a manylinux2014
+//! wheel; SHA256SUMS and README.txt say what is what.
 //!
 //! win64 is cross-built here with Debian's Rust (rustc-web, whose rust-web-src package holds the
 //! standard library's source: `-Zbuild-std` compiles it for the target, since no prebuilt
@@ -245,6 +246,7 @@ pub fn dist(out: Option<PathBuf>, fmus: &[FmuCrate]) -> Result<PathBuf> {
             );
         }
     }
+    python_wheel(&root, &fmu_dir, &out.join("python"))?;
     std::fs::write(out.join("README.txt"), README)?;
     write_checksums(&out)?;
     Ok(out)
@@ -269,6 +271,36 @@ fn zigbuild_master(root: &Path, fmu_dir: &Path) -> Result<PathBuf> {
         .join(triple)
         .join("release")
         .join("hevesim"))
+}
+
+/// The Python package as a manylinux2014 wheel (glibc 2.17, built by maturin with zig), the
+/// release FMUs embedded: `pip install` on a machine without Rust.
+fn python_wheel(root: &Path, fmu_dir: &Path, out: &Path) -> Result<()> {
+    if out.is_dir() {
+        std::fs::remove_dir_all(out).with_context(|| format!("cannot empty {}", out.display()))?;
+    }
+    let status = Command::new("maturin")
+        .current_dir(root)
+        // The folder the source build (pip install ./python) uses: the python/ workspace has
+        // its own lockfile, and its artifacts must not mix with the main workspace's.
+        .env("CARGO_TARGET_DIR", target_dir(root).join("python"))
+        .env("HEVESIM_EMBED_FMUS", fmu_dir)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "--zig",
+            "--compatibility",
+            "manylinux2014",
+        ])
+        .args(["--manifest-path", "python/Cargo.toml", "--out"])
+        .arg(out)
+        .status()
+        .context("python: cannot run maturin (pip install maturin ziglang)")?;
+    if !status.success() {
+        bail!("python: maturin build failed ({status})");
+    }
+    Ok(())
 }
 
 /// SHA256SUMS over every file below `out` but itself, in `sha256sum -c`'s format.
@@ -313,6 +345,9 @@ linux64/hevesim
     `hevesim table1` runs the paper's Table 1, `hevesim --help` lists the rest.
 win64/hevesim.exe
     The same master for 64-bit Windows 10 or later.
+python/hevesim-*.whl
+    The Python package for x86-64 Linux (glibc 2.17 or later, Python 3.9 or later), the six
+    FMUs embedded: `pip install hevesim-*.whl`, no Rust needed; `hevesim.run(truck='hybrid')`.
 SHA256SUMS
     Checksums of every file here: `sha256sum -c SHA256SUMS`.
 ";

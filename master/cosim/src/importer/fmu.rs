@@ -54,6 +54,45 @@ fn open_archive(path: &Path) -> Result<zip::ZipArchive<std::fs::File>, ImportErr
     })
 }
 
+/// Unpacks every entry but other platforms' binaries: a multi-platform FMU's foreign libraries
+/// (a release FMU's win64 DLL is three quarters of its bytes) are never loaded here, and
+/// writing them out at every load would cost more than the load itself.
+fn extract_for_this_platform(
+    archive: &mut zip::ZipArchive<std::fs::File>,
+    dir: &Path,
+) -> zip::result::ZipResult<()> {
+    let ours = PLATFORM.map(|(platform, _)| format!("binaries/{platform}/"));
+    for i in 0..archive.len() {
+        let mut entry = archive.by_index(i)?;
+        let name = entry.name();
+        let platform_binary = name.starts_with("binaries/") && name.matches('/').count() >= 2;
+        if platform_binary && !ours.as_deref().is_some_and(|o| name.starts_with(o)) {
+            continue;
+        }
+        let Some(relative) = entry.enclosed_name() else {
+            return Err(zip::result::ZipError::InvalidArchive(
+                "an entry's path leads out of the archive's folder".into(),
+            ));
+        };
+        let path = dir.join(relative);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&path)?;
+            continue;
+        }
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent)?;
+        }
+        let mut file = std::fs::File::create(&path)?;
+        std::io::copy(&mut entry, &mut file)?;
+        #[cfg(unix)]
+        if let Some(mode) = entry.unix_mode() {
+            use std::os::unix::fs::PermissionsExt;
+            std::fs::set_permissions(&path, std::fs::Permissions::from_mode(mode & 0o777))?;
+        }
+    }
+    Ok(())
+}
+
 /// The model description in `xml`, read from the FMU at `path`.
 fn parse_description(path: &Path, xml: &str) -> Result<ModelDescription, ImportError> {
     ModelDescription::from_xml(xml).map_err(|source| ImportError::Description {
@@ -153,12 +192,12 @@ impl Unpacked {
                 fmu: fmu.clone(),
                 source,
             })?;
-        archive
-            .extract(dir.path())
-            .map_err(|source| ImportError::NotZip {
+        extract_for_this_platform(&mut archive, dir.path()).map_err(|source| {
+            ImportError::NotZip {
                 fmu: fmu.clone(),
                 source,
-            })?;
+            }
+        })?;
         let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
             .map_err(|e| invalid(format!("no readable modelDescription.xml ({e})")))?;
         let description = parse_description(path, &xml)?;
@@ -226,5 +265,49 @@ impl Unpacked {
             _library: library,
             dir: self.dir,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn archive(dir: &Path, entries: &[&str]) -> PathBuf {
+        let path = dir.join("test.fmu");
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(&path).unwrap());
+        for name in entries {
+            zip.start_file(*name, zip::write::SimpleFileOptions::default())
+                .unwrap();
+            zip.write_all(b"x").unwrap();
+        }
+        zip.finish().unwrap();
+        path
+    }
+
+    #[test]
+    fn only_this_platforms_binaries_are_unpacked_and_nothing_outside_the_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let (ours, _) = PLATFORM.unwrap();
+        let fmu = archive(
+            dir.path(),
+            &[
+                "modelDescription.xml",
+                &format!("binaries/{ours}/m.so"),
+                "binaries/darwin64/m.dylib",
+                "binaries/win32/m.dll",
+                "resources/table.csv",
+            ],
+        );
+        let out = dir.path().join("out");
+        extract_for_this_platform(&mut open_archive(&fmu).unwrap(), &out).unwrap();
+        assert!(out.join("binaries").join(ours).join("m.so").is_file());
+        assert!(out.join("resources/table.csv").is_file());
+        assert!(!out.join("binaries/darwin64").exists() && !out.join("binaries/win32").exists());
+
+        let evil = archive(dir.path(), &["../evil.txt"]);
+        let e = extract_for_this_platform(&mut open_archive(&evil).unwrap(), &out).unwrap_err();
+        assert!(e.to_string().contains("leads out"), "{e}");
+        assert!(!dir.path().join("evil.txt").exists());
     }
 }
