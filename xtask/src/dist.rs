@@ -108,6 +108,9 @@ impl WindowsToolchain {
             .env("RUSTC_BOOTSTRAP", "1")
             .env("CARGO_TARGET_DIR", &target)
             .env("CARGO_TARGET_X86_64_PC_WINDOWS_GNU_LINKER", Self::LINKER)
+            // No symbol table in the DLLs: Windows resolves FMI calls through the export table
+            // and unwinds through .pdata; the symbols were a third of each DLL (3.6 to 2.4 MB).
+            .env("CARGO_PROFILE_RELEASE_STRIP", "symbols")
             .args([
                 "build",
                 "--release",

@@ -218,14 +218,14 @@ impl Unpacked {
             .join(platform)
             .join(format!("{identifier}.{extension}"));
         if !binary.is_file() {
-            let has: Vec<String> = std::fs::read_dir(dir.path().join("binaries"))
-                .map(|entries| {
-                    entries
-                        .filter_map(|e| e.ok())
-                        .map(|e| e.file_name().to_string_lossy().into_owned())
-                        .collect()
-                })
-                .unwrap_or_default();
+            let mut has: Vec<&str> = archive
+                .file_names()
+                .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
+                .map(|(platform, _)| platform)
+                .filter(|p| !p.is_empty())
+                .collect();
+            has.sort_unstable();
+            has.dedup();
             let has = if has.is_empty() {
                 "no binaries at all".to_owned()
             } else {
