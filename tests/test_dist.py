@@ -137,7 +137,8 @@ def test_every_win64_fmu_answers_every_importer_call_under_wine(wine_dir):
 @pytest.mark.parametrize("truck", ["hybrid", "conventional"])
 def test_the_win64_master_runs_each_truck_as_the_linux64_one_does(truck, wine_dir, tmp_path):
     """Same FMUs, same master code, two operating systems: the figures agree to 1e-9 relative
-    (measured: 2e-14 in fuel; the C libraries' last bits of exp and pow differ)."""
+    (measured: 2e-14 in fuel; two compilers, rustc 1.96 and 1.95, and two C libraries' exp and
+    pow, not traced further)."""
     windows = wine(wine_dir, "fuds", "--truck", truck, "--raw", "--json", "win.json", cwd=tmp_path)
     assert windows.returncode == 0, windows.stderr
     linux = subprocess.run([str(LINUX_MASTER), "fuds", "--truck", truck, "--raw", "--json", "linux.json"],
