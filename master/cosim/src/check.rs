@@ -43,17 +43,25 @@ fn settable_stepping(v: &ScalarVariable) -> bool {
         || (v.causality == Causality::Parameter && v.variability == Variability::Tunable)
 }
 
+/// One variable as the exercise handles it: where it lives, how it travels, when it may be set.
+struct Handled {
+    vr: u32,
+    kind: ValueKind,
+    initializing: bool,
+    stepping: bool,
+}
+
 /// Gets every variable; sets back those `settable` says.
 fn get_and_set(
     instance: &mut Instance,
-    variables: &[(u32, ValueKind, bool)],
-    settable: impl Fn(usize) -> bool,
+    variables: &[Handled],
+    settable: impl Fn(&Handled) -> bool,
 ) -> Result<usize, String> {
     let mut set = 0;
-    for (i, &(vr, kind, _)) in variables.iter().enumerate() {
-        let value = instance.get(vr, kind).map_err(|e| e.to_string())?;
-        if settable(i) {
-            instance.set(vr, &value).map_err(|e| e.to_string())?;
+    for v in variables {
+        let value = instance.get(v.vr, v.kind).map_err(|e| e.to_string())?;
+        if settable(v) {
+            instance.set(v.vr, &value).map_err(|e| e.to_string())?;
             set += 1;
         }
     }
@@ -72,15 +80,13 @@ pub fn exercise(path: &Path, steps: usize, h: f64) -> Result<Exercised, String> 
             .value_kind()
             .map_err(|e| format!("variable {}: {e}", v.name))?
             .access();
-        kinds.push((v.value_reference, kind, settable_stepping(v)));
+        kinds.push(Handled {
+            vr: v.value_reference,
+            kind,
+            initializing: settable_initializing(v),
+            stepping: settable_stepping(v),
+        });
     }
-    let initializing: Vec<bool> = fmu
-        .description
-        .model_variables
-        .variables
-        .iter()
-        .map(settable_initializing)
-        .collect();
     let model = fmu.description.model_name.clone();
     let mut instance =
         Instance::new(Arc::clone(&fmu), "check", false).map_err(|e| e.to_string())?;
@@ -88,11 +94,11 @@ pub fn exercise(path: &Path, steps: usize, h: f64) -> Result<Exercised, String> 
     instance
         .enter_initialization(0.0, Some(stop))
         .map_err(|e| e.to_string())?;
-    let set_initializing = get_and_set(&mut instance, &kinds, |i| initializing[i])?;
+    let set_initializing = get_and_set(&mut instance, &kinds, |v| v.initializing)?;
     instance.exit_initialization().map_err(|e| e.to_string())?;
     let mut set_stepping = 0;
     for k in 0..steps {
-        set_stepping = get_and_set(&mut instance, &kinds, |i| kinds[i].2)?;
+        set_stepping = get_and_set(&mut instance, &kinds, |v| v.stepping)?;
         instance
             .do_step(k as f64 * h, h)
             .map_err(|e| e.to_string())?;
