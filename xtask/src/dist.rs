@@ -222,11 +222,26 @@ pub fn dist(out: Option<PathBuf>, fmus: &[FmuCrate]) -> Result<PathBuf> {
         crate::package::write_fmu(&path, f, binaries, &root.join("data"))?;
         println!("{}", path.display());
     }
-    let embed: &[(&str, &Path)] = &[("HEVESIM_EMBED_FMUS", &fmu_dir)];
-    let master = ["-p", "master", "--bin", "hevesim"];
-    let linux_master = zigbuild_master(&root, &fmu_dir)?;
-    let windows_master = windows.build(&root, &master, embed)?.join("hevesim.exe");
-    check_windows_binary(&windows_master, false)?;
+    // The two masters and the wheel need the packed FMUs, and nothing else of each other: the
+    // win64 build (its own folder) runs beside the two linux64 ones (which share theirs), so
+    // that one's serial stretches (build scripts, the master crate, linking) fill the other's
+    // idle core.
+    let (windows_master, linux_master) = std::thread::scope(|scope| {
+        let windows_master = scope.spawn(|| -> Result<PathBuf> {
+            let embed: &[(&str, &Path)] = &[("HEVESIM_EMBED_FMUS", &fmu_dir)];
+            let master = ["-p", "master", "--bin", "hevesim"];
+            let exe = windows.build(&root, &master, embed)?.join("hevesim.exe");
+            check_windows_binary(&exe, false)?;
+            Ok(exe)
+        });
+        let linux_master = zigbuild_master(&root, &fmu_dir)
+            .and_then(|exe| python_wheel(&root, &fmu_dir, &out.join("python")).map(|()| exe));
+        let windows_master = windows_master
+            .join()
+            .unwrap_or_else(|_| Err(anyhow::anyhow!("win64: the build thread panicked")));
+        (windows_master, linux_master)
+    });
+    let (windows_master, linux_master) = (windows_master?, linux_master?);
     let linux_exe = out.join("linux64").join("hevesim");
     let windows_exe = out.join("win64").join("hevesim.exe");
     for (from, to) in [(&linux_master, &linux_exe), (&windows_master, &windows_exe)] {
@@ -249,7 +264,6 @@ pub fn dist(out: Option<PathBuf>, fmus: &[FmuCrate]) -> Result<PathBuf> {
             );
         }
     }
-    python_wheel(&root, &fmu_dir, &out.join("python"))?;
     std::fs::write(out.join("README.txt"), README)?;
     write_checksums(&out)?;
     Ok(out)
