@@ -25,7 +25,8 @@ TABLES = {
     "engine": {"engine_7p3L_fuel_map.csv", "engine_7p3L_max_torque.csv"},
     "driveline": {"torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
     "vehicle": set(),
-    "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv", "engine_7p3L_fuel_map.csv",
+    "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv", "cycle_long_haul_grade_1hz.csv",
+                   "engine_7p3L_fuel_map.csv",
                    "engine_7p3L_max_torque.csv", "motor_pm49_efficiency_map.csv", "motor_pm49_torque_limits.csv",
                    "torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
 }

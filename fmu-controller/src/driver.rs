@@ -2,8 +2,9 @@
 //! acceleration and the road load, plus PI on the speed error with anti-windup, and turns the
 //! result into a pedal demand in [0, 1] and a brake demand in [0, 1].
 //!
-//! The feed-forward force is `m_eff·a_cycle + ½ρC_dA·v² + f_r·m·g` at the cycle's speed, where
-//! the cycle's acceleration is taken over a short preview (a driver looks ahead). It is turned
+//! The feed-forward force is `m_eff·a_cycle + ½ρC_dA·v² + f_r·m·g·cosθ + m·g·sinθ` at the
+//! cycle's speed and the grade θ of the road under the truck, where the cycle's acceleration is
+//! taken over a short preview (a driver looks ahead). It is turned
 //! into pedal through the strategy's full-pedal force at the present speed, so the PI only
 //! corrects what the driver's model of the truck gets wrong.
 
@@ -114,22 +115,27 @@ impl Driver {
         self.params.max_brake_deceleration * self.road.effective_mass
     }
 
-    /// Wheel force to follow the cycle from `v_now` to `v_ahead` over the preview, at road load.
-    pub fn feed_forward_force(&self, v_now: f64, v_ahead: f64) -> f64 {
+    /// Wheel force to follow the cycle from `v_now` to `v_ahead` over the preview, at road load
+    /// on a grade of `grade` [rad]. Standing, the brakes hold the truck on the hill.
+    pub fn feed_forward_force(&self, v_now: f64, v_ahead: f64, grade: f64) -> f64 {
         let r = &self.road;
         let accel = (v_ahead - v_now) / self.params.preview;
+        let (sin, cos) = grade.sin_cos();
+        let moving = (v_now / 0.05).tanh();
         let road = r.aero_coefficient * v_now * v_now
-            + r.rolling_resistance * r.mass * GRAVITY * (v_now / 0.05).tanh();
+            + (r.rolling_resistance * cos + sin) * r.mass * GRAVITY * moving;
         r.effective_mass * accel + road
     }
 
-    /// Follows the cycle speed: `v_cycle` now and `v_ahead` a preview later, vehicle at `v`.
-    /// `full_force` is the wheel force of full pedal now [N]. Advances the integrator by `h`.
+    /// Follows the cycle speed: `v_cycle` now and `v_ahead` a preview later, vehicle at `v` on
+    /// a grade of `grade` [rad]. `full_force` is the wheel force of full pedal now [N].
+    /// Advances the integrator by `h`.
     pub fn follow(
         &mut self,
         v_cycle: f64,
         v_ahead: f64,
         v: f64,
+        grade: f64,
         full_force: f64,
         h: f64,
     ) -> DriverCommand {
@@ -145,7 +151,7 @@ impl Driver {
                 saturated: false,
             };
         }
-        let force = self.feed_forward_force(v_cycle, v_ahead);
+        let force = self.feed_forward_force(v_cycle, v_ahead, grade);
         let feed_forward = if force >= 0.0 {
             force / full_force.max(1.0)
         } else {
@@ -217,7 +223,7 @@ mod tests {
         let mut trace = Vec::new();
         for k in 0..(seconds / h) as usize {
             let t = k as f64 * h;
-            let cmd = driver.follow(target(t), target(t + p.preview), v, 20_000.0, h);
+            let cmd = driver.follow(target(t), target(t + p.preview), v, 0.0, 20_000.0, h);
             let force = cmd.pedal * 20_000.0 - cmd.brake * brake;
             let road = r.aero_coefficient * v * v + r.rolling_resistance * r.mass * GRAVITY;
             v = (v + h * (force - road) / r.effective_mass).max(0.0);
@@ -255,13 +261,31 @@ mod tests {
     }
 
     #[test]
+    fn the_feed_forward_carries_the_truck_up_the_grade_and_the_brakes_hold_it_standing() {
+        let d = truck();
+        let theta = 0.03f64.atan();
+        let (flat, hill) = (
+            d.feed_forward_force(17.9, 17.9, 0.0),
+            d.feed_forward_force(17.9, 17.9, theta),
+        );
+        let expected =
+            d.road.mass * GRAVITY * (theta.sin() + d.road.rolling_resistance * (theta.cos() - 1.0));
+        assert!(
+            (hill - flat - expected).abs() < 1e-6,
+            "{} N against {expected} N",
+            hill - flat
+        );
+        assert_eq!(d.feed_forward_force(0.0, 0.0, theta), 0.0);
+    }
+
+    #[test]
     fn the_integrator_does_not_wind_up_at_full_pedal() {
         let mut d = truck();
         for _ in 0..1000 {
-            d.follow(30.0, 30.0, 5.0, 1000.0, 0.01);
+            d.follow(30.0, 30.0, 5.0, 0.0, 1000.0, 0.01);
         }
         let before = d.integral;
-        let cmd = d.follow(30.0, 30.0, 5.0, 1000.0, 0.01);
+        let cmd = d.follow(30.0, 30.0, 5.0, 0.0, 1000.0, 0.01);
         assert!(cmd.saturated && cmd.pedal == 1.0);
         assert_eq!(d.integral, before);
     }

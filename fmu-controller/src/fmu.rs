@@ -29,6 +29,8 @@ pub struct ControllerFmu {
     m: Measurements,
     controller: Option<Controller>,
     cycle_duration: f64,
+    /// The cycle's route: total climb and descent [m].
+    route_climb: (f64, f64),
     out: Commands,
 }
 
@@ -65,7 +67,8 @@ impl FmuModel for ControllerFmu {
             model_name: "hevesim.Controller",
             model_identifier: "hevesim_controller",
             description: "Driver (IVS speed follower with feed-forward and anti-windup PI), drive cycles (UDDS/FUDS, \
-                          heavy-duty UDDS, 0-60 and 30-50 mph launches, or a user CSV), the ADVISOR speed/load shift \
+                          heavy-duty UDDS, HWFET, the long-haul route with grade, 0-60 and 30-50 mph launches, or a user CSV, \
+                          with the road's grade given to the vehicle at the distance it has travelled), the ADVISOR speed/load shift \
                           schedule, and the power management: conventional, the paper's rule-based strategy, a DP policy's \
                           replay, or adaptive ECMS (with its own copies of the engine and motor maps)",
             version: env!("CARGO_PKG_VERSION"),
@@ -73,6 +76,7 @@ impl FmuModel for ControllerFmu {
                 "cycle_udds_1hz.csv",
                 "cycle_udds_hdv_1hz.csv",
                 "cycle_hwfet_1hz.csv",
+                "cycle_long_haul_grade_1hz.csv",
                 fmu_engine::DEFAULT_FUEL_MAP,
                 fmu_engine::DEFAULT_TORQUE_CURVES,
                 fmu_motor::DEFAULT_EFFICIENCY,
@@ -93,6 +97,10 @@ impl FmuModel for ControllerFmu {
         let e = crate::ecms::EcmsParams::default();
         vec![
             d.real("vehicle_speed", "m/s", "Vehicle speed [m/s]").input(0.0).display("mph").rw(|m| m.m.vehicle_speed, |m, v| m.m.vehicle_speed = v),
+            d.real("vehicle_distance", "m", "Distance the vehicle has travelled: where it is on the cycle's route [m]")
+                .input(0.0)
+                .display("mi")
+                .rw(|m| m.m.vehicle_distance, |m, v| m.m.vehicle_distance = v),
             d.real("engine_speed", "rad/s", "Engine speed [rad/s]").input(83.8).display("rpm").rw(|m| m.m.engine_speed, |m, v| m.m.engine_speed = v),
             d.real("engine_max_torque", "N.m", "Engine's steady full-load torque at its present speed [N.m]")
                 .input(500.0)
@@ -131,6 +139,9 @@ impl FmuModel for ControllerFmu {
             d.integer("gear_command", "Gear asked of the transmission: 0 neutral, 1-4").output().ro(|m| m.out.gear_command as i32),
             d.real("motor_torque_request", "N.m", "Torque asked of the motor, positive propelling [N.m]").output().ro(|m| m.out.motor_torque_request),
             d.real("brake_torque", "N.m", "Friction brake torque asked at the wheels, >= 0 [N.m]").output().ro(|m| m.out.brake_torque),
+            d.real("road_grade", "rad", "Grade of the cycle's road at the distance the vehicle has travelled, positive uphill; 0 on a level road [rad]")
+                .output()
+                .ro(|m| m.out.road_grade),
             d.integer("mode", "Power manager mode: 1 normal, 2 charging, 3 braking, 4 conventional").output().ro(|m| m.out.split.mode as i32),
             d.integer("rule", "Row of the paper's rule table used: 11-14 = A1-A4, 21-23 = B1-B3, 31-32 = C1-C2, 0 none")
                 .output()
@@ -149,6 +160,12 @@ impl FmuModel for ControllerFmu {
             d.integer("engine_limit", "Engine torque command clipped: 0 no, 1 full load, 2 closed throttle").output().ro(|m| m.out.engine_clip as i32),
             d.integer("motor_limit", "Motor torque command clipped: 0 no, 1 upper (envelope or battery), 2 lower").output().ro(|m| m.out.motor_clip as i32),
             d.real("cycle_duration", "s", "End time of the drive cycle [s]").output().ro(|m| m.cycle_duration),
+            d.real("route_climb", "m", "Total climb of the cycle's road over the trace's distance; 0 on a level road [m]")
+                .output()
+                .ro(|m| m.route_climb.0),
+            d.real("route_descent", "m", "Total descent of the cycle's road over the trace's distance, >= 0 [m]")
+                .output()
+                .ro(|m| m.route_climb.1),
             d.real("plant_engine_max_power", "W", "The engine's peak power as the controller's model of the plant has it (from its copies of the engine's parameters): the rules' P_e,max, the full pedal's engine share [W]")
                 .output()
                 .display("kW")
@@ -174,7 +191,7 @@ impl FmuModel for ControllerFmu {
                 .min(1.0)
                 .max(2.0)
                 .rw(|m| m.driver_mode, |m, v| m.driver_mode = v),
-            d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, hwfet, accel_0_60, accel_30_50, or a CSV path with time_s and speed_m_s (or speed_mph)")
+            d.string("cycle", "Drive cycle: udds (= fuds), udds_hdv, hwfet, long_haul, accel_0_60, accel_30_50, or a CSV path with time_s, speed_m_s (or speed_mph) and optionally the road as grade, grade_percent, grade_rad or elevation_m")
                 .parameter("udds")
                 .rw(|m| &m.cycle, |m, v| m.cycle = v.to_owned()),
             d.boolean("end_at_cycle_end", "End the simulation when the drive cycle ends: a step past its end returns fmi2Discard with fmi2Terminated = true, so a master stops there")
@@ -303,6 +320,7 @@ impl FmuModel for ControllerFmu {
             m: Measurements::default(),
             controller: None,
             cycle_duration: 0.0,
+            route_climb: (0.0, 0.0),
             out: Commands::default(),
         })
     }
@@ -310,6 +328,10 @@ impl FmuModel for ControllerFmu {
     fn initialize(&mut self, start_time: f64, log: &LogSink) -> Result<(), String> {
         let cycle = DriveCycle::load(&self.cycle, &self.resources)?;
         self.cycle_duration = cycle.duration;
+        self.route_climb = cycle
+            .route
+            .as_ref()
+            .map_or((0.0, 0.0), |r| r.climb_and_descent());
         log.event(|| {
             format!(
                 "cycle {} ({} s); built-ins: {:?}",

@@ -10,11 +10,12 @@ mod learned;
 mod model;
 pub mod plant;
 mod policy;
+pub mod route;
 mod rule_based;
 mod shift;
 pub mod thresholds;
 
-pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN};
+pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN, COLUMNS};
 pub use driver::{full_pedal_force, Driver, DriverCommand, DriverParams, RoadLoad};
 pub use fmu::ControllerFmu;
 pub use learned::LearnedRules;
@@ -23,6 +24,7 @@ pub use model::{
 };
 pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
 pub use policy::{DpPolicy, PolicyCommand, NO_DECISION};
+pub use route::{Route, MAX_GRADE};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 pub use shift::{ShiftSchedule, Shifter};
 

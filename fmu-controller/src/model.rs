@@ -79,6 +79,8 @@ pub const READY_SHARE_OF_IDLE: f64 = 0.9;
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Measurements {
     pub vehicle_speed: f64,
+    /// Distance the vehicle has travelled [m]: where it is on the route.
+    pub vehicle_distance: f64,
     pub engine_speed: f64,
     /// Engine's steady full-load torque at its speed [N·m].
     pub engine_max_torque: f64,
@@ -116,6 +118,8 @@ pub struct Commands {
     pub gear_command: u8,
     pub motor_torque_request: f64,
     pub brake_torque: f64,
+    /// Grade angle of the road where the vehicle is, positive uphill [rad].
+    pub road_grade: f64,
     pub split: Split,
     pub driver: DriverCommand,
     pub charge_flag: bool,
@@ -318,6 +322,7 @@ impl Controller {
             self.cycle.speed(t),
             self.cycle.speed(t + preview),
             m.vehicle_speed,
+            self.cycle.grade_at(m.vehicle_distance),
             full,
             h,
         )
@@ -345,6 +350,8 @@ impl Controller {
         c.engine_torque_demand = self.finite("the engine torque command", c.engine_torque_demand);
         c.motor_torque_request = self.finite("the motor torque command", c.motor_torque_request);
         c.brake_torque = self.finite("the brake torque command", c.brake_torque);
+        // The strategies decide on the demand; the road is the step's, whatever they chose.
+        c.road_grade = self.cycle.grade_at(m.vehicle_distance);
         c
     }
 
@@ -373,6 +380,7 @@ impl Controller {
             gear_command: gear,
             motor_torque_request: 0.0,
             brake_torque: wheel_brake,
+            road_grade: 0.0,
             split: Split {
                 p_req,
                 p_tot: p_req,
@@ -728,6 +736,7 @@ impl Controller {
             gear_command: if engine_on { gear } else { 0 },
             motor_torque_request: motor_torque,
             brake_torque,
+            road_grade: 0.0,
             split: s,
             driver,
             charge_flag: false,

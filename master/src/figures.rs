@@ -561,7 +561,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             let (v0, v1) = (trace.speed(k as f64), trace.speed(k as f64 + 1.0));
             (
                 k as f64 + 0.5,
-                wheel_torque(&vehicle, 0.5 * (v0 + v1), v1 - v0),
+                wheel_torque(&vehicle, 0.5 * (v0 + v1), v1 - v0, 0.0),
             )
         })
         .collect();

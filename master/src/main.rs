@@ -208,8 +208,12 @@ enum Command {
         #[arg(long)]
         fmu_dir: Option<PathBuf>,
     },
-    /// Dynamic-programming power management over FUDS on the simplified hybrid model.
+    /// Dynamic-programming power management over a cycle (FUDS unless --cycle) on the
+    /// simplified hybrid model.
     Dp {
+        /// Drive cycle: a built-in or a CSV file, as for `fuds`; its grade is the stages' load.
+        #[arg(long, default_value = "udds")]
+        cycle: String,
         #[arg(long, default_value_t = 1001)]
         soc_points: usize,
         #[arg(long, default_value_t = 41)]
@@ -348,8 +352,9 @@ struct TruckArgs {
     /// Power management; default: conventional for the conventional truck, rule-based for the hybrid.
     #[arg(long, value_enum)]
     strategy: Option<Strategy>,
-    /// Drive cycle: a built-in (udds = fuds, udds_hdv, hwfet, accel_0_60, accel_30_50) or a CSV file
-    /// with a time_s column and speed_m_s or speed_mph.
+    /// Drive cycle: a built-in (udds = fuds, udds_hdv, hwfet, long_haul, accel_0_60, accel_30_50)
+    /// or a CSV file with a time_s column, speed_m_s or speed_mph, and optionally the road as
+    /// grade (rise over run), grade_percent, grade_rad or elevation_m.
     #[arg(long, default_value = "udds")]
     cycle: String,
     /// Initial battery SOC (hybrid) [1].
@@ -523,6 +528,7 @@ fn run(cli: Cli) -> Result<()> {
             Ok(checks::verdict(cli.strict, [(label.as_str(), &s)])?)
         }
         Command::Dp {
+            cycle,
             soc_points,
             torque_levels,
             soc0,
@@ -534,13 +540,14 @@ fn run(cli: Cli) -> Result<()> {
             let dir = truck::fmu_dir(fmu_dir.as_deref())?;
             let r = report::dp(
                 &dir,
+                &cycle,
                 soc0,
                 soc_points,
                 torque_levels,
                 policy.as_deref(),
                 trajectory.as_deref(),
             )?;
-            report::print_dp(&r);
+            report::print_dp(&r, &cycle);
             if let Some(path) = json {
                 cosim::output::write_atomically(
                     &path,

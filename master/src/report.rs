@@ -24,6 +24,14 @@ pub fn print_run(s: &Summary) {
         "  distance        {:.3} mi driven of {:.3} mi in the trace",
         s.miles, s.cycle_miles
     );
+    if s.climb_m > 0.0 || s.descent_m > 0.0 {
+        println!(
+            "  road            {:.1} m of climb, {:.1} m of descent, net {:+.1} m",
+            s.climb_m,
+            s.descent_m,
+            s.climb_m - s.descent_m
+        );
+    }
     match &s.charge_balance {
         Some(b) => {
             println!(
@@ -147,9 +155,6 @@ fn spec(
     }
 }
 
-/// Solves the DP over FUDS on the simplified model (cycle read from the controller FMU's
-/// resources), optionally writing the policy and the planned trajectory (CSV); returns the
-/// summary.
 /// A spinner on stderr with the elapsed time and what is being done, for work longer than a
 /// second whose steps are not counted (hidden when stderr is not a terminal).
 pub fn spinner(what: &str) -> indicatif::ProgressBar {
@@ -161,8 +166,12 @@ pub fn spinner(what: &str) -> indicatif::ProgressBar {
     bar
 }
 
+/// Solves the DP over `cycle` (a built-in name or a CSV path, read as the controller FMU reads
+/// it) on the simplified model, optionally writing the policy and the planned trajectory (CSV);
+/// returns the summary.
 pub fn dp(
     dir: &Path,
+    cycle: &str,
     soc0: f64,
     soc_points: usize,
     levels: usize,
@@ -170,10 +179,10 @@ pub fn dp(
     trajectory: Option<&Path>,
 ) -> Result<master::optimal::DpStudy> {
     let bar = spinner(&format!(
-        "the DP over FUDS, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: three solves"
+        "the DP over {cycle}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: three solves"
     ));
     let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = master::comparison::fuds(dir)?;
+    let cycle = truck::load_cycle(dir, cycle)?;
     let (result, planned) =
         master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
             .map_err(anyhow::Error::msg)?;
@@ -609,9 +618,9 @@ pub fn print_parameters(list: &[master::catalog::Parameter]) {
 /// `hevesim dp`'s result as a table: the DP from the start SOC, the rules on the same
 /// simplified model, and the DP between the rules' own start and end SOC, with and without
 /// the drivability penalties.
-pub fn print_dp(s: &master::optimal::DpStudy) {
+pub fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
     println!(
-        "DP on the simplified hybrid over FUDS ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
+        "DP on the simplified hybrid over {cycle} ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
         s.dp.soc_points, s.dp.torque_levels
     );
     println!(
@@ -643,10 +652,23 @@ pub fn print_dp(s: &master::optimal::DpStudy) {
         &s.dp_fuel_only,
         r.soc_start,
     );
-    println!(
-        "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
-        100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
-    );
+    let void = |run: &master::optimal::SimplifiedRun| {
+        (run.outside_grid_stages > 0).then(|| {
+            format!(
+                "void: its SOC left the model's grid ({}–{}) in {} stages, where the model has no pack",
+                master::optimal::SOC_WINDOW.0,
+                master::optimal::SOC_WINDOW.1,
+                run.outside_grid_stages
+            )
+        })
+    };
+    match void(r) {
+        Some(why) => println!("DP over the rules like for like: the rules' run is {why}"),
+        None => println!(
+            "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
+            100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
+        ),
+    }
     for (label, run, dp) in [
         ("adaptive ECMS", &s.ecms, &s.dp_at_ecms_soc),
         (
@@ -655,8 +677,14 @@ pub fn print_dp(s: &master::optimal::DpStudy) {
             &s.dp_at_learned_soc,
         ),
     ] {
+        let against = void(run).unwrap_or_else(|| {
+            format!(
+                "the DP to its end SOC: {:+.1} % fuel",
+                100.0 * (dp.fuel_kg / run.fuel_kg - 1.0)
+            )
+        });
         println!(
-            "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}  (the DP to its end SOC: {:+.1} % fuel)",
+            "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}  ({against})",
             label,
             run.mpg,
             run.fuel_kg,
@@ -665,7 +693,6 @@ pub fn print_dp(s: &master::optimal::DpStudy) {
             run.shifts,
             run.engine_starts,
             "—",
-            100.0 * (dp.fuel_kg / run.fuel_kg - 1.0)
         );
     }
 }

@@ -230,6 +230,8 @@ pub fn system(truck: Truck, strategy: Strategy, cycle: &str, soc_initial: f64) -
         wire("driveline", "gear", "controller", "gear"),
         wire("vehicle", "wheel_speed", "driveline", "wheel_speed"),
         wire("vehicle", "speed", "controller", "vehicle_speed"),
+        wire("vehicle", "distance", "controller", "vehicle_distance"),
+        wire("controller", "road_grade", "vehicle", "grade"),
     ];
     if hybrid {
         connections.extend([
@@ -380,6 +382,10 @@ pub struct Summary {
     pub fuel_gal: f64,
     pub miles: f64,
     pub cycle_miles: f64,
+    /// The cycle's road: total climb and descent over the trace's distance, both ≥ 0 [m] (0 on
+    /// a level road).
+    pub climb_m: f64,
+    pub descent_m: f64,
     pub mpg: f64,
     pub max_speed_error_mph: f64,
     /// Largest error while full pedal was enough to follow the cycle.
@@ -538,6 +544,7 @@ pub fn default_outputs(truck: Truck) -> Vec<String> {
 struct TruckProbes {
     cycle_speed: Probe,
     cycle_duration: Probe,
+    route: [Probe; 2],
     saturated: Probe,
     engine_on: Probe,
     speed: Probe,
@@ -634,6 +641,8 @@ impl TruckProbes {
             "controller.dp_off_plan_stages",
             "driveline.shifts_timed_out",
             "driveline.shifts_dropped",
+            "controller.route_climb",
+            "controller.route_descent",
         ])?;
         Ok(TruckProbes {
             cycle_speed: scalars[0],
@@ -653,6 +662,7 @@ impl TruckProbes {
             dp_off_plan: scalars[14],
             shifts_timed_out: scalars[15],
             shifts_dropped: scalars[16],
+            route: [scalars[17], scalars[18]],
             stored: [stored[0], stored[1], stored[2]],
             driveline_losses: losses,
             vehicle: [
@@ -764,6 +774,19 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             ParameterValue::String(s) => s.clone(),
             other => other.describe(),
         });
+    if let Some((path, _)) = &spec.output {
+        let same = |a: &Path, b: &Path| {
+            a.canonicalize()
+                .ok()
+                .is_some_and(|a| Some(a) == b.canonicalize().ok())
+        };
+        if same(path, Path::new(&cycle)) {
+            return Err(RunError::Invalid(format!(
+                "the results CSV {} is the cycle file: writing it would destroy the cycle; name another",
+                path.display()
+            )));
+        }
+    }
     let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
     let system = if spec.in_process {
         crate::in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())
@@ -933,6 +956,8 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         fuel_gal,
         miles,
         cycle_miles: integral.cycle_speed / METRES_PER_MILE,
+        climb_m: sim.value(p.route[0]),
+        descent_m: sim.value(p.route[1]),
         mpg: miles / fuel_gal,
         max_speed_error_mph: max_err / MPH,
         max_tracked_error_mph: max_tracked / MPH,

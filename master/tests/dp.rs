@@ -250,8 +250,8 @@ fn the_plan_keeps_the_controllers_minimum_on_time_and_idles_at_a_stop() {
 fn the_dp_wheel_slips_as_the_vehicle_models_tyre() {
     let v = fmu_vehicle::VehicleParams::default();
     let rolling = 10.0 / v.wheel_radius;
-    let driving = wheel_speed(&v, 10.0, 1.0);
-    let braking = wheel_speed(&v, 10.0, -1.0);
+    let driving = wheel_speed(&v, 10.0, 1.0, 0.0);
+    let braking = wheel_speed(&v, 10.0, -1.0, 0.0);
     assert!(driving > rolling && braking < rolling);
     // The tyre law F = μ·N·tanh(C·slip/μ), slip relative to the faster speed, gives the force
     // back: the truck's inertia and road load on the rear axle's load with its transfer.

@@ -49,8 +49,9 @@ class Result:
 
 
 def _cycle_argument(cycle, folder):
-    """A built-in name or a CSV path as it is; a DataFrame (time_s and speed_m_s or speed_mph)
-    written to a CSV the controller validates like any other."""
+    """A built-in name or a CSV path as it is; a DataFrame (time_s, speed_m_s or speed_mph, and
+    optionally grade, grade_percent, grade_rad or elevation_m) written to a CSV the controller
+    validates like any other."""
     if isinstance(cycle, pd.DataFrame):
         path = os.path.join(folder, "cycle.csv")
         cycle.to_csv(path, index=False)
@@ -61,7 +62,8 @@ def _cycle_argument(cycle, folder):
 def run(truck="hybrid", cycle="udds", strategy=None, params=None, step=0.01, soc0=0.6,
         record=(), raw=False, interval=0.1, fmu_dir=None):
     """Runs `truck` ("conventional" or "hybrid") over `cycle` (a built-in such as "udds", a CSV
-    path, or a DataFrame with time_s and speed_m_s or speed_mph) with `params`
+    path, or a DataFrame with time_s, speed_m_s or speed_mph, and optionally the road as grade,
+    grade_percent, grade_rad or elevation_m) with `params`
     ({"component.parameter": value}); returns a `Result`. Errors carry the model's message (and
     a did-you-mean for names that are nearly right) as ValueError."""
     overrides = [f"{k}={v}" for k, v in (params or {}).items()]

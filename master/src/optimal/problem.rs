@@ -146,30 +146,38 @@ pub const STARTER_FUEL_EQUIVALENT: f64 = 6.5 / 43.0e6;
 /// about four times what the engine spends on a joule, so falling short is never a saving.
 pub const SHORTFALL_PENALTY: f64 = 1e-7;
 
-/// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a level road: inertia
-/// of the truck and its wheels, aero and rolling resistance, bearing drag [N·m].
-pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
+/// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a road whose grade
+/// has sine `sin_grade` (positive uphill): inertia of the truck and its wheels, aero, rolling
+/// resistance and grade, bearing drag [N·m]. Standing, the brakes hold the truck on a hill.
+pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
     let r = v.wheel_radius;
-    let road = v.aero_coefficient * speed * speed
-        + if speed > 0.0 {
-            v.rolling_resistance * v.mass() * GRAVITY
-        } else {
-            0.0
-        };
-    r * (v.mass() * accel + road) + v.wheel_inertia * accel / r + v.bearing_damping * speed / r
+    r * (v.mass() * accel + road_force(v, speed, sin_grade))
+        + v.wheel_inertia * accel / r
+        + v.bearing_damping * speed / r
 }
 
-/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a level road [rad/s]:
-/// faster than rolling by the tyre's slip, which carries the tyre force on the rear axle's
-/// normal load (static plus the load transfer) through the vehicle model's own tyre law
-/// `F = μ·N·tanh(C·slip/μ)`, slip relative to the faster of wheel and road speed.
-pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64) -> f64 {
+/// Aero drag, rolling resistance and grade at `speed` [m/s] on a grade of sine `sin_grade`, the
+/// last two only while the truck moves [N].
+fn road_force(v: &VehicleParams, speed: f64, sin_grade: f64) -> f64 {
+    let cos = (1.0 - sin_grade * sin_grade).sqrt();
+    v.aero_coefficient * speed * speed
+        + if speed > 0.0 {
+            (v.rolling_resistance * cos + sin_grade) * v.mass() * GRAVITY
+        } else {
+            0.0
+        }
+}
+
+/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine
+/// `sin_grade` [rad/s]: faster than rolling by the tyre's slip, which carries the tyre force on
+/// the rear axle's normal load (static plus the load transfer) through the vehicle model's own
+/// tyre law `F = μ·N·tanh(C·slip/μ)`, slip relative to the faster of wheel and road speed.
+pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
     let rolling = speed / v.wheel_radius;
     if speed < 0.05 {
         return rolling;
     }
-    let road = v.aero_coefficient * speed * speed + v.rolling_resistance * v.mass() * GRAVITY;
-    let force = v.mass() * accel + road;
+    let force = v.mass() * accel + road_force(v, speed, sin_grade);
     let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * GRAVITY
         + v.mass() * accel * v.cg_height_over_wheelbase;
     let mu = v.friction_coefficient;
@@ -389,10 +397,17 @@ impl HybridDp {
         for k in 0..stages {
             let (v0, v1) = (cycle.speed(k as f64 * dt), cycle.speed((k + 1) as f64 * dt));
             let speed = 0.5 * (v0 + v1);
+            let start = distance;
             distance += speed * dt;
             let accel = (v1 - v0) / dt;
-            let w_w = wheel_speed(v, speed, accel);
-            let wheel = wheel_torque(v, speed, accel);
+            // The stage's road, where the trace is over it: its mean grade, so the stage's grade
+            // work is m·g times the road's rise over it.
+            let sin_grade = cycle
+                .route
+                .as_ref()
+                .map_or(0.0, |r| r.mean_sin_grade(start, distance));
+            let w_w = wheel_speed(v, speed, accel, sin_grade);
+            let wheel = wheel_torque(v, speed, accel, sin_grade);
             let axle =
                 wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
             let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
@@ -631,6 +646,12 @@ impl HybridDp {
             }
             Phase::On { gear, .. } => (row(&self.running, k, gear, levels), 0..levels),
         }
+    }
+
+    /// Whether `soc` lies in the SOC grid, where the model has its pack: a causal strategy
+    /// whose step would leave it is held to what the battery allows there, as the DP is.
+    pub fn holds(&self, soc: f64) -> bool {
+        (self.grid.min..=self.grid.max).contains(&soc)
     }
 
     fn pack_at(&self, soc: f64) -> Pack {

@@ -25,6 +25,9 @@ pub struct SimplifiedRun {
     pub overridden_stages: usize,
     /// Stages where nothing the model allows was within the battery's limits: the run is void.
     pub infeasible_stages: usize,
+    /// Stages that ended with the SOC outside the model's SOC grid, where it has no pack (it
+    /// holds the grid's end there): the run is void, as a comparison with the DP.
+    pub outside_grid_stages: usize,
     /// The DP mode and control of every stage: a trajectory the DP could have taken.
     #[serde(skip)]
     pub decisions: Vec<(usize, usize)>,
@@ -89,6 +92,7 @@ fn forward(
         engine_starts: 0,
         overridden_stages: 0,
         infeasible_stages: 0,
+        outside_grid_stages: 0,
         decisions: Vec::with_capacity(problem.demand.len()),
     };
     let mut soc = soc0;
@@ -183,6 +187,7 @@ fn forward(
         last_gear = gear;
         on_stages = if on { on_stages + 1 } else { 0 };
         running_at = on.then_some((g, u));
+        run.outside_grid_stages += !problem.holds(soc_next) as usize;
         soc = soc_next;
     }
     run.soc_end = soc;
