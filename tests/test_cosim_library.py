@@ -9,7 +9,14 @@ import pytest
 
 from conftest import FMU_DIR, HEVESIM, ROOT, build_pythonfmu, pythonfmu_host_env
 
-CHAIN = ROOT / "target" / "release" / "examples" / "chain"
+#: The cosim crate's example master, which `cargo test` builds (tests/run runs it first).
+CHAIN = ROOT / "target" / "debug" / "examples" / "chain"
+
+
+@pytest.fixture(scope="module", autouse=True)
+def chain_is_built():
+    if not CHAIN.exists():
+        pytest.fail(f"{CHAIN} is missing: `cargo test -p cosim` builds it (tests/run does)")
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@
 //! The allowed states are written here from the standard's table (FMI 2.0, section 4.2.4),
 //! independently of the glue's own masks, so a wrong mask there fails here.
 
-mod common;
+use crate::common;
 
 use cosim::importer::{Fmu, Functions, InstanceLog};
 use fmi_export::abi::{self, CallbackFunctions, Component, FmuState, Status};

@@ -1,7 +1,7 @@
 //! Instances of the same FMUs on several threads of one process give exactly the serial results:
 //! the FMUs and the master keep no global state between instances.
 
-mod common;
+use crate::common;
 
 use master::truck::{self, RunSpec, Truck};
 

@@ -1,7 +1,7 @@
 //! Every FMU loads, initializes and steps in rust-fmi's importer (the `fmi` crate), an FMI 2.0
 //! importer we did not write, with its start values: outputs finite, every call fmi2OK.
 
-mod common;
+use crate::common;
 use common::fmu_dir;
 
 use fmi::fmi2::import::Fmi2Import;

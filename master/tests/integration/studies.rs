@@ -3,7 +3,7 @@
 //! calibration; ECMS's chosen numbers come from a study on other cycles than FUDS, which Table 1
 //! reports.
 
-mod common;
+use crate::common;
 
 use master::studies::sensitivity::{ends, UNCERTAIN};
 

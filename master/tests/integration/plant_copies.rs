@@ -4,7 +4,7 @@
 //! plant parameter of every copy, the shipped calibration, every sensitivity end and every
 //! design of the sizing study.
 
-mod common;
+use crate::common;
 
 use cosim::ssp::{ComponentDef, Ssd};
 use fmi_export::variables::Access;

@@ -1,6 +1,6 @@
 //! The truck DP on the simplified model, from the packed FMUs' own data.
 
-mod common;
+use crate::common;
 use common::fmu_dir;
 
 use dp::Problem;

@@ -1,7 +1,7 @@
 //! The master through the FMI boundary and the same models in process give identical runs:
 //! the importer passes every value through untouched, in the same order.
 
-mod common;
+use crate::common;
 
 use master::truck::{self, RunSpec, Strategy, Truck};
 

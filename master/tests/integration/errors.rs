@@ -1,6 +1,6 @@
 //! Bad input to the master gets a clear error naming the culprit, never a panic.
 
-mod common;
+use crate::common;
 use common::fmu_dir;
 
 use cosim::importer::Fmu;

@@ -1,7 +1,7 @@
 //! The energy audit closes whatever the communication step: the FMUs' internal integration must
 //! not leak or invent energy when the master steps coarsely.
 
-mod common;
+use crate::common;
 
 use master::truck::{self, RunSpec, Truck};
 

@@ -1,7 +1,7 @@
 //! The driveline's physics over whole cycles: no converter table the loader accepts makes the
 //! truck diverge, and the shift schedule keeps the V8 inside its measured map.
 
-mod common;
+use crate::common;
 
 use master::truck::{self, RunSpec, Summary, Truck};
 use std::path::Path;

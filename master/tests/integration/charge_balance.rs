@@ -1,7 +1,7 @@
 //! SAE J2711 charge balance on FUDS and on a highway-type cycle, and what the two cycles say
 //! about the trucks.
 
-mod common;
+use crate::common;
 use common::run_spec;
 
 use master::charge_balance::{charge_balanced, BalanceMethod, ChargeBalance, J2711_TOLERANCE};
