@@ -294,8 +294,9 @@ impl Controller {
         )
     }
 
-    /// The driver's pedal and brake at time `t`, advancing its integrator by `h`.
-    fn drive(&mut self, t: f64, h: f64, m: &Measurements) -> DriverCommand {
+    /// The driver's pedal and brake at time `t` on a road of `grade` [rad], advancing its
+    /// integrator by `h`.
+    fn drive(&mut self, t: f64, h: f64, m: &Measurements, grade: f64) -> DriverCommand {
         if self.params.external_driver {
             let cycle_speed = self.cycle.speed(t);
             return DriverCommand {
@@ -322,7 +323,7 @@ impl Controller {
             self.cycle.speed(t),
             self.cycle.speed(t + preview),
             m.vehicle_speed,
-            self.cycle.grade_at(m.vehicle_distance),
+            grade,
             full,
             h,
         )
@@ -330,7 +331,8 @@ impl Controller {
 
     /// Commands for the interval starting at `t` of length `h`.
     pub fn step(&mut self, t: f64, h: f64, m: &Measurements) -> Commands {
-        let driver = self.drive(t, h, m);
+        let grade = self.cycle.grade_at(m.vehicle_distance);
+        let driver = self.drive(t, h, m, grade);
         let gear = self.shifter.update(
             t,
             m.output_speed,
@@ -351,7 +353,7 @@ impl Controller {
         c.motor_torque_request = self.finite("the motor torque command", c.motor_torque_request);
         c.brake_torque = self.finite("the brake torque command", c.brake_torque);
         // The strategies decide on the demand; the road is the step's, whatever they chose.
-        c.road_grade = self.cycle.grade_at(m.vehicle_distance);
+        c.road_grade = grade;
         c
     }
 

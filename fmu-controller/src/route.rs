@@ -130,13 +130,17 @@ impl Route {
         self.distance[1..n - 1].partition_point(|&d| d <= s)
     }
 
+    /// Sine of the grade of stretch `j` [1].
+    fn slope(&self, j: usize) -> f64 {
+        (self.elevation[j + 1] - self.elevation[j]) / (self.distance[j + 1] - self.distance[j])
+    }
+
     /// Sine of the grade angle at distance `s` [1], positive uphill.
     pub fn sin_grade_at(&self, s: f64) -> f64 {
         if self.distance.len() < 2 {
             return 0.0;
         }
-        let j = self.stretch(s);
-        (self.elevation[j + 1] - self.elevation[j]) / (self.distance[j + 1] - self.distance[j])
+        self.slope(self.stretch(s))
     }
 
     /// Grade angle at distance `s` [rad], positive uphill.
@@ -150,7 +154,7 @@ impl Route {
             return 0.0;
         }
         let j = self.stretch(s);
-        self.elevation[j] + self.sin_grade_at(s) * (s - self.distance[j])
+        self.elevation[j] + self.slope(j) * (s - self.distance[j])
     }
 
     /// Mean sine of the grade between distances `s0` and `s1` [1]: the rise over the road

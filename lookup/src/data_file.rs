@@ -137,11 +137,6 @@ impl DataFile {
         }
     }
 
-    /// The column names, in the file's order.
-    pub fn header(&self) -> &[String] {
-        &self.header
-    }
-
     /// Whether the header has `name`.
     pub fn has_column(&self, name: &str) -> bool {
         self.columns.contains_key(name)
