@@ -175,5 +175,9 @@ pub fn glue_per_value(dir: &Path, iterations: usize) -> Result<[f64; 4]> {
 pub fn hybrid_physics(dir: &Path) -> Result<(f64, f64)> {
     let s = truck::run(&truck::RunSpec::new(Truck::Hybrid, "udds", dir))
         .context("the hybrid's FUDS run")?;
-    Ok((s.fuel_kg, s.audit.residual_fraction))
+    let residual = s
+        .audit
+        .residual_fraction
+        .context("the hybrid's FUDS audit has an unknown term")?;
+    Ok((s.fuel_kg, residual))
 }

@@ -25,13 +25,22 @@ impl Summary {
 
     /// The summary with its audit and its speed tracking checked.
     pub fn checked(mut self) -> Summary {
-        let residual = self.audit.residual_fraction;
-        if residual.is_nan() || residual.abs() > AUDIT_LIMIT {
-            self.warn(format!(
-                "the energy audit does not close: residual {:+.2} % of the fuel energy (limit ±{} %); take a shorter step",
-                100.0 * residual,
-                100.0 * AUDIT_LIMIT
-            ));
+        match self.audit.residual_fraction {
+            Some(residual) if residual.is_nan() || residual.abs() > AUDIT_LIMIT => {
+                self.warn(format!(
+                    "the energy audit does not close: residual {:+.2} % of the fuel energy (limit ±{} %); take a shorter step",
+                    100.0 * residual,
+                    100.0 * AUDIT_LIMIT
+                ));
+            }
+            Some(_) => {}
+            // An audit that cannot be closed has not been passed.
+            None => {
+                let terms = self.audit.unknown_terms.join("; ");
+                self.warn(format!(
+                    "the energy audit cannot be closed, so it gives no residual: {terms}"
+                ));
+            }
         }
         if !self.mpg.is_finite() {
             self.warn(format!(

@@ -234,6 +234,11 @@ pub fn table1(
     calibrated: &ParamFile,
     progress: bool,
 ) -> Result<Table1> {
+    crate::swap::builtin_only(
+        fmu_dir,
+        "Table 1's DP column (the DP plans on its simplified model)",
+    )
+    .map_err(|e| anyhow::anyhow!("{e}; run the other strategies with fuds or batch --fmu"))?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let spec = |overrides: Vec<String>, out: PathBuf, study: bool| ComparisonSpec {
         fmu_dir: fmu_dir.to_owned(),

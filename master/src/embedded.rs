@@ -23,12 +23,18 @@ pub fn dir() -> Option<Result<PathBuf, String>> {
     Some(unpack())
 }
 
-fn unpack() -> Result<PathBuf, String> {
-    let cache = std::env::var_os("XDG_CACHE_HOME")
+/// hevesim's cache folder: `$XDG_CACHE_HOME/hevesim`, else `~/.cache/hevesim`, else the
+/// temporary folder's `hevesim`.
+pub fn cache_dir() -> PathBuf {
+    std::env::var_os("XDG_CACHE_HOME")
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))
         .unwrap_or_else(std::env::temp_dir)
-        .join("hevesim");
+        .join("hevesim")
+}
+
+fn unpack() -> Result<PathBuf, String> {
+    let cache = cache_dir();
     let dir = cache.join(format!("fmus-{:016x}", files::ID));
     let complete = |d: &std::path::Path| files::FMUS.iter().all(|(n, _)| d.join(n).is_file());
     if complete(&dir) {

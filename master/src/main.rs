@@ -99,9 +99,8 @@ enum Command {
         /// speeds, pedals, gears, engine, driveline, motor and battery essentials.
         #[arg(long, value_delimiter = ',')]
         vars: Vec<String>,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
         /// Also write the summary as JSON.
         #[arg(long)]
         json: Option<PathBuf>,
@@ -122,9 +121,8 @@ enum Command {
         /// Communication step [s].
         #[arg(long, default_value_t = DEFAULT_STEP)]
         step: f64,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
     },
     /// The paper's Table 1: the conventional truck, the rule-based and the DP hybrids over FUDS,
     /// charge-balanced, for the public-data model and the model calibrated on the conventional
@@ -140,9 +138,8 @@ enum Command {
         /// Folder for the JSON summary and the results CSVs.
         #[arg(long, default_value = "out")]
         out: PathBuf,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
     },
     /// How much each number the paper does not give moves Table 1: every such parameter at the
     /// low and high end of its range, one at a time, on every core; writes sensitivity.json,
@@ -245,9 +242,8 @@ enum Command {
         /// A parameter file applied to every run (before each run's own "set").
         #[arg(long)]
         params: Option<PathBuf>,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
     },
     /// A design study from a TOML file: a full-factorial or Latin-hypercube design over named
     /// parameters, every design over the study's cycles under its strategies (charge-balanced,
@@ -269,9 +265,8 @@ enum Command {
         /// Print an example study (docs/studies/sizing.toml) and exit.
         #[arg(long)]
         example: bool,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
     },
     /// Fit the controller's learned rules (strategy learned) to the DP's optimal decisions over
     /// the given cycles; writes a parameter file that fuds, table1, batch and sweeps take with
@@ -328,9 +323,21 @@ enum Command {
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+        #[command(flatten)]
+        units: UnitArgs,
+    },
+    /// What the truck needs of each component's unit: every input it drives, output it reads
+    /// (connections, the summary, the energy audit) and parameter it sets or copies, with type,
+    /// unit and what happens to a unit that lacks it. `--fmu COMPONENT=FILE` is held to this.
+    Contract {
+        /// Only this component (controller, engine, driveline, motor, battery, vehicle).
+        component: Option<String>,
+        /// Print JSON (the machine-readable contract, docs/contract.json).
+        #[arg(long, conflicts_with = "markdown")]
+        json: bool,
+        /// Print the Markdown tables of docs/interface.md.
         #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        markdown: bool,
     },
     /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.
     PackSsp {
@@ -338,10 +345,36 @@ enum Command {
         the: TruckArgs,
         /// The .ssp to write.
         output: PathBuf,
-        /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-        #[arg(long)]
-        fmu_dir: Option<PathBuf>,
+        #[command(flatten)]
+        units: UnitArgs,
     },
+}
+
+/// Where the truck's units come from: the built-in six, any of them swapped for an FMU.
+#[derive(clap::Args)]
+struct UnitArgs {
+    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else the FMUs this hevesim
+    /// carries, else target/fmu.
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+    /// Swap a component's unit for another FMU: COMPONENT=FILE (repeatable; controller,
+    /// engine, driveline, motor, battery or vehicle), held to the truck's contract before
+    /// anything runs (`hevesim contract` lists it).
+    #[arg(long = "fmu", value_name = "COMPONENT=FILE")]
+    fmu: Vec<String>,
+}
+
+impl UnitArgs {
+    /// The folder of the units, for runs of `trucks`: the FMU folder, or the swapped set
+    /// staged over it; the contract's warnings are printed.
+    fn dir(&self, trucks: &[Truck]) -> Result<PathBuf> {
+        let base = truck::fmu_dir(self.fmu_dir.as_deref())?;
+        let staged = master::swap::stage(&base, &self.fmu, trucks).map_err(anyhow::Error::msg)?;
+        for w in &staged.warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok(staged.dir)
+    }
 }
 
 /// Which truck, strategy, cycle and initial SOC: the arguments `fuds` and `pack-ssp` share.
@@ -493,7 +526,7 @@ fn run(cli: Cli) -> Result<()> {
             the,
             step,
             output,
-            fmu_dir,
+            units,
             json,
             in_process,
             raw,
@@ -510,7 +543,7 @@ fn run(cli: Cli) -> Result<()> {
                 cycle: the.cycle,
                 soc_initial: the.soc0,
                 step,
-                fmu_dir: truck::fmu_dir(fmu_dir.as_deref())?,
+                fmu_dir: units.dir(&[the.truck])?,
                 output: output.map(|p| (p, 0.1)),
                 progress: true,
                 in_process,
@@ -561,7 +594,7 @@ fn run(cli: Cli) -> Result<()> {
             jobs,
             out,
             params,
-            fmu_dir,
+            units,
         } => {
             let mut list = batch::read(&runs)?;
             let base =
@@ -569,7 +602,8 @@ fn run(cli: Cli) -> Result<()> {
             for r in &mut list {
                 r.set.splice(0..0, truck::applicable(&base, r.truck));
             }
-            let done = batch::run(&list, &truck::fmu_dir(fmu_dir.as_deref())?, &out, jobs)?;
+            let trucks: Vec<Truck> = list.iter().map(|r| r.truck).collect();
+            let done = batch::run(&list, &units.dir(&trucks)?, &out, jobs)?;
             let names: Vec<&str> = list.iter().map(|r| r.name.as_str()).collect();
             report::print_batch(&names, &done);
             println!("{} runs; summaries in {}", done.len(), out.display());
@@ -582,15 +616,15 @@ fn run(cli: Cli) -> Result<()> {
             jobs,
             dry_run,
             example,
-            fmu_dir,
+            units,
         } => {
             if example {
                 print!("{EXAMPLE_STUDY}");
                 return Ok(());
             }
             let path = study.context("give a study file")?;
-            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
             let study = sweep::Study::read(&path).map_err(anyhow::Error::msg)?;
+            let dir = units.dir(&[study.truck])?;
             let plan = sweep::plan(&study, &dir)
                 .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
             let stored = plan.tasks.len()
@@ -686,21 +720,21 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Command::Accel { step, fmu_dir } => {
-            report::accel(&truck::fmu_dir(fmu_dir.as_deref())?, step)
+        Command::Accel { step, units } => {
+            report::accel(&units.dir(&[Truck::Conventional, Truck::Hybrid])?, step)
         }
         Command::Table1 {
             step,
             params,
             out,
-            fmu_dir,
+            units,
         } => {
             let calibrated = match params {
                 Some(p) => master::params::ParamFile::read(&p).map_err(anyhow::Error::msg)?,
                 None => master::comparison::shipped_calibration()?,
             };
             report::table1(
-                &truck::fmu_dir(fmu_dir.as_deref())?,
+                &units.dir(&[Truck::Conventional, Truck::Hybrid])?,
                 step,
                 &out,
                 cli.strict,
@@ -778,9 +812,9 @@ fn run(cli: Cli) -> Result<()> {
             truck,
             component,
             json,
-            fmu_dir,
+            units,
         } => {
-            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let dir = units.dir(&[truck])?;
             let list = master::catalog::parameters(truck, component.as_deref(), &dir)
                 .map_err(anyhow::Error::msg)?;
             if json {
@@ -790,12 +824,30 @@ fn run(cli: Cli) -> Result<()> {
             }
             Ok(())
         }
-        Command::PackSsp {
-            the,
-            output,
-            fmu_dir,
+        Command::Contract {
+            component,
+            json,
+            markdown,
         } => {
-            let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+            let mut contract =
+                master::contract::Contract::of_trucks().map_err(anyhow::Error::msg)?;
+            if let Some(c) = &component {
+                if !master::contract::COMPONENTS.contains(&c.as_str()) {
+                    bail!(master::contract::unknown_component(c));
+                }
+                contract.needs.retain(|n| &n.component == c);
+            }
+            if json {
+                println!("{}", serde_json::to_string_pretty(&contract)?);
+            } else if markdown {
+                print!("{}", contract.markdown());
+            } else {
+                report::print_contract(&contract);
+            }
+            Ok(())
+        }
+        Command::PackSsp { the, output, units } => {
+            let dir = units.dir(&[the.truck])?;
             let (mut ssd, notes) = truck::assemble(
                 the.truck,
                 the.strategy(),
@@ -807,6 +859,7 @@ fn run(cli: Cli) -> Result<()> {
             for note in notes {
                 eprintln!("warning: {note}");
             }
+            master::swap::fit(&mut ssd, &dir).map_err(anyhow::Error::msg)?;
             ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
             ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))

@@ -16,6 +16,15 @@ pub fn print_run(s: &Summary) {
         "{:?} truck, {:?}, {} ({} s at {} s steps)",
         s.truck, s.strategy, s.cycle, s.duration, s.step
     );
+    for u in &s.swapped {
+        println!(
+            "  swapped unit    {} = {} ({}, GUID {})",
+            u.component,
+            u.file.display(),
+            u.model_name,
+            u.guid
+        );
+    }
     println!(
         "  fuel            {:.4} kg = {:.4} gal",
         s.fuel_kg, s.fuel_gal
@@ -132,10 +141,13 @@ fn print_audit(s: &Summary) {
         mj(a.wheel_losses),
         mj(a.vehicle_kinetic_change)
     );
-    println!(
-        "    residual {:.3} % of fuel energy",
-        100.0 * a.residual_fraction
-    );
+    match a.residual_fraction {
+        Some(r) => println!("    residual {:.3} % of fuel energy", 100.0 * r),
+        None => println!(
+            "    residual unknown, terms no unit reports: {}",
+            a.unknown_terms.join("; ")
+        ),
+    }
 }
 
 fn spec(
@@ -484,7 +496,7 @@ fn print_details(c: &Comparison) {
             ),
         );
     }
-    let audit = |s: &Summary| format!("{:.3}", 100.0 * s.audit.residual_fraction);
+    let audit = |s: &Summary| s.audit.residual_percent(3).replace(" %", "");
     row(
         "energy audit residual [% fuel]",
         audit(conv),
@@ -531,11 +543,11 @@ pub fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {
             "—".into()
         };
         println!(
-            "| {} | {:.4} | {change} | {:.2} | {soc} | {:.3} % | {:.2} |",
+            "| {} | {:.4} | {change} | {:.2} | {soc} | {} | {:.2} |",
             h * 1e3,
             s.fuel_kg,
             s.mpg,
-            100.0 * s.audit.residual_fraction,
+            s.audit.residual_percent(3),
             s.wall_seconds
         );
         previous = Some(s.fuel_kg);
@@ -783,5 +795,34 @@ pub fn print_sweep(c: &master::sweep::Collected) {
     println!("front 1: fuel vs 0-60 mph time; front 2: fuel vs pack energy");
     if c.missing > 0 {
         println!("{} tasks have no result yet", c.missing);
+    }
+}
+
+/// The contract as a terminal table: one block per component.
+pub fn print_contract(contract: &master::contract::Contract) {
+    let mut component = "";
+    for n in &contract.needs {
+        if n.component != component {
+            component = &n.component;
+            println!("{component}");
+        }
+        let unit = n
+            .unit
+            .as_deref()
+            .map_or(String::new(), |u| format!("[{u}]"));
+        let missing = match &n.missing {
+            master::contract::Missing::Refused => "required",
+            master::contract::Missing::AuditTerm { .. } => "optional",
+            master::contract::Missing::Skipped { .. } => "linked",
+            master::contract::Missing::CopyKeepsBuiltIn { .. } => "copied",
+        };
+        println!(
+            "  {:<9} {:<34} {:<7} {:<10} {missing:<8} {}",
+            n.causality,
+            n.variable,
+            n.kind,
+            unit,
+            n.uses.join("; ")
+        );
     }
 }

@@ -346,6 +346,107 @@ const DRIVELINE_LOSSES: [&str; 8] = [
     "driveline.damping_loss_power",
 ];
 
+/// What a run reads of its units after every step for the summary's figures: required of
+/// every unit (the contract, [`crate::contract`]).
+pub const SUMMARY_READS: [&str; 17] = [
+    "controller.cycle_speed",
+    "controller.cycle_duration",
+    "controller.tracking_saturated",
+    "controller.engine_on",
+    "vehicle.speed",
+    "vehicle.distance",
+    "driveline.gear",
+    "engine.fuel_used",
+    "engine.speed",
+    "engine.brake_torque",
+    "driveline.shift_time_total",
+    "controller.dp_off_plan_stages",
+    "driveline.shifts_timed_out",
+    "driveline.shifts_dropped",
+    "controller.route_climb",
+    "controller.route_descent",
+    "battery.soc",
+];
+
+/// One term of the energy audit and the outputs it is made of.
+pub struct AuditTerm {
+    pub name: &'static str,
+    pub outputs: &'static [&'static str],
+}
+
+/// The energy audit's terms: a unit that lacks an output leaves its term unknown, and the
+/// audit then reports no residual (it would hide the unknown term).
+pub const AUDIT_TERMS: &[AuditTerm] = &[
+    AuditTerm {
+        name: "starter work",
+        outputs: &["engine.starter_work"],
+    },
+    AuditTerm {
+        name: "battery energy",
+        outputs: &["battery.chemical_power"],
+    },
+    AuditTerm {
+        name: "engine losses",
+        outputs: &["engine.brake_work"],
+    },
+    AuditTerm {
+        name: "engine kinetic energy",
+        outputs: &["engine.kinetic_energy"],
+    },
+    AuditTerm {
+        name: "driveline losses",
+        outputs: &DRIVELINE_LOSSES,
+    },
+    AuditTerm {
+        name: "shift losses",
+        outputs: &["driveline.shift_loss_energy"],
+    },
+    AuditTerm {
+        name: "driveline stored energy",
+        outputs: &["driveline.stored_energy"],
+    },
+    AuditTerm {
+        name: "motor losses",
+        outputs: &["motor.electrical_power", "motor.mechanical_power"],
+    },
+    AuditTerm {
+        name: "battery losses",
+        outputs: &["battery.loss_power", "battery.coulombic_loss_power"],
+    },
+    AuditTerm {
+        name: "wheel work",
+        outputs: &["vehicle.axle_power"],
+    },
+    AuditTerm {
+        name: "aerodynamic drag",
+        outputs: &["vehicle.aero_power"],
+    },
+    AuditTerm {
+        name: "rolling resistance",
+        outputs: &["vehicle.rolling_power"],
+    },
+    AuditTerm {
+        name: "grade work",
+        outputs: &["vehicle.grade_power"],
+    },
+    AuditTerm {
+        name: "brakes",
+        outputs: &["vehicle.brake_power"],
+    },
+    AuditTerm {
+        name: "wheel losses",
+        outputs: &[
+            "vehicle.bearing_power",
+            "vehicle.slip_power",
+            "vehicle.heave_damping_power",
+        ],
+    },
+    AuditTerm {
+        name: "vehicle kinetic energy",
+        outputs: &["vehicle.kinetic_energy"],
+    },
+];
+
 /// Energy over a run [J], each term integrated from the FMUs' power outputs.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Audit {
@@ -366,8 +467,23 @@ pub struct Audit {
     pub brakes: f64,
     pub wheel_losses: f64,
     pub vehicle_kinetic_change: f64,
-    /// In minus out, as a fraction of the fuel energy.
-    pub residual_fraction: f64,
+    /// In minus out, as a fraction of the fuel energy; none when a term is unknown (a unit
+    /// that does not report it), since a residual would hide that term.
+    pub residual_fraction: Option<f64>,
+    /// The terms no unit reports, each with the unit and the outputs it lacks (empty for the
+    /// built-in units).
+    pub unknown_terms: Vec<String>,
+}
+
+impl Audit {
+    /// The residual as tables print it: a percentage of the fuel energy with `decimals`, or
+    /// "unknown" where a term is.
+    pub fn residual_percent(&self, decimals: usize) -> String {
+        self.residual_fraction.map_or_else(
+            || "unknown".into(),
+            |r| format!("{:.decimals$} %", 100.0 * r),
+        )
+    }
 }
 
 /// What one run measured.
@@ -418,6 +534,8 @@ pub struct Summary {
     /// Whether the run passed its own checks (see [`crate::checks`]); `warnings` says why not.
     pub trusted: bool,
     pub warnings: Vec<String>,
+    /// The units that are not the built-in ones (file and GUID); empty for the built-in truck.
+    pub swapped: Vec<crate::swap::Swapped>,
 }
 
 impl Summary {
@@ -540,7 +658,9 @@ pub fn default_outputs(truck: Truck) -> Vec<String> {
     v.into_iter().map(str::to_owned).collect()
 }
 
-/// The truck variables a run reads after every step, resolved to probes once.
+/// The truck variables a run reads after every step, resolved to probes once: the summary's
+/// reads by name from [`SUMMARY_READS`], the audit's from [`AUDIT_TERMS`] (absent where a unit
+/// does not report them).
 struct TruckProbes {
     cycle_speed: Probe,
     cycle_duration: Probe,
@@ -551,162 +671,179 @@ struct TruckProbes {
     distance: Probe,
     gear: Probe,
     fuel_used: Probe,
-    brake_work: Probe,
-    starter_work: Probe,
-    shift_loss: Probe,
     shift_time: Probe,
     engine_speed: Probe,
     brake_torque: Probe,
     dp_off_plan: Probe,
     shifts_timed_out: Probe,
     shifts_dropped: Probe,
+    brake_work: Option<Probe>,
+    starter_work: Option<Probe>,
+    shift_loss: Option<Probe>,
     /// Stored energies: engine kinetic, driveline kinetic + strain, vehicle kinetic [J].
-    stored: [Probe; 3],
-    driveline_losses: [Probe; 8],
-    /// Wheel power in, aero, rolling, grade, brakes, then bearing + slip + heave damping.
-    vehicle: [Probe; 6],
-    vehicle_dissipation: [Probe; 3],
+    stored: [Option<Probe>; 3],
+    driveline_losses: [Option<Probe>; 8],
+    /// Wheel power in, aero, rolling, grade, brakes.
+    vehicle: [Option<Probe>; 5],
+    /// Bearing, slip and heave damping.
+    vehicle_dissipation: [Option<Probe>; 3],
     hybrid: Option<HybridProbes>,
+    /// The audit's terms no unit reports, each with the unit and the outputs it lacks.
+    unknown_terms: Vec<String>,
 }
 
 /// The motor and battery variables of the hybrid.
 struct HybridProbes {
-    motor_electrical: Probe,
-    motor_mechanical: Probe,
-    chemical: Probe,
-    losses: [Probe; 2],
+    motor_electrical: Option<Probe>,
+    motor_mechanical: Option<Probe>,
+    chemical: Option<Probe>,
+    losses: [Option<Probe>; 2],
     soc: Probe,
+    /// The pack's terminals, for its net energy where it reports no chemical power.
+    terminal_voltage: Probe,
+    current: Probe,
 }
 
 impl TruckProbes {
-    fn new(sim: &mut Simulation, hybrid: bool) -> Result<TruckProbes, RunError> {
-        let mut p = |n: &str| sim.probe(n);
-        let mut each = |names: &[&str]| -> Result<Vec<Probe>, RunError> {
-            names.iter().map(|n| p(n)).collect()
+    /// The probes of a truck with (`hybrid`) or without motor and battery, whose units in
+    /// `fmu_dir` are named in messages as [`crate::swap::label`] names them.
+    fn new(sim: &mut Simulation, hybrid: bool, fmu_dir: &Path) -> Result<TruckProbes, RunError> {
+        let has =
+            |name: &&&str| hybrid || !(name.starts_with("motor.") || name.starts_with("battery."));
+        let mut summary = std::collections::HashMap::new();
+        for name in SUMMARY_READS.iter().filter(has) {
+            summary.insert(*name, sim.probe(name)?);
+        }
+        let mut audit = std::collections::HashMap::new();
+        let mut unknown_terms = Vec::new();
+        for term in AUDIT_TERMS {
+            let mut missing: Vec<&str> = Vec::new();
+            for name in term.outputs.iter().filter(has) {
+                let probe = sim.probe(name).ok();
+                if probe.is_none() {
+                    missing.push(name);
+                }
+                audit.insert(*name, probe);
+            }
+            if let Some(first) = missing.first() {
+                let component = first.split_once('.').map_or(*first, |(c, _)| c);
+                let names: Vec<&str> = missing
+                    .iter()
+                    .map(|m| m.split_once('.').map_or(*m, |(_, v)| v))
+                    .collect();
+                unknown_terms.push(format!(
+                    "{}: {} reports no {}",
+                    term.name,
+                    crate::swap::label(fmu_dir, component),
+                    names.join(", ")
+                ));
+            }
+        }
+        let s = |name: &str| {
+            summary.get(name).copied().ok_or_else(|| {
+                RunError::Invalid(format!("{name} is not among the summary's reads"))
+            })
         };
-        let fixed = |v: Vec<Probe>| -> [Probe; 8] { v.try_into().expect("eight") };
-        let vehicle = each(&[
-            "vehicle.axle_power",
-            "vehicle.aero_power",
-            "vehicle.rolling_power",
-            "vehicle.grade_power",
-            "vehicle.brake_power",
-            "vehicle.kinetic_energy",
-        ])?;
-        let dissipation = each(&[
-            "vehicle.bearing_power",
-            "vehicle.slip_power",
-            "vehicle.heave_damping_power",
-        ])?;
-        let stored = each(&[
-            "engine.kinetic_energy",
-            "driveline.stored_energy",
-            "vehicle.kinetic_energy",
-        ])?;
-        let losses = fixed(each(&DRIVELINE_LOSSES)?);
+        let a = |name: &str| audit.get(name).copied().flatten();
         let hybrid = if hybrid {
-            let h = each(&[
-                "motor.electrical_power",
-                "motor.mechanical_power",
-                "battery.chemical_power",
-                "battery.loss_power",
-                "battery.coulombic_loss_power",
-                "battery.soc",
-            ])?;
             Some(HybridProbes {
-                motor_electrical: h[0],
-                motor_mechanical: h[1],
-                chemical: h[2],
-                losses: [h[3], h[4]],
-                soc: h[5],
+                motor_electrical: a("motor.electrical_power"),
+                motor_mechanical: a("motor.mechanical_power"),
+                chemical: a("battery.chemical_power"),
+                losses: [a("battery.loss_power"), a("battery.coulombic_loss_power")],
+                soc: s("battery.soc")?,
+                terminal_voltage: sim.probe("battery.terminal_voltage")?,
+                current: sim.probe("battery.current")?,
             })
         } else {
             None
         };
-        let scalars = each(&[
-            "controller.cycle_speed",
-            "controller.cycle_duration",
-            "controller.tracking_saturated",
-            "controller.engine_on",
-            "vehicle.speed",
-            "vehicle.distance",
-            "driveline.gear",
-            "engine.fuel_used",
-            "engine.brake_work",
-            "engine.starter_work",
-            "driveline.shift_loss_energy",
-            "driveline.shift_time_total",
-            "engine.speed",
-            "engine.brake_torque",
-            "controller.dp_off_plan_stages",
-            "driveline.shifts_timed_out",
-            "driveline.shifts_dropped",
-            "controller.route_climb",
-            "controller.route_descent",
-        ])?;
         Ok(TruckProbes {
-            cycle_speed: scalars[0],
-            cycle_duration: scalars[1],
-            saturated: scalars[2],
-            engine_on: scalars[3],
-            speed: scalars[4],
-            distance: scalars[5],
-            gear: scalars[6],
-            fuel_used: scalars[7],
-            brake_work: scalars[8],
-            starter_work: scalars[9],
-            shift_loss: scalars[10],
-            shift_time: scalars[11],
-            engine_speed: scalars[12],
-            brake_torque: scalars[13],
-            dp_off_plan: scalars[14],
-            shifts_timed_out: scalars[15],
-            shifts_dropped: scalars[16],
-            route: [scalars[17], scalars[18]],
-            stored: [stored[0], stored[1], stored[2]],
-            driveline_losses: losses,
-            vehicle: [
-                vehicle[0], vehicle[1], vehicle[2], vehicle[3], vehicle[4], vehicle[5],
+            cycle_speed: s("controller.cycle_speed")?,
+            cycle_duration: s("controller.cycle_duration")?,
+            saturated: s("controller.tracking_saturated")?,
+            engine_on: s("controller.engine_on")?,
+            speed: s("vehicle.speed")?,
+            distance: s("vehicle.distance")?,
+            gear: s("driveline.gear")?,
+            fuel_used: s("engine.fuel_used")?,
+            shift_time: s("driveline.shift_time_total")?,
+            engine_speed: s("engine.speed")?,
+            brake_torque: s("engine.brake_torque")?,
+            dp_off_plan: s("controller.dp_off_plan_stages")?,
+            shifts_timed_out: s("driveline.shifts_timed_out")?,
+            shifts_dropped: s("driveline.shifts_dropped")?,
+            route: [s("controller.route_climb")?, s("controller.route_descent")?],
+            brake_work: a("engine.brake_work"),
+            starter_work: a("engine.starter_work"),
+            shift_loss: a("driveline.shift_loss_energy"),
+            stored: [
+                a("engine.kinetic_energy"),
+                a("driveline.stored_energy"),
+                a("vehicle.kinetic_energy"),
             ],
-            vehicle_dissipation: [dissipation[0], dissipation[1], dissipation[2]],
+            driveline_losses: DRIVELINE_LOSSES.map(a),
+            vehicle: [
+                a("vehicle.axle_power"),
+                a("vehicle.aero_power"),
+                a("vehicle.rolling_power"),
+                a("vehicle.grade_power"),
+                a("vehicle.brake_power"),
+            ],
+            vehicle_dissipation: [
+                a("vehicle.bearing_power"),
+                a("vehicle.slip_power"),
+                a("vehicle.heave_damping_power"),
+            ],
             hybrid,
+            unknown_terms,
         })
     }
 
-    /// The powers the audit integrates, at the present communication point.
+    /// The powers the audit integrates, at the present communication point (0 for what no
+    /// unit reports: [`Self::unknown_terms`] names those).
     fn flows(&self, sim: &Simulation) -> Flows {
-        let v = |p: Probe| sim.value(p);
-        let (motor_losses, battery_chemical, battery_losses) = match &self.hybrid {
+        let v = |p: Option<Probe>| p.map_or(0.0, |p| sim.value(p));
+        let (motor_losses, battery_chemical, battery_losses, battery_terminal) = match &self.hybrid
+        {
             Some(h) => (
                 v(h.motor_electrical) - v(h.motor_mechanical),
                 v(h.chemical),
                 h.losses.iter().map(|&p| v(p)).sum(),
+                sim.value(h.terminal_voltage) * sim.value(h.current),
             ),
-            None => (0.0, 0.0, 0.0),
+            None => (0.0, 0.0, 0.0, 0.0),
         };
         Flows {
             converter_loss: v(self.driveline_losses[0]),
-            positive_brake_power: (v(self.brake_torque) * v(self.engine_speed)).max(0.0),
+            positive_brake_power: (sim.value(self.brake_torque) * sim.value(self.engine_speed))
+                .max(0.0),
             driveline_losses: self.driveline_losses.iter().map(|&p| v(p)).sum(),
             motor_losses,
             battery_chemical,
             battery_losses,
+            battery_terminal,
             wheel: v(self.vehicle[0]),
             aero: v(self.vehicle[1]),
             rolling: v(self.vehicle[2]),
             grade: v(self.vehicle[3]),
             brakes: v(self.vehicle[4]),
             wheel_losses: self.vehicle_dissipation.iter().map(|&p| v(p)).sum(),
-            cycle_speed: v(self.cycle_speed),
+            cycle_speed: sim.value(self.cycle_speed),
         }
     }
 
     fn stored(&self, sim: &Simulation) -> [f64; 3] {
-        self.stored.map(|p| sim.value(p))
+        self.stored.map(|p| p.map_or(0.0, |p| sim.value(p)))
     }
 
     fn soc(&self, sim: &Simulation) -> f64 {
         self.hybrid.as_ref().map_or(f64::NAN, |h| sim.value(h.soc))
+    }
+
+    /// An energy the run reads once at its end [J], 0 where no unit reports it.
+    fn energy(&self, sim: &Simulation, probe: Option<Probe>) -> f64 {
+        probe.map_or(0.0, |p| sim.value(p))
     }
 }
 
@@ -719,6 +856,8 @@ struct Flows {
     motor_losses: f64,
     battery_chemical: f64,
     battery_losses: f64,
+    /// Power at the pack's terminals, V·I, positive when discharging [W].
+    battery_terminal: f64,
     wheel: f64,
     aero: f64,
     rolling: f64,
@@ -739,6 +878,7 @@ impl Flows {
         self.motor_losses += t(a.motor_losses, b.motor_losses);
         self.battery_chemical += t(a.battery_chemical, b.battery_chemical);
         self.battery_losses += t(a.battery_losses, b.battery_losses);
+        self.battery_terminal += t(a.battery_terminal, b.battery_terminal);
         self.wheel += t(a.wheel, b.wheel);
         self.aero += t(a.aero, b.aero);
         self.rolling += t(a.rolling, b.rolling);
@@ -756,7 +896,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
         eprintln!("warning: {w}");
     }
-    let (ssd, mut notes) = assemble(
+    let (mut ssd, mut notes) = assemble(
         spec.truck,
         spec.strategy,
         &spec.cycle,
@@ -764,6 +904,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         &spec.overrides,
     )
     .map_err(RunError::Invalid)?;
+    crate::swap::fit(&mut ssd, &spec.fmu_dir).map_err(RunError::Invalid)?;
     // The cycle the controller runs: --cycle, unless an override named another.
     let cycle = ssd
         .components
@@ -795,7 +936,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     }
     .map_err(crate::linked::hint)?;
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
-    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid)?;
+    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid, &spec.fmu_dir)?;
     let mut recorder = match &spec.output {
         Some((path, _)) => Some(Recorder::create(
             path,
@@ -911,12 +1052,12 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let i = &integral;
     let mut audit = Audit {
         fuel_energy: fuel_kg * FUEL_LHV,
-        starter_work: sim.value(p.starter_work),
+        starter_work: p.energy(&sim, p.starter_work),
         battery_energy_out: i.battery_chemical,
-        engine_losses: fuel_kg * FUEL_LHV - sim.value(p.brake_work),
+        engine_losses: fuel_kg * FUEL_LHV - p.energy(&sim, p.brake_work),
         engine_kinetic_change: end[0] - start[0],
         driveline_losses: i.driveline_losses,
-        shift_losses: sim.value(p.shift_loss),
+        shift_losses: p.energy(&sim, p.shift_loss),
         driveline_stored_change: end[1] - start[1],
         motor_losses: i.motor_losses,
         battery_losses: i.battery_losses,
@@ -927,7 +1068,8 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         brakes: i.brakes,
         wheel_losses: i.wheel_losses,
         vehicle_kinetic_change: end[2] - start[2],
-        residual_fraction: 0.0,
+        residual_fraction: None,
+        unknown_terms: p.unknown_terms.clone(),
     };
     let a = &audit;
     let into = a.fuel_energy + a.starter_work + a.battery_energy_out;
@@ -944,7 +1086,21 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         + a.brakes
         + a.wheel_losses
         + a.vehicle_kinetic_change;
-    audit.residual_fraction = (into - out) / a.fuel_energy.max(1.0);
+    if audit.unknown_terms.is_empty() {
+        audit.residual_fraction = Some((into - out) / a.fuel_energy.max(1.0));
+    }
+    // NEC as the pack integrates it; from its terminals (J2711's form) if it reports no
+    // chemical power.
+    let chemical_known = p.hybrid.as_ref().is_none_or(|h| h.chemical.is_some());
+    let net_battery_energy = if chemical_known {
+        -audit.battery_energy_out
+    } else {
+        notes.push(format!(
+            "the net battery energy is the pack's terminal energy (J2711's form, which includes the pack's losses): {} reports no chemical_power",
+            crate::swap::label(&spec.fmu_dir, "battery")
+        ));
+        -integral.battery_terminal
+    };
     let t = sim.time;
     Ok(Summary {
         truck: spec.truck,
@@ -982,10 +1138,11 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             converter_loss_energy: integral.converter_loss,
             shift_seconds: sim.value(p.shift_time),
         },
-        net_battery_energy: -audit.battery_energy_out,
+        net_battery_energy,
         audit,
         launch_time,
         charge_balance: None,
+        swapped: crate::swap::swapped(&spec.fmu_dir),
         trusted: true,
         // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
         // not a failed check (the checks themselves judge the run).

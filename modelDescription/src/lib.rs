@@ -85,6 +85,24 @@ impl ModelDescription {
             .find(|v| v.name == name)
     }
 
+    /// The unit of a Real variable: its own `unit`, else its declared type's (FMI 2.0 section
+    /// 2.2.7: a variable's attribute overrides the type's); `None` if neither names one.
+    pub fn unit_of<'a>(&'a self, variable: &'a ScalarVariable) -> Option<&'a str> {
+        let real = variable.real.as_ref()?;
+        real.unit.as_deref().or_else(|| {
+            let declared = real.declared_type.as_deref()?;
+            self.type_definitions
+                .as_ref()?
+                .simple_types
+                .iter()
+                .find(|t| t.name == declared)?
+                .real
+                .as_ref()?
+                .unit
+                .as_deref()
+        })
+    }
+
     /// The 1-based ModelStructure index of a variable, as dependencies refer to it.
     pub fn index_of(&self, name: &str) -> Option<u32> {
         let i = self

@@ -39,6 +39,7 @@ impl HybridModel {
     /// The same with `component.parameter=value` overrides, as a truck run takes them: each
     /// component is its FMU's model, parameters set and initialized as the FMU would be.
     pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
+        crate::swap::builtin_only(fmu_dir, "the DP's simplified model")?;
         let (ssd, _) = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
         let def = |name: &str| {
             ssd.components

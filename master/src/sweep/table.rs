@@ -234,7 +234,7 @@ pub fn cells(row: &Row, factors: &[(String, Option<String>)]) -> Vec<Value> {
             json!(r.engine_starts),
             json!(r.shifts),
             json!(r.rms_speed_error_mph),
-            json!(100.0 * r.audit_residual),
+            num(r.audit_residual.map(|x| 100.0 * x)),
             num(r.dp_plan_mpg),
         ]),
         _ => c.extend(std::iter::repeat_n(Value::Null, 13)),

@@ -74,8 +74,8 @@ pub struct CycleResult {
     pub engine_starts: u32,
     pub shifts: u32,
     pub rms_speed_error_mph: f64,
-    /// Energy audit residual over the fuel energy [1].
-    pub audit_residual: f64,
+    /// Energy audit residual over the fuel energy [1]; none when a unit leaves a term unknown.
+    pub audit_residual: Option<f64>,
     /// The DP's own plan on the simplified model [mi/US gal], for a `dp` task.
     pub dp_plan_mpg: Option<f64>,
 }

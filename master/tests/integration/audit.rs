@@ -15,10 +15,11 @@ fn the_hybrid_fuds_audit_closes_at_40_and_20_ms_steps() {
             ..common::run_spec(Truck::Hybrid, "udds")
         })
         .unwrap();
+        let residual = s.audit.residual_fraction.expect("every term known");
         assert!(
-            s.audit.residual_fraction.abs() < bound,
+            residual.abs() < bound,
             "at {step} s the audit misses {:.3} % of the fuel energy",
-            100.0 * s.audit.residual_fraction
+            100.0 * residual
         );
         assert!((s.miles - 7.45).abs() < 0.05, "{} miles", s.miles);
     }

@@ -22,10 +22,11 @@ fn assert_sane(s: &Summary, what: &str, residual: f64) {
     );
     // A converter of half the capacity (K × 2) is too loose to follow the cycle everywhere.
     assert!((s.miles - 7.45).abs() < 0.3, "{what}: {} miles", s.miles);
+    let closes = s.audit.residual_fraction.expect("every term known");
     assert!(
-        s.audit.residual_fraction.abs() < residual,
+        closes.abs() < residual,
         "{what}: audit residual {:.3} %",
-        100.0 * s.audit.residual_fraction
+        100.0 * closes
     );
 }
 

@@ -28,9 +28,8 @@ fn fmi_and_in_process_runs_are_bit_identical() {
         assert_eq!(fmi.fuel_kg.to_bits(), local.fuel_kg.to_bits(), "{truck:?}");
         assert_eq!(fmi.miles.to_bits(), local.miles.to_bits(), "{truck:?}");
         assert_eq!(fmi.launch_time, local.launch_time, "{truck:?}");
-        assert_eq!(
-            fmi.audit.residual_fraction.to_bits(),
-            local.audit.residual_fraction.to_bits()
-        );
+        let bits = |s: &master::truck::Summary| s.audit.residual_fraction.map(f64::to_bits);
+        assert!(bits(&fmi).is_some());
+        assert_eq!(bits(&fmi), bits(&local));
     }
 }

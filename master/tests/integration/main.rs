@@ -16,3 +16,4 @@ mod parallel;
 mod plant_copies;
 mod rust_fmi;
 mod studies;
+mod swap;

@@ -101,6 +101,75 @@ fn parse_description(path: &Path, xml: &str) -> Result<ModelDescription, ImportE
     })
 }
 
+/// The binary this machine loads from an FMU described by `description`:
+/// `binaries/<platform>/<modelIdentifier>.<so|dll>` ([`PLATFORM`]); an error if the FMU has no
+/// Co-Simulation interface or FMI 2.0 names no binaries folder for this machine.
+fn binary_path(path: &Path, description: &ModelDescription) -> Result<PathBuf, ImportError> {
+    let invalid = |what: String| ImportError::Invalid {
+        fmu: path.to_owned(),
+        what,
+    };
+    let identifier = description.co_simulation_identifier().ok_or_else(|| {
+        invalid(if description.model_exchange.is_some() {
+            "the FMU is for Model Exchange only: this master runs Co-Simulation FMUs".into()
+        } else {
+            "the FMU has no Co-Simulation interface".into()
+        })
+    })?;
+    let (platform, extension) = PLATFORM.ok_or_else(|| {
+        invalid(format!(
+            "this master runs on {}-{}, for which FMI 2.0 names no binaries folder it loads",
+            std::env::consts::OS,
+            std::env::consts::ARCH
+        ))
+    })?;
+    Ok(Path::new("binaries")
+        .join(platform)
+        .join(format!("{identifier}.{extension}")))
+}
+
+/// The error for an FMU whose archive lacks this machine's binary, naming the platforms it has.
+fn missing_binary(
+    path: &Path,
+    binary: &Path,
+    archive: &zip::ZipArchive<std::fs::File>,
+) -> ImportError {
+    let mut has: Vec<&str> = archive
+        .file_names()
+        .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
+        .map(|(platform, _)| platform)
+        .filter(|p| !p.is_empty())
+        .collect();
+    has.sort_unstable();
+    has.dedup();
+    let has = if has.is_empty() {
+        "no binaries at all".to_owned()
+    } else {
+        format!("binaries for {}", has.join(", "))
+    };
+    ImportError::Invalid {
+        fmu: path.to_owned(),
+        what: format!(
+            "no binary {} for this machine (it has {has})",
+            binary.to_string_lossy().replace('\\', "/")
+        ),
+    }
+}
+
+/// The model description of an FMU this master can run, read and checked without unpacking
+/// it: an FMI 2.0 description with a Co-Simulation interface and this machine's binary in the
+/// archive. A tool assembling a system checks each FMU so, before anything runs.
+pub fn inspect(path: &Path) -> Result<ModelDescription, ImportError> {
+    let description = read_description(path)?;
+    let binary = binary_path(path, &description)?;
+    let archive = open_archive(path)?;
+    let name = binary.to_string_lossy().replace('\\', "/");
+    if archive.index_for_name(&name).is_none() {
+        return Err(missing_binary(path, &binary, &archive));
+    }
+    Ok(description)
+}
+
 /// The model description of the FMU at `path`, read from the archive without unpacking it.
 pub fn read_description(path: &Path) -> Result<ModelDescription, ImportError> {
     let mut archive = open_archive(path)?;
@@ -201,39 +270,10 @@ impl Unpacked {
         let xml = std::fs::read_to_string(dir.path().join("modelDescription.xml"))
             .map_err(|e| invalid(format!("no readable modelDescription.xml ({e})")))?;
         let description = parse_description(path, &xml)?;
-        let identifier = description
-            .co_simulation_identifier()
-            .ok_or_else(|| invalid("the FMU has no Co-Simulation interface".into()))?
-            .to_owned();
-        let (platform, extension) = PLATFORM.ok_or_else(|| {
-            invalid(format!(
-                "this master runs on {}-{}, for which FMI 2.0 names no binaries folder it loads",
-                std::env::consts::OS,
-                std::env::consts::ARCH
-            ))
-        })?;
-        let binary = dir
-            .path()
-            .join("binaries")
-            .join(platform)
-            .join(format!("{identifier}.{extension}"));
+        let relative = binary_path(path, &description)?;
+        let binary = dir.path().join(&relative);
         if !binary.is_file() {
-            let mut has: Vec<&str> = archive
-                .file_names()
-                .filter_map(|n| n.strip_prefix("binaries/")?.split_once('/'))
-                .map(|(platform, _)| platform)
-                .filter(|p| !p.is_empty())
-                .collect();
-            has.sort_unstable();
-            has.dedup();
-            let has = if has.is_empty() {
-                "no binaries at all".to_owned()
-            } else {
-                format!("binaries for {}", has.join(", "))
-            };
-            return Err(invalid(format!(
-                "no binary binaries/{platform}/{identifier}.{extension} for this machine (it has {has})"
-            )));
+            return Err(missing_binary(path, &relative, &archive));
         }
         Ok(Unpacked {
             path: fmu,

@@ -13,7 +13,7 @@ mod logger;
 mod unit;
 
 pub use binary::Functions;
-pub use fmu::{read_description, Fmu, ImportError, Unpacked, PLATFORM};
+pub use fmu::{inspect, read_description, Fmu, ImportError, Unpacked, PLATFORM};
 pub use instance::{FmiError, Instance, StepEnd, Value};
 pub use logger::InstanceLog;
 pub use unit::Unit;

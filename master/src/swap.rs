@@ -1,0 +1,271 @@
+//! Units a user brings: any of the truck's six components swapped for another FMU.
+//!
+//! `--fmu battery=my_pack.fmu` is checked before anything runs (an FMI 2.0 Co-Simulation FMU
+//! with this machine's binary, holding to the truck's contract, [`crate::contract`]), then
+//! staged: the truck's units are a folder, so the swapped set is a folder too, the built-in
+//! FMUs beside the swapped files under their components' names, with a manifest naming what
+//! was swapped. Every command that takes an FMU folder runs it unchanged, and the folder's
+//! name is a hash of its contents, so the same swap reuses it and a sweep's stored results
+//! know which units made them.
+
+use crate::contract::{self, Contract, COMPONENTS};
+use crate::truck::Truck;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
+
+/// The manifest of a staged folder: which components are not the built-in units.
+pub const MANIFEST: &str = "swapped.json";
+
+/// A component whose unit is not the built-in one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Swapped {
+    pub component: String,
+    /// The FMU file as given.
+    pub file: PathBuf,
+    pub model_name: String,
+    pub guid: String,
+}
+
+/// `COMPONENT=FILE` as the command line gives it.
+pub fn parse(arg: &str) -> Result<(String, PathBuf), String> {
+    let (component, file) = arg
+        .split_once('=')
+        .filter(|(c, f)| !c.is_empty() && !f.is_empty())
+        .ok_or_else(|| format!("--fmu \"{arg}\": give COMPONENT=FILE, e.g. battery=my_pack.fmu"))?;
+    let component = component.trim();
+    if !COMPONENTS.contains(&component) {
+        return Err(format!(
+            "--fmu {arg}: {}",
+            contract::unknown_component(component)
+        ));
+    }
+    Ok((component.to_owned(), PathBuf::from(file)))
+}
+
+/// The swapped units of the folder `dir` (none for a folder of the built-in units).
+pub fn swapped(dir: &Path) -> Vec<Swapped> {
+    std::fs::read(dir.join(MANIFEST))
+        .ok()
+        .and_then(|bytes| serde_json::from_slice(&bytes).ok())
+        .unwrap_or_default()
+}
+
+/// `component` as messages name it: `battery`, or `battery (my_pack.fmu)` when it is swapped.
+pub fn label(dir: &Path, component: &str) -> String {
+    match swapped(dir).iter().find(|s| s.component == component) {
+        Some(s) => format!(
+            "{component} ({})",
+            s.file.file_name().unwrap_or_default().to_string_lossy()
+        ),
+        None => component.to_owned(),
+    }
+}
+
+/// What staging found: the folder to run, and the warnings its units run with.
+#[derive(Debug)]
+pub struct Staged {
+    pub dir: PathBuf,
+    pub warnings: Vec<String>,
+}
+
+/// The units of `base` with `swaps` (`COMPONENT=FILE`) in place of the built-in ones, for
+/// runs of `trucks`: every swap checked first, every mismatch of every unit said at once.
+pub fn stage(base: &Path, swaps: &[String], trucks: &[Truck]) -> Result<Staged, String> {
+    if swaps.is_empty() {
+        return Ok(Staged {
+            dir: base.to_owned(),
+            warnings: Vec::new(),
+        });
+    }
+    let mut chosen: Vec<(String, PathBuf)> = Vec::new();
+    for arg in swaps {
+        let (component, file) = parse(arg)?;
+        if let Some((_, first)) = chosen.iter().find(|(c, _)| *c == component) {
+            return Err(format!(
+                "two units for the {component}: {} and {}; give one --fmu {component}=FILE",
+                first.display(),
+                file.display()
+            ));
+        }
+        chosen.push((component, file));
+    }
+    let contract = Contract::of_trucks()?;
+    let (mut refused, mut warnings, mut manifest) = (Vec::new(), Vec::new(), Vec::new());
+    for (component, file) in &chosen {
+        let name = file.file_name().unwrap_or_default().to_string_lossy();
+        let label = format!("{component} ({name})");
+        let md = cosim::importer::inspect(file).map_err(|e| format!("--fmu {component}: {e}"))?;
+        let with: Vec<Truck> = trucks
+            .iter()
+            .copied()
+            .filter(|t| *t == Truck::Hybrid || !matches!(component.as_str(), "motor" | "battery"))
+            .collect();
+        if with.is_empty() {
+            return Err(format!(
+                "--fmu {component}: the conventional truck has no {component}"
+            ));
+        }
+        let verdict = contract::check(&contract, component, &label, &md, &with);
+        refused.extend(verdict.refused);
+        warnings.extend(verdict.warnings);
+        manifest.push(Swapped {
+            component: component.clone(),
+            file: std::path::absolute(file).unwrap_or_else(|_| file.clone()),
+            model_name: md.model_name.clone(),
+            guid: md.guid.clone(),
+        });
+    }
+    if !refused.is_empty() {
+        return Err(format!(
+            "{} breaks the truck's contract (`hevesim contract` lists it):\n  - {}",
+            if chosen.len() == 1 {
+                "the unit"
+            } else {
+                "a unit"
+            },
+            refused.join("\n  - ")
+        ));
+    }
+    let dir = write(base, &chosen, &manifest)?;
+    Ok(Staged { dir, warnings })
+}
+
+/// The staged folder of `chosen` over `base`, written once: its name hashes every file in it.
+fn write(
+    base: &Path,
+    chosen: &[(String, PathBuf)],
+    manifest: &[Swapped],
+) -> Result<PathBuf, String> {
+    let source = |component: &str| {
+        chosen
+            .iter()
+            .find(|(c, _)| c == component)
+            .map_or_else(|| base.join(format!("{component}.fmu")), |(_, f)| f.clone())
+    };
+    let read = |p: &Path| std::fs::read(p).map_err(|e| format!("{}: {e}", p.display()));
+    let mut hash = Sha256::new();
+    for component in COMPONENTS {
+        hash.update(component.as_bytes());
+        hash.update(read(&source(component))?);
+    }
+    let id: String = hash.finalize()[..8]
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let cache = crate::embedded::cache_dir();
+    let dir = cache.join(format!("units-{id}"));
+    if dir.join(MANIFEST).is_file() {
+        return Ok(dir);
+    }
+    let fail = |e: std::io::Error| format!("staging the units in {}: {e}", cache.display());
+    std::fs::create_dir_all(&cache).map_err(fail)?;
+    // Written beside and renamed into place, as the embedded FMUs are.
+    let staging = tempfile::Builder::new()
+        .prefix(".units-")
+        .tempdir_in(&cache)
+        .map_err(fail)?;
+    for component in COMPONENTS {
+        let to = staging.path().join(format!("{component}.fmu"));
+        std::fs::copy(source(component), &to).map_err(fail)?;
+    }
+    let json = serde_json::to_vec_pretty(manifest).map_err(|e| e.to_string())?;
+    std::fs::write(staging.path().join(MANIFEST), json).map_err(fail)?;
+    match std::fs::rename(staging.path(), &dir) {
+        Ok(()) => {
+            let _ = staging.keep();
+            Ok(dir)
+        }
+        Err(_) if dir.join(MANIFEST).is_file() => Ok(dir),
+        Err(e) => Err(fail(e)),
+    }
+}
+
+/// Drops from `ssd` the bindings the linked rules made for parameters a swapped unit in `dir`
+/// does not have (staging warned of each); a parameter set by hand stays, so the system's own
+/// error names it.
+pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path) -> Result<(), String> {
+    let swapped = swapped(dir);
+    if swapped.is_empty() {
+        return Ok(());
+    }
+    let contract = Contract::of_trucks()?;
+    for s in &swapped {
+        let md = cosim::importer::read_description(&dir.join(format!("{}.fmu", s.component)))
+            .map_err(|e| e.to_string())?;
+        // What the rules may set: the contract's linked parameters, every rule of
+        // crate::linked, and (of a controller) every copy of a plant parameter.
+        let own = |name: &'static str| name.strip_prefix(&format!("{}.", s.component));
+        let linked: Vec<&str> = contract
+            .needs
+            .iter()
+            .filter(|n| n.component == s.component)
+            .filter(|n| matches!(n.missing, contract::Missing::Skipped { .. }))
+            .map(|n| n.variable.as_str())
+            .chain(crate::linked::RULES.iter().filter_map(|(n, _)| own(n)))
+            .chain(
+                fmu_controller::PLANT_COPIES
+                    .iter()
+                    .filter(|_| s.component == "controller")
+                    .map(|c| c.name),
+            )
+            .collect();
+        if let Some(c) = ssd.components.iter_mut().find(|c| c.name == s.component) {
+            c.parameters
+                .retain(|(p, _)| md.variable(p).is_some() || !linked.contains(&p.as_str()));
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a swapped set where the work needs the built-in units' own Rust models (`what`: the
+/// DP, the in-process run), naming the swapped ones.
+pub fn builtin_only(dir: &Path, what: &str) -> Result<(), String> {
+    let swapped = swapped(dir);
+    if swapped.is_empty() {
+        return Ok(());
+    }
+    let names: Vec<String> = swapped.iter().map(|s| label(dir, &s.component)).collect();
+    Err(format!(
+        "{what} runs the built-in units' own Rust models, and {} {} swapped: it has no model of {}",
+        names.join(", "),
+        if names.len() == 1 { "is" } else { "are" },
+        if names.len() == 1 { "it" } else { "them" }
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_swap_names_a_component_of_the_truck() {
+        assert_eq!(
+            parse("battery=pack.fmu").unwrap(),
+            ("battery".to_owned(), PathBuf::from("pack.fmu"))
+        );
+        let e = parse("batery=pack.fmu").unwrap_err();
+        assert!(e.contains("did you mean battery?"), "{e}");
+        assert!(parse("battery").unwrap_err().contains("COMPONENT=FILE"));
+        assert!(parse("=pack.fmu").unwrap_err().contains("COMPONENT=FILE"));
+    }
+
+    #[test]
+    fn two_units_for_one_component_are_refused() {
+        let e = stage(
+            Path::new("target/fmu"),
+            &["battery=a.fmu".into(), "battery=b.fmu".into()],
+            &[Truck::Hybrid],
+        )
+        .unwrap_err();
+        assert!(e.contains("two units for the battery"), "{e}");
+    }
+
+    #[test]
+    fn nothing_swapped_is_the_folder_itself() {
+        let s = stage(Path::new("somewhere"), &[], &[Truck::Hybrid]).unwrap();
+        assert_eq!(s.dir, Path::new("somewhere"));
+        assert!(swapped(Path::new("somewhere")).is_empty());
+        assert_eq!(label(Path::new("somewhere"), "battery"), "battery");
+    }
+}
