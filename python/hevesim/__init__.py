@@ -18,6 +18,7 @@ import json
 import os
 import tempfile
 import time
+import warnings
 
 import pandas as pd
 
@@ -59,13 +60,29 @@ def _cycle_argument(cycle, folder):
     return os.fspath(cycle)
 
 
+def _units(fmu_dir, fmus, trucks):
+    """The FMU folder to run: `fmu_dir` as given, or with `fmus` ({"battery": path, ...})
+    swapped in and held to the truck's contract; the contract's warnings become warnings."""
+    given = None if fmu_dir is None else os.fspath(fmu_dir)
+    if not fmus:
+        return given
+    swaps = [f"{component}={os.fspath(path)}" for component, path in fmus.items()]
+    folder, said = _hevesim.stage_units(swaps, list(trucks), given)
+    for w in said:
+        warnings.warn(w, stacklevel=3)
+    return os.fspath(folder)
+
+
 def run(truck="hybrid", cycle="udds", strategy=None, params=None, step=0.01, soc0=0.6,
-        record=(), raw=False, interval=0.1, fmu_dir=None):
+        record=(), raw=False, interval=0.1, fmu_dir=None, fmus=None):
     """Runs `truck` ("conventional" or "hybrid") over `cycle` (a built-in such as "udds", a CSV
     path, or a DataFrame with time_s, speed_m_s or speed_mph, and optionally the road as grade,
     grade_percent, grade_rad or elevation_m) with `params`
-    ({"component.parameter": value}); returns a `Result`. Errors carry the model's message (and
-    a did-you-mean for names that are nearly right) as ValueError."""
+    ({"component.parameter": value}) and any of its units swapped for FMUs of your own with
+    `fmus` ({"battery": "my_pack.fmu"}, held to the truck's contract first); returns a `Result`.
+    Errors carry the model's message (and a did-you-mean for names that are nearly right) as
+    ValueError."""
+    fmu_dir = _units(fmu_dir, fmus, [truck])
     overrides = [f"{k}={v}" for k, v in (params or {}).items()]
     with tempfile.TemporaryDirectory(prefix="hevesim-") as folder:
         csv = os.path.join(folder, "results.csv")
@@ -77,10 +94,10 @@ def run(truck="hybrid", cycle="udds", strategy=None, params=None, step=0.01, soc
     return Result(summary, frame)
 
 
-def params(truck="hybrid", component=None, fmu_dir=None):
+def params(truck="hybrid", component=None, fmu_dir=None, fmus=None):
     """Every parameter of `truck` (or of one `component`) as a DataFrame: name, value, default,
-    unit, min, max, description, and what a linked parameter follows."""
-    rows = json.loads(_hevesim.params(truck, component, None if fmu_dir is None else os.fspath(fmu_dir)))
+    unit, min, max, description, and what a linked parameter follows; with `fmus` as for `run`."""
+    rows = json.loads(_hevesim.params(truck, component, _units(fmu_dir, fmus, [truck])))
     return pd.DataFrame(rows)
 
 

@@ -22,6 +22,25 @@ fn fmu_dir(given: Option<PathBuf>) -> PyResult<PathBuf> {
     truck::fmu_dir(given.as_deref()).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// The folder of the truck's units for runs of `trucks`: `fmu_dir` (or the FMUs the extension
+/// carries) with `fmus` (`component=path`) swapped in, each held to the truck's contract first;
+/// with the contract's warnings, which the Python side raises as warnings.
+#[pyfunction]
+#[pyo3(signature = (fmus, trucks, fmu_dir=None))]
+fn stage_units(
+    fmus: Vec<String>,
+    trucks: Vec<String>,
+    fmu_dir: Option<PathBuf>,
+) -> PyResult<(PathBuf, Vec<String>)> {
+    let trucks = trucks
+        .iter()
+        .map(|t| truck_of(t))
+        .collect::<PyResult<Vec<_>>>()?;
+    let staged = master::swap::stage(&self::fmu_dir(fmu_dir)?, &fmus, &trucks)
+        .map_err(PyValueError::new_err)?;
+    Ok((staged.dir, staged.warnings))
+}
+
 /// One truck over one cycle, the GIL released while it steps. Returns the summary as JSON
 /// (the hybrid charge-balanced unless `raw`) and writes the results CSV (`name [unit]`
 /// columns, every `interval` s) to `output`.
@@ -220,6 +239,7 @@ fn sweep_collect(
 
 #[pymodule]
 fn _hevesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(stage_units, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(dp, m)?)?;
