@@ -1,11 +1,13 @@
-//! Embeds the six truck FMUs that `cargo xtask fmus` packed into `target/fmu` (or the folder
-//! `$HEVESIM_EMBED_FMUS` names), so that an installed `hevesim` runs from any folder. Without
-//! them the binary is built all the same and looks for FMUs at run time.
+//! Embeds the FMUs that `cargo xtask fmus` packed into `target/fmu` (or the folder
+//! `$HEVESIM_EMBED_FMUS` names): the six truck units and any other unit (the Li-ion pack), so
+//! that an installed `hevesim` runs from any folder and `--fmu battery=li_ion` finds its unit.
+//! Without the six the binary is built all the same and looks for FMUs at run time.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-const FMUS: [&str; 6] = [
+/// The truck's units, which must all be there for any to be embedded.
+const TRUCK: [&str; 6] = [
     "engine",
     "driveline",
     "vehicle",
@@ -21,7 +23,20 @@ fn main() {
         .map(PathBuf::from)
         .unwrap_or_else(|| manifest.join("../target/fmu"));
     println!("cargo:rerun-if-changed={}", dir.display());
-    let files: Vec<PathBuf> = FMUS.iter().map(|n| dir.join(format!("{n}.fmu"))).collect();
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| {
+                    let path = e.ok()?.path();
+                    let stem = path.file_stem()?.to_str()?.to_owned();
+                    (path.extension()? == "fmu").then_some(stem)
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    let files: Vec<PathBuf> = names.iter().map(|n| dir.join(format!("{n}.fmu"))).collect();
+    let complete = TRUCK.iter().all(|t| names.iter().any(|n| n == t));
     let mut code = String::from(
         "/// The truck FMUs embedded at build time: (file name, bytes); empty when none were built.\n\
          pub const FMUS: &[(&str, &[u8])] = &[\n",
@@ -29,8 +44,8 @@ fn main() {
     // FNV-1a over the files: names the folder they are unpacked to, so a new build never
     // reuses another build's FMUs.
     let mut id: u64 = 0xcbf2_9ce4_8422_2325;
-    if files.iter().all(|f| f.is_file()) {
-        for (name, file) in FMUS.iter().zip(&files) {
+    if complete {
+        for (name, file) in names.iter().zip(&files) {
             println!("cargo:rerun-if-changed={}", file.display());
             let bytes = std::fs::read(file).expect("a readable FMU");
             for b in bytes {

@@ -25,12 +25,15 @@ TABLES = {
     "engine": {"engine_7p3L_fuel_map.csv", "engine_7p3L_max_torque.csv"},
     "driveline": {"torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
     "vehicle": set(),
+    "li_ion": {"battery_module_li7.csv", "battery_module_li7_temperature.csv"},
     "controller": {"cycle_udds_1hz.csv", "cycle_udds_hdv_1hz.csv", "cycle_hwfet_1hz.csv", "cycle_long_haul_grade_1hz.csv",
                    "engine_7p3L_fuel_map.csv",
                    "engine_7p3L_max_torque.csv", "motor_pm49_efficiency_map.csv", "motor_pm49_torque_limits.csv",
                    "torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
 }
-FMUS = list(TABLES)
+#: Every unit in the FMU folder, the six built-in ones and any other unit crate's (`cargo xtask
+#: new-unit`), found there rather than listed, so that no suite can miss one.
+FMUS = sorted(p.stem for p in FMU_DIR.glob("*.fmu")) or list(TABLES)
 
 
 #: The master under test: tests/run passes the release folder's linux64 build (glibc 2.17, the

@@ -53,7 +53,10 @@ def test_the_archive_carries_data_provenance_and_licence(name):
         names = set(z.namelist())
         assert {"modelDescription.xml", "resources/SOURCES.md", "resources/ADVISOR-LICENSE.txt"} <= names
         csv = {n.removeprefix("resources/") for n in names if n.startswith("resources/") and n.endswith(".csv")}
-        assert csv == TABLES[name]
+        if name in TABLES:
+            assert csv == TABLES[name]
+        sources = z.read("resources/SOURCES.md").decode()
+        assert all(f"`{table}`" in sources for table in csv), "every data table has its provenance"
         assert b"Alliance for Sustainable Energy" in z.read("resources/ADVISOR-LICENSE.txt")
 
 

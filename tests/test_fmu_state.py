@@ -20,9 +20,18 @@ OUTPUT = {"battery": "terminal_voltage", "motor": "current", "engine": "speed", 
           "controller": "engine_torque_demand"}
 
 
+def drive(fmu, name):
+    """The input to drive and its amplitude, and the output to watch: as above for the six
+    built-in units, else a unit's first Real input (amplitude 1) and first Real output."""
+    reals = [v for v in fmu.md.modelVariables if v.type == "Real"]
+    first = lambda causality: next(v.name for v in reals if v.causality == causality)
+    signal = DRIVE.get(name) or (first("input"), 1.0)
+    return signal, OUTPUT.get(name) or first("output")
+
+
 def trajectory(fmu, name, t0, n, h=0.1):
     """Bits of the output after each of n steps from t0 under a sinusoidal input."""
-    signal, amplitude = DRIVE[name]
+    (signal, amplitude), output = drive(fmu, name)
     bits = []
     for k in range(n):
         t = t0 + k * h
@@ -32,7 +41,7 @@ def trajectory(fmu, name, t0, n, h=0.1):
         if name == "driveline":
             fmu.set(engine_speed=150.0 + 50.0 * math.cos(t), wheel_speed=5.0 + math.sin(t))
         fmu.slave.doStep(t, h)
-        bits.append(struct.pack("<d", fmu.get(OUTPUT[name])))
+        bits.append(struct.pack("<d", fmu.get(output)))
     return bits
 
 

@@ -9,7 +9,7 @@ from fmpy.fmi1 import FMICallException
 
 from conftest import FMUS, TABLES, Instance
 
-#: An input of each FMU to drive it with.
+#: An input of each built-in FMU to drive it with (another unit: its first Real input).
 DRIVE = {"battery": "current", "motor": "torque_request", "engine": "torque_demand", "driveline": "engine_speed", "vehicle": "axle_torque",
          "controller": "vehicle_speed"}
 
@@ -73,7 +73,8 @@ def test_unknown_value_reference(name, instance):
 def test_non_finite_input(name, value, instance):
     fmu = instance(name)
     fmu.start()
-    assert refused(lambda: fmu.set(**{DRIVE[name]: value})) == ERROR
+    signal = DRIVE.get(name) or next(v.name for v in fmu.md.modelVariables if v.causality == "input" and v.type == "Real")
+    assert refused(lambda: fmu.set(**{signal: value})) == ERROR
     assert fmu.logged("is not a finite number")
 
 
@@ -99,7 +100,7 @@ def test_setting_an_output_or_a_fixed_parameter_after_init(name, instance):
     assert fmu.logged("cannot be set in state stepComplete")
 
 
-@pytest.mark.parametrize("name", [n for n in FMUS if TABLES[n] and n != "controller"])
+@pytest.mark.parametrize("name", [n for n in FMUS if TABLES.get(n) and n != "controller"])
 def test_a_missing_resource_fails_at_instantiate(name):
     fmu = Instance(name, instantiate=False)
     for csv in pathlib.Path(fmu.dir, "resources").glob("*.csv"):

@@ -63,10 +63,14 @@ macro_rules! __export_wrappers {
 }
 
 /// Exports the FMI 2.0 functions for `$model` when the invoking crate's `fmi-export` feature
-/// is on. Put it once in the model crate's `lib.rs`.
+/// is on. Put it once in the model crate's `lib.rs`. It also names the model `FmuUnit`, the
+/// one name by which the packager (`cargo xtask fmus`) finds every unit crate's model.
 #[macro_export]
 macro_rules! export_fmu {
     ($model:ty) => {
+        /// The model this crate exports as an FMU (the packager's name for it).
+        pub type FmuUnit = $model;
+
         #[cfg(feature = "fmi-export")]
         mod fmi2_exports {
             use super::*;

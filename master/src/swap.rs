@@ -1,6 +1,7 @@
 //! Units a user brings: any of the truck's six components swapped for another FMU.
 //!
-//! `--fmu battery=my_pack.fmu` is checked before anything runs (an FMI 2.0 Co-Simulation FMU
+//! `--fmu battery=my_pack.fmu` (or `battery=li_ion`, a unit of the FMU folder by name) is
+//! checked before anything runs (an FMI 2.0 Co-Simulation FMU
 //! with this machine's binary, holding to the truck's contract, [`crate::contract`]), then
 //! staged: the truck's units are a folder, so the swapped set is a folder too, the built-in
 //! FMUs beside the swapped files under their components' names, with a manifest naming what
@@ -80,7 +81,12 @@ pub fn stage(base: &Path, swaps: &[String], trucks: &[Truck]) -> Result<Staged, 
     }
     let mut chosen: Vec<(String, PathBuf)> = Vec::new();
     for arg in swaps {
-        let (component, file) = parse(arg)?;
+        let (component, mut file) = parse(arg)?;
+        // A bare name is a unit of the FMU folder: `battery=li_ion` is `<folder>/li_ion.fmu`.
+        let bare = file.components().count() == 1 && file.extension().is_none();
+        if bare && !file.exists() {
+            file = base.join(&file).with_extension("fmu");
+        }
         if let Some((_, first)) = chosen.iter().find(|(c, _)| *c == component) {
             return Err(format!(
                 "two units for the {component}: {} and {}; give one --fmu {component}=FILE",

@@ -7,6 +7,7 @@
 
 mod dist;
 mod documentation;
+mod new_unit;
 mod package;
 
 use anyhow::{bail, Context, Result};
@@ -37,6 +38,9 @@ enum Task {
         /// linux32, …) with one <modelIdentifier>.dll/.dylib/.so per FMU in the folder (repeatable).
         #[arg(long = "binaries", value_name = "PLATFORM=FOLDER")]
         binaries: Vec<String>,
+        /// Only these units (their FMU file names without .fmu, e.g. battery), comma-separated.
+        #[arg(long, value_delimiter = ',')]
+        only: Vec<String>,
     },
     /// The main job: pack the FMUs, then run `hevesim table1` (the paper's Table 1).
     Table1 {
@@ -51,6 +55,17 @@ enum Task {
         /// Output folder.
         #[arg(long)]
         out: Option<PathBuf>,
+    },
+    /// A new unit crate, fmu-NAME, in the house style (model.rs the physics with a unit test,
+    /// fmu.rs its variables, lib.rs its export), added to the workspace and to what `fmus`
+    /// packs: it builds into NAME.fmu as it is (a first-order lag, to be replaced by your
+    /// physics). docs/new-unit.md walks through it.
+    NewUnit {
+        /// The unit's name: lowercase letters, digits and underscores (e.g. li_ion).
+        name: String,
+        /// What the unit is, for its crate, documentation and model description.
+        #[arg(long, default_value = "A unit made with cargo xtask new-unit")]
+        description: String,
     },
     /// Pack the FMUs, then run `hevesim bench`, which writes BENCHMARKS.md.
     Bench {
@@ -86,47 +101,10 @@ pub struct FmuCrate {
     pub model_description: fn() -> Result<String, String>,
 }
 
-fn crates() -> Vec<FmuCrate> {
-    use fmi_export::FmuModel;
-    vec![
-        FmuCrate {
-            package: "fmu-battery",
-            file_stem: "battery",
-            info: fmu_battery::BatteryFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_battery::BatteryFmu>,
-        },
-        FmuCrate {
-            package: "fmu-engine",
-            file_stem: "engine",
-            info: fmu_engine::EngineFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_engine::EngineFmu>,
-        },
-        FmuCrate {
-            package: "fmu-driveline",
-            file_stem: "driveline",
-            info: fmu_driveline::DrivelineFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_driveline::DrivelineFmu>,
-        },
-        FmuCrate {
-            package: "fmu-vehicle",
-            file_stem: "vehicle",
-            info: fmu_vehicle::VehicleFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_vehicle::VehicleFmu>,
-        },
-        FmuCrate {
-            package: "fmu-controller",
-            file_stem: "controller",
-            info: fmu_controller::ControllerFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_controller::ControllerFmu>,
-        },
-        FmuCrate {
-            package: "fmu-motor",
-            file_stem: "motor",
-            info: fmu_motor::MotorFmu::info(),
-            model_description: fmi_export::model_description_xml::<fmu_motor::MotorFmu>,
-        },
-    ]
+mod units {
+    include!(concat!(env!("OUT_DIR"), "/units.rs"));
 }
+use units::crates;
 
 fn workspace_root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -214,13 +192,34 @@ fn library_in(platform: &str, folder: &Path, id: &str) -> Result<PathBuf> {
 
 /// Builds and packs every FMU into `out` (default target/fmu).
 fn pack_all(out: Option<PathBuf>, glibc: Option<&str>, binaries: &[String]) -> Result<PathBuf> {
+    pack(out, glibc, binaries, &[])
+}
+
+/// Builds and packs the units named in `only` (every unit if empty) into `out`.
+fn pack(
+    out: Option<PathBuf>,
+    glibc: Option<&str>,
+    binaries: &[String],
+    only: &[String],
+) -> Result<PathBuf> {
     if !(cfg!(target_os = "linux") && cfg!(target_arch = "x86_64")) {
         bail!("packaging supports linux64 binaries only");
     }
     let root = workspace_root();
     let target = target_dir(&root);
     let out = out.unwrap_or_else(|| target.join("fmu"));
-    let fmus = crates();
+    let mut fmus = crates();
+    if let Some(unknown) = only
+        .iter()
+        .find(|o| !fmus.iter().any(|f| f.file_stem == *o))
+    {
+        let known: Vec<&str> = fmus.iter().map(|f| f.file_stem).collect();
+        bail!(
+            "--only {unknown}: no such unit (the units are {})",
+            known.join(", ")
+        );
+    }
+    fmus.retain(|f| only.is_empty() || only.iter().any(|o| o == f.file_stem));
     let extra = extra_binaries(binaries)?;
     let built = build(&root, &fmus, glibc)?;
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -245,9 +244,13 @@ fn main() -> Result<()> {
             out,
             glibc,
             binaries,
-        } => pack_all(out, glibc.as_deref(), &binaries).map(|_| ()),
+            only,
+        } => pack(out, glibc.as_deref(), &binaries, &only).map(|_| ()),
         Task::Dist { out } => dist::dist(out, &crates()).map(|_| ()),
         Task::Table1 { args } => hevesim("table1", &args),
         Task::Bench { args } => hevesim("bench", &args),
+        Task::NewUnit { name, description } => {
+            new_unit::new_unit(&workspace_root(), &name, &description)
+        }
     }
 }

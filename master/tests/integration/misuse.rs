@@ -15,15 +15,6 @@ use model_description::{Causality, ScalarVariable, ValueKind, Variability};
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 
-const FMUS: [&str; 6] = [
-    "engine",
-    "driveline",
-    "vehicle",
-    "battery",
-    "motor",
-    "controller",
-];
-
 /// The step every run here takes [s].
 const H: f64 = 0.01;
 
@@ -469,7 +460,7 @@ fn every_function_in_every_state() {
         "one row per function with an instance"
     );
     let mut refused = 0;
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let fixture = Fixture::new(&fmu);
         for state in Reach::ALL {
@@ -498,13 +489,17 @@ fn every_function_in_every_state() {
         }
     }
     // 5 reachable states × 30 functions, minus the 93 allowed cells, per FMU.
-    assert_eq!(refused, 6 * 57, "forbidden cases tried");
+    assert_eq!(
+        refused,
+        crate::common::units().len() * 57,
+        "forbidden cases tried"
+    );
 }
 
 /// A NULL instance is refused by every function, and freeing it is a no-op.
 #[test]
 fn a_null_instance_is_refused_everywhere() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let fixture = Fixture::new(&fmu);
         for call in calls() {
@@ -524,7 +519,7 @@ fn a_null_instance_is_refused_everywhere() {
 /// argument named; an empty request succeeds.
 #[test]
 fn null_arrays_and_impossible_lengths() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let output = of_kind(&fmu, ValueKind::Real)
             .into_iter()
@@ -657,7 +652,7 @@ fn null_arrays_and_impossible_lengths() {
 /// A truncated serialized state is refused, not misread.
 #[test]
 fn a_truncated_serialized_state_is_refused() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let fixture = Fixture::new(&fmu);
         for cut in [fixture.bytes.len() / 2, fixture.bytes.len() - 1] {
@@ -681,7 +676,7 @@ fn a_truncated_serialized_state_is_refused() {
 /// Unknown value references and ones of another type are refused with the reference named.
 #[test]
 fn unknown_and_wrong_type_value_references() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let last = variables(&fmu)
             .iter()
@@ -760,7 +755,7 @@ fn legal(v: &ScalarVariable) -> f64 {
 #[test]
 fn every_variable_written_in_every_state() {
     let (mut accepted, mut refused) = (0, 0);
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         for v in variables(&fmu) {
             for state in [Instantiated, InitializationMode, StepComplete] {
@@ -799,7 +794,7 @@ fn every_variable_written_in_every_state() {
 #[test]
 fn non_finite_and_out_of_range_values() {
     let mut cases = 0;
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         for v in of_kind(&fmu, ValueKind::Real) {
             if !settable(v, Instantiated) {
@@ -839,7 +834,7 @@ fn non_finite_and_out_of_range_values() {
 /// stop time are refused.
 #[test]
 fn bad_steps() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         for (t, h, needle) in [
             (H, 0.0, "communicationStepSize 0"),
@@ -866,7 +861,7 @@ fn bad_steps() {
         let mut raw = Raw::new(&fmu);
         raw.drive_to(StepComplete);
         let status = unsafe { (raw.f().do_step)(raw.c, H, 1e9, abi::TRUE) };
-        if ["engine", "driveline", "vehicle"].contains(&name) {
+        if ["engine", "driveline", "vehicle"].contains(&name.as_str()) {
             assert_eq!(status, abi::DISCARD, "{name}: a 1e9 s step");
             assert!(raw
                 .error()
@@ -907,7 +902,7 @@ fn bad_steps() {
 /// outputs to a fresh instance's.
 #[test]
 fn reset_after_an_error_reproduces_a_fresh_run() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let reals = of_kind(&fmu, ValueKind::Real);
         let mut fresh = Raw::new(&fmu);
@@ -956,7 +951,7 @@ fn bad_resource_locations() {
     let file = dir.path().join("plain.txt");
     std::fs::write(&file, "x").unwrap();
     let file_uri = url::Url::from_file_path(&file).unwrap().to_string();
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         for (uri, needle) in [
             (None, "fmuResourceLocation is NULL"),
@@ -1053,7 +1048,7 @@ fn corruptions(good: &str) -> Vec<(&'static str, Vec<u8>)> {
 fn replacement_tables_with_bad_rows() {
     let dir = tempfile::tempdir().unwrap();
     let mut cases = 0;
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let resources = resources(&fmu);
         for (v, default) in tables(&fmu) {
@@ -1093,7 +1088,7 @@ fn replacement_tables_with_bad_rows() {
 /// A resource file corrupted inside the FMU's own folder fails the same way.
 #[test]
 fn a_corrupt_resource_file() {
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let Some((_, default)) = tables(&fmu).into_iter().next() else {
             continue;
@@ -1179,7 +1174,7 @@ fn corrupted_serialized_states_never_crash_or_hang() {
     let (done, finished) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let mut tally = [0usize; 2];
-        for name in FMUS {
+        for name in &crate::common::units() {
             let fmu = load(name);
             let fixture = Fixture::new(&fmu);
             let mut seed = 12345u64;
@@ -1236,7 +1231,7 @@ fn corrupted_serialized_states_never_crash_or_hang() {
 fn spoiled_serialized_states_never_panic() {
     let spoilers: [f64; 5] = [f64::NAN, f64::NEG_INFINITY, 1e300, -1.0, 0.0];
     let mut restored = 0;
-    for name in FMUS {
+    for name in &crate::common::units() {
         let fmu = load(name);
         let fixture = Fixture::new(&fmu);
         let body = STATE_HEADER + fmu.description.guid.len();

@@ -9,14 +9,7 @@ use fmi::fmi2::instance::{CoSimulation, Common};
 
 #[test]
 fn every_fmu_steps_in_rust_fmi() {
-    for name in [
-        "battery",
-        "motor",
-        "engine",
-        "driveline",
-        "vehicle",
-        "controller",
-    ] {
+    for name in &crate::common::units() {
         let path = fmu_dir().join(format!("{name}.fmu"));
         let md = cosim::importer::read_description(&path).unwrap();
         let outputs: Vec<u32> = md

@@ -16,6 +16,21 @@ pub fn fmu_dir() -> PathBuf {
     dir
 }
 
+/// Every unit in the FMU folder by file stem: the six built-in ones and any other unit crate's,
+/// found there rather than listed, so that no suite can miss one.
+#[allow(dead_code)] // not every module walks every unit
+pub fn units() -> Vec<String> {
+    let mut units: Vec<String> = std::fs::read_dir(fmu_dir())
+        .expect("the FMU folder")
+        .filter_map(|e| {
+            let path = e.ok()?.path();
+            (path.extension()? == "fmu").then(|| path.file_stem()?.to_str().map(str::to_owned))?
+        })
+        .collect();
+    units.sort();
+    units
+}
+
 /// `truck` over `cycle` with the paper's strategy through the packed FMUs.
 #[allow(dead_code)] // not every test binary runs trucks
 pub fn run_spec(truck: Truck, cycle: &str) -> RunSpec {
