@@ -13,9 +13,9 @@ import subprocess
 import pytest
 from fmpy import extract, read_model_description
 
-from conftest import ROOT, fmu_path
+from conftest import FMUS, ROOT, fmu_path
 
-ALL = ["engine", "driveline", "vehicle", "battery", "motor", "controller"]
+ALL = FMUS
 CYCLES = 10_000
 LEAK_EXIT = 23
 

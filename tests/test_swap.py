@@ -7,6 +7,7 @@ import subprocess
 import sys
 import zipfile
 
+import numpy as np
 import pytest
 
 from conftest import FMU_DIR, HEVESIM, ROOT, build_pythonfmu, pythonfmu_host_env
@@ -190,3 +191,25 @@ def test_python_swaps_a_unit_with_fmus(packs, env, monkeypatch):
     assert r.summary["launch_time"] > 0
     with pytest.raises(ValueError, match="did you mean battery"):
         hevesim.run(truck="hybrid", cycle="accel_0_60", fmus={"batery": pack}, fmu_dir=FMU_DIR)
+
+
+def test_the_li_ion_unit_runs_the_truck_warms_on_its_losses_and_feels_the_weather(env, tmp_path):
+    """The project's Li-ion pack (fmu-li-ion, a unit of the FMU folder, named without a path):
+    the audit closes on its losses and the pack warms from the air's temperature by its losses.
+    On a cold day (0 C: less capacity, three times the charge resistance) it first takes less
+    than half the regeneration, and on a hot one (40 C) it runs beyond its measured 41 C: both
+    burn more fuel, charge-balanced, than a 25 C day, the temperature its data favour."""
+    runs = {}
+    for name, kelvin in [("cold", 273.15), ("mild", 298.15), ("hot", 313.15)]:
+        csv = tmp_path / f"{name}.csv"
+        s, _ = fuds(env, tmp_path, name, "--fmu", "battery=li_ion", "--set", f"battery.ambient_temperature={kelvin}",
+                    "--output", csv, "--vars", "battery.temperature,battery.max_charge_power")
+        assert s["swapped"][0]["model_name"] == "hevesim.LiIon" and s["trusted"], s["warnings"]
+        assert abs(s["audit"]["residual_fraction"]) < 0.005 and s["audit"]["battery_losses"] > 0.5e6
+        frame = np.genfromtxt(csv, delimiter=",", names=True)
+        temperature = frame["batterytemperature_K"]
+        assert temperature[0] == pytest.approx(kelvin) and temperature[-1] > kelvin + 10.0, (temperature[0], temperature[-1])
+        runs[name] = (s, frame["batterymax_charge_power_W"][1])
+    assert runs["cold"][1] < 0.5 * runs["mild"][1], "a cold pack accepts less charge"
+    fuel = {name: s["charge_balance"]["fuel_kg"] for name, (s, _) in runs.items()}
+    assert fuel["cold"] > fuel["mild"] and fuel["hot"] > fuel["mild"], fuel

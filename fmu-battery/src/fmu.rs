@@ -22,6 +22,7 @@ struct Outputs {
     loss_power: f64,
     chemical_power: f64,
     coulombic_loss_power: f64,
+    mass: f64,
 }
 
 /// FMU state: parameters, the input, the pack once built, and the outputs.
@@ -66,6 +67,7 @@ impl BatteryFmu {
             loss_power: pack.loss_power(self.current),
             chemical_power: pack.chemical_power(self.current),
             coulombic_loss_power: pack.coulombic_loss_power(self.current),
+            mass: pack.mass(),
         };
     }
 }
@@ -180,6 +182,13 @@ impl FmuModel for BatteryFmu {
                 .parameter(p.soc_taper)
                 .min(1e-6)
                 .rw(|m| m.params.soc_taper, |m, v| m.params.soc_taper = v),
+            d.real("mass", "kg", "Pack mass: modules x module mass [kg]")
+                .output()
+                .ro(|m| m.out.mass),
+            d.real("module_mass", "kg", "Mass of one module [kg]")
+                .parameter(p.module_mass)
+                .min(1e-6)
+                .rw(|m| m.params.module_mass, |m, v| m.params.module_mass = v),
             d.string("module_table", "Module map CSV (columns soc, open_circuit_voltage_V, discharge_resistance_ohm, charge_resistance_ohm): a file in resources/ or a path")
                 .parameter(DEFAULT_TABLE)
                 .rw(|m| &m.module_table, |m, v| m.module_table = v.to_owned()),

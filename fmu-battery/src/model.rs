@@ -83,6 +83,8 @@ pub struct BatteryParams {
     pub soc_max: f64,
     /// SOC band over which the available power tapers to zero at soc_min / soc_max.
     pub soc_taper: f64,
+    /// Mass of one module [kg] (ADVISOR ESS_PB25: 11 kg).
+    pub module_mass: f64,
 }
 
 impl Default for BatteryParams {
@@ -101,6 +103,7 @@ impl Default for BatteryParams {
             soc_min: 0.3,
             soc_max: 0.9,
             soc_taper: 0.02,
+            module_mass: 11.0,
         }
     }
 }
@@ -202,6 +205,11 @@ impl Battery {
             v_incipient: 0.0,
             ..self.clone()
         }
+    }
+
+    /// The pack's mass: modules × module mass [kg].
+    pub fn mass(&self) -> f64 {
+        f64::from(self.params.modules) * self.params.module_mass
     }
 
     /// State of charge (fraction).

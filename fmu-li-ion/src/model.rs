@@ -194,6 +194,19 @@ impl LiIon {
         &self.params
     }
 
+    /// The same pack at `soc` (clamped to 0..1), its temperature kept: for quasi-static use.
+    pub fn with_soc(&self, soc: f64) -> LiIon {
+        LiIon {
+            soc: soc.clamp(0.0, 1.0),
+            ..self.clone()
+        }
+    }
+
+    /// The fraction of a charging current stored, at the pack's temperature [1].
+    pub fn coulombic_efficiency(&self) -> f64 {
+        self.maps.coulombic_efficiency.eval(self.temperature)
+    }
+
     /// State of charge [1].
     pub fn soc(&self) -> f64 {
         self.soc
@@ -248,7 +261,7 @@ impl LiIon {
         if current >= 0.0 {
             current
         } else {
-            self.maps.coulombic_efficiency.eval(self.temperature) * current
+            self.coulombic_efficiency() * current
         }
     }
 

@@ -234,9 +234,11 @@ pub fn table1(
     calibrated: &ParamFile,
     progress: bool,
 ) -> Result<Table1> {
+    let li_ion = crate::swap::li_ion_battery(fmu_dir).map_err(anyhow::Error::msg)?;
     crate::swap::builtin_only(
         fmu_dir,
         "Table 1's DP column (the DP plans on its simplified model)",
+        li_ion,
     )
     .map_err(|e| anyhow::anyhow!("{e}; run the other strategies with fuds or batch --fmu"))?;
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;

@@ -240,6 +240,19 @@ impl Contract {
                     )?;
                 }
             }
+            if has("battery") {
+                let (component, variable) = truck::PACK_MASS.split_once('.').unwrap_or_default();
+                add(
+                    truck,
+                    component,
+                    variable,
+                    "output",
+                    "vehicle.sprung_mass follows it when the battery is another unit".into(),
+                    Missing::Skipped {
+                        rule: "vehicle.sprung_mass".into(),
+                    },
+                )?;
+            }
             for term in truck::AUDIT_TERMS {
                 for read in term.outputs {
                     let (component, variable) = read.split_once('.').unwrap_or_default();

@@ -258,7 +258,7 @@ pub fn unpack_resources(fmu: &Path, dir: &Path) -> Result<(), String> {
 /// The truck system of `ssd` with every component in process, reading its data files from
 /// the resources of the FMU it replaces (in `fmu_dir`), unpacked into `scratch`.
 pub fn truck_system(ssd: &Ssd, fmu_dir: &Path, scratch: &Path) -> Result<System, SystemError> {
-    crate::swap::builtin_only(fmu_dir, "a run in process").map_err(SystemError::Invalid)?;
+    crate::swap::builtin_only(fmu_dir, "a run in process", false).map_err(SystemError::Invalid)?;
     System::assemble(ssd, |def| {
         let resources = scratch.join(&def.name);
         unpack_resources(&fmu_dir.join(&def.source), &resources)

@@ -22,9 +22,6 @@ use fmu_vehicle::VehicleParams;
 /// The alias for the truck's total mass [kg].
 pub const TOTAL_MASS: &str = "vehicle.total_mass";
 
-/// Mass of one PB25 module [kg] (ADVISOR ESS_PB25, data/battery_modules.json).
-pub const MODULE_MASS: f64 = 11.0;
-
 /// Mass of the 49 kW motor with its inverter [kg] (data/motor_pm49.json: 45 + 15 kg); a scaled
 /// motor's mass is taken in proportion to its torque (docs/assumptions.md).
 pub const MOTOR_MASS: f64 = 60.0;
@@ -116,10 +113,26 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
         let paper_modules = f64::from(fmu_battery::BatteryParams::default().modules);
         let modules = real(&out, "battery.module_count", paper_modules)?;
         let scale = real(&out, "motor.scale", 1.0)?;
-        let added = (modules - paper_modules) * MODULE_MASS + (scale - 1.0) * MOTOR_MASS;
+        let module_mass = fmu_battery::BatteryParams::default().module_mass;
+        let added = (modules - paper_modules) * module_mass + (scale - 1.0) * MOTOR_MASS;
         out.push(format!("vehicle.sprung_mass={:?}", v.sprung_mass + added));
     }
     Ok(out)
+}
+
+/// The sprung mass of the paper's truck with a pack of `pack_mass` [kg] in place of its 25 PB25
+/// modules and the motor at `motor_scale` [kg]: how the truck's mass follows a battery unit
+/// that is not the built-in one (it reports its `mass`).
+pub fn sprung_mass_with_pack(pack_mass: f64, motor_scale: f64) -> f64 {
+    let paper = fmu_battery::BatteryParams::default();
+    VehicleParams::default().sprung_mass - f64::from(paper.modules) * paper.module_mass
+        + pack_mass
+        + (motor_scale - 1.0) * MOTOR_MASS
+}
+
+/// Whether `overrides` set the truck's mass by hand (then no rule moves it).
+pub fn mass_set(overrides: &[String]) -> bool {
+    set(overrides, TOTAL_MASS).is_some() || set(overrides, "vehicle.sprung_mass").is_some()
 }
 
 /// The value the last of `overrides` gives `key`.
@@ -279,7 +292,8 @@ mod tests {
         let v = VehicleParams::default();
         let out = expand(&["battery.module_count=35".into(), "motor.scale=1.5".into()]).unwrap();
         let sprung = value(&out, "vehicle.sprung_mass").unwrap();
-        assert!((sprung - v.sprung_mass - 10.0 * MODULE_MASS - 0.5 * MOTOR_MASS).abs() < 1e-9);
+        let module = fmu_battery::BatteryParams::default().module_mass;
+        assert!((sprung - v.sprung_mass - 10.0 * module - 0.5 * MOTOR_MASS).abs() < 1e-9);
         // The paper's sizes weigh what the paper's truck weighs.
         let out = expand(&["battery.module_count=25".into(), "motor.scale=1".into()]).unwrap();
         assert_eq!(value(&out, "vehicle.sprung_mass"), Some(v.sprung_mass));

@@ -859,7 +859,7 @@ fn run(cli: Cli) -> Result<()> {
             for note in notes {
                 eprintln!("warning: {note}");
             }
-            master::swap::fit(&mut ssd, &dir).map_err(anyhow::Error::msg)?;
+            master::swap::fit(&mut ssd, &dir, &the.overrides()?).map_err(anyhow::Error::msg)?;
             ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
             ssd.default_step = Some(DEFAULT_STEP);
             ssd.write_ssp(&output, |c| dir.join(&c.source))

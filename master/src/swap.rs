@@ -187,13 +187,37 @@ fn write(
     }
 }
 
-/// Drops from `ssd` the bindings the linked rules made for parameters a swapped unit in `dir`
-/// does not have (staging warned of each); a parameter set by hand stays, so the system's own
-/// error names it.
-pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path) -> Result<(), String> {
+/// Fits the assembled truck `ssd` to the swapped units in `dir`: drops the bindings the linked
+/// rules made for parameters a unit does not have (staging warned of each; a parameter set by
+/// hand stays, so the system's own error names it), and gives the truck the mass of a battery
+/// unit that reports its `mass`, unless `overrides` set the truck's mass by hand.
+pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Result<(), String> {
     let swapped = swapped(dir);
     if swapped.is_empty() {
         return Ok(());
+    }
+    if swapped.iter().any(|s| s.component == "battery") && !crate::linked::mass_set(overrides) {
+        if let Some(mass) = pack_mass(ssd, dir)? {
+            let scale = ssd
+                .components
+                .iter()
+                .find(|c| c.name == "motor")
+                .and_then(|c| c.parameters.iter().rev().find(|(n, _)| n == "scale"))
+                .and_then(|(_, v)| match v {
+                    cosim::ssp::ParameterValue::Real(x) => Some(*x),
+                    cosim::ssp::ParameterValue::Integer(x) => Some(f64::from(*x)),
+                    _ => None,
+                })
+                .unwrap_or(1.0);
+            let sprung = crate::linked::sprung_mass_with_pack(mass, scale);
+            if let Some(v) = ssd.components.iter_mut().find(|c| c.name == "vehicle") {
+                v.parameters.retain(|(n, _)| n != "sprung_mass");
+                v.parameters.push((
+                    "sprung_mass".into(),
+                    cosim::ssp::ParameterValue::Real(sprung),
+                ));
+            }
+        }
     }
     let contract = Contract::of_trucks()?;
     for s in &swapped {
@@ -224,10 +248,55 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// Refuses a swapped set where the work needs the built-in units' own Rust models (`what`: the
-/// DP, the in-process run), naming the swapped ones.
-pub fn builtin_only(dir: &Path, what: &str) -> Result<(), String> {
-    let swapped = swapped(dir);
+/// The mass [kg] the battery unit of `ssd` reports after initialization with its parameters,
+/// if it reports one (`battery.mass`).
+fn pack_mass(ssd: &cosim::ssp::Ssd, dir: &Path) -> Result<Option<f64>, String> {
+    let Some(def) = ssd.components.iter().find(|c| c.name == "battery") else {
+        return Ok(None);
+    };
+    let md =
+        cosim::importer::read_description(&dir.join(&def.source)).map_err(|e| e.to_string())?;
+    let (_, variable) = crate::truck::PACK_MASS.split_once('.').unwrap_or_default();
+    if md.variable(variable).is_none() {
+        return Ok(None);
+    }
+    let alone = cosim::ssp::Ssd {
+        name: "pack".into(),
+        system: "pack".into(),
+        components: vec![def.clone()],
+        connections: Vec::new(),
+        default_experiment: None,
+        default_step: None,
+    };
+    let why = |e: &dyn std::fmt::Display| format!("the mass of {}: {e}", label(dir, "battery"));
+    let system = cosim::system::System::build(&alone, dir, false).map_err(|e| why(&e))?;
+    let mut sim = cosim::simulate::Simulation::new(system, 0.0, 0.01).map_err(|e| why(&e))?;
+    let probe = sim.probe(crate::truck::PACK_MASS).map_err(|e| why(&e))?;
+    sim.initialize(None).map_err(|e| why(&e))?;
+    let mass = sim.value(probe);
+    if !(mass > 0.0 && mass.is_finite()) {
+        return Err(why(&format!("it reports {mass} kg")));
+    }
+    Ok(Some(mass))
+}
+
+/// Whether the battery of `dir` is the project's lithium-ion unit (by its GUID), whose Rust
+/// model the DP then plans on.
+pub fn li_ion_battery(dir: &Path) -> Result<bool, String> {
+    let guid = &fmi_export::Catalog::<fmu_li_ion::LiIonFmu>::get()?.guid;
+    Ok(swapped(dir)
+        .iter()
+        .any(|s| s.component == "battery" && s.guid == *guid))
+}
+
+/// Refuses a swapped set where the work needs the project's own Rust models (`what`: the DP,
+/// the in-process run), naming the swapped units it has no model of; `li_ion`: the battery is
+/// the lithium-ion unit, which it has.
+pub fn builtin_only(dir: &Path, what: &str, li_ion: bool) -> Result<(), String> {
+    let swapped: Vec<Swapped> = swapped(dir)
+        .into_iter()
+        .filter(|s| !(li_ion && s.component == "battery"))
+        .collect();
     if swapped.is_empty() {
         return Ok(());
     }

@@ -368,6 +368,10 @@ pub const SUMMARY_READS: [&str; 17] = [
     "battery.soc",
 ];
 
+/// The battery's mass [kg], which the truck's mass follows when the battery is another unit
+/// ([`crate::linked::sprung_mass_with_pack`]); a unit without it leaves the paper pack's mass.
+pub const PACK_MASS: &str = "battery.mass";
+
 /// One term of the energy audit and the outputs it is made of.
 pub struct AuditTerm {
     pub name: &'static str,
@@ -904,7 +908,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         &spec.overrides,
     )
     .map_err(RunError::Invalid)?;
-    crate::swap::fit(&mut ssd, &spec.fmu_dir).map_err(RunError::Invalid)?;
+    crate::swap::fit(&mut ssd, &spec.fmu_dir, &spec.overrides).map_err(RunError::Invalid)?;
     // The cycle the controller runs: --cycle, unless an override named another.
     let cycle = ssd
         .components

@@ -351,19 +351,21 @@ const README: &str = "\
 hevesim release: the hybrid-electric truck as FMI 2.0 Co-Simulation units, and its master.
 
 fmu/engine.fmu, driveline.fmu, vehicle.fmu, motor.fmu, battery.fmu, controller.fmu
-    The six units. Each holds binaries/linux64 (x86-64 Linux, glibc 2.17 or later) and
-    binaries/win64 (64-bit Windows 10 or later; no runtime DLL to install), one
-    modelDescription.xml for both, its data tables in resources/ with their provenance.
-    Take these for another FMI tool (fmpy, Simulink, Dymola, OMSimulator, Silver, ...).
+    The truck's six units, and li_ion.fmu, a lithium-ion pack that can stand in for the
+    battery (`hevesim fuds --truck hybrid --fmu battery=li_ion`). Each holds binaries/linux64
+    (x86-64 Linux, glibc 2.17 or later) and binaries/win64 (64-bit Windows 10 or later; no
+    runtime DLL to install), one modelDescription.xml for both, its data tables in resources/
+    with their provenance. Take these for another FMI tool (fmpy, Simulink, Dymola,
+    OMSimulator, Silver, ...).
 truck_hybrid.ssp, truck_conventional.ssp
     The two trucks as SSP 1.0 systems: the six FMUs above and their connections.
 linux64/hevesim
-    The master for x86-64 Linux (glibc 2.17 or later), the six FMUs embedded:
+    The master for x86-64 Linux (glibc 2.17 or later), the FMUs embedded:
     `hevesim table1` runs the paper's Table 1, `hevesim --help` lists the rest.
 win64/hevesim.exe
     The same master for 64-bit Windows 10 or later.
 python/hevesim-*.whl
-    The Python package for x86-64 Linux (glibc 2.17 or later, Python 3.9 or later), the six
+    The Python package for x86-64 Linux (glibc 2.17 or later, Python 3.9 or later), the
     FMUs embedded: `pip install hevesim-*.whl`, no Rust needed; `hevesim.run(truck='hybrid')`.
 SHA256SUMS
     Checksums of every file here: `sha256sum -c SHA256SUMS`.

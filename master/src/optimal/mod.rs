@@ -15,12 +15,14 @@
 //! SOC loop only solves the battery's quadratic for the current.
 
 mod model;
+mod pack;
 mod plan;
 mod problem;
 mod rules;
 mod start;
 
 pub use model::HybridModel;
+pub use pack::{PackAt, PlannedPack};
 pub use plan::{policy, solve, solve_to, study, DpResult, DpStudy, PlannedStage};
 pub use problem::{
     wheel_speed, wheel_torque, Action, Demand, HybridDp, Penalties, Phase, SHIFT_PENALTY,

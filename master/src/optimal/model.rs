@@ -3,7 +3,6 @@
 
 use crate::in_process::initialized_model;
 use crate::truck::{self, Strategy, Truck};
-use fmu_battery::Battery;
 use fmu_controller::{ControllerParams, DriverParams, PlantModel, ShiftSchedule};
 use fmu_driveline::{DrivelineParams, TorqueConverter};
 use fmu_engine::Engine;
@@ -15,7 +14,7 @@ use std::path::Path;
 pub struct HybridModel {
     pub engine: Engine,
     pub motor: Motor,
-    pub battery: Battery,
+    pub battery: super::PlannedPack,
     pub converter: TorqueConverter,
     pub driveline: DrivelineParams,
     pub vehicle: VehicleParams,
@@ -39,7 +38,8 @@ impl HybridModel {
     /// The same with `component.parameter=value` overrides, as a truck run takes them: each
     /// component is its FMU's model, parameters set and initialized as the FMU would be.
     pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
-        crate::swap::builtin_only(fmu_dir, "the DP's simplified model")?;
+        let li_ion = crate::swap::li_ion_battery(fmu_dir)?;
+        crate::swap::builtin_only(fmu_dir, "the DP's simplified model", li_ion)?;
         let (ssd, _) = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
         let def = |name: &str| {
             ssd.components
@@ -50,7 +50,15 @@ impl HybridModel {
         let unbuilt = |name: &str| format!("the {name} model was not built at initialization");
         let engine = initialized_model::<fmu_engine::EngineFmu>(def("engine")?, fmu_dir)?;
         let motor = initialized_model::<fmu_motor::MotorFmu>(def("motor")?, fmu_dir)?;
-        let battery = initialized_model::<fmu_battery::BatteryFmu>(def("battery")?, fmu_dir)?;
+        let battery = if li_ion {
+            let unit = initialized_model::<fmu_li_ion::LiIonFmu>(def("battery")?, fmu_dir)?;
+            super::PlannedPack::LiIon(Box::new(
+                unit.pack().cloned().ok_or_else(|| unbuilt("battery"))?,
+            ))
+        } else {
+            let unit = initialized_model::<fmu_battery::BatteryFmu>(def("battery")?, fmu_dir)?;
+            super::PlannedPack::LeadAcid(unit.battery().cloned().ok_or_else(|| unbuilt("battery"))?)
+        };
         let driveline =
             initialized_model::<fmu_driveline::DrivelineFmu>(def("driveline")?, fmu_dir)?;
         let vehicle = initialized_model::<fmu_vehicle::VehicleFmu>(def("vehicle")?, fmu_dir)?;
@@ -60,10 +68,7 @@ impl HybridModel {
         Ok(HybridModel {
             engine: engine.engine().cloned().ok_or_else(|| unbuilt("engine"))?,
             motor: motor.motor().cloned().ok_or_else(|| unbuilt("motor"))?,
-            battery: battery
-                .battery()
-                .cloned()
-                .ok_or_else(|| unbuilt("battery"))?,
+            battery,
             converter: driveline.torque_converter().clone(),
             driveline: driveline.params().clone(),
             vehicle: vehicle

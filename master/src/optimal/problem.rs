@@ -41,14 +41,7 @@ impl Action {
 }
 
 /// Battery quantities at one SOC.
-#[derive(Debug, Clone, Copy, Default)]
-struct Pack {
-    voc: f64,
-    r_discharge: f64,
-    r_charge: f64,
-    max_discharge: f64,
-    max_charge: f64,
-}
+type Pack = super::PackAt;
 
 /// The DP problem: stages of `dt` along a cycle; modes = the engine off, or on in gear 1–4 for
 /// so many stages since its start (the start stage, then the stages the controller's minimum
@@ -467,19 +460,8 @@ impl HybridDp {
         }
         let penalties = Penalties::default();
         let pack = (0..grid.points)
-            .map(|j| {
-                let b = model.battery.with_soc(grid.value(j));
-                let lim = b.power_limits();
-                Pack {
-                    voc: b.open_circuit_voltage(),
-                    r_discharge: b.resistance(1.0),
-                    r_charge: b.resistance(-1.0),
-                    max_discharge: lim.discharge,
-                    max_charge: lim.charge,
-                }
-            })
+            .map(|j| model.battery.at(grid.value(j)))
             .collect();
-        let p = model.battery.params();
         let mut problem = HybridDp {
             dt,
             levels,
@@ -493,8 +475,8 @@ impl HybridDp {
             successors: Vec::new(),
             grid,
             pack,
-            soc_per_coulomb: dt / (3600.0 * p.capacity_ah),
-            coulombic_efficiency: p.coulombic_efficiency,
+            soc_per_coulomb: dt / (3600.0 * model.battery.capacity_ah()),
+            coulombic_efficiency: model.battery.coulombic_efficiency(),
             distance,
             demand,
             penalties,

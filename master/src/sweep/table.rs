@@ -34,14 +34,10 @@ impl Sizes {
         // ∫ Voc dSOC over [0, 1] (midpoint rule) times the capacity.
         let n = 200;
         let mean_voc = (0..n)
-            .map(|i| {
-                m.battery
-                    .with_soc((i as f64 + 0.5) / n as f64)
-                    .open_circuit_voltage()
-            })
+            .map(|i| m.battery.at((i as f64 + 0.5) / n as f64).voc)
             .sum::<f64>()
             / n as f64;
-        let capacity_c = m.battery.params().capacity_ah * 3600.0;
+        let capacity_c = m.battery.capacity_ah() * 3600.0;
         Ok(Sizes {
             motor_peak_kw: motor_peak_w / 1e3,
             pack_kwh: mean_voc * capacity_c / 3.6e6,

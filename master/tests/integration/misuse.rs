@@ -1081,8 +1081,8 @@ fn replacement_tables_with_bad_rows() {
         }
     }
     // Seven tables of the plant FMUs' and the controller's cycle, the controller's six copies of
-    // the plant's tables; ten corruptions each.
-    assert_eq!(cases, 10 * 13, "tables × corruptions tried");
+    // the plant's tables, the Li-ion pack's two; ten corruptions each.
+    assert_eq!(cases, 10 * 15, "tables × corruptions tried");
 }
 
 /// A resource file corrupted inside the FMU's own folder fails the same way.
@@ -1216,7 +1216,7 @@ fn corrupted_serialized_states_never_crash_or_hang() {
         Err(std::sync::mpsc::RecvTimeoutError::Timeout) => panic!("a corrupted state hung the FMU"),
         Err(_) => panic!("a case failed (see the panic above)"),
     };
-    assert_eq!(refused + stepped, 6 * 300);
+    assert_eq!(refused + stepped, crate::common::units().len() * 300);
     assert!(
         refused > 50 && stepped > 50,
         "{refused} refused, {stepped} stepped"

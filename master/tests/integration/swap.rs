@@ -124,3 +124,45 @@ fn what_cannot_be_a_unit_is_refused_before_anything_runs() {
     let e = refused(&tmp.path().join("missing.fmu"), "battery", &[Truck::Hybrid]);
     assert!(e.contains("cannot read the file"), "{e}");
 }
+
+#[test]
+fn the_li_ion_unit_is_a_battery_the_dp_plans_on_and_the_truck_carries() {
+    use master::optimal::{HybridModel, PlannedPack};
+    use master::truck::{self, Strategy};
+    let dir = common::fmu_dir();
+    let staged = swap::stage(&dir, &["battery=li_ion".into()], &[Truck::Hybrid]).unwrap();
+    assert!(staged.warnings.is_empty(), "{:?}", staged.warnings);
+    assert!(swap::li_ion_battery(&staged.dir).unwrap());
+    let model = HybridModel::load(&staged.dir).unwrap();
+    let PlannedPack::LiIon(pack) = &model.battery else {
+        panic!("the DP plans on the lead-acid pack while the truck drives the Li-ion one")
+    };
+    assert_eq!(pack.params().modules, 31);
+    // The truck weighs the Li-ion pack instead of the paper's 25 lead-acid modules, unless its
+    // mass is set by hand.
+    let sprung = |overrides: &[String]| {
+        let (mut ssd, _) =
+            truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides).unwrap();
+        swap::fit(&mut ssd, &staged.dir, overrides).unwrap();
+        let vehicle = ssd.components.iter().find(|c| c.name == "vehicle").unwrap();
+        vehicle
+            .parameters
+            .iter()
+            .rev()
+            .find_map(|(n, v)| match (n.as_str(), v) {
+                ("sprung_mass", cosim::ssp::ParameterValue::Real(x)) => Some(*x),
+                _ => None,
+            })
+    };
+    let paper = fmu_vehicle::VehicleParams::default().sprung_mass;
+    let li_ion = sprung(&[]).unwrap();
+    assert!(
+        (li_ion - (paper - 275.0 + 31.0 * 1.13472)).abs() < 1e-9,
+        "{li_ion}"
+    );
+    let by_hand = sprung(&["vehicle.total_mass=9000".to_owned()]).unwrap();
+    assert!(
+        (by_hand - (9000.0 - 430.9 - 244.9)).abs() < 0.2,
+        "{by_hand}"
+    );
+}

@@ -1,0 +1,70 @@
+//! The battery the DP plans on: the Rust model of the unit the truck drives, whichever of the
+//! project's packs it is (the lead-acid pack, or the lithium-ion unit swapped in). Another
+//! tool's battery has no model here, and the DP refuses it rather than plan on another pack.
+
+use fmu_battery::Battery;
+use fmu_li_ion::LiIon;
+
+/// One of the project's battery models, with the parameters the truck gave its unit.
+#[derive(Debug, Clone)]
+pub enum PlannedPack {
+    LeadAcid(Battery),
+    /// Planned at its initial temperature: the DP has no thermal state (docs/assumptions.md).
+    LiIon(Box<LiIon>),
+}
+
+/// The pack at one SOC as a DP stage uses it [V, Ω, W].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PackAt {
+    pub voc: f64,
+    pub r_discharge: f64,
+    pub r_charge: f64,
+    pub max_discharge: f64,
+    pub max_charge: f64,
+}
+
+impl PlannedPack {
+    /// The pack at `soc`, its branches settled (the quasi-static pack of a 1 s stage).
+    pub fn at(&self, soc: f64) -> PackAt {
+        match self {
+            PlannedPack::LeadAcid(b) => {
+                let b = b.with_soc(soc);
+                let lim = b.power_limits();
+                PackAt {
+                    voc: b.open_circuit_voltage(),
+                    r_discharge: b.resistance(1.0),
+                    r_charge: b.resistance(-1.0),
+                    max_discharge: lim.discharge,
+                    max_charge: lim.charge,
+                }
+            }
+            PlannedPack::LiIon(p) => {
+                let p = p.with_soc(soc);
+                let lim = p.power_limits();
+                PackAt {
+                    voc: p.open_circuit_voltage(),
+                    r_discharge: p.resistance(1.0),
+                    r_charge: p.resistance(-1.0),
+                    max_discharge: lim.discharge,
+                    max_charge: lim.charge,
+                }
+            }
+        }
+    }
+
+    /// The pack's capacity [A·h].
+    pub fn capacity_ah(&self) -> f64 {
+        match self {
+            PlannedPack::LeadAcid(b) => b.params().capacity_ah,
+            PlannedPack::LiIon(p) => p.capacity_ah(),
+        }
+    }
+
+    /// The fraction of a charging current stored [1].
+    pub fn coulombic_efficiency(&self) -> f64 {
+        match self {
+            PlannedPack::LeadAcid(b) => b.params().coulombic_efficiency,
+            PlannedPack::LiIon(p) => p.coulombic_efficiency(),
+        }
+    }
+}
