@@ -203,3 +203,39 @@ def test_a_design_the_models_refuse_is_a_result_with_their_words_and_the_rest_co
     assert not t.loc[0.05, "pareto_fuel_pack"]
     report = open(s.report).read()
     assert "## Results that failed" in report and "below every resistance of the module map" in report
+
+
+def test_a_study_compares_units_each_design_running_and_planning_on_its_own(tmp_path):
+    """[design.units] makes a component's unit a factor: the built-in battery against the Li-ion
+    unit, each design run with its own pack, its DP planned on that pack's model, the table
+    naming the unit; a parameter only one of the units has is refused before anything runs."""
+    study = tmp_path / "units.toml"
+    study.write_text("""
+name = "packs"
+strategies = ["rule-based", "dp"]
+cycles = ["hwfet"]
+launch = false
+[design.units]
+battery = ["battery", "li_ion"]
+""")
+    sweep_cli(study, tmp_path / "out")
+    t = pd.read_csv(tmp_path / "out" / "results.csv")
+    assert sorted(t["battery unit"]) == ["battery", "battery", "li_ion", "li_ion"]
+    assert t["trusted"].all(), t[["battery unit", "strategy", "trusted"]]
+    by = t.set_index(["battery unit", "strategy"])
+    assert by.loc[("li_ion", "dp"), "pack_energy [kWh]"] < 0.4 * by.loc[("battery", "dp"), "pack_energy [kWh]"]
+    for unit in ("battery", "li_ion"):
+        assert by.loc[(unit, "dp"), "mpg [mi/gal]"] > by.loc[(unit, "rule-based"), "mpg [mi/gal]"]
+    assert by.loc[("li_ion", "dp"), "dp_plan_mpg [mi/gal]"] != by.loc[("battery", "dp"), "dp_plan_mpg [mi/gal]"]
+    # A design's result is what a run of that unit gives.
+    summary = tmp_path / "li_ion.json"
+    subprocess.run([str(HEVESIM), "fuds", "--truck", "hybrid", "--cycle", "hwfet", "--fmu-dir", str(FMU_DIR),
+                    "--fmu", "battery=li_ion", "--json", str(summary)], check=True, capture_output=True)
+    # (pandas' CSV reader may round the last digit.)
+    assert by.loc[("li_ion", "rule-based"), "mpg [mi/gal]"] == pytest.approx(json.loads(summary.read_text())["charge_balance"]["mpg"], rel=1e-14)
+    assert "the battery's unit ∈ {battery, li_ion}" in (tmp_path / "out" / "report.md").read_text()
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text(study.read_text() + '[design.factors]\n"battery.ambient_temperature" = [273.15]\n')
+    r = sweep_cli(bad, tmp_path / "bad", check=False)
+    assert r.returncode == 1 and "battery.ambient_temperature is not a parameter of the truck with battery = battery" in r.stderr, r.stderr

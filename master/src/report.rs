@@ -742,8 +742,10 @@ pub fn print_batch(names: &[&str], runs: &[Summary]) {
 pub fn print_designs(plan: &master::sweep::Plan) {
     for (i, d) in plan.designs.iter().enumerate() {
         let values: Vec<String> = d
+            .values
             .iter()
             .map(|(n, x)| format!("{n}={}", master::catalog::number(*x)))
+            .chain(d.units.iter().map(|(c, u)| format!("{c}={u}")))
             .collect();
         println!("{i:>5}  {}", values.join("  "));
     }
@@ -777,6 +779,7 @@ pub fn print_sweep(c: &master::sweep::Collected) {
             r.values
                 .iter()
                 .map(|(n, x)| format!("{n}={}", master::catalog::number(*x)))
+                .chain(r.units.iter().map(|(c, u)| format!("{c}={u}")))
                 .collect::<Vec<_>>()
                 .join(" ")
         });

@@ -8,8 +8,46 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
 
-/// One design: factor name → value (in the parameter's SI unit).
+/// One design's factor values: factor name → value (in the parameter's SI unit).
 pub type Values = BTreeMap<String, f64>;
+
+/// One design's units: component → the unit it runs (its own name for the built-in one); empty
+/// when the study compares no units.
+pub type Units = BTreeMap<String, String>;
+
+/// One design: its factor values and its units.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    pub values: Values,
+    pub units: Units,
+}
+
+/// `designs` crossed with every combination of the study's unit choices (`units`: component →
+/// the units to compare), the units varying fastest; `designs` as they are with none.
+pub fn with_units(designs: Vec<Values>, units: &BTreeMap<String, Vec<String>>) -> Vec<Point> {
+    let combinations = units
+        .iter()
+        .fold(vec![Units::new()], |sets, (component, choices)| {
+            sets.iter()
+                .flat_map(|set| {
+                    choices.iter().map(move |choice| {
+                        let mut set = set.clone();
+                        set.insert(component.clone(), choice.clone());
+                        set
+                    })
+                })
+                .collect()
+        });
+    designs
+        .into_iter()
+        .flat_map(|values| {
+            combinations.iter().map(move |units| Point {
+                values: values.clone(),
+                units: units.clone(),
+            })
+        })
+        .collect()
+}
 
 /// The study's designs, in a fixed order (the factorial's last factor varies fastest).
 /// Integer parameters take whole values: evenly spaced levels and hypercube samples are
@@ -18,6 +56,10 @@ pub fn designs(study: &Study, kinds: &BTreeMap<String, FactorKind>) -> Result<Ve
     let integer = |name: &str| kinds.get(name) == Some(&FactorKind::Integer);
     let whole = |name: &str, x: f64| if integer(name) { x.round() } else { x };
     let factors = &study.design.factors;
+    if factors.is_empty() {
+        // A study of units alone: one design of factor values, the truck's own.
+        return Ok(vec![Values::new()]);
+    }
     match study.design.kind {
         DesignKind::Factorial => {
             if study.design.samples.is_some() {
@@ -158,6 +200,34 @@ mod tests {
                 (35.0, 1.0)
             ]
         );
+    }
+
+    #[test]
+    fn units_cross_every_design_varying_fastest() {
+        let designs = vec![
+            Values::from([("motor.scale".to_string(), 0.5)]),
+            Values::from([("motor.scale".to_string(), 1.0)]),
+        ];
+        let units = BTreeMap::from([(
+            "battery".to_string(),
+            vec!["battery".to_string(), "li_ion".to_string()],
+        )]);
+        let points = with_units(designs.clone(), &units);
+        let seen: Vec<(f64, &str)> = points
+            .iter()
+            .map(|p| (p.values["motor.scale"], p.units["battery"].as_str()))
+            .collect();
+        assert_eq!(
+            seen,
+            [
+                (0.5, "battery"),
+                (0.5, "li_ion"),
+                (1.0, "battery"),
+                (1.0, "li_ion")
+            ]
+        );
+        let alone = with_units(designs, &BTreeMap::new());
+        assert!(alone.len() == 2 && alone.iter().all(|p| p.units.is_empty()));
     }
 
     #[test]

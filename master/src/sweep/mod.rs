@@ -30,7 +30,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone)]
 pub struct Plan {
     pub study: Study,
-    pub designs: Vec<design::Values>,
+    pub designs: Vec<design::Point>,
     /// What every task shares.
     pub settings: task::Settings,
     pub tasks: Vec<Task>,
@@ -43,8 +43,18 @@ pub fn plan(study: &Study, fmu_dir: &Path) -> Result<Plan, String> {
     let checked = study.check(fmu_dir)?;
     let kinds: BTreeMap<String, study::FactorKind> =
         checked.iter().map(|(n, (k, _))| (n.clone(), *k)).collect();
-    let designs = design::designs(study, &kinds)?;
-    let settings = task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
+    let designs = design::with_units(design::designs(study, &kinds)?, &study.design.units);
+    let mut settings =
+        task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
+    if !study.design.units.is_empty() {
+        for set in study.unit_sets() {
+            let dir = study::units_dir(fmu_dir, &set, study.truck)?;
+            settings.units.insert(
+                task::units_label(&set),
+                task::fmu_identity(&dir, study.truck)?,
+            );
+        }
+    }
     let tasks = Task::all(study, &designs, &settings);
     for t in &tasks {
         t.key()?;
@@ -166,8 +176,9 @@ pub fn collect(
         plan.designs
             .par_iter()
             .enumerate()
-            .filter_map(|(i, values)| {
-                table::Sizes::of(fmu_dir, &plan.settings.overrides(values))
+            .filter_map(|(i, point)| {
+                let dir = study::units_dir(fmu_dir, &point.units, plan.study.truck).ok()?;
+                table::Sizes::of(&dir, &plan.settings.overrides(&point.values))
                     .ok()
                     .map(|s| (i, s))
             })
@@ -176,7 +187,8 @@ pub fn collect(
         BTreeMap::new()
     };
     let rows = table::rows(&plan.study, &records, &sizes);
-    let mut files = report::write_table(&rows, &plan.factors, out)?;
+    let units: Vec<String> = plan.study.design.units.keys().cloned().collect();
+    let mut files = report::write_table(&rows, &plan.factors, &units, out)?;
     let title = format!("{}: {} designs", plan.study.name, plan.designs.len());
     let pareto = figure::Pareto { rows: &rows, title };
     files.extend(crate::chart::both(
@@ -190,6 +202,7 @@ pub fn collect(
         missing,
         wall_seconds,
         out,
+        &crate::swap::swapped(fmu_dir),
     )?);
     Ok(Collected {
         rows,

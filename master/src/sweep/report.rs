@@ -13,14 +13,19 @@ use std::path::{Path, PathBuf};
 type Factors = [(String, Option<String>)];
 
 /// Writes `results.csv` and `results.json` (a list of rows keyed by the CSV's headers).
-pub fn write_table(rows: &[Row], factors: &Factors, out: &Path) -> Result<Vec<PathBuf>, String> {
-    let header = table::header(factors);
+pub fn write_table(
+    rows: &[Row],
+    factors: &Factors,
+    units: &[String],
+    out: &Path,
+) -> Result<Vec<PathBuf>, String> {
+    let header = table::header(factors, units);
     let mut csv = csv::Writer::from_writer(Vec::new());
     let fail = |e: csv::Error| e.to_string();
     csv.write_record(&header).map_err(fail)?;
     let mut json = Vec::new();
     for r in rows {
-        let cells = table::cells(r, factors);
+        let cells = table::cells(r, factors, units);
         csv.write_record(cells.iter().map(table::csv_text))
             .map_err(fail)?;
         let object: serde_json::Map<String, serde_json::Value> =
@@ -41,6 +46,7 @@ fn design_text(r: &Row) -> String {
     r.values
         .iter()
         .map(|(n, x)| format!("{n} = {}", number(*x)))
+        .chain(r.units.iter().map(|(c, u)| format!("{c} unit = {u}")))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -89,10 +95,21 @@ pub fn write_markdown(
     missing: usize,
     wall_seconds: f64,
     out: &Path,
+    swapped: &[crate::swap::Swapped],
 ) -> Result<PathBuf, String> {
     let s = &plan.study;
     let mut md = String::new();
     let _ = writeln!(md, "# Sweep: {}\n", s.name);
+    for u in swapped {
+        let _ = writeln!(
+            md,
+            "The {} is not the built-in unit: `{}` ({}, GUID `{}`).\n",
+            u.component,
+            u.file.display(),
+            u.model_name,
+            u.guid
+        );
+    }
     let factors: Vec<String> = s
         .design
         .factors
@@ -109,6 +126,12 @@ pub fn write_markdown(
                 levels.map_or(String::new(), |l| format!(" in {l} levels"))
             ),
         })
+        .chain(
+            s.design
+                .units
+                .iter()
+                .map(|(c, units)| format!("the {c}'s unit ∈ {{{}}}", units.join(", "))),
+        )
         .collect();
     let strategies: Vec<String> = s.strategies().iter().map(|x| x.name()).collect();
     let _ = writeln!(

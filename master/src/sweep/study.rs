@@ -61,7 +61,13 @@ pub struct Design {
     pub seed: u64,
     /// `component.parameter` → its levels (a list, or from/to/levels), or for a Latin
     /// hypercube its range (from/to).
+    #[serde(default)]
     pub factors: BTreeMap<String, Factor>,
+    /// Components whose unit is a factor: component → the units to compare, each its own name
+    /// for the built-in unit (`battery`), a unit of the FMU folder by name (`li_ion`) or an FMU
+    /// file; every design runs with each combination.
+    #[serde(default)]
+    pub units: BTreeMap<String, Vec<String>>,
 }
 
 /// How the designs fill the factors' space.
@@ -156,8 +162,8 @@ impl Study {
         &self,
         fmu_dir: &Path,
     ) -> Result<BTreeMap<String, (FactorKind, Option<String>)>, String> {
-        if self.design.factors.is_empty() {
-            return Err("the design has no factors: give [design.factors] at least one \"component.parameter\" = [levels]".into());
+        if self.design.factors.is_empty() && self.design.units.is_empty() {
+            return Err("the design has no factors: give [design.factors] at least one \"component.parameter\" = [levels], or [design.units] a component's units".into());
         }
         for s in self.strategies() {
             if self.truck == Truck::Conventional && s != Strategy::Conventional
@@ -182,7 +188,28 @@ impl Study {
         for c in &self.cycles {
             truck::load_cycle(fmu_dir, c).map_err(|e| e.to_string())?;
         }
-        let list = catalog::parameters(self.truck, None, fmu_dir)?;
+        let mut lists = Vec::new();
+        for dir in self.unit_dirs(fmu_dir)? {
+            lists.push(catalog::parameters(self.truck, None, &dir)?);
+        }
+        // Every unit combination must have every parameter; the first one's description gives
+        // the factor its kind, unit and range.
+        for name in self.params.keys().chain(self.design.factors.keys()) {
+            let sets = self.unit_sets();
+            let lacking: Vec<_> = lists
+                .iter()
+                .zip(&sets)
+                .filter(|(list, _)| !list.iter().any(|p| &p.name == name))
+                .collect();
+            // Missing everywhere is a misspelling, which `find` below answers.
+            if let Some((_, set)) = lacking.first().filter(|_| lacking.len() < lists.len()) {
+                return Err(format!(
+                    "{name} is not a parameter of the truck with {}: every unit a study compares must have every parameter it sets",
+                    super::task::units_label(set)
+                ));
+            }
+        }
+        let list = &lists[0];
         let find = |name: &str| -> Result<&Parameter, String> {
             list.iter().find(|p| p.name == name).ok_or_else(|| {
                 format!(
@@ -224,6 +251,55 @@ impl Study {
         }
         Ok(kinds)
     }
+}
+
+impl Study {
+    /// Every combination of the study's unit choices (one empty combination when it compares
+    /// no units), in [`super::design::with_units`]'s order.
+    pub fn unit_sets(&self) -> Vec<super::design::Units> {
+        super::design::with_units(vec![Default::default()], &self.design.units)
+            .into_iter()
+            .map(|p| p.units)
+            .collect()
+    }
+
+    /// The units' folder of each of [`Self::unit_sets`] over `fmu_dir`, each unit checked and
+    /// staged ([`units_dir`]).
+    fn unit_dirs(&self, fmu_dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
+        for (component, choices) in &self.design.units {
+            if !crate::contract::COMPONENTS.contains(&component.as_str()) {
+                return Err(format!(
+                    "[design.units]: {}",
+                    crate::contract::unknown_component(component)
+                ));
+            }
+            let mut seen = std::collections::BTreeSet::new();
+            if choices.is_empty() || !choices.iter().all(|c| seen.insert(c)) {
+                return Err(format!(
+                    "[design.units] {component}: give the units to compare, each once (\"{component}\" is the built-in one)"
+                ));
+            }
+        }
+        self.unit_sets()
+            .iter()
+            .map(|set| units_dir(fmu_dir, set, self.truck))
+            .collect()
+    }
+}
+
+/// The folder of the units `set` (component → unit) over `fmu_dir`: the folder itself when
+/// every unit is the built-in one, else the swapped set staged ([`crate::swap::stage`]).
+pub fn units_dir(
+    fmu_dir: &Path,
+    set: &super::design::Units,
+    truck: Truck,
+) -> Result<std::path::PathBuf, String> {
+    let swaps: Vec<String> = set
+        .iter()
+        .filter(|(component, unit)| component != unit)
+        .map(|(component, unit)| format!("{component}={unit}"))
+        .collect();
+    crate::swap::stage(fmu_dir, &swaps, &[truck]).map(|s| s.dir)
 }
 
 impl Factor {

@@ -50,6 +50,8 @@ impl Sizes {
 pub struct Row {
     pub design: usize,
     pub values: Values,
+    /// The design's units (component → unit); empty when the study compares none.
+    pub units: super::design::Units,
     pub cycle: String,
     pub strategy: Strategy,
     pub sizes: Option<Sizes>,
@@ -111,6 +113,7 @@ pub fn rows(study: &Study, records: &[Record], sizes: &BTreeMap<usize, Sizes>) -
             Run::Cycle { cycle, strategy } => Some(Row {
                 design: r.task.design,
                 values: r.task.values.clone(),
+                units: r.task.units.clone(),
                 cycle: cycle.clone(),
                 strategy: *strategy,
                 sizes: (truck == Truck::Hybrid)
@@ -168,14 +171,16 @@ fn mark_fronts(rows: &mut [Row]) {
     }
 }
 
-/// The table's columns as `name [unit]`, the factors with their parameters' units.
-pub fn header(factors: &[(String, Option<String>)]) -> Vec<String> {
+/// The table's columns as `name [unit]`, the factors with their parameters' units, then each
+/// component whose unit is a factor (`battery unit`).
+pub fn header(factors: &[(String, Option<String>)], units: &[String]) -> Vec<String> {
     let mut h = vec!["design".to_string()];
     h.extend(
         factors
             .iter()
             .map(|(name, unit)| format!("{name} [{}]", unit.as_deref().unwrap_or("1"))),
     );
+    h.extend(units.iter().map(|c| format!("{c} unit")));
     h.extend(
         [
             "cycle",
@@ -208,11 +213,16 @@ pub fn header(factors: &[(String, Option<String>)]) -> Vec<String> {
 }
 
 /// A row's cells, in [`header`]'s order, typed: numbers, booleans, text, or null for none.
-pub fn cells(row: &Row, factors: &[(String, Option<String>)]) -> Vec<Value> {
+pub fn cells(row: &Row, factors: &[(String, Option<String>)], units: &[String]) -> Vec<Value> {
     let num = |x: Option<f64>| x.map_or(Value::Null, |x| json!(x));
     let text = |t: String| Value::String(t);
     let mut c = vec![json!(row.design)];
     c.extend(factors.iter().map(|(n, _)| num(row.values.get(n).copied())));
+    c.extend(
+        units
+            .iter()
+            .map(|u| row.units.get(u).map_or(Value::Null, |v| text(v.clone()))),
+    );
     c.push(text(row.cycle.clone()));
     c.push(text(row.strategy.name()));
     c.push(num(row.sizes.map(|s| s.motor_peak_kw)));

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use super::design::Values;
+use super::design::{Point, Units, Values};
 use super::study::{FactorKind, Study};
 
 /// What a task runs.
@@ -41,6 +41,19 @@ pub struct Settings {
     pub integers: Vec<String>,
     /// The FMUs' identity ([`fmu_identity`]): a result holds only for the FMUs that made it.
     pub fmus: String,
+    /// The identity of each unit combination the study compares ([`units_label`] → its
+    /// folder's [`fmu_identity`]); empty when it compares none.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub units: BTreeMap<String, String>,
+}
+
+/// A unit combination as text: `battery = li_ion, motor = motor`.
+pub fn units_label(units: &Units) -> String {
+    units
+        .iter()
+        .map(|(c, u)| format!("{c} = {u}"))
+        .collect::<Vec<_>>()
+        .join(", ")
 }
 
 /// One task: its design's number in the study (for tables, not part of the key), the factor
@@ -49,6 +62,9 @@ pub struct Settings {
 pub struct Task {
     pub design: usize,
     pub values: Values,
+    /// The design's units (component → unit); empty when the study compares none.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub units: Units,
     #[serde(flatten)]
     pub run: Run,
     pub settings: Settings,
@@ -122,6 +138,7 @@ impl Settings {
                 .map(|(n, _)| n.clone())
                 .collect(),
             fmus: fmus.to_owned(),
+            units: BTreeMap::new(),
         }
     }
 
@@ -141,12 +158,13 @@ impl Settings {
 impl Task {
     /// The tasks of `study` for `designs`: per design its launch (if asked), then each cycle
     /// under each strategy.
-    pub fn all(study: &Study, designs: &[Values], settings: &Settings) -> Vec<Task> {
+    pub fn all(study: &Study, designs: &[Point], settings: &Settings) -> Vec<Task> {
         let mut tasks = Vec::new();
-        for (design, values) in designs.iter().enumerate() {
+        for (design, point) in designs.iter().enumerate() {
             let task = |run| Task {
                 design,
-                values: values.clone(),
+                values: point.values.clone(),
+                units: point.units.clone(),
                 run,
                 settings: settings.clone(),
             };
@@ -178,11 +196,14 @@ impl Task {
         #[derive(Serialize)]
         struct Inputs<'a> {
             values: &'a Values,
+            #[serde(skip_serializing_if = "BTreeMap::is_empty")]
+            units: &'a Units,
             run: &'a Run,
             settings: &'a Settings,
         }
         let inputs = Inputs {
             values: &self.values,
+            units: &self.units,
             run: &self.run,
             settings: &self.settings,
         };
@@ -205,6 +226,7 @@ impl Task {
             .values
             .iter()
             .map(|(n, x)| format!("{n}={}", crate::catalog::number(*x)))
+            .chain(self.units.iter().map(|(c, u)| format!("{c}={u}")))
             .collect();
         let run = match &self.run {
             Run::Cycle { cycle, strategy } => format!("{cycle}, {}", strategy.name()),
@@ -225,6 +247,18 @@ impl Task {
                 self.settings.fmus
             )));
         }
+        let staged = super::study::units_dir(fmu_dir, &self.units, self.settings.truck)
+            .map_err(TaskError::Fmus)?;
+        if !self.units.is_empty() {
+            let label = units_label(&self.units);
+            let here = fmu_identity(&staged, self.settings.truck).map_err(TaskError::Fmus)?;
+            if self.settings.units.get(&label) != Some(&here) {
+                return Err(TaskError::Fmus(format!(
+                    "the units {label} are not those the sweep was planned with: run it with the same FMUs"
+                )));
+            }
+        }
+        let fmu_dir = staged.as_path();
         let start = Instant::now();
         let outcome = match self.outcome(fmu_dir) {
             Ok(o) => o,
@@ -385,10 +419,12 @@ mod tests {
             fixed: Vec::new(),
             integers: Vec::new(),
             fmus: "test".into(),
+            units: BTreeMap::new(),
         };
         let task = |x: f64| Task {
             design: 0,
             values: [("motor.scale".to_string(), x)].into_iter().collect(),
+            units: Units::new(),
             run: Run::Launch,
             settings: settings.clone(),
         };

@@ -326,7 +326,7 @@ fn the_controller_knows_every_design_of_the_sizing_study() {
     let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/studies/sizing.toml");
     let plan = master::sweep::plan(&master::sweep::Study::read(&study).unwrap(), &dir).unwrap();
     for design in &plan.designs {
-        let o = plan.settings.overrides(design);
+        let o = plan.settings.overrides(&design.values);
         check(Truck::Hybrid, &o, &format!("{o:?}"), &dir);
     }
 }
