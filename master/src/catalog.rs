@@ -40,7 +40,8 @@ pub fn parameters(
 ) -> Result<Vec<Parameter>, String> {
     // As the truck is assembled: its own settings, and what follows them (the controller's
     // copies of the hybrid's V6 and ratios, the V6's inertia).
-    let (ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
+    let (mut ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
+    crate::swap::fit(&mut ssd, fmu_dir, &[])?;
     if let Some(c) = component {
         if !ssd.components.iter().any(|d| d.name == c) {
             let names: Vec<&str> = ssd.components.iter().map(|d| d.name.as_str()).collect();

@@ -727,6 +727,21 @@ fn write_markdown(
             .as_str()
             .unwrap_or("")
     )?;
+    for unit in table["rule_based"]["swapped"]
+        .as_array()
+        .into_iter()
+        .flatten()
+    {
+        let field = |k: &str| unit[k].as_str().unwrap_or_default().to_owned();
+        writeln!(
+            md,
+            "The hybrid's {} is not the built-in unit: `{}` ({}, GUID `{}`).\n",
+            field("component"),
+            field("file"),
+            field("model_name"),
+            field("guid")
+        )?;
+    }
     md.push_str("## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
     writeln!(
         md,

@@ -34,7 +34,7 @@ pub const RULES: &[(&str, &str)] = &[
     ),
     (
         "vehicle.sprung_mass",
-        "follows the hybrid's pack and motor: + 11 kg per module beyond the paper's 25 and + 60 kg × (motor.scale − 1), unless it or vehicle.total_mass is set",
+        "follows the hybrid's pack and motor: + 11 kg per module beyond the paper's 25 and + 60 kg × (motor.scale − 1); another battery unit's reported mass in place of the paper pack's 275 kg; unless it or vehicle.total_mass is set",
     ),
     (
         "engine.inertia",
