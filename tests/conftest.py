@@ -31,6 +31,9 @@ TABLES = {
                    "engine_7p3L_max_torque.csv", "motor_pm49_efficiency_map.csv", "motor_pm49_torque_limits.csv",
                    "torque_converter_medium_duty.csv", "torque_converter_medium_duty_coast.csv"},
 }
+#: The truck's six units (the components of its systems and .ssp files).
+TRUCK_UNITS = ["battery", "controller", "driveline", "engine", "motor", "vehicle"]
+
 #: Every unit in the FMU folder, the six built-in ones and any other unit crate's (`cargo xtask
 #: new-unit`), found there rather than listed, so that no suite can miss one.
 FMUS = sorted(p.stem for p in FMU_DIR.glob("*.fmu")) or list(TABLES)

@@ -15,7 +15,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import FMU_DIR, FMUS, ROOT
+from conftest import FMU_DIR, FMUS, ROOT, TRUCK_UNITS
 
 # tests/run builds the release and says where; elsewhere the tests run if one was built.
 DIST = pathlib.Path(os.environ.get("HEVESIM_DIST_DIR", ROOT / "target" / "dist"))
@@ -156,7 +156,7 @@ def test_the_win64_master_runs_each_truck_as_the_linux64_one_does(truck, wine_di
 
 def test_the_release_ssp_carries_the_release_fmus(tmp_path):
     with zipfile.ZipFile(DIST / "truck_hybrid.ssp") as ssp:
-        for name in FMUS:
+        for name in TRUCK_UNITS:
             inner = next(n for n in ssp.namelist() if n.endswith(f"{name}.fmu"))
             assert ssp.read(inner) == fmu(name).read_bytes(), name
     out = subprocess.run([str(LINUX_MASTER), "run", str(DIST / "truck_hybrid.ssp"), "--stop", "5",

@@ -12,7 +12,7 @@ import zipfile
 import pytest
 from fmpy import read_model_description
 
-from conftest import FMU_DIR, HEVESIM
+from conftest import FMU_DIR, FMUS, HEVESIM
 
 SHORT_CYCLE = "time_s,speed_mph\n0,0\n10,20\n30,20\n40,0\n50,0\n"
 
@@ -167,7 +167,8 @@ def test_the_binary_carries_its_fmus_and_runs_from_any_folder(tmp_path):
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=600)
     assert out.returncode == 0, out.stderr
     unpacked = list((tmp_path / "cache" / "hevesim").glob("fmus-*/*.fmu"))
-    assert sorted(p.name for p in unpacked) == sorted(f"{c}.fmu" for c in ["engine", "driveline", "vehicle", "motor", "battery", "controller"])
+    # Every unit it was built with: the truck's six and the Li-ion pack.
+    assert sorted(p.name for p in unpacked) == sorted(f"{c}.fmu" for c in FMUS)
     # --fmu-dir still overrides, and a wrong one is named with the ways to give the right one.
     out = subprocess.run([str(HEVESIM), "fuds", "--truck", "conventional", "--fmu-dir", str(tmp_path)],
                          capture_output=True, text=True, cwd=tmp_path, env=env, timeout=60)

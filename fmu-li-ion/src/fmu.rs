@@ -30,6 +30,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LiIonFmu {
     resources: PathBuf,
+    maps: fmi_export::Shared<ModuleMaps>,
     params: LiIonParams,
     module_count: i32,
     string_count: i32,
@@ -188,8 +189,14 @@ impl FmuModel for LiIonFmu {
     }
 
     fn instantiate(resources: &Path) -> Result<Self, String> {
+        let maps = ModuleMaps::read(
+            &resources.join(RINT_TABLE),
+            &resources.join(TEMPERATURE_TABLE),
+        )
+        .map_err(|e| e.to_string())?;
         Ok(LiIonFmu {
             resources: resources.to_owned(),
+            maps: maps.into(),
             params: LiIonParams::default(),
             module_count: 0,
             string_count: 0,
@@ -203,14 +210,23 @@ impl FmuModel for LiIonFmu {
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
-        let path = |name: &str| fmi_export::resource_path(&self.resources, name);
-        let maps = ModuleMaps::read(&path(&self.rint_table), &path(&self.temperature_table))
-            .map_err(|e| format!("module tables: {e}"))?;
+        if self.rint_table != RINT_TABLE || self.temperature_table != TEMPERATURE_TABLE {
+            let path = |name: &str| fmi_export::resource_path(&self.resources, name);
+            let maps = ModuleMaps::read(&path(&self.rint_table), &path(&self.temperature_table))
+                .map_err(|e| format!("module tables: {e}"))?;
+            self.maps = maps.into();
+            log.event(|| {
+                format!(
+                    "module tables loaded from {} and {}",
+                    self.rint_table, self.temperature_table
+                )
+            });
+        }
         self.params.modules =
             u32::try_from(self.module_count).map_err(|_| "module_count must be at least 1")?;
         self.params.strings =
             u32::try_from(self.string_count).map_err(|_| "string_count must be at least 1")?;
-        let pack = LiIon::new(self.params.clone(), maps, self.soc_initial)?;
+        let pack = LiIon::new(self.params.clone(), self.maps.clone(), self.soc_initial)?;
         log.event(|| {
             format!(
                 "pack of {} x {} modules: {:.0} V open-circuit, {:.2} A.h, {:.1} kg, at {:.1} C",

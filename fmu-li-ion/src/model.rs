@@ -148,7 +148,8 @@ pub struct PowerLimits {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct LiIon {
     params: LiIonParams,
-    maps: ModuleMaps,
+    /// The module's maps, shared (read-only) with snapshots and copies.
+    maps: fmi_export::Shared<ModuleMaps>,
     soc: f64,
     temperature: f64,
 }
@@ -156,7 +157,11 @@ pub struct LiIon {
 impl LiIon {
     /// The pack from `params` and `maps` at `soc0`, at the ambient temperature; an error naming
     /// a parameter it cannot take.
-    pub fn new(params: LiIonParams, maps: ModuleMaps, soc0: f64) -> Result<Self, String> {
+    pub fn new(
+        params: LiIonParams,
+        maps: impl Into<fmi_export::Shared<ModuleMaps>>,
+        soc0: f64,
+    ) -> Result<Self, String> {
         let p = &params;
         let positive = [
             ("module_mass", p.module_mass),
@@ -184,7 +189,7 @@ impl LiIon {
         let temperature = params.ambient_temperature;
         Ok(LiIon {
             params,
-            maps,
+            maps: maps.into(),
             soc: soc0,
             temperature,
         })
