@@ -6,6 +6,6 @@ mod fmu;
 mod model;
 
 pub use fmu::BatteryFmu;
-pub use model::{Battery, BatteryParams, ModuleMaps, PowerLimits};
+pub use model::{rint_current, Battery, BatteryParams, ModuleMaps, PowerLimits, RintLimits};
 
 fmi_export::export_fmu!(BatteryFmu);

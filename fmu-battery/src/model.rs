@@ -115,6 +115,52 @@ pub struct PowerLimits {
     pub charge: f64,
 }
 
+/// What limits a Rint pack's terminal power: its voltage window [V] and its SOC window with
+/// the band the power tapers over at its ends [1]. The lead-acid pack and the lithium-ion unit
+/// both limit themselves by this one rule, so they compare on equal terms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RintLimits {
+    pub v_min: f64,
+    pub v_max: f64,
+    pub soc_min: f64,
+    pub soc_max: f64,
+    pub soc_taper: f64,
+}
+
+impl RintLimits {
+    /// Sustained power a pack of open-circuit voltage `voc` [V] and resistances `r_discharge`,
+    /// `r_charge` [Ω] can deliver and accept at its terminals at `soc` [W]: on discharge the
+    /// better of matched load (e = Voc/2) and the current that pulls e to `v_min`; on charge the
+    /// current that lifts e to `v_max`; both tapering to zero at the SOC window's ends.
+    pub fn power(&self, voc: f64, r_discharge: f64, r_charge: f64, soc: f64) -> PowerLimits {
+        let (v_min, v_max) = (self.v_min, self.v_max);
+        let discharge = if voc <= v_min {
+            0.0
+        } else if 0.5 * voc >= v_min {
+            voc * voc / (4.0 * r_discharge)
+        } else {
+            v_min * (voc - v_min) / r_discharge
+        };
+        let charge = if voc >= v_max {
+            0.0
+        } else {
+            v_max * (v_max - voc) / r_charge
+        };
+        let taper = |distance: f64| (distance / self.soc_taper).clamp(0.0, 1.0);
+        PowerLimits {
+            discharge: discharge * taper(soc - self.soc_min),
+            charge: charge * taper(self.soc_max - soc),
+        }
+    }
+}
+
+/// The current that draws terminal power `power` [W] from a Rint pack of open-circuit voltage
+/// `voc` [V] and resistance `r` [Ω] in steady state, `None` if it cannot deliver it [A].
+pub fn rint_current(voc: f64, r: f64, power: f64) -> Option<f64> {
+    let disc = voc * voc - 4.0 * r * power;
+    (disc >= 0.0).then(|| (voc - disc.sqrt()) / (2.0 * r))
+}
+
 /// The pack and its three states: SOC and the two branch voltages.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Battery {
@@ -352,40 +398,25 @@ impl Battery {
     /// what the pack holds once the branches settle, conservative for the instant.
     pub fn power_limits(&self) -> PowerLimits {
         let p = &self.params;
-        let voc = self.open_circuit_voltage();
-        let (v_min, v_max) = (
-            self.n() * p.min_module_voltage,
-            self.n() * p.max_module_voltage,
-        );
-        let r_dis = self.resistance(1.0);
-        let r_chg = self.resistance(-1.0);
-        // Discharge: best of matched load (e = Voc/2) and the current that pulls e to v_min.
-        let discharge = if voc <= v_min {
-            0.0
-        } else if 0.5 * voc >= v_min {
-            voc * voc / (4.0 * r_dis)
-        } else {
-            v_min * (voc - v_min) / r_dis
+        let limits = RintLimits {
+            v_min: self.n() * p.min_module_voltage,
+            v_max: self.n() * p.max_module_voltage,
+            soc_min: p.soc_min,
+            soc_max: p.soc_max,
+            soc_taper: p.soc_taper,
         };
-        let charge = if voc >= v_max {
-            0.0
-        } else {
-            v_max * (v_max - voc) / r_chg
-        };
-        let taper = |distance: f64| (distance / p.soc_taper).clamp(0.0, 1.0);
-        PowerLimits {
-            discharge: discharge * taper(self.soc - p.soc_min),
-            charge: charge * taper(p.soc_max - self.soc),
-        }
+        limits.power(
+            self.open_circuit_voltage(),
+            self.resistance(1.0),
+            self.resistance(-1.0),
+            self.soc,
+        )
     }
 
     /// The current that draws terminal power `power` in steady state (branches settled),
     /// `None` if the pack cannot deliver it [A]. For quasi-static use (dynamic programming).
     pub fn current_for_power(&self, power: f64) -> Option<f64> {
-        let voc = self.open_circuit_voltage();
-        let r = self.resistance(power);
-        let disc = voc * voc - 4.0 * r * power;
-        (disc >= 0.0).then(|| (voc - disc.sqrt()) / (2.0 * r))
+        rint_current(self.open_circuit_voltage(), self.resistance(power), power)
     }
 }
 

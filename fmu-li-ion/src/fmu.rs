@@ -1,8 +1,9 @@
 //! The lithium-ion pack as an FMI 2.0 co-simulation FMU, with the battery contract's interface
 //! (docs/interface.md): its variables, declared once, bound to the [`LiIon`] model.
 
-use crate::model::{LiIon, LiIonParams, ModuleMaps, PowerLimits};
+use crate::model::{LiIon, LiIonParams, ModuleMaps};
 use fmi_export::{Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
+use fmu_battery::PowerLimits;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 

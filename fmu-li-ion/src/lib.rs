@@ -7,6 +7,7 @@ mod fmu;
 mod model;
 
 pub use fmu::LiIonFmu;
-pub use model::{LiIon, LiIonParams, ModuleMaps, PowerLimits, ZERO_CELSIUS};
+pub use fmu_battery::PowerLimits;
+pub use model::{LiIon, LiIonParams, ModuleMaps, ZERO_CELSIUS};
 
 fmi_export::export_fmu!(LiIonFmu);

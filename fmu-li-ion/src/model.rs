@@ -8,6 +8,7 @@
 //! and it loses heat to the ambient air through ADVISOR's thermal resistance, lower when the
 //! fan runs (above 35 °C). Temperatures are kelvin inside; the data's °C become K on reading.
 
+use fmu_battery::{rint_current, PowerLimits, RintLimits};
 use lookup::{DataError, DataFile, Table1D, Table2D};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -135,13 +136,6 @@ impl Default for LiIonParams {
             thermal_resistance_fan_on: Self::advisor_thermal_resistance(true),
         }
     }
-}
-
-/// Power the pack can deliver or accept at its terminals, both ≥ 0 [W].
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
-pub struct PowerLimits {
-    pub discharge: f64,
-    pub charge: f64,
 }
 
 /// The pack: its SOC and its temperature.
@@ -313,41 +307,28 @@ impl LiIon {
     }
 
     /// Sustained terminal power within the voltage limits, tapering to zero at the SOC window's
-    /// ends (the lead-acid pack's rule, so the two compare on equal terms).
+    /// ends: the lead-acid pack's rule ([`RintLimits`]), so the two compare on equal terms.
     pub fn power_limits(&self) -> PowerLimits {
         let p = &self.params;
-        let voc = self.open_circuit_voltage();
-        let (v_min, v_max) = (
-            self.series() * p.min_module_voltage,
-            self.series() * p.max_module_voltage,
-        );
-        let (r_dis, r_chg) = (self.resistance(1.0), self.resistance(-1.0));
-        let discharge = if voc <= v_min {
-            0.0
-        } else if 0.5 * voc >= v_min {
-            voc * voc / (4.0 * r_dis)
-        } else {
-            v_min * (voc - v_min) / r_dis
+        let limits = RintLimits {
+            v_min: self.series() * p.min_module_voltage,
+            v_max: self.series() * p.max_module_voltage,
+            soc_min: p.soc_min,
+            soc_max: p.soc_max,
+            soc_taper: p.soc_taper,
         };
-        let charge = if voc >= v_max {
-            0.0
-        } else {
-            v_max * (v_max - voc) / r_chg
-        };
-        let taper = |distance: f64| (distance / p.soc_taper).clamp(0.0, 1.0);
-        PowerLimits {
-            discharge: discharge * taper(self.soc - p.soc_min),
-            charge: charge * taper(p.soc_max - self.soc),
-        }
+        limits.power(
+            self.open_circuit_voltage(),
+            self.resistance(1.0),
+            self.resistance(-1.0),
+            self.soc,
+        )
     }
 
     /// The current that draws terminal power `power` in steady state, `None` if the pack
     /// cannot deliver it [A]: for quasi-static use (dynamic programming).
     pub fn current_for_power(&self, power: f64) -> Option<f64> {
-        let voc = self.open_circuit_voltage();
-        let r = self.resistance(power);
-        let disc = voc * voc - 4.0 * r * power;
-        (disc >= 0.0).then(|| (voc - disc.sqrt()) / (2.0 * r))
+        rint_current(self.open_circuit_voltage(), self.resistance(power), power)
     }
 
     /// Advances by `h` [s] with `current` [A] held: the SOC by the stored charge, the

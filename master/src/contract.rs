@@ -122,6 +122,16 @@ fn causality_name(c: Causality) -> &'static str {
 }
 
 impl Contract {
+    /// [`Self::of_trucks`], derived once per process: every run with a swapped unit fits its
+    /// truck to it.
+    pub fn get() -> Result<&'static Contract, String> {
+        static CONTRACT: std::sync::OnceLock<Result<Contract, String>> = std::sync::OnceLock::new();
+        CONTRACT
+            .get_or_init(Contract::of_trucks)
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
     /// The contract of the two trucks, derived from their assembly and the built-in units.
     pub fn of_trucks() -> Result<Contract, String> {
         let mut needs: BTreeMap<(usize, String), Need> = BTreeMap::new();
@@ -227,47 +237,31 @@ impl Contract {
                     Missing::CopyKeepsBuiltIn { copy: name },
                 )?;
             }
-            for read in truck::SUMMARY_READS {
+            // What a run reads by name: the summary's figures, the pack's mass, the audit's terms.
+            let summary = truck::SUMMARY_READS
+                .iter()
+                .map(|r| (*r, "the summary".to_owned(), Missing::Refused));
+            let mass = std::iter::once((
+                truck::PACK_MASS,
+                "vehicle.sprung_mass follows it when the battery is another unit".to_owned(),
+                Missing::Skipped {
+                    rule: "vehicle.sprung_mass".into(),
+                },
+            ));
+            let audit = truck::AUDIT_TERMS.iter().flat_map(|t| {
+                t.outputs.iter().map(move |r| {
+                    let term = t.name.to_owned();
+                    (
+                        *r,
+                        format!("the audit's {term}"),
+                        Missing::AuditTerm { term },
+                    )
+                })
+            });
+            for (read, using, missing) in summary.chain(mass).chain(audit) {
                 let (component, variable) = read.split_once('.').unwrap_or_default();
                 if has(component) {
-                    add(
-                        truck,
-                        component,
-                        variable,
-                        "output",
-                        "the summary".into(),
-                        Missing::Refused,
-                    )?;
-                }
-            }
-            if has("battery") {
-                let (component, variable) = truck::PACK_MASS.split_once('.').unwrap_or_default();
-                add(
-                    truck,
-                    component,
-                    variable,
-                    "output",
-                    "vehicle.sprung_mass follows it when the battery is another unit".into(),
-                    Missing::Skipped {
-                        rule: "vehicle.sprung_mass".into(),
-                    },
-                )?;
-            }
-            for term in truck::AUDIT_TERMS {
-                for read in term.outputs {
-                    let (component, variable) = read.split_once('.').unwrap_or_default();
-                    if has(component) {
-                        add(
-                            truck,
-                            component,
-                            variable,
-                            "output",
-                            format!("the audit's {}", term.name),
-                            Missing::AuditTerm {
-                                term: term.name.into(),
-                            },
-                        )?;
-                    }
+                    add(truck, component, variable, "output", using, missing)?;
                 }
             }
         }

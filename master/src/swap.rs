@@ -96,7 +96,7 @@ pub fn stage(base: &Path, swaps: &[String], trucks: &[Truck]) -> Result<Staged, 
         }
         chosen.push((component, file));
     }
-    let contract = Contract::of_trucks()?;
+    let contract = Contract::get()?;
     let (mut refused, mut warnings, mut manifest) = (Vec::new(), Vec::new(), Vec::new());
     for (component, file) in &chosen {
         let name = file.file_name().unwrap_or_default().to_string_lossy();
@@ -112,7 +112,7 @@ pub fn stage(base: &Path, swaps: &[String], trucks: &[Truck]) -> Result<Staged, 
                 "--fmu {component}: the conventional truck has no {component}"
             ));
         }
-        let verdict = contract::check(&contract, component, &label, &md, &with);
+        let verdict = contract::check(contract, component, &label, &md, &with);
         refused.extend(verdict.refused);
         warnings.extend(verdict.warnings);
         manifest.push(Swapped {
@@ -219,7 +219,7 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Resul
             }
         }
     }
-    let contract = Contract::of_trucks()?;
+    let contract = Contract::get()?;
     for s in &swapped {
         let md = cosim::importer::read_description(&dir.join(format!("{}.fmu", s.component)))
             .map_err(|e| e.to_string())?;

@@ -229,19 +229,7 @@ impl Simulation {
             .instance
             .description();
         let (v, _) = crate::system::variable(md, var)?;
-        let real = v.real.as_ref()?;
-        real.unit.clone().or_else(|| {
-            let declared = real.declared_type.as_deref()?;
-            md.type_definitions
-                .as_ref()?
-                .simple_types
-                .iter()
-                .find(|t| t.name == declared)?
-                .real
-                .as_ref()?
-                .unit
-                .clone()
-        })
+        md.unit_of(v).map(str::to_owned)
     }
 
     /// The value of a probe after the last step (integers and booleans as numbers).
