@@ -85,6 +85,28 @@ impl ModelDescription {
             .find(|v| v.name == name)
     }
 
+    /// The value of `item` in the enumeration type of variable `variable` (an SSP or a user
+    /// names enumeration values by item; FMI sets them as integers).
+    pub fn enumeration_value(&self, variable: &ScalarVariable, item: &str) -> Result<i32, String> {
+        let declared = variable
+            .enumeration
+            .as_ref()
+            .map(|e| e.declared_type.as_str())
+            .unwrap_or_default();
+        let types = self.type_definitions.iter().flat_map(|t| &t.simple_types);
+        let items = types
+            .filter(|t| t.name == declared)
+            .flat_map(|t| t.enumeration.iter().flat_map(|e| &e.items));
+        let found = items.clone().find(|i| i.name == item).map(|i| i.value);
+        let names: Vec<&str> = items.map(|i| i.name.as_str()).collect();
+        found.ok_or_else(|| {
+            format!(
+                "\"{item}\" is not an item of {declared} ({})",
+                names.join(", ")
+            )
+        })
+    }
+
     /// The unit of a Real variable: its own `unit`, else its declared type's (FMI 2.0 section
     /// 2.2.7: a variable's attribute overrides the type's); `None` if neither names one.
     pub fn unit_of<'a>(&'a self, variable: &'a ScalarVariable) -> Option<&'a str> {

@@ -477,7 +477,8 @@ impl Ssd {
                     let v = md.variable(name).ok_or_else(|| {
                         invalid(format!("component \"{}\" has no parameter {name}", c.name))
                     })?;
-                    let n = crate::system::enumeration_value(&md, v, item)
+                    let n = md
+                        .enumeration_value(v, item)
                         .map_err(|e| invalid(format!("{}.{name}: {e}", c.name)))?;
                     *value = ParameterValue::Integer(n);
                 }

@@ -194,31 +194,6 @@ pub fn variable<'a>(
     Some((v, v.value_kind().ok()?))
 }
 
-/// The value of `item` in the enumeration type of variable `v` of `md`.
-pub fn enumeration_value(
-    md: &ModelDescription,
-    v: &model_description::ScalarVariable,
-    item: &str,
-) -> Result<i32, String> {
-    let declared = v
-        .enumeration
-        .as_ref()
-        .map(|e| e.declared_type.as_str())
-        .unwrap_or_default();
-    let types = md.type_definitions.iter().flat_map(|t| &t.simple_types);
-    let items = types
-        .filter(|t| t.name == declared)
-        .flat_map(|t| t.enumeration.iter().flat_map(|e| &e.items));
-    let found = items.clone().find(|i| i.name == item).map(|i| i.value);
-    let names: Vec<&str> = items.map(|i| i.name.as_str()).collect();
-    found.ok_or_else(|| {
-        format!(
-            "\"{item}\" is not an item of {declared} ({})",
-            names.join(", ")
-        )
-    })
-}
-
 /// The value reference and typed value that give parameter (or input) `name` of `md` the
 /// value `value`, or an error naming `component`, the parameter and why it cannot.
 pub fn bind(
@@ -263,7 +238,7 @@ pub fn bind(
         (
             ValueKind::Enumeration,
             ParameterValue::Enumeration(item) | ParameterValue::String(item),
-        ) => Value::Integer(enumeration_value(md, v, item).map_err(err)?),
+        ) => Value::Integer(md.enumeration_value(v, item).map_err(err)?),
         (k, v) => {
             return Err(err(format!(
                 "a {} variable cannot take {}",
