@@ -2,8 +2,9 @@
 //! the sweep tasks of the hevesim master, through the same FMUs (those the extension carries, or `fmu_dir`). The pandas
 //! wrapping lives in `hevesim/__init__.py`; here only what needs Rust.
 
-use master::sweep;
-use master::truck::{self, RunSpec, Strategy, Truck};
+use master::studies::sweep;
+use master::truck::{self, Strategy, Truck};
+use master::run::RunSpec;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -36,7 +37,7 @@ fn stage_units(
         .iter()
         .map(|t| truck_of(t))
         .collect::<PyResult<Vec<_>>>()?;
-    let staged = master::swap::stage(&self::fmu_dir(fmu_dir)?, &fmus, &trucks)
+    let staged = master::truck::swap::stage(&self::fmu_dir(fmu_dir)?, &fmus, &trucks)
         .map_err(PyValueError::new_err)?;
     Ok((staged.dir, staged.warnings))
 }
@@ -72,7 +73,7 @@ fn run(
         ..RunSpec::new(truck, cycle, &self::fmu_dir(fmu_dir)?)
     };
     let summary = py
-        .allow_threads(|| master::charge_balance::reported(&spec, raw))
+        .allow_threads(|| master::run::charge_balance::reported(&spec, raw))
         .map_err(|e| PyValueError::new_err(e.to_string()))?;
     serde_json::to_string(&summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
@@ -82,7 +83,7 @@ fn run(
 #[pyfunction]
 #[pyo3(signature = (truck, component=None, fmu_dir=None))]
 fn params(truck: &str, component: Option<&str>, fmu_dir: Option<PathBuf>) -> PyResult<String> {
-    let list = master::catalog::parameters(truck_of(truck)?, component, &self::fmu_dir(fmu_dir)?)
+    let list = master::truck::catalog::parameters(truck_of(truck)?, component, &self::fmu_dir(fmu_dir)?)
         .map_err(PyValueError::new_err)?;
     serde_json::to_string(&list).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
@@ -107,7 +108,7 @@ fn dp(
     let study = py
         .allow_threads(|| -> Result<_, String> {
             let model = master::optimal::HybridModel::load(&dir)?;
-            let cycle = master::comparison::fuds(&dir).map_err(|e| e.to_string())?;
+            let cycle = master::studies::comparison::fuds(&dir).map_err(|e| e.to_string())?;
             master::optimal::study(&model, &cycle, soc0, soc_points, torque_levels, None)
         })
         .map_err(PyValueError::new_err)?;
@@ -128,11 +129,11 @@ fn table1(
 ) -> PyResult<String> {
     let dir = self::fmu_dir(fmu_dir)?;
     let calibrated = match params {
-        Some(p) => master::params::ParamFile::read(&p).map_err(PyValueError::new_err)?,
-        None => master::comparison::shipped_calibration().map_err(runtime)?,
+        Some(p) => master::truck::params::ParamFile::read(&p).map_err(PyValueError::new_err)?,
+        None => master::studies::comparison::shipped_calibration().map_err(runtime)?,
     };
     let table = py
-        .allow_threads(|| master::comparison::table1(&dir, step, &out, &calibrated, false))
+        .allow_threads(|| master::studies::comparison::table1(&dir, step, &out, &calibrated, false))
         .map_err(|e| PyValueError::new_err(format!("{e:#}")))?;
     serde_json::to_string(&table.json()).map_err(runtime)
 }
@@ -230,10 +231,14 @@ fn sweep_collect(
 ) -> PyResult<String> {
     let dir = self::fmu_dir(fmu_dir)?;
     let plan = plan_of(text, path, &dir)?;
-    let c = py
-        .allow_threads(|| sweep::collect(&plan, &dir, &out, wall_seconds))
+    let (c, files) = py
+        .allow_threads(|| {
+            let collected = sweep::collect(&plan, &dir, &out)?;
+            let files = master::report::sweep::write(&plan, &collected, &dir, &out, wall_seconds)?;
+            Ok::<_, String>((collected, files))
+        })
         .map_err(runtime)?;
-    let files: Vec<String> = c.files.iter().map(|f| f.display().to_string()).collect();
+    let files: Vec<String> = files.iter().map(|f| f.display().to_string()).collect();
     Ok(serde_json::json!({"files": files, "missing": c.missing}).to_string())
 }
 

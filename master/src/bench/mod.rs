@@ -3,15 +3,19 @@
 //! and of the FMI glue, and every target with its verdict. Every figure is the median of several
 //! runs with their min and max; the machine is shared and noisy, so the ratios are what count.
 
-use crate::batch::BatchRun;
-use crate::bench_models::{glue_per_value, hybrid_physics, model_steps};
+mod models;
+
 use anyhow::{Context, Result};
 use cosim::importer::{Fmu, Instance, Unit};
 use cosim::ssp::ComponentDef;
 use cosim::system::System;
-use master::in_process;
 use master::optimal::{solve, HybridDp, HybridModel};
-use master::truck::{self, RunSpec, Strategy, Truck, DEFAULT_STEP};
+use master::run;
+use master::run::in_process;
+use master::run::{RunSpec, DEFAULT_STEP};
+use master::studies::batch::BatchRun;
+use master::truck::{self, Strategy, Truck};
+use models::{glue_per_value, hybrid_physics, model_steps};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -76,7 +80,7 @@ fn spec(dir: &Path, truck: Truck, cycle: &str, in_process: bool) -> RunSpec {
 /// Wall time of one truck run [s], from loading the FMUs to the summary.
 fn wall(spec: &RunSpec) -> Result<f64> {
     let start = Instant::now();
-    truck::run(spec)?;
+    run::run(spec)?;
     Ok(start.elapsed().as_secs_f64())
 }
 
@@ -289,7 +293,7 @@ pub fn bench(
     let iterations = 200_000;
     let battery = Arc::new(Fmu::load(&dir.join("battery.fmu"))?);
     let resources = tmp.path().join("battery-resources");
-    in_process::unpack_resources(&dir.join("battery.fmu"), &resources)
+    master::truck::resources::unpack_resources(&dir.join("battery.fmu"), &resources)
         .map_err(anyhow::Error::msg)?;
     let def = ComponentDef {
         name: "battery".into(),
@@ -310,7 +314,7 @@ pub fn bench(
 
     say("the DP solve, with and without its policy table");
     let model = HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = master::comparison::fuds(dir)?;
+    let cycle = master::studies::comparison::fuds(dir)?;
     let problem = HybridDp::for_cycle(&model, &cycle, 1001, 41);
     let policy_file = tmp.path().join("policy.bin");
     let mut evaluations = Vec::new();
@@ -352,7 +356,7 @@ pub fn bench(
         || wall(&single),
         || {
             let start = Instant::now();
-            crate::batch::run(&batch, dir, &tmp.path().join("batch"), 1)?;
+            master::studies::batch::run(&batch, dir, &tmp.path().join("batch"), 1)?;
             Ok(start.elapsed().as_secs_f64())
         },
     )?;
@@ -369,8 +373,8 @@ pub fn bench(
         || {
             let start = Instant::now();
             std::thread::scope(|scope| {
-                let a = scope.spawn(|| truck::run(&single));
-                let b = scope.spawn(|| truck::run(&single));
+                let a = scope.spawn(|| run::run(&single));
+                let b = scope.spawn(|| run::run(&single));
                 for h in [a, b] {
                     h.join()
                         .map_err(|_| anyhow::anyhow!("a parallel run panicked"))??;

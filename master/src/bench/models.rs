@@ -6,8 +6,10 @@ use anyhow::{Context, Result};
 use cosim::importer::{FmiError, Fmu, Instance, StepEnd, Unit, Value};
 use cosim::simulate::Simulation;
 use cosim::system::{System, SystemError};
-use master::in_process;
-use master::truck::{self, Strategy, Truck, DEFAULT_STEP};
+use master::run;
+use master::run::in_process;
+use master::run::DEFAULT_STEP;
+use master::truck::{self, Strategy, Truck};
 use model_description::{Causality, ModelDescription};
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -93,7 +95,7 @@ pub fn model_steps(dir: &Path, through_fmi: bool) -> Result<Vec<(String, f64)>> 
             })?)
         } else {
             let resources = scratch.path().join(&def.name);
-            in_process::unpack_resources(&dir.join(&def.source), &resources)
+            master::truck::resources::unpack_resources(&dir.join(&def.source), &resources)
                 .map_err(SystemError::Invalid)?;
             in_process::truck_unit(def, &resources)?
         };
@@ -119,7 +121,7 @@ pub fn model_steps(dir: &Path, through_fmi: bool) -> Result<Vec<(String, f64)>> 
 pub fn glue_per_value(dir: &Path, iterations: usize) -> Result<[f64; 4]> {
     let fmu = Arc::new(Fmu::load(&dir.join("vehicle.fmu"))?);
     let resources = tempfile::tempdir()?;
-    in_process::unpack_resources(&dir.join("vehicle.fmu"), resources.path())
+    master::truck::resources::unpack_resources(&dir.join("vehicle.fmu"), resources.path())
         .map_err(anyhow::Error::msg)?;
     let def = cosim::ssp::ComponentDef {
         name: "vehicle".into(),
@@ -173,7 +175,7 @@ pub fn glue_per_value(dir: &Path, iterations: usize) -> Result<[f64; 4]> {
 /// The hybrid's summary for the physics check: (fuel [kg], audit residual [fraction of the
 /// fuel energy]) of one rule-based FUDS run from SOC 0.6 through the FMUs.
 pub fn hybrid_physics(dir: &Path) -> Result<(f64, f64)> {
-    let s = truck::run(&truck::RunSpec::new(Truck::Hybrid, "udds", dir))
+    let s = run::run(&run::RunSpec::new(Truck::Hybrid, "udds", dir))
         .context("the hybrid's FUDS run")?;
     let residual = s
         .audit

@@ -51,10 +51,10 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
     let problem = HybridDp::for_cycle(
         model,
         &drive,
-        crate::comparison::DP_SOC_POINTS,
-        crate::comparison::DP_TORQUE_LEVELS,
+        optimal::DP_SOC_POINTS,
+        optimal::DP_TORQUE_LEVELS,
     );
-    let (_, planned) = optimal::solve(&problem, crate::comparison::SOC0, None)?;
+    let (_, planned) = optimal::solve(&problem, crate::run::SOC0, None)?;
     let held = 2..=problem.min_on_stages();
     // The way the truck ran in the stage before each: what the controller's request follows.
     let running: Vec<Option<(usize, usize)>> = std::iter::once(None)
@@ -89,7 +89,7 @@ pub fn samples(fmu_dir: &Path, model: &HybridModel, cycle: &str) -> Result<Vec<S
 /// Fits the rules to `samples` (centred on SOC 0.6); refuses samples that cannot fix the power
 /// law (fewer than three independent running stages).
 pub fn fit(samples: &[Sample], cycles: &[String]) -> Result<Fit, String> {
-    let target = crate::comparison::SOC0;
+    let target = crate::run::SOC0;
     let base = LearnedRules {
         soc_target: target,
         ..LearnedRules::default()

@@ -14,12 +14,19 @@
 //! Everything that does not depend on SOC is computed once per stage, gear and control; the
 //! SOC loop only solves the battery's quadratic for the current.
 
+pub mod learned;
 mod model;
 mod pack;
 mod plan;
 mod problem;
 mod rules;
 mod start;
+
+/// The DP grid the comparison, the sweeps and the learned fit solve on: SOC points and engine
+/// torque levels (the grid study's).
+pub const DP_SOC_POINTS: usize = 1001;
+/// See [`DP_SOC_POINTS`].
+pub const DP_TORQUE_LEVELS: usize = 41;
 
 pub use model::HybridModel;
 pub use pack::{PackAt, PlannedPack};

@@ -1,7 +1,7 @@
 //! The simplified hybrid's components: the very models the hybrid truck's FMUs build, with the
 //! parameters the truck gives them (and any overrides), so the DP plans for the truck it drives.
 
-use crate::in_process::initialized_model;
+use crate::run::in_process::initialized_model;
 use crate::truck::{self, Strategy, Truck};
 use fmu_controller::{ControllerParams, DriverParams, PlantModel, ShiftSchedule};
 use fmu_driveline::{DrivelineParams, TorqueConverter};
@@ -38,8 +38,8 @@ impl HybridModel {
     /// The same with `component.parameter=value` overrides, as a truck run takes them: each
     /// component is its FMU's model, parameters set and initialized as the FMU would be.
     pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
-        let li_ion = crate::swap::li_ion_battery(fmu_dir)?;
-        crate::swap::builtin_only(fmu_dir, "the DP's simplified model", li_ion)?;
+        let li_ion = crate::truck::swap::li_ion_battery(fmu_dir)?;
+        crate::truck::swap::builtin_only(fmu_dir, "the DP's simplified model", li_ion)?;
         let (ssd, _) = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
         let def = |name: &str| {
             ssd.components

@@ -181,7 +181,7 @@ pub fn solve_to(
             torque_levels: levels,
             fuel_kg: fuel,
             cost_kg: trajectory.iter().map(|d| d.cost).sum(),
-            mpg: crate::truck::mpg(problem.distance, fuel),
+            mpg: crate::units::mpg(problem.distance, fuel),
             soc_end: soc,
             shifts,
             engine_starts: starts,

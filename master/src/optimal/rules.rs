@@ -191,7 +191,7 @@ fn forward(
         soc = soc_next;
     }
     run.soc_end = soc;
-    run.mpg = crate::truck::mpg(problem.distance, run.fuel_kg);
+    run.mpg = crate::units::mpg(problem.distance, run.fuel_kg);
     run
 }
 

@@ -12,7 +12,7 @@ pub const FONT: &str = "sans-serif";
 
 /// Registers the embedded font under [`FONT`].
 pub fn register_font() -> Result<(), String> {
-    static DEJAVU: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+    static DEJAVU: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
     plotters::style::register_font(FONT, FontStyle::Normal, DEJAVU)
         .map_err(|_| "the embedded font is not a valid TrueType font".to_string())
 }

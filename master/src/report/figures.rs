@@ -4,12 +4,15 @@
 //! Plots are drawn with plotters; text uses the DejaVu Sans font embedded in the binary, so no
 //! system font library is needed.
 
+use crate::optimal::wheel_torque;
+use crate::report::chart::{self, tick, Axes, FONT};
+use crate::run;
+use crate::run::{RunSpec, Summary};
+use crate::truck::resources::unpack_resources;
+use crate::truck::{Strategy, Truck};
+use crate::units::{MPH, RPM};
 use anyhow::{anyhow, bail, Context, Result};
 use fmu_engine::Engine;
-use master::chart::{self, tick, Axes, FONT};
-use master::in_process::unpack_resources;
-use master::optimal::wheel_torque;
-use master::truck::{self, RunSpec, Strategy, Summary, Truck};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -17,9 +20,6 @@ use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
-
-const MPH: f64 = 0.44704;
-const RPM: f64 = std::f64::consts::PI / 30.0;
 
 /// The columns of a results CSV, by name.
 struct Columns(HashMap<String, Vec<f64>>);
@@ -460,7 +460,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         (Truck::Hybrid, Strategy::RuleBased),
     ] {
         passing.push(
-            truck::run(&RunSpec {
+            run::run(&RunSpec {
                 strategy,
                 step,
                 ..RunSpec::new(truck, "accel_30_50", dir)
@@ -472,7 +472,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             "accel_0_60_{}.csv",
             format!("{truck:?}").to_lowercase()
         ));
-        let s = truck::run(&RunSpec {
+        let s = run::run(&RunSpec {
             strategy,
             step,
             output: Some((csv.clone(), 0.1)),
@@ -555,7 +555,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     let cycle_speed = conv.series("controller.cycle_speed", &fuds, |v| v)?;
     // The demand from the 1 Hz trace itself, second by second (mean speed and acceleration of
     // each second), as the DP sees it: one continuous line.
-    let trace = master::comparison::fuds(dir)?;
+    let trace = crate::studies::comparison::fuds(dir)?;
     let demand: Vec<(f64, f64)> = (0..trace.duration.round() as usize)
         .map(|k| {
             let (v0, v1) = (trace.speed(k as f64), trace.speed(k as f64 + 1.0));
@@ -917,98 +917,7 @@ fn caption(stem: &str) -> &'static str {
 
 /// Registers the embedded font under the family name the figures use.
 fn register_font() -> Result<()> {
-    master::chart::register_font().map_err(anyhow::Error::msg)
-}
-
-/// The largest swings shown per tornado panel.
-const TORNADO_BARS: usize = 12;
-
-/// The sensitivity study's tornado figure: one panel per Table 1 figure (the three MPGs and the
-/// two gains), each with the parameters that move it most, low end blue, high end orange, about
-/// the base value. Writes `<stem>.png` and `<stem>.svg`.
-pub fn tornado(stem: &Path, study: &crate::sensitivity::Study) -> Result<Vec<PathBuf>> {
-    register_font()?;
-    let panels = study.base.figures().len();
-    let height = 90 + TORNADO_BARS as u32 * 30;
-    Ok(both!(stem, (1500, height * panels as u32), |root| {
-        tornado_panels(root, study)
-    }))
-}
-
-fn tornado_panels<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    study: &crate::sensitivity::Study,
-) -> Result<()> {
-    root.fill(&WHITE).map_err(plot_err)?;
-    let base = study.base.figures();
-    for (k, area) in root.split_evenly((base.len(), 1)).iter().enumerate() {
-        let (title, centre) = base[k];
-        let mut swings: Vec<&crate::sensitivity::Swing> = study.swings.iter().collect();
-        swings.sort_by(|a, b| b.swing(k).total_cmp(&a.swing(k)));
-        swings.truncate(TORNADO_BARS);
-        swings.reverse();
-        let values: Vec<(f64, f64)> = swings
-            .iter()
-            .map(|s| (s.low.figures()[k].1, s.high.figures()[k].1))
-            .collect();
-        let reach = values
-            .iter()
-            .map(|&(l, h)| (l - centre).abs().max((h - centre).abs()))
-            .fold(1e-3, f64::max)
-            * 1.15;
-        let names: Vec<String> = swings.iter().map(|s| s.name.clone()).collect();
-        let mut chart = ChartBuilder::on(area)
-            .caption(
-                format!(
-                    "{title}: base {centre:.2}, low end of each range (blue), high end (orange)"
-                ),
-                (FONT, 18),
-            )
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(330)
-            .build_cartesian_2d(
-                centre - reach..centre + reach,
-                -0.5..names.len() as f64 - 0.5,
-            )
-            .map_err(plot_err)?;
-        chart
-            .configure_mesh()
-            .y_labels(names.len().max(1))
-            .y_label_formatter(&|y| {
-                let i = y.round();
-                if (y - i).abs() < 1e-6 && i >= 0.0 {
-                    names.get(i as usize).cloned().unwrap_or_default()
-                } else {
-                    String::new()
-                }
-            })
-            .label_style((FONT, 14))
-            .disable_y_mesh()
-            .draw()
-            .map_err(plot_err)?;
-        let blue = RGBColor(52, 101, 164);
-        let orange = RGBColor(230, 126, 34);
-        for (i, &(low, high)) in values.iter().enumerate() {
-            let y = i as f64;
-            for (v, color) in [(low, blue), (high, orange)] {
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(centre, y - 0.35), (v, y + 0.35)],
-                        color.filled(),
-                    )))
-                    .map_err(plot_err)?;
-            }
-        }
-        chart
-            .draw_series(LineSeries::new(
-                [(centre, -0.5), (centre, names.len() as f64 - 0.5)],
-                BLACK.stroke_width(1),
-            ))
-            .map_err(plot_err)?;
-    }
-    root.present().map_err(plot_err)?;
-    Ok(())
+    crate::report::chart::register_font().map_err(anyhow::Error::msg)
 }
 
 #[cfg(test)]

@@ -2,8 +2,8 @@
 //! against the pack's energy (bottom), a colour per strategy, each strategy's front joined by a
 //! line, results that failed their own checks drawn hollow and kept off the fronts.
 
-use super::table::Row;
-use crate::chart::{plot_err, tick, Drawing, FONT};
+use super::chart::{plot_err, tick, Drawing, FONT};
+use crate::studies::sweep::table::Row;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::ops::Range;
@@ -100,7 +100,7 @@ impl Drawing for Pareto<'_> {
             let points: Vec<(f64, f64)> = rows.iter().filter_map(|r| point(r)).collect();
             let xs = span(points.iter().map(|p| p.0));
             let ys = span(points.iter().map(|p| p.1));
-            let corner = crate::chart::emptiest_corner(points.iter(), &xs, &ys);
+            let corner = crate::report::chart::emptiest_corner(points.iter(), &xs, &ys);
             let (x_span, y_span) = (xs.end - xs.start, ys.end - ys.start);
             let mut chart = ChartBuilder::on(area)
                 .caption(
@@ -161,7 +161,7 @@ impl Drawing for Pareto<'_> {
                     .draw_series(untrusted.map(|p| Circle::new(p, 4, color.stroke_width(1))))
                     .map_err(plot_err)?;
             }
-            crate::chart::legend(&mut chart, corner, 13)?;
+            crate::report::chart::legend(&mut chart, corner, 13)?;
         }
         root.present().map_err(plot_err)
     }

@@ -1,16 +1,48 @@
-//! The sweep's files: the results table as CSV and JSON, and `report.md` — what was studied,
-//! how long it took, the best design and the Pareto designs per cycle and strategy, and every
-//! result that failed its own checks or could not be run.
+//! The sweep's files: the results table as CSV and JSON, the Pareto figure, and `report.md` —
+//! what was studied, how long it took, the best design and the Pareto designs per cycle and
+//! strategy, and every result that failed its own checks or could not be run.
 
-use super::table::{self, Row};
-use super::task::Outcome;
-use super::Plan;
-use crate::catalog::number;
+use super::pareto::Pareto;
+use crate::studies::sweep::table::{self, Row};
+use crate::studies::sweep::task::Outcome;
+use crate::studies::sweep::{Collected, Plan};
+use crate::units::number;
 use cosim::output::write_atomically;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 type Factors = [(String, Option<String>)];
+
+/// Writes the sweep's table (`results.csv`, `results.json`), Pareto figure (`pareto.png`,
+/// `.svg`) and `report.md` into `out` from what [`crate::studies::sweep::collect`] gathered of
+/// `plan`; `wall_seconds` is the time the report gives for the sweep. Returns the files written.
+pub fn write(
+    plan: &Plan,
+    collected: &Collected,
+    fmu_dir: &Path,
+    out: &Path,
+    wall_seconds: f64,
+) -> Result<Vec<PathBuf>, String> {
+    let rows = &collected.rows;
+    let units: Vec<String> = plan.study.design.units.keys().cloned().collect();
+    let mut files = write_table(rows, &plan.factors, &units, out)?;
+    let title = format!("{}: {} designs", plan.study.name, plan.designs.len());
+    let pareto = Pareto { rows, title };
+    files.extend(super::chart::both(
+        &out.join("pareto"),
+        pareto.size(),
+        &pareto,
+    )?);
+    files.push(write_markdown(
+        plan,
+        rows,
+        collected.missing,
+        wall_seconds,
+        out,
+        &crate::truck::swap::swapped(fmu_dir),
+    )?);
+    Ok(files)
+}
 
 /// Writes `results.csv` and `results.json` (a list of rows keyed by the CSV's headers).
 pub fn write_table(
@@ -95,7 +127,7 @@ pub fn write_markdown(
     missing: usize,
     wall_seconds: f64,
     out: &Path,
-    swapped: &[crate::swap::Swapped],
+    swapped: &[crate::truck::swap::Swapped],
 ) -> Result<PathBuf, String> {
     let s = &plan.study;
     let mut md = String::new();
@@ -115,11 +147,11 @@ pub fn write_markdown(
         .factors
         .iter()
         .map(|(n, f)| match f {
-            super::study::Factor::Levels(v) => format!(
+            crate::studies::sweep::study::Factor::Levels(v) => format!(
                 "`{n}` ∈ {{{}}}",
                 v.iter().map(|x| number(*x)).collect::<Vec<_>>().join(", ")
             ),
-            super::study::Factor::Range { from, to, levels } => format!(
+            crate::studies::sweep::study::Factor::Range { from, to, levels } => format!(
                 "`{n}` from {} to {}{}",
                 number(*from),
                 number(*to),
@@ -139,8 +171,8 @@ pub fn write_markdown(
         "The {} truck, a {} design ({} designs) over {}; cycles {}; strategies {}. {}Step {} s, start SOC {}.{}\n",
         s.truck.name(),
         match s.design.kind {
-            super::study::DesignKind::Factorial => "full-factorial".to_string(),
-            super::study::DesignKind::LatinHypercube =>
+            crate::studies::sweep::study::DesignKind::Factorial => "full-factorial".to_string(),
+            crate::studies::sweep::study::DesignKind::LatinHypercube =>
                 format!("Latin-hypercube (seed {})", s.design.seed),
         },
         plan.designs.len(),

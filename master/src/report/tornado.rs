@@ -1,9 +1,11 @@
-//! `hevesim sensitivity`'s report: the study ([`master::studies::sensitivity`]) as JSON,
+//! `hevesim sensitivity`'s report: the study ([`crate::studies::sensitivity`]) as JSON,
 //! Markdown and its tornado figure.
 
-pub use master::studies::sensitivity::*;
-
+use super::chart::{self, plot_err, Drawing, FONT};
+use crate::studies::sensitivity::{Study, Swing};
 use anyhow::{Context, Result};
+use plotters::coord::Shift;
+use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -14,7 +16,7 @@ pub fn write(study: &Study, out: &Path) -> Result<Vec<PathBuf>> {
         &out.join("sensitivity.json"),
         serde_json::to_string_pretty(study)?.as_bytes(),
     )?;
-    let figures = crate::figures::tornado(&out.join("tornado"), study)?;
+    let figures = tornado(&out.join("tornado"), study)?;
     let mut md =
         String::from("# Sensitivity of Table 1 to the numbers the paper does not give\n\n");
     writeln!(
@@ -77,4 +79,101 @@ pub fn write(study: &Study, out: &Path) -> Result<Vec<PathBuf>> {
     let mut files = vec![out.join("sensitivity.json"), report];
     files.extend(figures);
     Ok(files)
+}
+
+/// The largest swings shown per tornado panel.
+const TORNADO_BARS: usize = 12;
+
+/// The sensitivity study's tornado figure: one panel per Table 1 figure (the three MPGs and the
+/// two gains), each with the parameters that move it most, low end blue, high end orange, about
+/// the base value. Writes `<stem>.png` and `<stem>.svg`.
+pub fn tornado(stem: &Path, study: &Study) -> Result<Vec<PathBuf>> {
+    let panels = study.base.figures().len();
+    let height = 90 + TORNADO_BARS as u32 * 30;
+    chart::both(stem, (1500, height * panels as u32), &Tornado(study)).map_err(anyhow::Error::msg)
+}
+
+/// The tornado of a study, as [`chart::both`] draws it.
+struct Tornado<'a>(&'a Study);
+
+impl Drawing for Tornado<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
+        tornado_panels(root, self.0)
+    }
+}
+
+fn tornado_panels<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    study: &Study,
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(plot_err)?;
+    let base = study.base.figures();
+    for (k, area) in root.split_evenly((base.len(), 1)).iter().enumerate() {
+        let (title, centre) = base[k];
+        let mut swings: Vec<&Swing> = study.swings.iter().collect();
+        swings.sort_by(|a, b| b.swing(k).total_cmp(&a.swing(k)));
+        swings.truncate(TORNADO_BARS);
+        swings.reverse();
+        let values: Vec<(f64, f64)> = swings
+            .iter()
+            .map(|s| (s.low.figures()[k].1, s.high.figures()[k].1))
+            .collect();
+        let reach = values
+            .iter()
+            .map(|&(l, h)| (l - centre).abs().max((h - centre).abs()))
+            .fold(1e-3, f64::max)
+            * 1.15;
+        let names: Vec<String> = swings.iter().map(|s| s.name.clone()).collect();
+        let mut chart = ChartBuilder::on(area)
+            .caption(
+                format!(
+                    "{title}: base {centre:.2}, low end of each range (blue), high end (orange)"
+                ),
+                (FONT, 18),
+            )
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(330)
+            .build_cartesian_2d(
+                centre - reach..centre + reach,
+                -0.5..names.len() as f64 - 0.5,
+            )
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .y_labels(names.len().max(1))
+            .y_label_formatter(&|y| {
+                let i = y.round();
+                if (y - i).abs() < 1e-6 && i >= 0.0 {
+                    names.get(i as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .label_style((FONT, 14))
+            .disable_y_mesh()
+            .draw()
+            .map_err(plot_err)?;
+        let blue = RGBColor(52, 101, 164);
+        let orange = RGBColor(230, 126, 34);
+        for (i, &(low, high)) in values.iter().enumerate() {
+            let y = i as f64;
+            for (v, color) in [(low, blue), (high, orange)] {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(centre, y - 0.35), (v, y + 0.35)],
+                        color.filled(),
+                    )))
+                    .map_err(plot_err)?;
+            }
+        }
+        chart
+            .draw_series(LineSeries::new(
+                [(centre, -0.5), (centre, names.len() as f64 - 0.5)],
+                BLACK.stroke_width(1),
+            ))
+            .map_err(plot_err)?;
+    }
+    root.present().map_err(plot_err)?;
+    Ok(())
 }

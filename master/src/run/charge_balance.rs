@@ -12,7 +12,9 @@
 //! NEC is the change of the energy stored in the pack, −∫ V_oc·I dt (positive when charged), as
 //! the battery FMU integrates it; J2711's terminal-energy form differs by the pack's I²R losses.
 
-use crate::truck::{self, RunSpec, Summary};
+use super::{RunSpec, Summary};
+use crate::truck;
+use crate::units;
 use cosim::simulate::RunError;
 use serde::Serialize;
 
@@ -116,21 +118,21 @@ pub fn reported(spec: &RunSpec, raw: bool) -> Result<Summary, RunError> {
     if spec.truck == truck::Truck::Hybrid && !raw {
         charge_balanced(spec)
     } else {
-        truck::run(spec)
+        super::run(spec)
     }
 }
 
 /// Runs `spec` from its start SOC (the raw run, returned with the balance attached) and from
 /// as many other start SOCs as J2711's regression needs.
 pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
-    let mut raw = truck::run(spec)?;
+    let mut raw = super::run(spec)?;
     let balance = search(&raw, |soc| {
         let mut s = spec.clone();
         s.soc_initial = soc;
         s.output = None;
         // The raw run showed its progress and said what it had to say before it ran.
         s.progress = false;
-        truck::run(&s)
+        super::run(&s)
     })?;
     if !balance.trusted() {
         raw.warn(match balance.method {
@@ -197,7 +199,7 @@ pub fn search(
         BalanceMethod::Extrapolated
     };
     let (intercept, slope, rms) = regression(&points);
-    let fuel_gal = truck::gallons(intercept);
+    let fuel_gal = units::gallons(intercept);
     Ok(ChargeBalance {
         method,
         fuel_kg: intercept,

@@ -6,7 +6,7 @@
 //! although it had the power to (a coarse step or a bad parameter upset the driver), so it
 //! drove a different cycle from the one named.
 
-use crate::truck::Summary;
+use crate::run::Summary;
 
 /// The largest energy-audit residual a trusted run may have, as a fraction of its fuel energy.
 /// The convergence study gives −0.08 % at the 10 ms default and −0.43 % at 40 ms.

@@ -2,12 +2,12 @@
 //! driven through their declared variables with no FMI boundary. A system of them steps
 //! exactly as the system of FMUs does, so comparing the two measures what the boundary costs.
 
+use crate::truck::resources::unpack_resources;
 use cosim::importer::{FmiError, StepEnd, Unit, Value};
 use cosim::ssp::{ComponentDef, Ssd};
 use cosim::system::{System, SystemError};
 use fmi_export::{FmuModel, InProcess, StepError};
 use model_description::ModelDescription;
-use std::io::Read;
 use std::path::Path;
 
 /// A model of type `M` as a [`Unit`].
@@ -227,38 +227,11 @@ pub fn initialized_model<M: FmuModel>(def: &ComponentDef, fmu_dir: &Path) -> Res
     Ok(local.model.into_model())
 }
 
-/// Copies the `resources/` files of the FMU at `fmu` into `dir`.
-pub fn unpack_resources(fmu: &Path, dir: &Path) -> Result<(), String> {
-    let fail = |e: &dyn std::fmt::Display| format!("{}: {e}", fmu.display());
-    let file = std::fs::File::open(fmu).map_err(|e| fail(&e))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| fail(&e))?;
-    std::fs::create_dir_all(dir).map_err(|e| fail(&e))?;
-    for i in 0..zip.len() {
-        let mut entry = zip.by_index(i).map_err(|e| fail(&e))?;
-        let Some(name) = entry
-            .enclosed_name()
-            .and_then(|p| p.strip_prefix("resources").ok().map(Path::to_owned))
-        else {
-            continue;
-        };
-        if entry.is_dir() || name.as_os_str().is_empty() {
-            continue;
-        }
-        let mut bytes = Vec::new();
-        entry.read_to_end(&mut bytes).map_err(|e| fail(&e))?;
-        let path = dir.join(&name);
-        if let Some(parent) = path.parent() {
-            std::fs::create_dir_all(parent).map_err(|e| fail(&e))?;
-        }
-        std::fs::write(&path, bytes).map_err(|e| fail(&e))?;
-    }
-    Ok(())
-}
-
 /// The truck system of `ssd` with every component in process, reading its data files from
 /// the resources of the FMU it replaces (in `fmu_dir`), unpacked into `scratch`.
 pub fn truck_system(ssd: &Ssd, fmu_dir: &Path, scratch: &Path) -> Result<System, SystemError> {
-    crate::swap::builtin_only(fmu_dir, "a run in process", false).map_err(SystemError::Invalid)?;
+    crate::truck::swap::builtin_only(fmu_dir, "a run in process", false)
+        .map_err(SystemError::Invalid)?;
     System::assemble(ssd, |def| {
         let resources = scratch.join(&def.name);
         unpack_resources(&fmu_dir.join(&def.source), &resources)

@@ -1,11 +1,12 @@
 //! `hevesim batch`: independent truck runs from a JSON list, in parallel on every core, each
 //! summary written atomically as it finishes and all of them gathered in `batch.json`.
 
+use crate::run::charge_balance;
+use crate::run::{RunSpec, Summary};
+use crate::truck::{Strategy, Truck};
 use anyhow::{Context, Result};
 use cosim::output::write_atomically;
 use cosim::simulate::RunError;
-use master::charge_balance;
-use master::truck::{RunSpec, Strategy, Summary, Truck};
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -54,7 +55,7 @@ fn soc0() -> f64 {
     0.6
 }
 fn step() -> f64 {
-    master::truck::DEFAULT_STEP
+    crate::run::DEFAULT_STEP
 }
 
 /// Reads and checks the batch file: a JSON list of runs with distinct names.
@@ -93,7 +94,7 @@ pub fn run(runs: &[BatchRun], dir: &Path, out: &Path, jobs: usize) -> Result<Vec
         runs.par_iter()
             .map(|r| {
                 let spec = RunSpec {
-                    strategy: crate::default_strategy(r.truck, r.strategy),
+                    strategy: r.strategy.unwrap_or(r.truck.paper_strategy()),
                     soc_initial: r.soc0,
                     step: r.step,
                     overrides: r.set.clone(),

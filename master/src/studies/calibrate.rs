@@ -5,12 +5,14 @@
 //! One free parameter and one target: Brent's bracketing root finder on (model − target); more:
 //! Nelder–Mead on the sum of squared relative errors (both from argmin).
 
+use crate::run;
+use crate::run::{RunSpec, Summary};
+use crate::truck::params::ParamFile;
+use crate::truck::{self, Truck};
 use anyhow::{bail, Context, Result};
 use argmin::core::{CostFunction, Executor, State};
 use argmin::solver::brent::BrentRoot;
 use argmin::solver::neldermead::NelderMead;
-use master::params::ParamFile;
-use master::truck::{self, RunSpec, Summary, Truck};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -190,7 +192,7 @@ impl Model<'_> {
                     overrides: overrides.clone(),
                     ..RunSpec::new(Truck::Conventional, &t.cycle, self.fmu_dir)
                 };
-                by_cycle.insert(&t.cycle, truck::run(&spec)?);
+                by_cycle.insert(&t.cycle, run::run(&spec)?);
             }
             values.push(t.measure(&by_cycle[t.cycle.as_str()])?);
         }

@@ -3,21 +3,19 @@
 //! sensitivity study and the calibration each evaluate — and beyond the paper, the hybrid under
 //! adaptive ECMS and under the rules learned from the DP.
 
-use crate::charge_balance::charge_balanced;
-use crate::optimal::{self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage};
-use crate::params::ParamFile;
-use crate::truck::{self, RunSpec, Strategy, Summary, Truck};
+use crate::optimal::{
+    self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage, DP_SOC_POINTS, DP_TORQUE_LEVELS,
+};
+use crate::run::charge_balance::charge_balanced;
+use crate::run::{self, SOC0};
+use crate::run::{RunSpec, Summary};
+use crate::truck::params::ParamFile;
+use crate::truck::{self, Strategy, Truck};
+use crate::units;
 use anyhow::{Context, Result};
 use fmu_controller::DriveCycle;
 use serde::Serialize;
 use std::path::{Path, PathBuf};
-
-/// The DP grid of the comparison: SOC points and engine torque levels (the grid study's).
-pub const DP_SOC_POINTS: usize = 1001;
-pub const DP_TORQUE_LEVELS: usize = 41;
-
-/// The start SOC of every raw run and of the DP's plan (paper).
-pub const SOC0: f64 = 0.6;
 
 /// The paper's Table 1 (FUDS): (MPG, US gallons) per truck.
 pub const PAPER_CONVENTIONAL: (f64, f64) = (10.39, 0.7005);
@@ -30,7 +28,7 @@ pub const PAPER_GAINS: (f64, f64) = (21.8, 33.3);
 /// The calibration Table 1 reports beside the public-data model unless given another:
 /// `hevesim calibrate --target conventional.fuds.mpg=10.39 --free engine.fuel_map_scale`.
 pub fn shipped_calibration() -> Result<ParamFile> {
-    const SHIPPED: &str = include_str!("../../data/calibration.json");
+    const SHIPPED: &str = include_str!("../../../data/calibration.json");
     serde_json::from_str(SHIPPED).context("the shipped data/calibration.json")
 }
 
@@ -152,7 +150,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
     // The two FMU runs and the DP do not depend on each other: while one core runs the trucks,
     // the DP's backward pass takes what is left.
     let runs = || -> Result<_> {
-        let conventional = truck::run(&run(
+        let conventional = run::run(&run(
             Truck::Conventional,
             Strategy::Conventional,
             "conventional",
@@ -164,7 +162,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
                 "conventional_v6",
             );
             twin.overrides.push(V6_TWIN.into());
-            Some(truck::run(&twin)?)
+            Some(run::run(&twin)?)
         } else {
             None
         };
@@ -234,8 +232,8 @@ pub fn table1(
     calibrated: &ParamFile,
     progress: bool,
 ) -> Result<Table1> {
-    let li_ion = crate::swap::li_ion_battery(fmu_dir).map_err(anyhow::Error::msg)?;
-    crate::swap::builtin_only(
+    let li_ion = crate::truck::swap::li_ion_battery(fmu_dir).map_err(anyhow::Error::msg)?;
+    crate::truck::swap::builtin_only(
         fmu_dir,
         "Table 1's DP column (the DP plans on its simplified model)",
         li_ion,
@@ -268,19 +266,19 @@ impl Table1 {
     /// runs and DP in full.
     pub fn json(&self) -> serde_json::Value {
         let reported = |c: &Comparison| {
-            let twin = c.conventional_v6.as_ref().map(|v6| serde_json::json!({"mpg": v6.reported_mpg(), "gal": truck::gallons(v6.reported_fuel_kg()), "miles": v6.miles, "shortfall": v6.shortfall}));
+            let twin = c.conventional_v6.as_ref().map(|v6| serde_json::json!({"mpg": v6.reported_mpg(), "gal": units::gallons(v6.reported_fuel_kg()), "miles": v6.miles, "shortfall": v6.shortfall}));
             let parts = |s: &Summary| {
                 c.decomposition(s)
                     .map(|(d, h)| serde_json::json!({"downsizing": d, "hybridisation": h}))
             };
             serde_json::json!({
-                "conventional": {"mpg": c.conventional.reported_mpg(), "gal": truck::gallons(c.conventional.reported_fuel_kg())},
+                "conventional": {"mpg": c.conventional.reported_mpg(), "gal": units::gallons(c.conventional.reported_fuel_kg())},
                 "conventional_v6": twin,
                 "gain_factors_percent": {"rule_based": parts(&c.rule_based), "dp": parts(&c.dp), "ecms": parts(&c.ecms), "learned": parts(&c.learned)},
-                "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": truck::gallons(c.rule_based.reported_fuel_kg())},
-                "dp": {"mpg": c.dp.reported_mpg(), "gal": truck::gallons(c.dp.reported_fuel_kg())},
-                "ecms": {"mpg": c.ecms.reported_mpg(), "gal": truck::gallons(c.ecms.reported_fuel_kg())},
-                "learned": {"mpg": c.learned.reported_mpg(), "gal": truck::gallons(c.learned.reported_fuel_kg())},
+                "rule_based": {"mpg": c.rule_based.reported_mpg(), "gal": units::gallons(c.rule_based.reported_fuel_kg())},
+                "dp": {"mpg": c.dp.reported_mpg(), "gal": units::gallons(c.dp.reported_fuel_kg())},
+                "ecms": {"mpg": c.ecms.reported_mpg(), "gal": units::gallons(c.ecms.reported_fuel_kg())},
+                "learned": {"mpg": c.learned.reported_mpg(), "gal": units::gallons(c.learned.reported_fuel_kg())},
                 "gain_percent": {"rule_based": c.gain(&c.rule_based), "dp": c.gain(&c.dp), "ecms": c.gain(&c.ecms), "learned": c.gain(&c.learned)}})
         };
         let (public, fitted) = (&self.public, &self.calibrated);

@@ -7,8 +7,9 @@
 //! the charge-balanced rules and the DP (re-solved on the perturbed model, replayed and
 //! charge-balanced). The points run in parallel on every core.
 
-use crate::comparison::{compare, Comparison, ComparisonSpec};
+use crate::studies::comparison::{compare, Comparison, ComparisonSpec};
 use crate::truck::{self, Truck};
+use crate::units::RPM;
 use anyhow::{Context, Result};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -50,8 +51,6 @@ pub struct Uncertain {
     pub range: Range,
     pub why: &'static str,
 }
-
-const RPM: f64 = std::f64::consts::PI / 30.0;
 
 /// ±10 % where nothing better is known (the default).
 const TEN: Range = Range::Relative(0.10);

@@ -1,10 +1,11 @@
 //! Every parameter of a truck, as `hevesim params` lists it (and the Python package's
 //! `hevesim.params` will return it): read from the FMUs' own model descriptions, with the
 //! value the truck gives it, its unit, range and description, and what it follows if it is
-//! linked to another ([`crate::linked`]).
+//! linked to another ([`crate::truck::linked`]).
 
-use crate::linked;
+use crate::truck::linked;
 use crate::truck::{self, Truck};
+use crate::units::number;
 use cosim::importer::read_description;
 use cosim::ssp::ParameterValue;
 use model_description::{Causality, ScalarVariable};
@@ -41,7 +42,7 @@ pub fn parameters(
     // As the truck is assembled: its own settings, and what follows them (the controller's
     // copies of the hybrid's V6 and ratios, the V6's inertia).
     let (mut ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
-    crate::swap::fit(&mut ssd, fmu_dir, &[])?;
+    crate::truck::swap::fit(&mut ssd, fmu_dir, &[])?;
     if let Some(c) = component {
         if !ssd.components.iter().any(|d| d.name == c) {
             let names: Vec<&str> = ssd.components.iter().map(|d| d.name.as_str()).collect();
@@ -103,16 +104,6 @@ pub fn parameters(
         }
     }
     Ok(out)
-}
-
-/// A number as a person reads it: 7367.302274, 6.34461e-7, 49000.
-pub fn number(x: f64) -> String {
-    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e7) {
-        format!("{x:e}")
-    } else {
-        let fixed = format!("{x:.6}");
-        fixed.trim_end_matches('0').trim_end_matches('.').to_owned()
-    }
 }
 
 fn start(v: &ScalarVariable) -> String {

@@ -3,9 +3,9 @@
 //!
 //! Every need is derived from where the truck uses the component, never listed by hand: the
 //! connections and the parameters of [`truck::system`], the parameters the linked rules set
-//! ([`crate::linked`]) and the plant parameters the controller copies, the outputs the summary
-//! reads ([`truck::SUMMARY_READS`]) and those the energy audit integrates
-//! ([`truck::AUDIT_TERMS`]). The type and unit of each need are the built-in unit's declaration,
+//! ([`crate::truck::linked`]) and the plant parameters the controller copies, the outputs the summary
+//! reads ([`truck::reads::SUMMARY_READS`]) and those the energy audit integrates
+//! ([`truck::reads::AUDIT_TERMS`]). The type and unit of each need are the built-in unit's declaration,
 //! so the contract is the built-in FMUs' interface as the truck uses it. [`check`] holds a
 //! model description to it, before anything runs, and says every mismatch at once.
 
@@ -211,7 +211,7 @@ impl Contract {
                         continue;
                     }
                     let name = format!("{}.{p}", c.name);
-                    let rule = crate::linked::rule(&name).unwrap_or_else(|| "linked".into());
+                    let rule = crate::truck::linked::rule(&name).unwrap_or_else(|| "linked".into());
                     add(
                         truck,
                         &c.name,
@@ -238,17 +238,17 @@ impl Contract {
                 )?;
             }
             // What a run reads by name: the summary's figures, the pack's mass, the audit's terms.
-            let summary = truck::SUMMARY_READS
+            let summary = truck::reads::SUMMARY_READS
                 .iter()
                 .map(|r| (*r, "the summary".to_owned(), Missing::Refused));
             let mass = std::iter::once((
-                truck::PACK_MASS,
+                truck::reads::PACK_MASS,
                 "vehicle.sprung_mass follows it when the battery is another unit".to_owned(),
                 Missing::Skipped {
                     rule: "vehicle.sprung_mass".into(),
                 },
             ));
-            let audit = truck::AUDIT_TERMS.iter().flat_map(|t| {
+            let audit = truck::reads::AUDIT_TERMS.iter().flat_map(|t| {
                 t.outputs.iter().map(move |r| {
                     let term = t.name.to_owned();
                     (

@@ -2,7 +2,8 @@
 //! what `cargo xtask fmus` packed), unpacked once into the user's cache folder so that the
 //! program runs from any folder.
 
-use std::path::PathBuf;
+use cosim::simulate::RunError;
+use std::path::{Path, PathBuf};
 
 mod files {
     include!(concat!(env!("OUT_DIR"), "/embedded.rs"));
@@ -61,4 +62,32 @@ fn unpack() -> Result<PathBuf, String> {
         Err(_) if complete(&dir) => Ok(dir),
         Err(e) => Err(fail(e)),
     }
+}
+
+/// The FMU folder: `--fmu-dir`, else `$HEVESIM_FMU_DIR`, else the FMUs this binary carries
+/// (unpacked once into the cache folder), else `target/fmu`; it must hold the FMUs.
+pub fn fmu_dir(given: Option<&Path>) -> Result<PathBuf, RunError> {
+    let (dir, from) = match (given, std::env::var_os("HEVESIM_FMU_DIR")) {
+        (Some(d), _) => (d.to_owned(), "--fmu-dir"),
+        (None, Some(d)) => (PathBuf::from(d), "$HEVESIM_FMU_DIR"),
+        (None, None) => match dir() {
+            Some(d) => (
+                d.map_err(RunError::Invalid)?,
+                "the FMUs this hevesim carries",
+            ),
+            None => (PathBuf::from("target/fmu"), "the default target/fmu"),
+        },
+    };
+    if !dir.join("engine.fmu").is_file() {
+        return Err(RunError::Invalid(format!(
+            "no FMUs in {} ({from}): give the folder that holds engine.fmu and the other five with --fmu-dir or $HEVESIM_FMU_DIR, or build them with `cargo xtask fmus` in the repository{}",
+            dir.display(),
+            if available() {
+                ""
+            } else {
+                " (this hevesim was built without them; `cargo xtask fmus && cargo install --path master` makes one that carries them)"
+            }
+        )));
+    }
+    Ok(dir)
 }

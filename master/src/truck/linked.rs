@@ -237,7 +237,7 @@ fn start<M>(access: &Access<M>) -> Option<ParameterValue> {
 /// A value as a person reads it.
 fn shown(value: Option<&ParameterValue>) -> String {
     match value {
-        Some(ParameterValue::Real(x)) => crate::catalog::number(*x),
+        Some(ParameterValue::Real(x)) => crate::units::number(*x),
         Some(ParameterValue::Integer(x)) => x.to_string(),
         Some(ParameterValue::Boolean(x)) => x.to_string(),
         Some(ParameterValue::String(x) | ParameterValue::Enumeration(x)) => format!("\"{x}\""),

@@ -2,14 +2,14 @@
 //!
 //! `--fmu battery=my_pack.fmu` (or `battery=li_ion`, a unit of the FMU folder by name) is
 //! checked before anything runs (an FMI 2.0 Co-Simulation FMU
-//! with this machine's binary, holding to the truck's contract, [`crate::contract`]), then
+//! with this machine's binary, holding to the truck's contract, [`crate::truck::contract`]), then
 //! staged: the truck's units are a folder, so the swapped set is a folder too, the built-in
 //! FMUs beside the swapped files under their components' names, with a manifest naming what
 //! was swapped. Every command that takes an FMU folder runs it unchanged, and the folder's
 //! name is a hash of its contents, so the same swap reuses it and a sweep's stored results
 //! know which units made them.
 
-use crate::contract::{self, Contract, COMPONENTS};
+use crate::truck::contract::{self, Contract, COMPONENTS};
 use crate::truck::Truck;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -159,7 +159,7 @@ fn write(
         .iter()
         .map(|b| format!("{b:02x}"))
         .collect();
-    let cache = crate::embedded::cache_dir();
+    let cache = crate::truck::embedded::cache_dir();
     let dir = cache.join(format!("units-{id}"));
     if dir.join(MANIFEST).is_file() {
         return Ok(dir);
@@ -196,7 +196,9 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Resul
     if swapped.is_empty() {
         return Ok(());
     }
-    if swapped.iter().any(|s| s.component == "battery") && !crate::linked::mass_set(overrides) {
+    if swapped.iter().any(|s| s.component == "battery")
+        && !crate::truck::linked::mass_set(overrides)
+    {
         if let Some(mass) = pack_mass(ssd, dir)? {
             let scale = ssd
                 .components
@@ -209,7 +211,7 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Resul
                     _ => None,
                 })
                 .unwrap_or(1.0);
-            let sprung = crate::linked::sprung_mass_with_pack(mass, scale);
+            let sprung = crate::truck::linked::sprung_mass_with_pack(mass, scale);
             if let Some(v) = ssd.components.iter_mut().find(|c| c.name == "vehicle") {
                 v.parameters.retain(|(n, _)| n != "sprung_mass");
                 v.parameters.push((
@@ -224,7 +226,7 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Resul
         let md = cosim::importer::read_description(&dir.join(format!("{}.fmu", s.component)))
             .map_err(|e| e.to_string())?;
         // What the rules may set: the contract's linked parameters, every rule of
-        // crate::linked, and (of a controller) every copy of a plant parameter.
+        // crate::truck::linked, and (of a controller) every copy of a plant parameter.
         let own = |name: &'static str| name.strip_prefix(&format!("{}.", s.component));
         let linked: Vec<&str> = contract
             .needs
@@ -232,7 +234,11 @@ pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Resul
             .filter(|n| n.component == s.component)
             .filter(|n| matches!(n.missing, contract::Missing::Skipped { .. }))
             .map(|n| n.variable.as_str())
-            .chain(crate::linked::RULES.iter().filter_map(|(n, _)| own(n)))
+            .chain(
+                crate::truck::linked::RULES
+                    .iter()
+                    .filter_map(|(n, _)| own(n)),
+            )
             .chain(
                 fmu_controller::PLANT_COPIES
                     .iter()
@@ -256,7 +262,9 @@ fn pack_mass(ssd: &cosim::ssp::Ssd, dir: &Path) -> Result<Option<f64>, String> {
     };
     let md =
         cosim::importer::read_description(&dir.join(&def.source)).map_err(|e| e.to_string())?;
-    let (_, variable) = crate::truck::PACK_MASS.split_once('.').unwrap_or_default();
+    let (_, variable) = crate::truck::reads::PACK_MASS
+        .split_once('.')
+        .unwrap_or_default();
     if md.variable(variable).is_none() {
         return Ok(None);
     }
@@ -271,7 +279,9 @@ fn pack_mass(ssd: &cosim::ssp::Ssd, dir: &Path) -> Result<Option<f64>, String> {
     let why = |e: &dyn std::fmt::Display| format!("the mass of {}: {e}", label(dir, "battery"));
     let system = cosim::system::System::build(&alone, dir, false).map_err(|e| why(&e))?;
     let mut sim = cosim::simulate::Simulation::new(system, 0.0, 0.01).map_err(|e| why(&e))?;
-    let probe = sim.probe(crate::truck::PACK_MASS).map_err(|e| why(&e))?;
+    let probe = sim
+        .probe(crate::truck::reads::PACK_MASS)
+        .map_err(|e| why(&e))?;
     sim.initialize(None).map_err(|e| why(&e))?;
     let mass = sim.value(probe);
     if !(mass > 0.0 && mass.is_finite()) {

@@ -4,8 +4,11 @@
 use crate::common;
 use common::run_spec;
 
-use master::charge_balance::{charge_balanced, BalanceMethod, ChargeBalance, J2711_TOLERANCE};
-use master::truck::{self, Summary, Truck};
+use master::run;
+use master::run::charge_balance::{charge_balanced, BalanceMethod, ChargeBalance, J2711_TOLERANCE};
+use master::run::Summary;
+use master::truck::Truck;
+use master::units;
 use std::path::Path;
 
 /// A highway-type cycle: steady 80–95 km/h with three slow-downs (to 65 and 70 km/h and a stop
@@ -60,7 +63,7 @@ fn assert_balanced(s: &Summary) -> &ChargeBalance {
     assert!(lo <= b.fuel_kg && b.fuel_kg <= hi, "{b:#?}");
     // Fuel rises with the energy put into the pack, at a cost between a perfect path (1 MJ of
     // diesel per MJ stored) and a poor one (8 MJ).
-    let diesel_per_stored = b.slope_kg_per_mj * truck::FUEL_LHV / 1e6;
+    let diesel_per_stored = b.slope_kg_per_mj * units::FUEL_LHV / 1e6;
     assert!(
         (1.0..8.0).contains(&diesel_per_stored),
         "{diesel_per_stored}"
@@ -91,8 +94,8 @@ fn hybrids_are_charge_balanced_on_fuds_and_the_highway_and_the_gains_differ_as_t
     write_highway(&highway);
     let highway = highway.to_str().unwrap();
 
-    let conv_fuds = truck::run(&run_spec(Truck::Conventional, "udds")).unwrap();
-    let conv_highway = truck::run(&run_spec(Truck::Conventional, highway)).unwrap();
+    let conv_fuds = run::run(&run_spec(Truck::Conventional, "udds")).unwrap();
+    let conv_highway = run::run(&run_spec(Truck::Conventional, highway)).unwrap();
     let hybrid_fuds = charge_balanced(&run_spec(Truck::Hybrid, "udds")).unwrap();
     let hybrid_highway = charge_balanced(&run_spec(Truck::Hybrid, highway)).unwrap();
     let (fuds, road) = (

@@ -8,7 +8,9 @@ use master::optimal::{
     ecms, learned, rule_based, simulate_start, solve, solve_to, wheel_speed, HybridDp, HybridModel,
     Penalties, Phase,
 };
-use master::truck::{self, RunSpec, Strategy, Truck};
+use master::run;
+use master::run::RunSpec;
+use master::truck::{Strategy, Truck};
 use std::path::{Path, PathBuf};
 
 /// The first 300 s of FUDS (the first hill, to 56 mph, and back) as a cycle file in `dir`.
@@ -115,7 +117,7 @@ fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
         overrides: vec![format!("controller.dp_policy_file={}", policy.display())],
         ..RunSpec::new(Truck::Hybrid, &cycle_file.display().to_string(), &dir)
     };
-    let run = truck::run(&spec).unwrap();
+    let run = run::run(&spec).unwrap();
 
     let mut reader = csv::Reader::from_path(&results).unwrap();
     let column = reader

@@ -3,7 +3,9 @@
 
 use crate::common;
 
-use master::truck::{self, RunSpec, Summary, Truck};
+use master::run;
+use master::run::{RunSpec, Summary};
+use master::truck::Truck;
 use std::path::Path;
 
 fn run(truck: Truck, cycle: &str, overrides: &[String]) -> Summary {
@@ -11,7 +13,7 @@ fn run(truck: Truck, cycle: &str, overrides: &[String]) -> Summary {
         overrides: overrides.to_vec(),
         ..common::run_spec(truck, cycle)
     };
-    truck::run(&spec).unwrap_or_else(|e| panic!("{truck:?} over {cycle} with {overrides:?}: {e}"))
+    run::run(&spec).unwrap_or_else(|e| panic!("{truck:?} over {cycle} with {overrides:?}: {e}"))
 }
 
 fn assert_sane(s: &Summary, what: &str, residual: f64) {
@@ -108,7 +110,7 @@ fn a_coupling_steeper_than_a_fluid_coupling_is_refused_naming_the_file() {
             )],
             ..common::run_spec(Truck::Conventional, "udds")
         };
-        let e = truck::run(&spec).expect_err("refused").to_string();
+        let e = run::run(&spec).expect_err("refused").to_string();
         assert!(
             e.contains("steep.csv") && e.contains("stall capacity") && e.contains(reason),
             "{e}"

@@ -3,10 +3,12 @@
 
 use crate::common;
 
-use master::truck::{self, RunSpec, Strategy, Truck};
+use master::run;
+use master::run::RunSpec;
+use master::truck::{Strategy, Truck};
 
-fn launch(in_process: bool, truck: Truck, strategy: Strategy) -> truck::Summary {
-    truck::run(&RunSpec {
+fn launch(in_process: bool, truck: Truck, strategy: Strategy) -> run::Summary {
+    run::run(&RunSpec {
         strategy,
         in_process,
         ..common::run_spec(truck, "accel_0_60")
@@ -28,7 +30,7 @@ fn fmi_and_in_process_runs_are_bit_identical() {
         assert_eq!(fmi.fuel_kg.to_bits(), local.fuel_kg.to_bits(), "{truck:?}");
         assert_eq!(fmi.miles.to_bits(), local.miles.to_bits(), "{truck:?}");
         assert_eq!(fmi.launch_time, local.launch_time, "{truck:?}");
-        let bits = |s: &master::truck::Summary| s.audit.residual_fraction.map(f64::to_bits);
+        let bits = |s: &master::run::Summary| s.audit.residual_fraction.map(f64::to_bits);
         assert!(bits(&fmi).is_some());
         assert_eq!(bits(&fmi), bits(&local));
     }

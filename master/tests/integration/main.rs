@@ -11,6 +11,7 @@ mod driveline_physics;
 mod errors;
 mod fuzz;
 mod in_process;
+mod layout;
 mod misuse;
 mod parallel;
 mod plant_copies;

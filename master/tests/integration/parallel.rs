@@ -3,7 +3,9 @@
 
 use crate::common;
 
-use master::truck::{self, RunSpec, Truck};
+use master::run;
+use master::run::RunSpec;
+use master::truck::Truck;
 
 fn launch(truck: Truck, soc: f64) -> RunSpec {
     RunSpec {
@@ -20,11 +22,11 @@ fn four_runs_on_four_threads_equal_the_same_runs_in_series() {
         launch(Truck::Conventional, 0.6),
         launch(Truck::Hybrid, 0.6),
     ];
-    let serial: Vec<_> = specs.iter().map(|s| truck::run(s).unwrap()).collect();
+    let serial: Vec<_> = specs.iter().map(|s| run::run(s).unwrap()).collect();
     let parallel: Vec<_> = std::thread::scope(|scope| {
         let handles: Vec<_> = specs
             .iter()
-            .map(|s| scope.spawn(move || truck::run(s).unwrap()))
+            .map(|s| scope.spawn(move || run::run(s).unwrap()))
             .collect();
         handles.into_iter().map(|h| h.join().unwrap()).collect()
     });

@@ -10,7 +10,7 @@ use cosim::ssp::{ComponentDef, Ssd};
 use fmi_export::variables::Access;
 use fmi_export::{Catalog, FmuModel};
 use fmu_controller::{ControllerFmu, ControllerParams, DriverParams, PlantModel, PLANT_COPIES};
-use master::in_process::initialized_model;
+use master::run::in_process::initialized_model;
 use master::studies::sensitivity::{self, UNCERTAIN};
 use master::truck::{self, Truck};
 use std::path::Path;
@@ -299,7 +299,7 @@ fn the_controller_knows_the_truck_it_drives_both_trucks_and_every_changed_plant_
 #[test]
 fn the_controller_knows_the_calibrated_truck_and_every_sensitivity_end() {
     let dir = fmu_dir();
-    let calibration = master::comparison::shipped_calibration()
+    let calibration = master::studies::comparison::shipped_calibration()
         .unwrap()
         .overrides();
     for base in [Vec::new(), calibration] {
@@ -324,7 +324,9 @@ fn the_controller_knows_the_calibrated_truck_and_every_sensitivity_end() {
 fn the_controller_knows_every_design_of_the_sizing_study() {
     let dir = fmu_dir();
     let study = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/studies/sizing.toml");
-    let plan = master::sweep::plan(&master::sweep::Study::read(&study).unwrap(), &dir).unwrap();
+    let plan =
+        master::studies::sweep::plan(&master::studies::sweep::Study::read(&study).unwrap(), &dir)
+            .unwrap();
     for design in &plan.designs {
         let o = plan.settings.overrides(&design.values);
         check(Truck::Hybrid, &o, &format!("{o:?}"), &dir);

@@ -10,7 +10,7 @@ use master::studies::sensitivity::{ends, UNCERTAIN};
 #[test]
 fn every_swing_is_taken_around_the_studied_trucks_value() {
     let dir = common::fmu_dir();
-    let calibration = master::comparison::shipped_calibration()
+    let calibration = master::studies::comparison::shipped_calibration()
         .unwrap()
         .overrides();
     let calibrated_scale: f64 = calibration
@@ -44,7 +44,7 @@ fn every_swing_is_taken_around_the_studied_trucks_value() {
 fn ecms_is_tuned_on_other_cycles_than_the_one_table_1_reports() {
     let file =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/studies/ecms_tuning.toml");
-    let study = master::sweep::Study::read(&file).unwrap();
+    let study = master::studies::sweep::Study::read(&file).unwrap();
     assert!(
         !study.cycles.iter().any(|c| c == "udds" || c == "fuds"),
         "FUDS is held out: {:?}",
@@ -57,7 +57,7 @@ fn ecms_is_tuned_on_other_cycles_than_the_one_table_1_reports() {
         ("controller.ecms_ki", chosen.ki),
     ] {
         let levels = match &study.design.factors[name] {
-            master::sweep::study::Factor::Levels(l) => l.clone(),
+            master::studies::sweep::study::Factor::Levels(l) => l.clone(),
             other => panic!("{name}: {other:?}"),
         };
         assert!(

@@ -3,8 +3,8 @@
 
 use crate::common;
 
-use master::contract::{self, Contract, COMPONENTS};
-use master::swap;
+use master::truck::contract::{self, Contract, COMPONENTS};
+use master::truck::swap;
 use master::truck::Truck;
 use std::io::Write;
 use std::path::Path;

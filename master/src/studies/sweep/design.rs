@@ -4,16 +4,13 @@
 //! its shuffle): the crates that offer one (egobox-doe) bring ndarray and linfa for it.
 
 use super::study::{DesignKind, Factor, FactorKind, Study};
+use super::units::Units;
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use std::collections::BTreeMap;
 
 /// One design's factor values: factor name → value (in the parameter's SI unit).
 pub type Values = BTreeMap<String, f64>;
-
-/// One design's units: component → the unit it runs (its own name for the built-in one); empty
-/// when the study compares no units.
-pub type Units = BTreeMap<String, String>;
 
 /// One design: its factor values and its units.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,19 +22,7 @@ pub struct Point {
 /// `designs` crossed with every combination of the study's unit choices (`units`: component →
 /// the units to compare), the units varying fastest; `designs` as they are with none.
 pub fn with_units(designs: Vec<Values>, units: &BTreeMap<String, Vec<String>>) -> Vec<Point> {
-    let combinations = units
-        .iter()
-        .fold(vec![Units::new()], |sets, (component, choices)| {
-            sets.iter()
-                .flat_map(|set| {
-                    choices.iter().map(move |choice| {
-                        let mut set = set.clone();
-                        set.insert(component.clone(), choice.clone());
-                        set
-                    })
-                })
-                .collect()
-        });
+    let combinations = super::units::combinations(units);
     designs
         .into_iter()
         .flat_map(|values| {

@@ -7,16 +7,15 @@
 //! The work is a list of independent [`Task`]s. Each result is stored atomically under a key
 //! made of the task's inputs ([`Store`]), so a sweep resumes where it stopped, and the same
 //! tasks run here on every core ([`run_local`]) or on a Dask cluster from the Python package,
-//! which only ships tasks out and stores what comes back; [`collect`] then makes the table,
-//! figure and report from the stored results alone.
+//! which only ships tasks out and stores what comes back; [`collect`] then gathers the table's
+//! rows from the stored results alone (and [`crate::report::sweep::write`] writes them out).
 
 pub mod design;
-pub mod figure;
-pub mod report;
 pub mod store;
 pub mod study;
 pub mod table;
 pub mod task;
+pub mod units;
 
 pub use store::Store;
 pub use study::Study;
@@ -24,7 +23,7 @@ pub use task::{Record, Task, TaskError};
 
 use rayon::prelude::*;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A checked study and its tasks.
 #[derive(Debug, Clone)]
@@ -48,11 +47,10 @@ pub fn plan(study: &Study, fmu_dir: &Path) -> Result<Plan, String> {
         task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
     if !study.design.units.is_empty() {
         for set in study.unit_sets() {
-            let dir = study::units_dir(fmu_dir, &set, study.truck)?;
-            settings.units.insert(
-                task::units_label(&set),
-                task::fmu_identity(&dir, study.truck)?,
-            );
+            let dir = units::dir(fmu_dir, &set, study.truck)?;
+            settings
+                .units
+                .insert(units::label(&set), task::fmu_identity(&dir, study.truck)?);
         }
     }
     let tasks = Task::all(study, &designs, &settings);
@@ -156,18 +154,11 @@ pub struct Collected {
     pub rows: Vec<table::Row>,
     /// Tasks without a stored result (a sweep not yet finished).
     pub missing: usize,
-    pub files: Vec<PathBuf>,
 }
 
-/// Makes the sweep's table (`results.csv`, `results.json`), Pareto figure (`pareto.png`,
-/// `.svg`) and `report.md` in `out` from the stored results of `plan`; `wall_seconds` is the
-/// time the report gives for the sweep.
-pub fn collect(
-    plan: &Plan,
-    fmu_dir: &Path,
-    out: &Path,
-    wall_seconds: f64,
-) -> Result<Collected, String> {
+/// The sweep's table rows from the results of `plan` stored in `out`, and how many tasks have
+/// none yet.
+pub fn collect(plan: &Plan, fmu_dir: &Path, out: &Path) -> Result<Collected, String> {
     let store = Store::open(out)?;
     let records: Vec<Record> = plan.tasks.iter().filter_map(|t| store.done(t)).collect();
     let missing = plan.tasks.len() - records.len();
@@ -177,7 +168,7 @@ pub fn collect(
             .par_iter()
             .enumerate()
             .filter_map(|(i, point)| {
-                let dir = study::units_dir(fmu_dir, &point.units, plan.study.truck).ok()?;
+                let dir = units::dir(fmu_dir, &point.units, plan.study.truck).ok()?;
                 table::Sizes::of(&dir, &plan.settings.overrides(&point.values))
                     .ok()
                     .map(|s| (i, s))
@@ -187,26 +178,5 @@ pub fn collect(
         BTreeMap::new()
     };
     let rows = table::rows(&plan.study, &records, &sizes);
-    let units: Vec<String> = plan.study.design.units.keys().cloned().collect();
-    let mut files = report::write_table(&rows, &plan.factors, &units, out)?;
-    let title = format!("{}: {} designs", plan.study.name, plan.designs.len());
-    let pareto = figure::Pareto { rows: &rows, title };
-    files.extend(crate::chart::both(
-        &out.join("pareto"),
-        pareto.size(),
-        &pareto,
-    )?);
-    files.push(report::write_markdown(
-        plan,
-        &rows,
-        missing,
-        wall_seconds,
-        out,
-        &crate::swap::swapped(fmu_dir),
-    )?);
-    Ok(Collected {
-        rows,
-        missing,
-        files,
-    })
+    Ok(Collected { rows, missing })
 }

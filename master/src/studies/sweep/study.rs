@@ -4,9 +4,10 @@
 //! list before anything runs, so a misspelt name or an out-of-range level is refused at once
 //! with a did-you-mean instead of after a thousand runs.
 
-use crate::catalog::{self, Parameter};
-use crate::comparison::{DP_SOC_POINTS, DP_TORQUE_LEVELS};
-use crate::truck::{self, Strategy, Truck, DEFAULT_STEP};
+use crate::optimal::{DP_SOC_POINTS, DP_TORQUE_LEVELS};
+use crate::run::DEFAULT_STEP;
+use crate::truck::catalog::{self, Parameter};
+use crate::truck::{self, Strategy, Truck};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -152,7 +153,7 @@ impl Study {
 
     /// The fixed parameters as `component.parameter=value` overrides.
     pub fn fixed_overrides(&self) -> Vec<String> {
-        crate::params::overrides_of(&self.params)
+        crate::truck::params::overrides_of(&self.params)
     }
 
     /// Checks the study against the truck's parameters in `fmu_dir` and returns each factor's
@@ -205,7 +206,7 @@ impl Study {
             if let Some((_, set)) = lacking.first().filter(|_| lacking.len() < lists.len()) {
                 return Err(format!(
                     "{name} is not a parameter of the truck with {}: every unit a study compares must have every parameter it sets",
-                    super::task::units_label(set)
+                    super::units::label(set)
                 ));
             }
         }
@@ -239,8 +240,8 @@ impl Study {
             if outside {
                 return Err(format!(
                     "{name} from {} to {} leaves its range {}",
-                    catalog::number(lo),
-                    catalog::number(hi),
+                    crate::units::number(lo),
+                    crate::units::number(hi),
                     catalog::range_text(p)
                 ));
             }
@@ -256,21 +257,18 @@ impl Study {
 impl Study {
     /// Every combination of the study's unit choices (one empty combination when it compares
     /// no units), in [`super::design::with_units`]'s order.
-    pub fn unit_sets(&self) -> Vec<super::design::Units> {
-        super::design::with_units(vec![Default::default()], &self.design.units)
-            .into_iter()
-            .map(|p| p.units)
-            .collect()
+    pub fn unit_sets(&self) -> Vec<super::units::Units> {
+        super::units::combinations(&self.design.units)
     }
 
     /// The units' folder of each of [`Self::unit_sets`] over `fmu_dir`, each unit checked and
-    /// staged ([`units_dir`]).
+    /// staged ([`super::units::dir`]).
     fn unit_dirs(&self, fmu_dir: &Path) -> Result<Vec<std::path::PathBuf>, String> {
         for (component, choices) in &self.design.units {
-            if !crate::contract::COMPONENTS.contains(&component.as_str()) {
+            if !crate::truck::contract::COMPONENTS.contains(&component.as_str()) {
                 return Err(format!(
                     "[design.units]: {}",
-                    crate::contract::unknown_component(component)
+                    crate::truck::contract::unknown_component(component)
                 ));
             }
             let mut seen = std::collections::BTreeSet::new();
@@ -282,24 +280,9 @@ impl Study {
         }
         self.unit_sets()
             .iter()
-            .map(|set| units_dir(fmu_dir, set, self.truck))
+            .map(|set| super::units::dir(fmu_dir, set, self.truck))
             .collect()
     }
-}
-
-/// The folder of the units `set` (component → unit) over `fmu_dir`: the folder itself when
-/// every unit is the built-in one, else the swapped set staged ([`crate::swap::stage`]).
-pub fn units_dir(
-    fmu_dir: &Path,
-    set: &super::design::Units,
-    truck: Truck,
-) -> Result<std::path::PathBuf, String> {
-    let swaps: Vec<String> = set
-        .iter()
-        .filter(|(component, unit)| component != unit)
-        .map(|(component, unit)| format!("{component}={unit}"))
-        .collect();
-    crate::swap::stage(fmu_dir, &swaps, &[truck]).map(|s| s.dir)
 }
 
 impl Factor {

@@ -51,7 +51,7 @@ pub struct Row {
     pub design: usize,
     pub values: Values,
     /// The design's units (component → unit); empty when the study compares none.
-    pub units: super::design::Units,
+    pub units: super::units::Units,
     pub cycle: String,
     pub strategy: Strategy,
     pub sizes: Option<Sizes>,

@@ -3,9 +3,11 @@
 //! result file, and any process holding the same FMUs (a thread here, a Dask worker elsewhere)
 //! computes the same result.
 
-use crate::charge_balance;
 use crate::optimal::{self, HybridDp, HybridModel};
-use crate::truck::{self, RunSpec, Strategy, Truck};
+use crate::run;
+use crate::run::charge_balance;
+use crate::run::RunSpec;
+use crate::truck::{self, Strategy, Truck};
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::collections::{BTreeMap, HashMap};
@@ -13,8 +15,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use super::design::{Point, Units, Values};
+use super::design::{Point, Values};
 use super::study::{FactorKind, Study};
+use super::units::{self, Units};
 
 /// What a task runs.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,19 +44,10 @@ pub struct Settings {
     pub integers: Vec<String>,
     /// The FMUs' identity ([`fmu_identity`]): a result holds only for the FMUs that made it.
     pub fmus: String,
-    /// The identity of each unit combination the study compares ([`units_label`] → its
+    /// The identity of each unit combination the study compares ([`units::label`] → its
     /// folder's [`fmu_identity`]); empty when it compares none.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub units: BTreeMap<String, String>,
-}
-
-/// A unit combination as text: `battery = li_ion, motor = motor`.
-pub fn units_label(units: &Units) -> String {
-    units
-        .iter()
-        .map(|(c, u)| format!("{c} = {u}"))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// One task: its design's number in the study (for tables, not part of the key), the factor
@@ -225,7 +219,7 @@ impl Task {
         let values: Vec<String> = self
             .values
             .iter()
-            .map(|(n, x)| format!("{n}={}", crate::catalog::number(*x)))
+            .map(|(n, x)| format!("{n}={}", crate::units::number(*x)))
             .chain(self.units.iter().map(|(c, u)| format!("{c}={u}")))
             .collect();
         let run = match &self.run {
@@ -247,10 +241,10 @@ impl Task {
                 self.settings.fmus
             )));
         }
-        let staged = super::study::units_dir(fmu_dir, &self.units, self.settings.truck)
-            .map_err(TaskError::Fmus)?;
+        let staged =
+            units::dir(fmu_dir, &self.units, self.settings.truck).map_err(TaskError::Fmus)?;
         if !self.units.is_empty() {
-            let label = units_label(&self.units);
+            let label = units::label(&self.units);
             let here = fmu_identity(&staged, self.settings.truck).map_err(TaskError::Fmus)?;
             if self.settings.units.get(&label) != Some(&here) {
                 return Err(TaskError::Fmus(format!(
@@ -284,7 +278,7 @@ impl Task {
         };
         match &self.run {
             Run::Launch => {
-                let summary = truck::run(&spec("accel_0_60", s.truck.paper_strategy()))?;
+                let summary = run::run(&spec("accel_0_60", s.truck.paper_strategy()))?;
                 Ok(Outcome::Launch {
                     zero_to_sixty_s: summary.launch_time,
                 })

@@ -1,6 +1,7 @@
 //! What the master's integration tests share: the packed FMUs and runs over them.
 
-use master::truck::{RunSpec, Truck};
+use master::run::RunSpec;
+use master::truck::Truck;
 use std::path::{Path, PathBuf};
 
 /// The packed FMUs: `$HEVESIM_FMU_DIR` (tests/run sets it) or target/fmu.

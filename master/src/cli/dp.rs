@@ -1,0 +1,177 @@
+//! `hevesim dp`: dynamic-programming power management over a cycle (FUDS unless --cycle) on the
+//! simplified hybrid model.
+
+use super::print::spinner;
+use anyhow::Result;
+use cosim::output::write_atomically;
+use master::truck::{self};
+use std::path::{Path, PathBuf};
+
+/// Dynamic-programming power management over a cycle (FUDS unless --cycle) on the
+/// simplified hybrid model.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Drive cycle: a built-in or a CSV file, as for `fuds`; its grade is the stages' load.
+    #[arg(long, default_value = "udds")]
+    pub cycle: String,
+    #[arg(long, default_value_t = 1001)]
+    pub soc_points: usize,
+    #[arg(long, default_value_t = 41)]
+    pub torque_levels: usize,
+    #[arg(long, default_value_t = 0.6)]
+    soc0: f64,
+    /// Write the policy table (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`).
+    #[arg(long)]
+    pub policy: Option<PathBuf>,
+    /// Write the planned trajectory (one row per 1 s stage) as CSV.
+    #[arg(long)]
+    pub trajectory: Option<PathBuf>,
+    /// Also write the result as JSON.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+    #[arg(long)]
+    pub fmu_dir: Option<PathBuf>,
+}
+
+/// Runs `hevesim dp`.
+pub fn run(args: Args) -> Result<()> {
+    let Args {
+        cycle,
+        soc_points,
+        torque_levels,
+        soc0,
+        policy,
+        trajectory,
+        json,
+        fmu_dir,
+    } = args;
+    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let r = dp(
+        &dir,
+        &cycle,
+        soc0,
+        soc_points,
+        torque_levels,
+        policy.as_deref(),
+        trajectory.as_deref(),
+    )?;
+    print_dp(&r, &cycle);
+    if let Some(path) = json {
+        cosim::output::write_atomically(&path, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    }
+    Ok(())
+}
+
+/// Solves the DP over `cycle` (a built-in name or a CSV path, read as the controller FMU reads
+/// it) on the simplified model, optionally writing the policy and the planned trajectory (CSV);
+/// returns the summary.
+fn dp(
+    dir: &Path,
+    cycle: &str,
+    soc0: f64,
+    soc_points: usize,
+    levels: usize,
+    policy: Option<&Path>,
+    trajectory: Option<&Path>,
+) -> Result<master::optimal::DpStudy> {
+    let bar = spinner(&format!(
+        "the DP over {cycle}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: three solves"
+    ));
+    let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
+    let cycle = truck::load_cycle(dir, cycle)?;
+    let (result, planned) =
+        master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
+            .map_err(anyhow::Error::msg)?;
+    bar.finish_and_clear();
+    if let Some(path) = trajectory {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        for stage in &planned {
+            w.serialize(stage)?;
+        }
+        write_atomically(path, &w.into_inner()?)?;
+    }
+    Ok(result)
+}
+
+/// `hevesim dp`'s result as a table: the DP from the start SOC, the rules on the same
+/// simplified model, and the DP between the rules' own start and end SOC, with and without
+/// the drivability penalties.
+fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
+    println!(
+        "DP on the simplified hybrid over {cycle} ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
+        s.dp.soc_points, s.dp.torque_levels
+    );
+    println!(
+        "{:<36} {:>7} {:>10} {:>16} {:>7} {:>7} {:>10}",
+        "", "MPG", "fuel [kg]", "SOC start → end", "shifts", "starts", "solve [s]"
+    );
+    let dp_row = |label: &str, d: &master::optimal::DpResult, start: f64| {
+        println!(
+            "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}",
+            d.mpg, d.fuel_kg, start, d.soc_end, d.shifts, d.engine_starts, d.solve_seconds
+        )
+    };
+    let r = &s.rules;
+    dp_row("DP, back to the start SOC", &s.dp, r.soc_start);
+    println!(
+        "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}",
+        "the paper's rules",
+        r.mpg,
+        r.fuel_kg,
+        r.soc_start,
+        r.soc_end,
+        r.shifts,
+        r.engine_starts,
+        "—"
+    );
+    dp_row("DP, to the rules' end SOC", &s.dp_at_rules_soc, r.soc_start);
+    dp_row(
+        "DP, the same without penalties",
+        &s.dp_fuel_only,
+        r.soc_start,
+    );
+    let void = |run: &master::optimal::SimplifiedRun| {
+        (run.outside_grid_stages > 0).then(|| {
+            format!(
+                "void: its SOC left the model's grid ({}–{}) in {} stages, where the model has no pack",
+                master::optimal::SOC_WINDOW.0,
+                master::optimal::SOC_WINDOW.1,
+                run.outside_grid_stages
+            )
+        })
+    };
+    match void(r) {
+        Some(why) => println!("DP over the rules like for like: the rules' run is {why}"),
+        None => println!(
+            "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
+            100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
+        ),
+    }
+    for (label, run, dp) in [
+        ("adaptive ECMS", &s.ecms, &s.dp_at_ecms_soc),
+        (
+            "the rules learned from the DP",
+            &s.learned,
+            &s.dp_at_learned_soc,
+        ),
+    ] {
+        let against = void(run).unwrap_or_else(|| {
+            format!(
+                "the DP to its end SOC: {:+.1} % fuel",
+                100.0 * (dp.fuel_kg / run.fuel_kg - 1.0)
+            )
+        });
+        println!(
+            "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}  ({against})",
+            label,
+            run.mpg,
+            run.fuel_kg,
+            run.soc_start,
+            run.soc_end,
+            run.shifts,
+            run.engine_starts,
+            "—",
+        );
+    }
+}

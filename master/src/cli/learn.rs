@@ -1,0 +1,61 @@
+//! `hevesim learn`: fit the controller's learned rules (strategy learned) to the DP's optimal
+//! decisions over the given cycles; writes a parameter file that fuds, table1, batch and sweeps
+//! take with --params (and prints how well the rules reproduce the DP).
+
+use super::print;
+use anyhow::Result;
+use master::truck::{self};
+use std::path::PathBuf;
+
+/// Fit the controller's learned rules (strategy learned) to the DP's optimal decisions over
+/// the given cycles; writes a parameter file that fuds, table1, batch and sweeps take with
+/// --params (and prints how well the rules reproduce the DP).
+#[derive(clap::Args)]
+pub struct Args {
+    /// Cycles whose DP plans are fitted, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "udds,hwfet")]
+    pub cycles: Vec<String>,
+    #[arg(long, default_value = "learned.json")]
+    pub output: PathBuf,
+    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+    #[arg(long)]
+    pub fmu_dir: Option<PathBuf>,
+}
+
+/// Runs `hevesim learn`.
+pub fn run(args: Args) -> Result<()> {
+    let Args {
+        cycles,
+        output,
+        fmu_dir,
+    } = args;
+    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let bar =
+        print::spinner("solving the DP over each cycle and fitting the rules to its decisions");
+    let fit = master::optimal::learned::learn(&dir, &cycles, &[]);
+    bar.finish_and_clear();
+    let fit = fit.map_err(anyhow::Error::msg)?;
+    let parameters: std::collections::BTreeMap<String, serde_json::Value> =
+        master::optimal::learned::overrides(&fit.rules)
+            .into_iter()
+            .map(|(k, v)| (k, serde_json::json!(v)))
+            .collect();
+    for (k, v) in &parameters {
+        println!("{k:<36} {v}");
+    }
+    println!(
+        "{} traction stages of {}: engine on/off as the DP in {:.1} %, engine power RMS error {:.1} kW",
+        fit.samples,
+        cycles.join(", "),
+        100.0 * fit.on_off_agreement,
+        fit.power_rms_w / 1e3
+    );
+    let json = serde_json::json!({
+        "description": format!("rules fitted to the DP's decisions over {} by `hevesim learn`; use with --strategy learned", cycles.join(", ")),
+        "parameters": parameters,
+        "fit": fit,
+    });
+    cosim::output::write_atomically(&output, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    println!("parameter file: {}", output.display());
+    Ok(())
+}

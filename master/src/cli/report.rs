@@ -1,0 +1,38 @@
+//! `hevesim report`: the paper's figures (PNG and SVG) and report.md from the Table 1 results in
+//! --out, and fresh 0-60 mph launches.
+
+use super::print;
+use anyhow::Result;
+use master::run::DEFAULT_STEP;
+use master::truck::{self};
+use std::path::PathBuf;
+
+/// The paper's figures (PNG and SVG) and report.md from the Table 1 results in --out, and
+/// fresh 0-60 mph launches.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Communication step [s].
+    #[arg(long, default_value_t = DEFAULT_STEP)]
+    pub step: f64,
+    /// The folder `hevesim table1` wrote; figures go to its figures/ subfolder.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+    #[arg(long)]
+    pub fmu_dir: Option<PathBuf>,
+}
+
+/// Runs `hevesim report`.
+pub fn run(args: Args) -> Result<()> {
+    let Args { step, out, fmu_dir } = args;
+    let bar = print::spinner("drawing the figures (and running the launches they show)");
+    let files = master::report::figures::report(&truck::fmu_dir(fmu_dir.as_deref())?, &out, step);
+    bar.finish_and_clear();
+    let files = files?;
+    println!(
+        "{} figures and {}",
+        files.len(),
+        out.join("report.md").display()
+    );
+    Ok(())
+}
