@@ -117,33 +117,47 @@ struct Band {
     label: &'static str,
 }
 
-/// The rule-based controller's modes over `window` of `run` as bands: motor alone, engine on,
-/// charging, regenerative braking (standstill and coasting unshaded).
-fn mode_bands(run: &Columns, window: &Range<f64>) -> Result<Vec<Band>> {
-    let mode = run.series("controller.mode", window, |v| v)?;
-    let on = run.series("controller.engine_on", window, |v| v)?;
+/// Shaft power above which the engine or the motor counts as delivering, or as absorbing [W]:
+/// below it the flow is the idle's and the converter's drag, not a choice of the strategy.
+const FLOW_THRESHOLD: f64 = 1e3;
+
+/// Where the power flows at one instant: from the engine's shaft power and the motor's
+/// electrical power (positive driving, negative charging) [W], and the speed [m/s].
+fn flow(engine: f64, motor: f64, speed: f64) -> (&'static str, RGBColor) {
+    let delivers = |p: f64| p > FLOW_THRESHOLD;
+    match (delivers(engine), delivers(motor), delivers(-motor)) {
+        (true, true, _) => ("both driving", RGBColor(215, 190, 230)),
+        (true, _, true) => (
+            "engine driving and charging the pack",
+            RGBColor(200, 230, 201),
+        ),
+        (true, _, _) => ("engine alone", RGBColor(224, 224, 224)),
+        (false, true, _) => ("motor alone", RGBColor(187, 222, 251)),
+        (false, _, true) => ("regenerating", RGBColor(255, 214, 153)),
+        _ if speed < 0.1 => ("stopped", RGBColor(255, 248, 205)),
+        _ => ("coasting or friction braking", RGBColor(250, 218, 221)),
+    }
+}
+
+/// The energy flows over `window` of `run` as bands, one per stretch of the same [`flow`],
+/// each reaching the next so that every instant is shaded.
+fn flow_bands(run: &Columns, window: &Range<f64>) -> Result<Vec<Band>> {
+    let engine = run.series("driveline.engine_power", window, |v| v)?;
     let motor = run.series("motor.electrical_power", window, |v| v)?;
-    let class = |m: f64, e: f64, p: f64| -> Option<(&'static str, RGBColor)> {
-        match () {
-            _ if m == 3.0 && p < -100.0 => Some(("regenerative braking", RGBColor(255, 214, 153))),
-            _ if m == 2.0 => Some(("charging", RGBColor(200, 230, 201))),
-            _ if e == 0.0 && p > 100.0 => Some(("motor only", RGBColor(187, 222, 251))),
-            _ if e != 0.0 => Some(("engine on", RGBColor(230, 230, 230))),
-            _ => None,
-        }
-    };
+    let speed = run.series("vehicle.speed", window, |v| v)?;
     let mut bands: Vec<Band> = Vec::new();
-    for ((&(t, m), &(_, e)), &(_, p)) in mode.iter().zip(&on).zip(&motor) {
-        match (class(m, e, p), bands.last_mut()) {
-            (Some((label, _)), Some(b)) if b.label == label && b.span.end >= t - 0.5 => {
-                b.span.end = t
+    for ((&(t, e), &(_, m)), &(_, v)) in engine.iter().zip(&motor).zip(&speed) {
+        let (label, color) = flow(e, m, v);
+        match bands.last_mut() {
+            Some(b) if b.label == label => b.span.end = t,
+            last => {
+                let start = last.map_or(t, |b| b.span.end);
+                bands.push(Band {
+                    span: start..t,
+                    color,
+                    label,
+                });
             }
-            (Some((label, color)), _) => bands.push(Band {
-                span: t..t,
-                color,
-                label,
-            }),
-            (None, _) => {}
         }
     }
     Ok(bands)
@@ -345,56 +359,57 @@ fn bsfc_panel<DB: DrawingBackend>(
         .configure_mesh()
         .x_desc("engine speed [rpm]")
         .y_desc("brake torque [N·m]")
+        .light_line_style(WHITE)
         .x_label_formatter(&|v| tick(*v, 2000.0))
         .y_label_formatter(&|v| tick(*v, t_hi))
         .label_style((FONT, 14))
         .axis_desc_style((FONT, 15))
         .draw()
         .map_err(plot_err)?;
-    // BSFC shading: 190 g/kWh (dark) to 400 g/kWh and more (light), below full load.
-    let (nw, nt) = (50, 40);
-    let mut cells = Vec::new();
-    for i in 0..nw {
-        for j in 0..nt {
-            let w = w_lo + (i as f64 + 0.5) / nw as f64 * (w_hi - w_lo);
-            let t = (j as f64 + 0.5) / nt as f64 * t_hi;
-            let Some(rate) = engine.steady_fuel_rate(w, t) else {
-                continue;
-            };
-            let bsfc = rate / (t * w) * 3.6e9;
-            let rpm = |w: f64| w / RPM;
-            // The cell stops at the full-load line (the lower of its two edges' full load).
-            let (w0, w1) = (
-                w_lo + i as f64 / nw as f64 * (w_hi - w_lo),
-                w_lo + (i + 1) as f64 / nw as f64 * (w_hi - w_lo),
-            );
-            let top = ((j + 1) as f64 / nt as f64 * t_hi)
-                .min(engine.max_torque(w0))
-                .min(engine.max_torque(w1));
-            let bottom = j as f64 / nt as f64 * t_hi;
-            if top <= bottom {
-                continue;
+    let map = BsfcMap::of(engine, w_lo..w_hi, t_hi);
+    for (k, (threshold, pieces)) in map.contours()?.iter().enumerate() {
+        let grey = RGBColor(110, 110, 110);
+        for piece in pieces {
+            let series = chart
+                .draw_series(LineSeries::new(piece.iter().copied(), grey.stroke_width(1)))
+                .map_err(plot_err)?;
+            if k == 0 && std::ptr::eq(piece, &pieces[0]) {
+                series
+                    .label("iso-BSFC [g/kWh]")
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], grey));
             }
-            cells.push(Rectangle::new(
-                [(rpm(w0), bottom), (rpm(w1), top)],
-                bsfc_shade(bsfc).filled(),
-            ));
+        }
+        // Each value once, at the right end of its longest piece, where the lines open out.
+        if let Some(piece) = pieces.iter().max_by_key(|p| p.len()) {
+            let at = piece
+                .iter()
+                .copied()
+                .max_by(|a, b| a.0.total_cmp(&b.0))
+                .expect("a piece has points");
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{threshold:.0}"),
+                    at,
+                    (FONT, 13)
+                        .into_font()
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Right, VPos::Bottom)),
+                )))
+                .map_err(plot_err)?;
         }
     }
-    chart.draw_series(cells).map_err(plot_err)?;
-    // The shading's key, as two legend entries.
-    for bsfc in [190.0, 400.0] {
-        let c = bsfc_shade(bsfc);
-        chart
-            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
-            .map_err(plot_err)?
-            .label(if bsfc < 300.0 {
-                "BSFC 190 g/kWh".to_string()
-            } else {
-                "BSFC ≥ 400 g/kWh".to_string()
-            })
-            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 18, y + 5)], c.filled()));
-    }
+    let (best_rpm, best_torque, best_bsfc) = map.best();
+    chart
+        .draw_series(std::iter::once(Cross::new(
+            (best_rpm, best_torque),
+            7,
+            BLACK.stroke_width(3),
+        )))
+        .map_err(plot_err)?
+        .label(format!(
+            "best {best_bsfc:.0} g/kWh at {best_rpm:.0} rpm, {best_torque:.0} N·m"
+        ))
+        .legend(|(x, y)| Cross::new((x + 9, y), 5, BLACK.stroke_width(2)));
     chart
         .draw_series(LineSeries::new(
             (70..=270).map(|r| (r as f64 * 10.0, engine.max_torque(r as f64 * 10.0 * RPM))),
@@ -430,11 +445,116 @@ fn bsfc_panel<DB: DrawingBackend>(
     )
 }
 
-/// The BSFC map's shading: 190 g/kWh dark, 400 g/kWh and more light.
-fn bsfc_shade(bsfc: f64) -> RGBColor {
-    let shade = ((bsfc - 190.0) / 210.0).clamp(0.0, 1.0);
-    let g = (90.0 + 160.0 * shade) as u8;
-    RGBColor(g, g, 255)
+/// The iso-BSFC lines an engine engineer reads a map by [g/kWh].
+const BSFC_CONTOURS: [f64; 7] = [200.0, 210.0, 220.0, 240.0, 260.0, 300.0, 400.0];
+
+/// An engine's steady BSFC over speed and torque, below its full-load line, on a grid.
+struct BsfcMap {
+    /// Grid points per speed and per torque.
+    size: (usize, usize),
+    /// Speeds [rpm] and torques [N·m] of the grid's first point and its steps.
+    origin: (f64, f64),
+    step: (f64, f64),
+    /// BSFC [g/kWh], speed fastest; above full load the value at full load, so that no line
+    /// follows the full-load line itself.
+    values: Vec<f64>,
+    /// Full-load torque at each grid speed [N·m].
+    full_load: Vec<f64>,
+}
+
+impl BsfcMap {
+    /// `engine`'s map over `speeds` [rad/s] and torques from 0 to `max_torque` [N·m].
+    fn of(engine: &Engine, speeds: Range<f64>, max_torque: f64) -> BsfcMap {
+        let (nw, nt) = (201, 161);
+        let step = (
+            (speeds.end - speeds.start) / RPM / (nw - 1) as f64,
+            max_torque / (nt - 1) as f64,
+        );
+        let origin = (speeds.start / RPM, 0.0);
+        let full_load: Vec<f64> = (0..nw)
+            .map(|i| engine.max_torque((origin.0 + i as f64 * step.0) * RPM))
+            .collect();
+        let mut values = Vec::with_capacity(nw * nt);
+        for j in 0..nt {
+            for (i, &top) in full_load.iter().enumerate() {
+                let w = (origin.0 + i as f64 * step.0) * RPM;
+                let t = (j as f64 * step.1).min(top).max(1.0);
+                let bsfc = engine
+                    .steady_fuel_rate(w, t)
+                    .map_or(f64::INFINITY, |rate| rate / (t * w) * 3.6e9);
+                values.push(bsfc.min(1e4));
+            }
+        }
+        BsfcMap {
+            size: (nw, nt),
+            origin,
+            step,
+            values,
+            full_load,
+        }
+    }
+
+    /// Each of [`BSFC_CONTOURS`] with its lines as points (rpm, N·m), cut where they would run
+    /// above full load.
+    fn contours(&self) -> Result<Vec<(f64, Vec<Vec<(f64, f64)>>)>> {
+        let builder = contour::ContourBuilder::new(self.size.0, self.size.1, true)
+            .x_origin(self.origin.0)
+            .y_origin(self.origin.1)
+            .x_step(self.step.0)
+            .y_step(self.step.1);
+        let lines = builder
+            .lines(&self.values, &BSFC_CONTOURS)
+            .map_err(|e| anyhow!("iso-BSFC lines: {e}"))?;
+        Ok(lines
+            .iter()
+            .map(|line| {
+                let pieces = line
+                    .geometry()
+                    .0
+                    .iter()
+                    .flat_map(|l| self.below_full_load(l.0.iter().map(|c| (c.x, c.y))))
+                    .filter(|p| p.len() > 1)
+                    .collect();
+                (line.threshold(), pieces)
+            })
+            .collect())
+    }
+
+    /// The runs of `points` inside the map: below full load (with a little margin: the line
+    /// there is the full-load value held upwards) and off the grid's edges (where the lines
+    /// close their rings along the grid, not along a BSFC).
+    fn below_full_load(&self, points: impl Iterator<Item = (f64, f64)>) -> Vec<Vec<(f64, f64)>> {
+        let last_rpm = self.origin.0 + (self.size.0 - 1) as f64 * self.step.0;
+        let mut runs = vec![Vec::new()];
+        for (rpm, torque) in points {
+            let i = ((rpm - self.origin.0) / self.step.0).round() as usize;
+            let top = self.full_load[i.min(self.full_load.len() - 1)];
+            let inside = rpm > self.origin.0 + self.step.0
+                && rpm < last_rpm - self.step.0
+                && torque > self.origin.1 + self.step.1;
+            if inside && torque < top - 2.0 * self.step.1 {
+                runs.last_mut()
+                    .expect("one run at least")
+                    .push((rpm, torque));
+            } else if !runs.last().expect("one run at least").is_empty() {
+                runs.push(Vec::new());
+            }
+        }
+        runs
+    }
+
+    /// The grid's least BSFC below full load: (rpm, N·m, g/kWh).
+    fn best(&self) -> (f64, f64, f64) {
+        let mut best = (0.0, 0.0, f64::INFINITY);
+        for (k, &v) in self.values.iter().enumerate() {
+            let (i, j) = (k % self.size.0, k / self.size.0);
+            let torque = j as f64 * self.step.1;
+            if torque <= self.full_load[i] && v < best.2 {
+                best = (self.origin.0 + i as f64 * self.step.0, torque, v);
+            }
+        }
+        best
+    }
 }
 
 /// Cumulative fuel [g] from the fuel_used column.
@@ -624,13 +744,13 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     };
     let w13 = 430.0..540.0;
     let fig13 = closeup(&[("rule-based", blue, &rb)], &w13)?;
-    let bands13 = mode_bands(&rb, &w13)?;
+    let bands13 = flow_bands(&rb, &w13)?;
     files.extend(both!(
         &figures.join("fig13_rule_based_430_540"),
         (1000, 1100),
         |root| stacked_with(
             root,
-            "Fig. 13 — rule-based hybrid, FUDS 430–540 s (shaded: what the rules did)",
+            "Fig. 13 — rule-based hybrid, FUDS 430–540 s (shaded: where the power flows)",
             ("time [s]", w13.clone()),
             &fig13.clone(),
             &[],
@@ -678,7 +798,7 @@ fn fig15<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(plot_err)?;
     let root = root
         .titled(
-            "Fig. 15 — engine operating points on the BSFC map (shading 190 → ≥ 400 g/kWh)",
+            "Fig. 15 — engine operating points on the iso-BSFC map",
             (FONT, 20),
         )
         .map_err(plot_err)?;
@@ -907,9 +1027,9 @@ fn caption(stem: &str) -> &'static str {
     match stem {
         "fig10_11_launch" => "Fig. 10/11 — the 0–60 mph launch at full pedal: speed, cumulative fuel, the hybrid's motor torque and both engines' torque, up to where the slower truck reaches 60 mph; dashed lines mark each truck's 0–60 time.",
         "fig12_fuds" => "Fig. 12 — the FUDS speed trace and the wheel torque it demands of the truck on a level road, second by second.",
-        "fig13_rule_based_430_540" => "Fig. 13 — the rule-based hybrid over FUDS 430–540 s, shaded by what the rules did: motor alone, engine on, charging, regenerative braking.",
+        "fig13_rule_based_430_540" => "Fig. 13 — the rule-based hybrid over FUDS 430–540 s, shaded by where the power flows (the engine's shaft power and the motor's electrical power beyond 1 kW): both driving, the engine driving and charging the pack, the engine alone, the motor alone, regenerating, stopped, coasting or friction braking.",
         "fig14_dp_vs_rules_690_765" => "Fig. 14 — the DP policy (dashed) against the rules (solid) over FUDS 690–765 s; both runs start from SOC 0.6 at t = 0, so by 690 s their SOCs differ by what each strategy did before.",
-        "fig15_bsfc_operating_points" => "Fig. 15 — the engines' operating points, one a second, on their BSFC maps (dark 190 g/kWh, light 400 g/kWh and more) below the full-load line.",
+        "fig15_bsfc_operating_points" => "Fig. 15 — the engines' operating points, one a second, on their iso-BSFC maps (200, 210, 220, 240, 260, 300 and 400 g/kWh, the best point marked) below the full-load line.",
         "tornado" => "The largest sensitivities of the hybrids' gains.",
         _ => "",
     }
@@ -923,6 +1043,79 @@ fn register_font() -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn every_instant_of_fig13_is_shaded_by_its_energy_flow() {
+        let kw = 1e3;
+        assert_eq!(flow(40.0 * kw, 20.0 * kw, 10.0).0, "both driving");
+        assert_eq!(
+            flow(40.0 * kw, -9.0 * kw, 10.0).0,
+            "engine driving and charging the pack"
+        );
+        assert_eq!(flow(40.0 * kw, 0.0, 10.0).0, "engine alone");
+        assert_eq!(flow(0.0, 30.0 * kw, 10.0).0, "motor alone");
+        assert_eq!(flow(0.0, -40.0 * kw, 10.0).0, "regenerating");
+        assert_eq!(flow(0.5 * kw, 0.0, 0.0).0, "stopped");
+        assert_eq!(flow(0.0, 0.0, 10.0).0, "coasting or friction braking");
+        // Bands follow each other with no gap, and each names its flow.
+        let rows = [
+            (0.0, 0.0, 0.0, 0.0),
+            (0.1, 0.0, 0.0, 0.0),
+            (0.2, 30.0 * kw, 20.0 * kw, 1.0),
+            (0.3, 30.0 * kw, 20.0 * kw, 1.2),
+            (0.4, 30.0 * kw, -5.0 * kw, 1.4),
+        ];
+        let column = |k: usize| rows.iter().map(|r| [r.0, r.1, r.2, r.3][k]).collect();
+        let run = Columns(HashMap::from([
+            ("time".to_owned(), column(0)),
+            ("driveline.engine_power".to_owned(), column(1)),
+            ("motor.electrical_power".to_owned(), column(2)),
+            ("vehicle.speed".to_owned(), column(3)),
+        ]));
+        let bands = flow_bands(&run, &(0.0..1.0)).unwrap();
+        let labels: Vec<&str> = bands.iter().map(|b| b.label).collect();
+        assert_eq!(
+            labels,
+            [
+                "stopped",
+                "both driving",
+                "engine driving and charging the pack"
+            ]
+        );
+        for pair in bands.windows(2) {
+            assert_eq!(pair[0].span.end, pair[1].span.start);
+        }
+        assert_eq!((bands[0].span.start, bands[2].span.end), (0.0, 0.4));
+    }
+
+    #[test]
+    fn the_iso_bsfc_lines_stay_below_full_load_around_the_best_point() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let engine = Engine::from_default_tables(&data, 6).unwrap();
+        let map = BsfcMap::of(&engine, 700.0 * RPM..2700.0 * RPM, 560.0);
+        let (rpm, torque, best) = map.best();
+        let at = engine.steady_fuel_rate(rpm * RPM, torque).unwrap() / (torque * rpm * RPM) * 3.6e9;
+        assert!(
+            (at - best).abs() < 1e-9 && (185.0..200.0).contains(&best),
+            "{best} g/kWh"
+        );
+        let contours = map.contours().unwrap();
+        assert_eq!(contours.len(), BSFC_CONTOURS.len());
+        for (threshold, pieces) in &contours {
+            assert!(!pieces.is_empty(), "no {threshold} g/kWh line");
+            for &(r, t) in pieces.iter().flatten() {
+                assert!(
+                    t < engine.max_torque(r * RPM),
+                    "{threshold} line above full load"
+                );
+                let here = engine.steady_fuel_rate(r * RPM, t).unwrap() / (t * r * RPM) * 3.6e9;
+                assert!(
+                    here > best,
+                    "{threshold} line at {r} rpm, {t} N·m is below the best"
+                );
+            }
+        }
+    }
 
     #[test]
     fn a_figure_table1_json_does_not_have_is_an_error_naming_it_never_nan() {
