@@ -59,10 +59,9 @@ def reader(tmp_path):
     return work, env
 
 
-@pytest.mark.parametrize("page", [p for p in PAGES if blocks(p.read_text())], ids=page_id)
+@pytest.mark.parametrize("page", [p for p in PAGES if any(not why for *_, why in blocks(p.read_text()))], ids=page_id)
 def test_every_command_a_page_shows_runs(page, reader):
     work, env = reader
-    ran = 0
     for line, language, code, why in blocks(page.read_text()):
         if why:
             continue
@@ -72,17 +71,15 @@ def test_every_command_a_page_shows_runs(page, reader):
             command = [sys.executable, "-c", code]
         out = subprocess.run(command, cwd=work, env=env, capture_output=True, text=True, timeout=600)
         assert out.returncode == 0, f"{page_id(page)}:{line} ({language}) failed:\n{code}\n{out.stdout[-2000:]}{out.stderr[-2000:]}"
-        ran += 1
-    assert ran > 0, f"{page_id(page)}: every block is marked not run"
 
 
 def test_the_pages_run_their_commands_and_say_why_not_where_they_do_not():
-    # The README's set-up commands are the two a newcomer copies, and neither runs here (the
-    # suite is the second); everything else the README shows either runs or says why not.
+    # The README's commands are the two set-up commands a newcomer copies, and neither runs here
+    # (the suite is the second); the book's pages run most of theirs.
     readme = blocks((ROOT / "README.md").read_text())
-    assert [code for _, _, code, _ in readme[:2]] == ["cargo xtask table1", "tests/run"]
-    assert all(why for _, _, _, why in readme[:2])
-    assert sum(1 for *_, why in readme if not why) >= 5
+    assert [(code, bool(why)) for _, _, code, why in readme] == [("cargo xtask table1", True), ("tests/run", True)]
+    book = [b for page in PAGES[1:] for b in blocks(page.read_text())]
+    assert sum(1 for *_, why in book if not why) >= 10, "the book runs too few of its commands"
     for page in PAGES:
         for line, _, _, why in blocks(page.read_text()):
             assert why is None or len(why) > 10, f"{page_id(page)}:{line}: say why the block does not run"
@@ -91,3 +88,27 @@ def test_the_pages_run_their_commands_and_say_why_not_where_they_do_not():
 def test_the_extractor_finds_fences_and_their_markers():
     text = "intro\n\n```sh\nhevesim params\n```\n\n<!-- not run: too long for CI -->\n```python\nimport x\n```\n```toml\na = 1\n```\n"
     assert blocks(text) == [(3, "sh", "hevesim params", None), (8, "python", "import x", "too long for CI")]
+
+
+def slug(heading):
+    """A heading's anchor as GitHub makes it."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower().replace("`", ""))
+    return text.replace(" ", "-")
+
+
+def test_every_link_of_the_book_reaches_its_file_and_heading():
+    broken = []
+    for page in PAGES:
+        text = re.sub(r"```.*?```", "", page.read_text(), flags=re.S)
+        for target in re.findall(r"\]\(([^)\s]+)\)", text):
+            if re.match(r"https?:", target):
+                continue
+            path, _, anchor = target.partition("#")
+            file = (page.parent / path).resolve() if path else page
+            if not file.exists():
+                broken.append(f"{page_id(page)}: {target} (no such file)")
+            elif anchor and file.suffix == ".md":
+                headings = re.findall(r"^#+ (.+)$", file.read_text(), flags=re.M)
+                if anchor not in {slug(h) for h in headings}:
+                    broken.append(f"{page_id(page)}: {target} (no such heading)")
+    assert not broken, "\n".join(broken)
