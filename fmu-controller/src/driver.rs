@@ -8,10 +8,8 @@
 //! into pedal through the strategy's full-pedal force at the present speed, so the PI only
 //! corrects what the driver's model of the truck gets wrong.
 
+use fmu_vehicle::{SteadyRoadLoad, GRAVITY};
 use serde::{Deserialize, Serialize};
-
-/// Standard gravity [m/s²].
-const GRAVITY: f64 = 9.80665;
 
 /// The driver's own settings: its gains, and how it expects the truck's pedals to act.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -122,9 +120,12 @@ impl Driver {
         let accel = (v_ahead - v_now) / self.params.preview;
         let (sin, cos) = grade.sin_cos();
         let moving = (v_now / 0.05).tanh();
-        let road = r.aero_coefficient * v_now * v_now
-            + (r.rolling_resistance * cos + sin) * r.mass * GRAVITY * moving;
-        r.effective_mass * accel + road
+        let road = SteadyRoadLoad {
+            mass: r.mass,
+            aero_coefficient: r.aero_coefficient,
+            rolling_resistance: r.rolling_resistance,
+        };
+        r.effective_mass * accel + road.force(v_now, sin, cos, moving)
     }
 
     /// Follows the cycle speed: `v_cycle` now and `v_ahead` a preview later, vehicle at `v` on

@@ -20,7 +20,8 @@ pub use driver::{full_pedal_force, Driver, DriverCommand, DriverParams, RoadLoad
 pub use fmu::ControllerFmu;
 pub use learned::LearnedRules;
 pub use model::{
-    Clip, Commands, Controller, ControllerParams, Measurements, Strategy, READY_SHARE_OF_IDLE,
+    held_on, Clip, Commands, Controller, ControllerParams, Measurements, Strategy,
+    READY_SHARE_OF_IDLE,
 };
 pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
 pub use policy::{DpPolicy, PolicyCommand, NO_DECISION};

@@ -428,14 +428,13 @@ impl Controller {
     /// Keeps the engine on while it is `wanted` and at least engine_min_on_time once started;
     /// whether it is on now.
     fn engine_state(&mut self, t: f64, wanted: bool) -> bool {
-        let on = match self.engine_on_since {
-            Some(since) if !wanted && t - since >= self.params.engine_min_on_time => None,
-            Some(since) => Some(since),
-            None if wanted => Some(t),
-            None => None,
-        };
-        self.engine_on_since = on;
-        on.is_some()
+        self.engine_on_since = held_on(
+            self.engine_on_since,
+            t,
+            wanted,
+            self.params.engine_min_on_time,
+        );
+        self.engine_on_since.is_some()
     }
 
     /// Adaptive ECMS: the equivalence factor from the SOC error, then the split of the request
@@ -748,9 +747,34 @@ impl Controller {
     }
 }
 
+/// The minimum on time: when an engine started at `since` (none: it is off) is running at `t`,
+/// given whether the strategy `wanted` it on: it starts when wanted and stops only when no
+/// longer wanted after running at least `min_on_time` [s]. The controller and the DP's causal
+/// runs of the same strategies both hold the engine by it.
+pub fn held_on(since: Option<f64>, t: f64, wanted: bool, min_on_time: f64) -> Option<f64> {
+    match since {
+        Some(since) if !wanted && t - since >= min_on_time => None,
+        Some(since) => Some(since),
+        None if wanted => Some(t),
+        None => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_engine_starts_when_wanted_and_runs_its_minimum_on_time() {
+        let min = 3.0;
+        assert_eq!(held_on(None, 1.0, false, min), None);
+        assert_eq!(held_on(None, 1.0, true, min), Some(1.0));
+        // No longer wanted: held until 3 s have passed, then off.
+        assert_eq!(held_on(Some(1.0), 3.9, false, min), Some(1.0));
+        assert_eq!(held_on(Some(1.0), 4.0, false, min), None);
+        // Still wanted: runs on, whatever the time.
+        assert_eq!(held_on(Some(1.0), 100.0, true, min), Some(1.0));
+    }
     use crate::policy::DpPolicy;
 
     /// A controller driven by external pedals, with the engine at idle and the motor free.

@@ -5,8 +5,10 @@
 
 mod fmu;
 mod model;
+mod road_load;
 
 pub use fmu::VehicleFmu;
-pub use model::{Forces, Vehicle, VehicleInputs, VehicleParams, ROLLING_RESISTANCE};
+pub use model::{Forces, Vehicle, VehicleInputs, VehicleParams, GRAVITY, ROLLING_RESISTANCE};
+pub use road_load::SteadyRoadLoad;
 
 fmi_export::export_fmu!(VehicleFmu);

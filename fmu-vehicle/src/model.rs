@@ -90,6 +90,15 @@ impl VehicleParams {
         self.sprung_mass + self.unsprung_mass_rear + self.unsprung_mass_front
     }
 
+    /// The truck's road load at a steady speed, for quasi-static reckoning.
+    pub fn steady_road_load(&self) -> crate::SteadyRoadLoad {
+        crate::SteadyRoadLoad {
+            mass: self.mass(),
+            aero_coefficient: self.aero_coefficient,
+            rolling_resistance: self.rolling_resistance,
+        }
+    }
+
     /// Share of the sprung mass carried by the rear axle at rest [kg].
     pub fn rear_sprung_mass(&self) -> f64 {
         self.cg_from_front * self.sprung_mass

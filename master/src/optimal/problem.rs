@@ -7,9 +7,7 @@ use super::HybridModel;
 use dp::{Grid, Problem};
 use fmu_controller::DriveCycle;
 use fmu_engine::Engine;
-use fmu_vehicle::VehicleParams;
-
-const GRAVITY: f64 = 9.80665;
+use fmu_vehicle::{VehicleParams, GRAVITY};
 
 /// What a control does during one stage, independent of SOC.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -153,12 +151,8 @@ pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -
 /// last two only while the truck moves [N].
 fn road_force(v: &VehicleParams, speed: f64, sin_grade: f64) -> f64 {
     let cos = (1.0 - sin_grade * sin_grade).sqrt();
-    v.aero_coefficient * speed * speed
-        + if speed > 0.0 {
-            (v.rolling_resistance * cos + sin_grade) * v.mass() * GRAVITY
-        } else {
-            0.0
-        }
+    let moving = if speed > 0.0 { 1.0 } else { 0.0 };
+    v.steady_road_load().force(speed, sin_grade, cos, moving)
 }
 
 /// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine

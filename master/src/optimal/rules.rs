@@ -129,12 +129,7 @@ fn forward(
             Ask::EnginePower(p) => p > 0.0,
             Ask::Level(u) => u > 0,
         };
-        on_since = match on_since {
-            Some(since) if !wanted && t - since >= min_on_time => None,
-            Some(since) => Some(since),
-            None if wanted => Some(t),
-            None => None,
-        };
+        on_since = fmu_controller::held_on(on_since, t, wanted, min_on_time);
         // The engine torque level asked for, or the one whose power is nearest the power asked
         // for, among those the battery can take (a running engine also has its closed throttle,
         // all it has while braking or standing).
