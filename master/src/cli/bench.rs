@@ -2,7 +2,7 @@
 //! growth, parallel runs), written as Markdown.
 
 use anyhow::Result;
-use master::truck::{self};
+use master::truck;
 use std::path::PathBuf;
 
 /// Benchmarks side by side (master vs in process vs fmpy, FMI call cost, DP, growth,

@@ -5,7 +5,7 @@
 use super::print;
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
-use master::truck::{self};
+use master::truck;
 use std::path::PathBuf;
 
 /// Fit free parameters to targets measured on the conventional truck (argmin: Brent's root

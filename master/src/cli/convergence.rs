@@ -2,7 +2,7 @@
 
 use super::print::spec;
 use anyhow::Result;
-use master::run::{self};
+use master::run;
 use master::truck::{self, Strategy, Truck};
 use std::path::{Path, PathBuf};
 

@@ -4,7 +4,7 @@
 use super::print::spinner;
 use anyhow::Result;
 use cosim::output::write_atomically;
-use master::truck::{self};
+use master::truck;
 use std::path::{Path, PathBuf};
 
 /// Dynamic-programming power management over a cycle (FUDS unless --cycle) on the

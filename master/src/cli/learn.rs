@@ -4,7 +4,7 @@
 
 use super::print;
 use anyhow::Result;
-use master::truck::{self};
+use master::truck;
 use std::path::PathBuf;
 
 /// Fit the controller's learned rules (strategy learned) to the DP's optimal decisions over

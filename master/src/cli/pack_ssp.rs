@@ -3,7 +3,7 @@
 use super::args::{TruckArgs, UnitArgs};
 use anyhow::{Context, Result};
 use master::run::DEFAULT_STEP;
-use master::truck::{self};
+use master::truck;
 use std::path::PathBuf;
 
 /// Write a self-contained .ssp (SystemStructure.ssd + the FMUs) of a truck.

@@ -4,7 +4,8 @@
 use super::print;
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
-use master::truck::{self};
+use master::studies::launch::launches;
+use master::truck;
 use std::path::PathBuf;
 
 /// The paper's figures (PNG and SVG) and report.md from the Table 1 results in --out, and
@@ -26,7 +27,9 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let Args { step, out, fmu_dir } = args;
     let bar = print::spinner("drawing the figures (and running the launches they show)");
-    let files = master::report::figures::report(&truck::fmu_dir(fmu_dir.as_deref())?, &out, step);
+    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let files = launches(&dir, &out, step)
+        .and_then(|launches| master::report::figures::report(&dir, &out, &launches));
     bar.finish_and_clear();
     let files = files?;
     println!(

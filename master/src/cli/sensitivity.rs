@@ -4,7 +4,7 @@
 
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
-use master::truck::{self};
+use master::truck;
 use std::path::PathBuf;
 
 /// How much each number the paper does not give moves Table 1: every such parameter at the

@@ -81,7 +81,8 @@ fn table1(dir: &Path, step: f64, out: &Path, strict: bool, calibrated: &ParamFil
     let path = out.join("table1.json");
     write_atomically(&path, serde_json::to_string_pretty(&json)?.as_bytes())?;
     println!("summary: {}", path.display());
-    let figures = master::report::figures::report(dir, out, step)?;
+    let launches = master::studies::launch::launches(dir, out, step)?;
+    let figures = master::report::figures::report(dir, out, &launches)?;
     println!(
         "report: {} ({} figures in {})",
         out.join("report.md").display(),

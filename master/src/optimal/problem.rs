@@ -211,7 +211,56 @@ struct StageLoad<'a> {
     standing: bool,
 }
 
-impl StageLoad<'_> {
+impl<'a> StageLoad<'a> {
+    /// Stage `k` of `cycle` at steps of `dt`, beginning `start` [m] along its road: what it
+    /// demands of the truck, and its load on the driveline. The stage follows the trace's mean
+    /// speed and acceleration over it, on the road's mean grade there (so its grade work is m·g
+    /// times the road's rise over it).
+    fn of(
+        model: &'a HybridModel,
+        cycle: &DriveCycle,
+        k: usize,
+        dt: f64,
+        start: f64,
+    ) -> (Demand, StageLoad<'a>) {
+        let (v, d) = (&model.vehicle, &model.driveline);
+        let (v0, v1) = (cycle.speed(k as f64 * dt), cycle.speed((k + 1) as f64 * dt));
+        let speed = 0.5 * (v0 + v1);
+        let end = start + speed * dt;
+        let accel = (v1 - v0) / dt;
+        let sin_grade = cycle
+            .route
+            .as_ref()
+            .map_or(0.0, |r| r.mean_sin_grade(start, end));
+        let w_w = wheel_speed(v, speed, accel, sin_grade);
+        let wheel = wheel_torque(v, speed, accel, sin_grade);
+        let axle = wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
+        let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
+        let pinion = if axle >= 0.0 {
+            axle / (i_d * eta_d)
+        } else {
+            axle * eta_d / i_d
+        };
+        let w_o = i_d * w_w;
+        let w_m = d.motor_ratio * w_o;
+        let demand = Demand {
+            speed,
+            output_speed: w_o,
+            motor_speed: w_m,
+            pinion_power: pinion * w_o,
+            wheel_power: wheel * w_w,
+        };
+        let load = StageLoad {
+            model,
+            dt,
+            pinion,
+            output_speed: w_o,
+            motor_speed: w_m,
+            standing: speed < 0.05 && wheel.abs() < 1.0,
+        };
+        (demand, load)
+    }
+
     /// Turbine (gearbox input) speed in gear `g` (1–4) [rad/s].
     fn turbine_speed(&self, g: u8) -> f64 {
         self.model.driveline.gearbox.ratio(g) * self.output_speed
@@ -349,7 +398,6 @@ impl HybridDp {
         grid: Grid,
     ) -> HybridDp {
         let stages = (cycle.duration / dt).round() as usize;
-        let v = &model.vehicle;
         let d = &model.driveline;
         let peak = (1..=60)
             .map(|k| model.engine.max_torque(k as f64 * 5.0))
@@ -382,44 +430,9 @@ impl HybridDp {
         let mut distance = 0.0;
         let mut demand = Vec::with_capacity(stages);
         for k in 0..stages {
-            let (v0, v1) = (cycle.speed(k as f64 * dt), cycle.speed((k + 1) as f64 * dt));
-            let speed = 0.5 * (v0 + v1);
-            let start = distance;
-            distance += speed * dt;
-            let accel = (v1 - v0) / dt;
-            // The stage's road, where the trace is over it: its mean grade, so the stage's grade
-            // work is m·g times the road's rise over it.
-            let sin_grade = cycle
-                .route
-                .as_ref()
-                .map_or(0.0, |r| r.mean_sin_grade(start, distance));
-            let w_w = wheel_speed(v, speed, accel, sin_grade);
-            let wheel = wheel_torque(v, speed, accel, sin_grade);
-            let axle =
-                wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
-            let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
-            let pinion = if axle >= 0.0 {
-                axle / (i_d * eta_d)
-            } else {
-                axle * eta_d / i_d
-            };
-            let w_o = i_d * w_w;
-            let w_m = d.motor_ratio * w_o;
-            demand.push(Demand {
-                speed,
-                output_speed: w_o,
-                motor_speed: w_m,
-                pinion_power: pinion * w_o,
-                wheel_power: wheel * w_w,
-            });
-            let load = StageLoad {
-                model,
-                dt,
-                pinion,
-                output_speed: w_o,
-                motor_speed: w_m,
-                standing: speed < 0.05 && wheel.abs() < 1.0,
-            };
+            let (stage, load) = StageLoad::of(model, cycle, k, dt, distance);
+            distance += stage.speed * dt;
+            demand.push(stage);
             off.push(load.drive(EngineStage::default()));
             for g in 1..=4u8 {
                 let w_t = load.turbine_speed(g);

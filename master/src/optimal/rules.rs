@@ -61,6 +61,25 @@ enum Ask {
     Level(usize),
 }
 
+impl SimplifiedRun {
+    /// A run of `stages` stages from `soc0`, nothing done yet.
+    fn starting(soc0: f64, stages: usize) -> SimplifiedRun {
+        SimplifiedRun {
+            soc_start: soc0,
+            soc_end: soc0,
+            fuel_kg: 0.0,
+            mpg: 0.0,
+            cost_kg: 0.0,
+            shifts: 0,
+            engine_starts: 0,
+            overridden_stages: 0,
+            infeasible_stages: 0,
+            outside_grid_stages: 0,
+            decisions: Vec::with_capacity(stages),
+        }
+    }
+}
+
 /// Runs a causal strategy over `problem`'s stages from `soc0`, as the controller FMU runs it:
 /// the controller's power request of each stage ([`HybridDp::request`]: the shafts' power of
 /// the way the truck runs when the stage begins), the controller's shift schedule on its own
@@ -82,19 +101,7 @@ fn forward(
     // its gear index and torque level while it ran.
     let (mut last_gear, mut on_stages) = (1u8, 0usize);
     let mut running_at: Option<(usize, usize)> = None;
-    let mut run = SimplifiedRun {
-        soc_start: soc0,
-        soc_end: soc0,
-        fuel_kg: 0.0,
-        mpg: 0.0,
-        cost_kg: 0.0,
-        shifts: 0,
-        engine_starts: 0,
-        overridden_stages: 0,
-        infeasible_stages: 0,
-        outside_grid_stages: 0,
-        decisions: Vec::with_capacity(problem.demand.len()),
-    };
+    let mut run = SimplifiedRun::starting(soc0, problem.demand.len());
     let mut soc = soc0;
     for (k, d) in problem.demand.iter().enumerate() {
         let t = k as f64 * problem.dt;

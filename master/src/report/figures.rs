@@ -6,10 +6,8 @@
 
 use crate::optimal::wheel_torque;
 use crate::report::chart::{self, tick, Axes, FONT};
-use crate::run;
-use crate::run::{RunSpec, Summary};
+use crate::studies::launch::Launch;
 use crate::truck::resources::unpack_resources;
-use crate::truck::{Strategy, Truck};
 use crate::units::{MPH, RPM};
 use anyhow::{anyhow, bail, Context, Result};
 use fmu_engine::Engine;
@@ -562,9 +560,14 @@ fn grams(kg: f64) -> f64 {
     1e3 * kg
 }
 
-/// Draws every figure into `out` from the Table 1 results there and fresh launch runs, writes
-/// `report.md`; returns the figure files.
-pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
+/// The colours of the conventional truck, the rule-based hybrid and the DP hybrid.
+const RED: RGBColor = RGBColor(214, 39, 40);
+const BLUE: RGBColor = RGBColor(31, 119, 180);
+const GREEN: RGBColor = RGBColor(44, 160, 44);
+
+/// Draws every figure into `out` from the Table 1 results there and the `launches`, writes
+/// `report.md`; returns the figure files. Nothing is simulated here.
+pub fn report(dir: &Path, out: &Path, launches: &[Launch]) -> Result<Vec<PathBuf>> {
     register_font()?;
     let conv = Columns::read(&out.join("fuds_conventional.csv"))?;
     let rb = Columns::read(&out.join("fuds_rule_based.csv"))?;
@@ -573,50 +576,26 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         &std::fs::read_to_string(out.join("table1.json"))
             .with_context(|| format!("{}: run `hevesim table1` first", out.display()))?,
     )?;
-    let mut launches: Vec<(Truck, Summary, Columns)> = Vec::new();
-    let mut passing = Vec::new();
-    for (truck, strategy) in [
-        (Truck::Conventional, Strategy::Conventional),
-        (Truck::Hybrid, Strategy::RuleBased),
-    ] {
-        passing.push(
-            run::run(&RunSpec {
-                strategy,
-                step,
-                ..RunSpec::new(truck, "accel_30_50", dir)
-            })?
-            .launch_time
-            .ok_or_else(|| anyhow!("the {} truck never reached 50 mph", truck.name()))?,
-        );
-        let csv = out.join(format!(
-            "accel_0_60_{}.csv",
-            format!("{truck:?}").to_lowercase()
-        ));
-        let s = run::run(&RunSpec {
-            strategy,
-            step,
-            output: Some((csv.clone(), 0.1)),
-            ..RunSpec::new(truck, "accel_0_60", dir)
-        })?;
-        if s.launch_time.is_none() {
-            bail!("the {} truck never reached 60 mph", truck.name());
-        }
-        launches.push((truck, s, Columns::read(&csv)?));
-    }
     let figures = out.join("figures");
     std::fs::create_dir_all(&figures)?;
-    let mut files = Vec::new();
-    let (blue, red, green) = (
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-    );
+    let mut files = fig10_11(&figures, launches)?;
+    files.extend(fig12(&figures, dir, &conv)?);
+    files.extend(fig13_14(&figures, &rb, &dp)?);
+    files.extend(fig15_files(&figures, dir, [&conv, &rb, &dp])?);
+    write_markdown(out, &table, launches, &files)?;
+    Ok(files)
+}
 
-    // Fig. 10/11: the 0-60 mph launch, up to where the slower truck reaches 60 mph (both
-    // coast after it), the 0-60 times marked.
-    let (c, h) = (&launches[0].2, &launches[1].2);
+/// Fig. 10/11: the 0-60 mph launch, up to where the slower truck reaches 60 mph (both coast
+/// after it), the 0-60 times marked.
+fn fig10_11(figures: &Path, launches: &[Launch]) -> Result<Vec<PathBuf>> {
+    let runs = launches
+        .iter()
+        .map(|l| Ok((l.truck, &l.zero_to_sixty, Columns::read(&l.csv)?)))
+        .collect::<Result<Vec<_>>>()?;
+    let (c, h) = (&runs[0].2, &runs[1].2);
     let start = fmu_controller::Launch::builtin("accel_0_60").map_or(0.0, |l| l.start);
-    let times: Vec<f64> = launches
+    let times: Vec<f64> = runs
         .iter()
         .map(|(_, s, _)| start + s.launch_time.unwrap_or(f64::NAN))
         .collect();
@@ -626,10 +605,10 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         .filter(|t| t.is_finite())
         .fold(0.0, f64::max);
     let all = 0.0..if end > 0.0 { (end + 2.0).ceil() } else { 60.0 };
-    let marks: Vec<Mark> = launches
+    let marks: Vec<Mark> = runs
         .iter()
         .zip(&times)
-        .zip([red, blue])
+        .zip([RED, BLUE])
         .filter(|((_, t), _)| t.is_finite())
         .map(|(((truck, _, _), &t), color)| Mark {
             x: t,
@@ -639,10 +618,10 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         .collect();
     let pair = |name: &str, f: fn(f64) -> f64| -> Result<Vec<Line>> {
         Ok(vec![
-            line("conventional (7.3 L V8)", red, c.series(name, &all, f)?),
+            line("conventional (7.3 L V8)", RED, c.series(name, &all, f)?),
             line(
                 "hybrid (5.5 L V6 + 49 kW motor)",
-                blue,
+                BLUE,
                 h.series(name, &all, f)?,
             ),
         ])
@@ -650,8 +629,8 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
     let speed = pair("vehicle.speed", |v| v / MPH)?;
     let fuel = pair("engine.fuel_used", grams)?;
     let engine_torque = pair("engine.brake_torque", |v| v)?;
-    let motor_torque = vec![line("hybrid", blue, h.series("motor.torque", &all, |v| v)?)];
-    files.extend(both!(
+    let motor_torque = vec![line("hybrid", BLUE, h.series("motor.torque", &all, |v| v)?)];
+    Ok(both!(
         &figures.join("fig10_11_launch"),
         (1000, 1100),
         |root| stacked_with(
@@ -667,9 +646,11 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             &marks,
             &[],
         )
-    ));
+    ))
+}
 
-    // Fig. 12: FUDS and the wheel torque it demands.
+/// Fig. 12: FUDS and the wheel torque it demands.
+fn fig12(figures: &Path, dir: &Path, conv: &Columns) -> Result<Vec<PathBuf>> {
     let fuds = 0.0..1370.0;
     let vehicle = fmu_vehicle::VehicleParams::default();
     let cycle_speed = conv.series("controller.cycle_speed", &fuds, |v| v)?;
@@ -690,25 +671,28 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             "speed [mph]",
             vec![line(
                 "FUDS (EPA UDDS)",
-                blue,
+                BLUE,
                 cycle_speed.iter().map(|&(t, v)| (t, v / MPH)).collect(),
             )],
         ),
         (
             "wheel torque [N·m]",
-            vec![line("demanded by the cycle", red, demand)],
+            vec![line("demanded by the cycle", RED, demand)],
         ),
     ];
-    files.extend(both!(&figures.join("fig12_fuds"), (1200, 700), |root| {
+    Ok(both!(&figures.join("fig12_fuds"), (1200, 700), |root| {
         stacked(
             root,
             "Fig. 12 — FUDS and the wheel torque it demands (level road)",
             ("time [s]", fuds.clone()),
             &fig12.clone(),
         )
-    }));
+    }))
+}
 
-    // Fig. 13 and 14: close-ups.
+/// Fig. 13 and 14: close-ups of the rule-based hybrid `rb`, and of it against the DP `dp`.
+fn fig13_14(figures: &Path, rb: &Columns, dp: &Columns) -> Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
     let closeup = |runs: &[(&str, RGBColor, &Columns)],
                    window: &Range<f64>|
      -> Result<Vec<(&'static str, Vec<Line>)>> {
@@ -743,8 +727,8 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         ])
     };
     let w13 = 430.0..540.0;
-    let fig13 = closeup(&[("rule-based", blue, &rb)], &w13)?;
-    let bands13 = flow_bands(&rb, &w13)?;
+    let fig13 = closeup(&[("rule-based", BLUE, rb)], &w13)?;
+    let bands13 = flow_bands(rb, &w13)?;
     files.extend(both!(
         &figures.join("fig13_rule_based_430_540"),
         (1000, 1100),
@@ -758,7 +742,7 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
         )
     ));
     let w14 = 690.0..765.0;
-    let fig14 = closeup(&[("rule-based", blue, &rb), ("DP", green, &dp)], &w14)?;
+    let fig14 = closeup(&[("rule-based", BLUE, rb), ("DP", GREEN, dp)], &w14)?;
     files.extend(both!(
         &figures.join("fig14_dp_vs_rules_690_765"),
         (1000, 1100),
@@ -769,25 +753,27 @@ pub fn report(dir: &Path, out: &Path, step: f64) -> Result<Vec<PathBuf>> {
             &fig14.clone(),
         )
     ));
+    Ok(files)
+}
 
-    // Fig. 15: engine operating points on the BSFC maps.
+/// Fig. 15: the engines' operating points of the conventional, rule-based and DP runs on
+/// their BSFC maps.
+fn fig15_files(figures: &Path, dir: &Path, runs: [&Columns; 3]) -> Result<Vec<PathBuf>> {
+    let [conv, rb, dp] = runs;
     let resources = tempfile::tempdir()?;
     unpack_resources(&dir.join("engine.fmu"), resources.path()).map_err(anyhow::Error::msg)?;
     let engine = |n| Engine::from_default_tables(resources.path(), n).map_err(anyhow::Error::msg);
     let (v8, v6) = (engine(8)?, engine(6)?);
     let runs15 = [
-        ("conventional, 7.3 L V8", &v8, &conv, red),
-        ("rule-based hybrid, 5.5 L V6", &v6, &rb, blue),
-        ("DP hybrid, 5.5 L V6", &v6, &dp, green),
+        ("conventional, 7.3 L V8", &v8, conv, RED),
+        ("rule-based hybrid, 5.5 L V6", &v6, rb, BLUE),
+        ("DP hybrid, 5.5 L V6", &v6, dp, GREEN),
     ];
-    files.extend(both!(
+    Ok(both!(
         &figures.join("fig15_bsfc_operating_points"),
         (1800, 650),
         |root| { fig15(root, &runs15) }
-    ));
-
-    write_markdown(out, &table, &launches, &passing, &files)?;
-    Ok(files)
+    ))
 }
 
 /// Fig. 15: one BSFC panel per run, side by side.
@@ -818,16 +804,31 @@ fn number(table: &serde_json::Value, path: &str) -> Result<f64> {
         .ok_or_else(|| anyhow!("table1.json has no number at {path}: run `hevesim table1` again"))
 }
 
+/// The columns of table1.json that Table 1 and the audits show.
+const COLUMNS: [&str; 3] = ["conventional", "rule_based", "dp"];
+
 /// `report.md`: Table 1 beside the paper, the launch times, the energy audits, the figures.
 fn write_markdown(
     out: &Path,
     table: &serde_json::Value,
-    launches: &[(Truck, Summary, Columns)],
-    passing: &[f64],
+    launches: &[Launch],
     files: &[PathBuf],
 ) -> Result<()> {
-    let n = |path: &str| number(table, path);
     let mut md = String::from("# hevesim report\n\n");
+    settings_markdown(&mut md, table)?;
+    table1_markdown(&mut md, table)?;
+    launches_markdown(&mut md, launches)?;
+    audits_markdown(&mut md, table)?;
+    figures_markdown(&mut md, out, files)?;
+    Ok(cosim::output::write_atomically(
+        &out.join("report.md"),
+        md.as_bytes(),
+    )?)
+}
+
+/// The run settings, and the units the hybrid runs that are not the built-in ones.
+fn settings_markdown(md: &mut String, table: &serde_json::Value) -> Result<()> {
+    let n = |path: &str| number(table, path);
     writeln!(
         md,
         "Run settings: FUDS (EPA UDDS, {:.0} s, {:.3} mi) at a {} ms communication step; hybrids from SOC {}; \
@@ -862,12 +863,19 @@ fn write_markdown(
             field("guid")
         )?;
     }
+    Ok(())
+}
+
+/// Table 1 beside the paper, the gain's factors, the raw runs, the charge balance, and the
+/// strategies beyond the paper.
+fn table1_markdown(md: &mut String, table: &serde_json::Value) -> Result<()> {
+    let n = |path: &str| number(table, path);
+    let cols = COLUMNS;
     md.push_str("## Table 1 — FUDS (paper in brackets)\n\nHybrids charge-balanced per SAE J2711: fuel regressed on the net battery energy change over\nruns from several start SOCs, read at zero change.\n\n");
     writeln!(
         md,
         "| | conventional | rule-based | DP |\n|---|---|---|---|"
     )?;
-    let cols = ["conventional", "rule_based", "dp"];
     let row = |k: &str, d: usize| -> Result<String> {
         let cells = cols
             .iter()
@@ -948,19 +956,32 @@ fn write_markdown(
         n("reported.gain_percent.learned")?,
         n("learned.soc_end")?
     )?;
+    Ok(())
+}
+
+/// The launch times.
+fn launches_markdown(md: &mut String, launches: &[Launch]) -> Result<()> {
     writeln!(
         md,
         "\n## Launches (full pedal)\n\n| truck | 0–60 mph [s] | 30–50 mph [s] |\n|---|---|---|"
     )?;
-    for ((truck, s, _), p) in launches.iter().zip(passing) {
-        let time = s.launch_time.ok_or_else(|| {
+    for l in launches {
+        let time = l.zero_to_sixty.launch_time.ok_or_else(|| {
             anyhow!(
                 "the {} truck's 0–60 mph run has no launch time",
-                truck.name()
+                l.truck.name()
             )
         })?;
-        writeln!(md, "| {} | {time:.2} | {p:.2} |", truck.name())?;
+        let p = l.thirty_to_fifty;
+        writeln!(md, "| {} | {time:.2} | {p:.2} |", l.truck.name())?;
     }
+    Ok(())
+}
+
+/// The energy audits of the three FUDS runs.
+fn audits_markdown(md: &mut String, table: &serde_json::Value) -> Result<()> {
+    let n = |path: &str| number(table, path);
+    let cols = COLUMNS;
     writeln!(md, "\n## Energy audits over FUDS [MJ]\n\n| | conventional | rule-based | DP |\n|---|---|---|---|")?;
     let audit = |k: &str, scale: f64, d: usize| -> Result<String> {
         let cells = cols
@@ -996,6 +1017,11 @@ fn write_markdown(
         "| residual [% of fuel] | {} |",
         audit("residual_fraction", 100.0, 3)?
     )?;
+    Ok(())
+}
+
+/// Every figure with its caption, the PNG shown and the SVG linked.
+fn figures_markdown(md: &mut String, out: &Path, files: &[PathBuf]) -> Result<()> {
     md.push_str("\n## Figures\n\n");
     for png in files
         .iter()
@@ -1016,10 +1042,7 @@ fn write_markdown(
     if files.is_empty() {
         bail!("no figures were drawn");
     }
-    Ok(cosim::output::write_atomically(
-        &out.join("report.md"),
-        md.as_bytes(),
-    )?)
+    Ok(())
 }
 
 /// What each figure shows, for its caption in report.md.

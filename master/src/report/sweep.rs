@@ -129,9 +129,41 @@ pub fn write_markdown(
     out: &Path,
     swapped: &[crate::truck::swap::Swapped],
 ) -> Result<PathBuf, String> {
-    let s = &plan.study;
     let mut md = String::new();
-    let _ = writeln!(md, "# Sweep: {}\n", s.name);
+    let _ = writeln!(md, "# Sweep: {}\n", plan.study.name);
+    study_markdown(&mut md, plan, swapped);
+    let failed: Vec<&Row> = rows
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Failed { .. }))
+        .collect();
+    let untrusted: Vec<&Row> = rows
+        .iter()
+        .filter(|r| matches!(&r.outcome, Outcome::Cycle(c) if !c.trusted))
+        .collect();
+    let task_seconds: f64 = rows.iter().map(|r| r.seconds).sum();
+    let _ = writeln!(
+        md,
+        "{} tasks ({} results in the table), {} not yet run, {} failed, {} that failed their own checks (drawn hollow, kept off the fronts). Wall time of the last invocation {:.1} s; the table's runs took {:.1} s of task time.\n",
+        plan.tasks.len(),
+        rows.len(),
+        missing,
+        failed.len(),
+        untrusted.len(),
+        wall_seconds,
+        task_seconds
+    );
+    let _ = writeln!(md, "![Pareto fronts](pareto.png) ([SVG](pareto.svg)) — fuel economy against 0-60 mph time and against pack energy; filled: trusted results, hollow: results that failed their checks; lines join each strategy's front. Every row is in [results.csv](results.csv).\n");
+    best_markdown(&mut md, rows);
+    pareto_markdown(&mut md, rows);
+    failed_markdown(&mut md, &failed, &untrusted);
+    let path = out.join("report.md");
+    write_atomically(&path, md.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// What was studied: the units swapped, the design, the cycles and strategies, the settings.
+fn study_markdown(md: &mut String, plan: &Plan, swapped: &[crate::truck::swap::Swapped]) {
+    let s = &plan.study;
     for u in swapped {
         let _ = writeln!(
             md,
@@ -192,27 +224,10 @@ pub fn write_markdown(
             ""
         }
     );
-    let failed: Vec<&Row> = rows
-        .iter()
-        .filter(|r| matches!(r.outcome, Outcome::Failed { .. }))
-        .collect();
-    let untrusted: Vec<&Row> = rows
-        .iter()
-        .filter(|r| matches!(&r.outcome, Outcome::Cycle(c) if !c.trusted))
-        .collect();
-    let task_seconds: f64 = rows.iter().map(|r| r.seconds).sum();
-    let _ = writeln!(
-        md,
-        "{} tasks ({} results in the table), {} not yet run, {} failed, {} that failed their own checks (drawn hollow, kept off the fronts). Wall time of the last invocation {:.1} s; the table's runs took {:.1} s of task time.\n",
-        plan.tasks.len(),
-        rows.len(),
-        missing,
-        failed.len(),
-        untrusted.len(),
-        wall_seconds,
-        task_seconds
-    );
-    let _ = writeln!(md, "![Pareto fronts](pareto.png) ([SVG](pareto.svg)) — fuel economy against 0-60 mph time and against pack energy; filled: trusted results, hollow: results that failed their checks; lines join each strategy's front. Every row is in [results.csv](results.csv).\n");
+}
+
+/// The best trusted design per cycle and strategy.
+fn best_markdown(md: &mut String, rows: &[Row]) {
     let _ = writeln!(md, "## Best design per cycle and strategy\n\nThe trusted result with the highest charge-balanced MPG.\n");
     let _ = writeln!(md, "| cycle | strategy | design | factors | MPG | L/100 km | 0-60 mph [s] | pack [kWh] |\n|---|---|---|---|---|---|---|---|");
     for (cycle, strategy, g) in groups(rows) {
@@ -241,6 +256,10 @@ pub fn write_markdown(
             }
         }
     }
+}
+
+/// The Pareto designs per cycle and strategy, for fuel against launch time and pack energy.
+fn pareto_markdown(md: &mut String, rows: &[Row]) {
     for (title, on_front) in [
         (
             "fuel against 0-60 mph time",
@@ -256,14 +275,18 @@ pub fn write_markdown(
             if front.is_empty() {
                 let _ = writeln!(md, "No trusted design with both figures.\n");
             } else {
-                design_rows(&mut md, &front);
+                design_rows(md, &front);
                 md.push('\n');
             }
         }
     }
+}
+
+/// Every result that failed or failed its own checks, with why.
+fn failed_markdown(md: &mut String, failed: &[&Row], untrusted: &[&Row]) {
     if !failed.is_empty() || !untrusted.is_empty() {
         let _ = writeln!(md, "## Results that failed\n\n| design | factors | cycle | strategy | why |\n|---|---|---|---|---|");
-        for r in failed.iter().chain(&untrusted) {
+        for r in failed.iter().chain(untrusted) {
             let why = match &r.outcome {
                 Outcome::Failed { error } => error.replace('\n', " "),
                 Outcome::Cycle(c) => c.warnings.join("; "),
@@ -280,7 +303,4 @@ pub fn write_markdown(
             );
         }
     }
-    let path = out.join("report.md");
-    write_atomically(&path, md.as_bytes()).map_err(|e| format!("{}: {e}", path.display()))?;
-    Ok(path)
 }

@@ -8,18 +8,20 @@ pub mod in_process;
 mod probes;
 mod progress;
 mod summary;
+mod tracking;
 
 pub use summary::{Audit, Operation, Shortfall, Summary};
 
 use crate::truck::{assemble, Strategy, Truck};
-use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH, RPM};
+use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH};
 use cosim::simulate::{Progress, Recorder, RunError, Simulation};
-use cosim::ssp::ParameterValue;
+use cosim::ssp::{ParameterValue, Ssd};
 use cosim::system::System;
 use probes::{Flows, TruckProbes};
 use progress::RunBar;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tracking::Tracking;
 
 /// The communication steps the truck is verified at [s]: the convergence study's range
 /// (`hevesim convergence`; its audit closes within 0.5 % up to 40 ms).
@@ -42,10 +44,6 @@ pub const SOC0: f64 = 0.6;
 
 /// Default communication step [s], from the convergence study in the README.
 pub const DEFAULT_STEP: f64 = 0.01;
-
-/// The V8's rated speed and the end of its measured map (2400 and 2700 rpm) [rad/s].
-const RATED_SPEED: f64 = 2400.0 * RPM;
-const MAP_END_SPEED: f64 = 2700.0 * RPM;
 
 /// How to run a truck over a cycle.
 #[derive(Debug, Clone)]
@@ -130,7 +128,159 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
         eprintln!("warning: {w}");
     }
-    let (mut ssd, mut notes) = assemble(
+    let (ssd, mut notes, cycle) = prepare(spec)?;
+    let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
+    let system = if spec.in_process {
+        in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())
+    } else {
+        System::build(&ssd, &spec.fmu_dir, false)
+    }
+    .map_err(crate::truck::linked::hint)?;
+    let mut sim = Simulation::new(system, 0.0, spec.step)?;
+    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid, &spec.fmu_dir)?;
+    let mut recorder = recorder(spec, &mut sim)?;
+    sim.initialize(None)?;
+    let steps = (sim.value(p.cycle_duration) / spec.step).round() as usize;
+    let interval = spec
+        .output
+        .as_ref()
+        .map_or(1, |(_, i)| ((i / spec.step).round() as usize).max(1));
+    let mut bar = RunBar::new(
+        spec.progress,
+        steps as u64,
+        &format!("{:?} {:?} {}", spec.truck, spec.strategy, cycle),
+    );
+
+    let start = p.stored(&sim);
+    let soc_start = p.soc(&sim);
+    let mut integral = Flows::default();
+    let mut previous = p.flows(&sim);
+    let mut tracking = Tracking::new(&sim, &p, fmu_controller::Launch::builtin(&cycle));
+    if let Some(r) = recorder.as_mut() {
+        r.record(&sim)?;
+    }
+    for k in 1..=steps {
+        let stepped = sim.advance().and_then(|progress| match progress {
+            Progress::Stepped => Ok(()),
+            Progress::Ended { component, time } => Err(RunError::Invalid(format!(
+                "{component} ended the simulation at t = {time} s, before the cycle's end"
+            ))),
+        });
+        if let Err(e) = stepped {
+            return Err(match recorder.as_mut() {
+                Some(r) => r.stopped(sim.time, e),
+                None => e,
+            });
+        }
+        let now = p.flows(&sim);
+        integral.add_trapezoid(&previous, &now, spec.step);
+        previous = now;
+        tracking.observe(&sim, &p, now.cycle_speed, spec.step);
+        if let Some(r) = recorder.as_mut() {
+            if k.is_multiple_of(interval) {
+                r.record(&sim)?;
+            }
+        }
+        bar.tick(k as u64);
+    }
+    bar.finish();
+    if let Some(r) = recorder.as_mut() {
+        r.flush()?;
+    }
+    let fuel_kg = sim.value(p.fuel_used);
+    let audit = audit(&sim, &p, &integral, start, fuel_kg);
+    let net_battery_energy = net_battery_energy(&p, &audit, &integral, spec, &mut notes);
+    let t = sim.time;
+    let fuel_gal = gallons(fuel_kg);
+    let miles = sim.value(p.distance) / METRES_PER_MILE;
+    Ok(Summary {
+        truck: spec.truck,
+        strategy: spec.strategy,
+        cycle,
+        step: spec.step,
+        duration: t,
+        fuel_kg,
+        fuel_gal,
+        miles,
+        cycle_miles: integral.cycle_speed / METRES_PER_MILE,
+        climb_m: sim.value(p.route[0]),
+        descent_m: sim.value(p.route[1]),
+        mpg: miles / fuel_gal,
+        max_speed_error_mph: tracking.max_err / MPH,
+        max_tracked_error_mph: tracking.max_tracked / MPH,
+        shortfall: tracking.shortfall(),
+        rms_speed_error_mph: (tracking.sq_err / t).sqrt() / MPH,
+        soc_start,
+        soc_end: p.soc(&sim),
+        shifts: tracking.shifts,
+        engine_starts: tracking.starts,
+        dp_off_plan_stages: sim.value(p.dp_off_plan) as u32,
+        shifts_timed_out: sim.value(p.shifts_timed_out) as u32,
+        shifts_dropped: sim.value(p.shifts_dropped) as u32,
+        wall_seconds: wall.elapsed().as_secs_f64(),
+        operation: Operation {
+            engine_bsfc_g_per_kwh: fuel_kg * 1e3
+                / (integral.positive_brake_power / 3.6e6).max(1e-9),
+            engine_seconds_above_2400_rpm: tracking.above_2400,
+            engine_seconds_above_2700_rpm: tracking.above_2700,
+            converter_loss_energy: integral.converter_loss,
+            shift_seconds: sim.value(p.shift_time),
+        },
+        net_battery_energy,
+        audit,
+        launch_time: tracking.launch_time,
+        charge_balance: None,
+        swapped: crate::truck::swap::swapped(&spec.fmu_dir),
+        trusted: true,
+        // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
+        // not a failed check (the checks themselves judge the run).
+        warnings: {
+            notes.extend(unverified_step(spec.step));
+            notes
+        },
+    }
+    .checked())
+}
+
+/// The results CSV `spec` asks for, recording its variables (the truck's usual set if it names
+/// none) from `sim`.
+fn recorder(spec: &RunSpec, sim: &mut Simulation) -> Result<Option<Recorder>, RunError> {
+    let Some((path, _)) = &spec.output else {
+        return Ok(None);
+    };
+    let record = if spec.record.is_empty() {
+        default_outputs(spec.truck)
+    } else {
+        spec.record.clone()
+    };
+    Ok(Some(Recorder::create(path, sim, &record)?))
+}
+
+/// The pack's net energy change over the run [J]: as the pack integrates it, or from its
+/// terminals (J2711's form) if it reports no chemical power, which a note then says.
+fn net_battery_energy(
+    p: &TruckProbes,
+    audit: &Audit,
+    integral: &Flows,
+    spec: &RunSpec,
+    notes: &mut Vec<String>,
+) -> f64 {
+    if p.hybrid.as_ref().is_none_or(|h| h.chemical.is_some()) {
+        -audit.battery_energy_out
+    } else {
+        notes.push(format!(
+            "the net battery energy is the pack's terminal energy (J2711's form, which includes the pack's losses): {} reports no chemical_power",
+            crate::truck::swap::label(&spec.fmu_dir, "battery")
+        ));
+        -integral.battery_terminal
+    }
+}
+
+/// The truck `spec` runs, fitted to its units, with the notes of its linking and the cycle
+/// its controller runs (`spec.cycle`, unless an override named another); refused if the
+/// results CSV would overwrite that cycle.
+fn prepare(spec: &RunSpec) -> Result<(Ssd, Vec<String>, String), RunError> {
+    let (mut ssd, notes) = assemble(
         spec.truck,
         spec.strategy,
         &spec.cycle,
@@ -139,7 +289,6 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     )
     .map_err(RunError::Invalid)?;
     crate::truck::swap::fit(&mut ssd, &spec.fmu_dir, &spec.overrides).map_err(RunError::Invalid)?;
-    // The cycle the controller runs: --cycle, unless an override named another.
     let cycle = ssd
         .components
         .iter()
@@ -162,136 +311,29 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             )));
         }
     }
-    let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
-    let system = if spec.in_process {
-        crate::run::in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())
-    } else {
-        System::build(&ssd, &spec.fmu_dir, false)
-    }
-    .map_err(crate::truck::linked::hint)?;
-    let mut sim = Simulation::new(system, 0.0, spec.step)?;
-    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid, &spec.fmu_dir)?;
-    let mut recorder = match &spec.output {
-        Some((path, _)) => Some(Recorder::create(
-            path,
-            &mut sim,
-            &if spec.record.is_empty() {
-                default_outputs(spec.truck)
-            } else {
-                spec.record.clone()
-            },
-        )?),
-        None => None,
-    };
-    sim.initialize(None)?;
-    let steps = (sim.value(p.cycle_duration) / spec.step).round() as usize;
-    let interval = spec
-        .output
-        .as_ref()
-        .map_or(1, |(_, i)| ((i / spec.step).round() as usize).max(1));
-    let mut bar = RunBar::new(
-        spec.progress,
-        steps as u64,
-        &format!("{:?} {:?} {}", spec.truck, spec.strategy, cycle),
-    );
+    Ok((ssd, notes, cycle))
+}
 
-    let start = p.stored(&sim);
-    let soc_start = p.soc(&sim);
-    let mut integral = Flows::default();
-    let mut previous = p.flows(&sim);
-    let (mut max_err, mut max_tracked, mut sq_err) = (0.0f64, 0.0f64, 0.0);
-    let mut shortfall: Option<Shortfall> = None;
-    let mut saturated_time = 0.0;
-    let (mut shifts, mut starts) = (0u32, 0u32);
-    let mut gear = sim.value(p.gear);
-    let mut engine_on = sim.value(p.engine_on);
-    let mut launch_time = None;
-    let (mut above_2400, mut above_2700) = (0.0, 0.0);
-    if let Some(r) = recorder.as_mut() {
-        r.record(&sim)?;
-    }
-    let launch = fmu_controller::Launch::builtin(&cycle);
-    for k in 1..=steps {
-        let stepped = sim.advance().and_then(|progress| match progress {
-            Progress::Stepped => Ok(()),
-            Progress::Ended { component, time } => Err(RunError::Invalid(format!(
-                "{component} ended the simulation at t = {time} s, before the cycle's end"
-            ))),
-        });
-        if let Err(e) = stepped {
-            return Err(match recorder.as_mut() {
-                Some(r) => r.stopped(sim.time, e),
-                None => e,
-            });
-        }
-        let now = p.flows(&sim);
-        integral.add_trapezoid(&previous, &now, spec.step);
-        previous = now;
-        let err = (now.cycle_speed - sim.value(p.speed)).abs();
-        max_err = max_err.max(err);
-        if sim.value(p.saturated) == 0.0 {
-            max_tracked = max_tracked.max(err);
-        } else if launch.is_none() {
-            // A launch asks full pedal by design: nothing falls short of it.
-            saturated_time += spec.step;
-            if shortfall.is_none_or(|f| err > f.mph * MPH) {
-                shortfall = Some(Shortfall {
-                    mph: err / MPH,
-                    time_s: sim.time,
-                    cycle_speed_mph: now.cycle_speed / MPH,
-                    full_pedal_seconds: 0.0,
-                });
-            }
-        }
-        sq_err += err * err * spec.step;
-        let g = sim.value(p.gear);
-        if g != gear && g != 0.0 {
-            shifts += 1;
-        }
-        if g != 0.0 {
-            gear = g;
-        }
-        let on = sim.value(p.engine_on);
-        if on > engine_on {
-            starts += 1;
-        }
-        engine_on = on;
-        let engine_speed = sim.value(p.engine_speed);
-        if engine_speed > RATED_SPEED {
-            above_2400 += spec.step;
-        }
-        if engine_speed > MAP_END_SPEED {
-            above_2700 += spec.step;
-        }
-        if let Some(l) = launch.filter(|_| launch_time.is_none()) {
-            if sim.time > l.start && sim.value(p.speed) >= l.target {
-                launch_time = Some(sim.time - l.start);
-            }
-        }
-        if let Some(r) = recorder.as_mut() {
-            if k.is_multiple_of(interval) {
-                r.record(&sim)?;
-            }
-        }
-        bar.tick(k as u64);
-    }
-    bar.finish();
-    if let Some(r) = recorder.as_mut() {
-        r.flush()?;
-    }
-    let end = p.stored(&sim);
-    let fuel_kg = sim.value(p.fuel_used);
-    let fuel_gal = gallons(fuel_kg);
-    let miles = sim.value(p.distance) / METRES_PER_MILE;
-    let i = &integral;
+/// The energy audit of a run that ended in `sim`: the integrals of the power flows, the
+/// energies read at the end, the stored energies against `start`, and the residual (none when
+/// a term is unknown).
+fn audit(
+    sim: &Simulation,
+    p: &TruckProbes,
+    integral: &Flows,
+    start: [f64; 3],
+    fuel_kg: f64,
+) -> Audit {
+    let end = p.stored(sim);
+    let i = integral;
     let mut audit = Audit {
         fuel_energy: fuel_kg * FUEL_LHV,
-        starter_work: p.energy(&sim, p.starter_work),
+        starter_work: p.energy(sim, p.starter_work),
         battery_energy_out: i.battery_chemical,
-        engine_losses: fuel_kg * FUEL_LHV - p.energy(&sim, p.brake_work),
+        engine_losses: fuel_kg * FUEL_LHV - p.energy(sim, p.brake_work),
         engine_kinetic_change: end[0] - start[0],
         driveline_losses: i.driveline_losses,
-        shift_losses: p.energy(&sim, p.shift_loss),
+        shift_losses: p.energy(sim, p.shift_loss),
         driveline_stored_change: end[1] - start[1],
         motor_losses: i.motor_losses,
         battery_losses: i.battery_losses,
@@ -323,67 +365,5 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     if audit.unknown_terms.is_empty() {
         audit.residual_fraction = Some((into - out) / a.fuel_energy.max(1.0));
     }
-    // NEC as the pack integrates it; from its terminals (J2711's form) if it reports no
-    // chemical power.
-    let chemical_known = p.hybrid.as_ref().is_none_or(|h| h.chemical.is_some());
-    let net_battery_energy = if chemical_known {
-        -audit.battery_energy_out
-    } else {
-        notes.push(format!(
-            "the net battery energy is the pack's terminal energy (J2711's form, which includes the pack's losses): {} reports no chemical_power",
-            crate::truck::swap::label(&spec.fmu_dir, "battery")
-        ));
-        -integral.battery_terminal
-    };
-    let t = sim.time;
-    Ok(Summary {
-        truck: spec.truck,
-        strategy: spec.strategy,
-        cycle,
-        step: spec.step,
-        duration: t,
-        fuel_kg,
-        fuel_gal,
-        miles,
-        cycle_miles: integral.cycle_speed / METRES_PER_MILE,
-        climb_m: sim.value(p.route[0]),
-        descent_m: sim.value(p.route[1]),
-        mpg: miles / fuel_gal,
-        max_speed_error_mph: max_err / MPH,
-        max_tracked_error_mph: max_tracked / MPH,
-        shortfall: shortfall.map(|f| Shortfall {
-            full_pedal_seconds: saturated_time,
-            ..f
-        }),
-        rms_speed_error_mph: (sq_err / t).sqrt() / MPH,
-        soc_start,
-        soc_end: p.soc(&sim),
-        shifts,
-        engine_starts: starts,
-        dp_off_plan_stages: sim.value(p.dp_off_plan) as u32,
-        shifts_timed_out: sim.value(p.shifts_timed_out) as u32,
-        shifts_dropped: sim.value(p.shifts_dropped) as u32,
-        wall_seconds: wall.elapsed().as_secs_f64(),
-        operation: Operation {
-            engine_bsfc_g_per_kwh: fuel_kg * 1e3
-                / (integral.positive_brake_power / 3.6e6).max(1e-9),
-            engine_seconds_above_2400_rpm: above_2400,
-            engine_seconds_above_2700_rpm: above_2700,
-            converter_loss_energy: integral.converter_loss,
-            shift_seconds: sim.value(p.shift_time),
-        },
-        net_battery_energy,
-        audit,
-        launch_time,
-        charge_balance: None,
-        swapped: crate::truck::swap::swapped(&spec.fmu_dir),
-        trusted: true,
-        // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
-        // not a failed check (the checks themselves judge the run).
-        warnings: {
-            notes.extend(unverified_step(spec.step));
-            notes
-        },
-    }
-    .checked())
+    audit
 }

@@ -1,5 +1,5 @@
 //! Studies on the trucks, computation only (their reports are [`crate::report`]'s and the
-//! command line's): the paper's comparison (Table 1), calibration of what the paper leaves
+//! command line's): the paper's comparison (Table 1), its launches, calibration of what the paper leaves
 //! open, the sensitivity of Table 1 to it, batches of runs, and sweeps of designs.
 //!
 //! May use: [`crate::truck`], [`crate::run`], [`crate::optimal`], [`crate::units`], and
@@ -8,5 +8,6 @@
 pub mod batch;
 pub mod calibrate;
 pub mod comparison;
+pub mod launch;
 pub mod sensitivity;
 pub mod sweep;

@@ -10,7 +10,7 @@
 //! model description to it, before anything runs, and says every mismatch at once.
 
 use crate::truck::{self, Truck};
-use cosim::ssp::ParameterValue;
+use cosim::ssp::{ParameterValue, Ssd};
 use fmi_export::{Catalog, FmuModel};
 use model_description::{Causality, ModelDescription, ScalarVariable, ValueKind};
 use serde::Serialize;
@@ -134,139 +134,17 @@ impl Contract {
 
     /// The contract of the two trucks, derived from their assembly and the built-in units.
     pub fn of_trucks() -> Result<Contract, String> {
-        let mut needs: BTreeMap<(usize, String), Need> = BTreeMap::new();
-        let mut add = |truck: Truck,
-                       component: &str,
-                       variable: &str,
-                       causality: &str,
-                       using: String,
-                       missing: Missing|
-         -> Result<(), String> {
-            let md = builtin(component)?;
-            let v = md.variable(variable).ok_or_else(|| {
-                format!("the built-in {component} has no variable \"{variable}\" the truck uses")
-            })?;
-            let order = COMPONENTS
-                .iter()
-                .position(|c| *c == component)
-                .unwrap_or(COMPONENTS.len());
-            let need = needs
-                .entry((order, format!("{causality} {variable}")))
-                .or_insert_with(|| Need {
-                    component: component.into(),
-                    variable: variable.into(),
-                    causality: causality.into(),
-                    kind: kind_name(v).into(),
-                    unit: md.unit_of(v).map(str::to_owned),
-                    uses: Vec::new(),
-                    missing: missing.clone(),
-                    trucks: Vec::new(),
-                });
-            if !need.uses.contains(&using) {
-                need.uses.push(using);
-            }
-            if !need.trucks.contains(&truck) {
-                need.trucks.push(truck);
-            }
-            need.missing = need.missing.clone().min(missing);
-            Ok(())
-        };
+        let mut needs = Needs(BTreeMap::new());
         for truck in [Truck::Conventional, Truck::Hybrid] {
             let plain = truck::system(truck, truck.paper_strategy(), "udds", 0.6);
-            for c in &plain.connections {
-                let (from, to) = (&c.start_element, &c.end_element);
-                let (output, input) = (&c.start_connector, &c.end_connector);
-                add(
-                    truck,
-                    from,
-                    output,
-                    "output",
-                    format!("to {to}.{input}"),
-                    Missing::Refused,
-                )?;
-                add(
-                    truck,
-                    to,
-                    input,
-                    "input",
-                    format!("from {from}.{output}"),
-                    Missing::Refused,
-                )?;
-            }
-            for c in &plain.components {
-                for (p, _) in &c.parameters {
-                    let why = if c.name == "battery" && p == "soc_initial" {
-                        "set by the truck (and by the J2711 charge balance's runs)"
-                    } else {
-                        "set by the truck"
-                    };
-                    add(truck, &c.name, p, "parameter", why.into(), Missing::Refused)?;
-                }
-            }
-            let (linked, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
-            for c in &linked.components {
-                let own = plain.components.iter().find(|p| p.name == c.name);
-                for (p, _) in &c.parameters {
-                    if own.is_some_and(|o| o.parameters.iter().any(|(n, _)| n == p)) {
-                        continue;
-                    }
-                    let name = format!("{}.{p}", c.name);
-                    let rule = crate::truck::linked::rule(&name).unwrap_or_else(|| "linked".into());
-                    add(
-                        truck,
-                        &c.name,
-                        p,
-                        "parameter",
-                        format!("{name} {rule}"),
-                        Missing::Skipped { rule: name.clone() },
-                    )?;
-                }
-            }
-            let has = |component: &str| plain.components.iter().any(|c| c.name == component);
-            for copy in fmu_controller::PLANT_COPIES
-                .iter()
-                .filter(|c| has(c.component))
-            {
-                let name = format!("controller.{}", copy.name);
-                add(
-                    truck,
-                    copy.component,
-                    copy.parameter,
-                    "parameter",
-                    format!("copied by {name}"),
-                    Missing::CopyKeepsBuiltIn { copy: name },
-                )?;
-            }
-            // What a run reads by name: the summary's figures, the pack's mass, the audit's terms.
-            let summary = truck::reads::SUMMARY_READS
-                .iter()
-                .map(|r| (*r, "the summary".to_owned(), Missing::Refused));
-            let mass = std::iter::once((
-                truck::reads::PACK_MASS,
-                "vehicle.sprung_mass follows it when the battery is another unit".to_owned(),
-                Missing::Skipped {
-                    rule: "vehicle.sprung_mass".into(),
-                },
-            ));
-            let audit = truck::reads::AUDIT_TERMS.iter().flat_map(|t| {
-                t.outputs.iter().map(move |r| {
-                    let term = t.name.to_owned();
-                    (
-                        *r,
-                        format!("the audit's {term}"),
-                        Missing::AuditTerm { term },
-                    )
-                })
-            });
-            for (read, using, missing) in summary.chain(mass).chain(audit) {
-                let (component, variable) = read.split_once('.').unwrap_or_default();
-                if has(component) {
-                    add(truck, component, variable, "output", using, missing)?;
-                }
-            }
+            needs.connections(truck, &plain)?;
+            needs.settings(truck, &plain)?;
+            needs.linked(truck, &plain)?;
+            needs.copies(truck, &plain)?;
+            needs.reads(truck, &plain)?;
         }
         Ok(Contract {
-            needs: needs.into_values().collect(),
+            needs: needs.0.into_values().collect(),
         })
     }
 
@@ -453,6 +331,160 @@ fn start_value(v: &ScalarVariable) -> Option<ParameterValue> {
 
 fn shown(value: Option<ParameterValue>) -> String {
     value.map_or_else(|| "none".into(), |v| v.describe())
+}
+
+/// The needs found so far, keyed by the component's place in [`COMPONENTS`] and the need.
+struct Needs(BTreeMap<(usize, String), Need>);
+
+impl Needs {
+    /// Adds that `truck` uses `variable` of `component` as `causality`, `using` it so; a need
+    /// found again gains the use and the truck, and keeps the strictest `missing`.
+    fn add(
+        &mut self,
+        truck: Truck,
+        component: &str,
+        variable: &str,
+        causality: &str,
+        using: String,
+        missing: Missing,
+    ) -> Result<(), String> {
+        let md = builtin(component)?;
+        let v = md.variable(variable).ok_or_else(|| {
+            format!("the built-in {component} has no variable \"{variable}\" the truck uses")
+        })?;
+        let order = COMPONENTS
+            .iter()
+            .position(|c| *c == component)
+            .unwrap_or(COMPONENTS.len());
+        let need = self
+            .0
+            .entry((order, format!("{causality} {variable}")))
+            .or_insert_with(|| Need {
+                component: component.into(),
+                variable: variable.into(),
+                causality: causality.into(),
+                kind: kind_name(v).into(),
+                unit: md.unit_of(v).map(str::to_owned),
+                uses: Vec::new(),
+                missing: missing.clone(),
+                trucks: Vec::new(),
+            });
+        if !need.uses.contains(&using) {
+            need.uses.push(using);
+        }
+        if !need.trucks.contains(&truck) {
+            need.trucks.push(truck);
+        }
+        need.missing = need.missing.clone().min(missing);
+        Ok(())
+    }
+
+    /// Both ends of every connection of the truck's system `plain`.
+    fn connections(&mut self, truck: Truck, plain: &Ssd) -> Result<(), String> {
+        for c in &plain.connections {
+            let (from, to) = (&c.start_element, &c.end_element);
+            let (output, input) = (&c.start_connector, &c.end_connector);
+            let (to_input, from_output) =
+                (format!("to {to}.{input}"), format!("from {from}.{output}"));
+            self.add(truck, from, output, "output", to_input, Missing::Refused)?;
+            self.add(truck, to, input, "input", from_output, Missing::Refused)?;
+        }
+        Ok(())
+    }
+
+    /// The parameters the truck's system `plain` sets.
+    fn settings(&mut self, truck: Truck, plain: &Ssd) -> Result<(), String> {
+        for c in &plain.components {
+            for (p, _) in &c.parameters {
+                let why = if c.name == "battery" && p == "soc_initial" {
+                    "set by the truck (and by the J2711 charge balance's runs)"
+                } else {
+                    "set by the truck"
+                };
+                self.add(truck, &c.name, p, "parameter", why.into(), Missing::Refused)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The parameters the linked rules set when the truck is assembled.
+    fn linked(&mut self, truck: Truck, plain: &Ssd) -> Result<(), String> {
+        let (linked, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
+        for c in &linked.components {
+            let own = plain.components.iter().find(|p| p.name == c.name);
+            for (p, _) in &c.parameters {
+                if own.is_some_and(|o| o.parameters.iter().any(|(n, _)| n == p)) {
+                    continue;
+                }
+                let name = format!("{}.{p}", c.name);
+                let rule = crate::truck::linked::rule(&name).unwrap_or_else(|| "linked".into());
+                let using = format!("{name} {rule}");
+                self.add(
+                    truck,
+                    &c.name,
+                    p,
+                    "parameter",
+                    using,
+                    Missing::Skipped { rule: name },
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The plant parameters the controller copies, of the components the truck has.
+    fn copies(&mut self, truck: Truck, plain: &Ssd) -> Result<(), String> {
+        let has = |component: &str| plain.components.iter().any(|c| c.name == component);
+        for copy in fmu_controller::PLANT_COPIES
+            .iter()
+            .filter(|c| has(c.component))
+        {
+            let name = format!("controller.{}", copy.name);
+            let using = format!("copied by {name}");
+            let missing = Missing::CopyKeepsBuiltIn { copy: name };
+            self.add(
+                truck,
+                copy.component,
+                copy.parameter,
+                "parameter",
+                using,
+                missing,
+            )?;
+        }
+        Ok(())
+    }
+
+    /// What a run reads by name: the summary's figures, the pack's mass, the audit's terms.
+    fn reads(&mut self, truck: Truck, plain: &Ssd) -> Result<(), String> {
+        let has = |component: &str| plain.components.iter().any(|c| c.name == component);
+        let summary = truck::reads::SUMMARY_READS
+            .iter()
+            .map(|r| (*r, "the summary".to_owned(), Missing::Refused));
+        let mass = std::iter::once((
+            truck::reads::PACK_MASS,
+            "vehicle.sprung_mass follows it when the battery is another unit".to_owned(),
+            Missing::Skipped {
+                rule: "vehicle.sprung_mass".into(),
+            },
+        ));
+        let audit = truck::reads::AUDIT_TERMS.iter().flat_map(|t| {
+            t.outputs.iter().map(move |r| {
+                let term = t.name.to_owned();
+                (
+                    *r,
+                    format!("the audit's {term}"),
+                    Missing::AuditTerm { term },
+                )
+            })
+        });
+        for (read, using, missing) in summary.chain(mass).chain(audit) {
+            let (component, variable) = read.split_once('.').unwrap_or_default();
+            if has(component) {
+                self.add(truck, component, variable, "output", using, missing)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]

@@ -9,17 +9,8 @@ use std::path::{Path, PathBuf};
 const MAX_FUNCTION_LINES: usize = 120;
 
 /// Functions still longer than [`MAX_FUNCTION_LINES`], with the length they may not exceed:
-/// each is to be split, and none may grow meanwhile (issue 31's remainder).
-const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[
-    ("bench/mod.rs", "bench", 442),
-    ("run/mod.rs", "run", 262),
-    ("report/figures.rs", "report", 225),
-    ("report/figures.rs", "write_markdown", 202),
-    ("report/sweep.rs", "write_markdown", 163),
-    ("optimal/problem.rs", "new", 137),
-    ("truck/contract.rs", "of_trucks", 136),
-    ("optimal/rules.rs", "forward", 127),
-];
+/// `hevesim bench`, whose measurements issue 32 rebuilds as ratios against a start commit.
+const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[("bench/mod.rs", "bench", 442)];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_owned()
