@@ -70,10 +70,15 @@ pub type StepFinished = unsafe extern "C" fn(ComponentEnvironment, Status);
 #[repr(C)]
 #[derive(Debug, Clone, Copy)]
 pub struct CallbackFunctions {
+    /// `logger`: where the FMU logs.
     pub logger: Option<CallbackLogger>,
+    /// `allocateMemory`: the importer's allocator (unused: the FMU allocates its own memory).
     pub allocate_memory: Option<CallbackAllocateMemory>,
+    /// `freeMemory`: its counterpart.
     pub free_memory: Option<CallbackFreeMemory>,
+    /// `stepFinished`: for asynchronous steps (unused: steps complete before they return).
     pub step_finished: Option<StepFinished>,
+    /// `componentEnvironment`: handed back to `logger` with every message.
     pub component_environment: ComponentEnvironment,
 }
 

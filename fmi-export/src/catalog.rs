@@ -31,9 +31,13 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 
 /// A model's variables, indexed by value reference, and its model description with GUID.
 pub struct Catalog<M> {
+    /// What the model says of itself.
     pub info: ModelInfo,
+    /// Its variables; a variable's value reference is its index.
     pub variables: Vec<Variable<M>>,
+    /// The model description made from them.
     pub description: md::ModelDescription,
+    /// The GUID, a hash of the description.
     pub guid: String,
 }
 

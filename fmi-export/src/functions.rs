@@ -96,14 +96,17 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T
         .map(|s| unsafe { std::slice::from_raw_parts_mut(s.as_ptr() as *mut T, s.len()) })
 }
 
+/// `fmi2GetTypesPlatform` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_types_platform<M: FmuModel>() -> FmiString {
     c"default".as_ptr()
 }
 
+/// `fmi2GetVersion` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_version<M: FmuModel>() -> FmiString {
     c"2.0".as_ptr()
 }
 
+/// `fmi2SetDebugLogging` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_debug_logging<M: FmuModel>(
     c: Component,
     logging_on: Boolean,
@@ -178,6 +181,7 @@ pub(crate) fn apply_starts<M>(model: &mut M, variables: &[Variable<M>]) {
 }
 
 #[allow(clippy::too_many_arguments)]
+/// `fmi2Instantiate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn instantiate<M: FmuModel>(
     instance_name: FmiString,
     fmu_type: FmuType,
@@ -243,6 +247,7 @@ pub unsafe extern "C" fn instantiate<M: FmuModel>(
     made.unwrap_or(null_mut())
 }
 
+/// `fmi2FreeInstance` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn free_instance<M: FmuModel>(c: Component) {
     if !c.is_null() {
         // SAFETY: c came from fmi2Instantiate; after this call the importer must not use it.
@@ -250,6 +255,7 @@ pub unsafe extern "C" fn free_instance<M: FmuModel>(c: Component) {
     }
 }
 
+/// `fmi2SetupExperiment` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn setup_experiment<M: FmuModel>(
     c: Component,
     _tolerance_defined: Boolean,
@@ -280,6 +286,7 @@ pub unsafe extern "C" fn setup_experiment<M: FmuModel>(
     }
 }
 
+/// `fmi2EnterInitializationMode` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn enter_initialization_mode<M: FmuModel>(c: Component) -> Status {
     unsafe {
         enter::<M>(c, Call::EnterInitializationMode, |inst| {
@@ -303,6 +310,7 @@ fn initialize<M: FmuModel>(inst: &mut Instance<M>) -> Result<(), String> {
     Ok(())
 }
 
+/// `fmi2ExitInitializationMode` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn exit_initialization_mode<M: FmuModel>(c: Component) -> Status {
     unsafe {
         enter::<M>(c, Call::ExitInitializationMode, |inst| {
@@ -317,6 +325,7 @@ pub unsafe extern "C" fn exit_initialization_mode<M: FmuModel>(c: Component) -> 
     }
 }
 
+/// `fmi2Terminate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn terminate<M: FmuModel>(c: Component) -> Status {
     unsafe {
         enter::<M>(c, Call::Terminate, |inst| {
@@ -326,6 +335,7 @@ pub unsafe extern "C" fn terminate<M: FmuModel>(c: Component) -> Status {
     }
 }
 
+/// `fmi2Reset` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn reset<M: FmuModel>(c: Component) -> Status {
     unsafe {
         enter::<M>(c, Call::Reset, |inst| {
@@ -437,6 +447,7 @@ unsafe fn set_values<M: FmuModel, T: Copy>(
     }
 }
 
+/// `fmi2GetReal` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_real<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -459,6 +470,7 @@ pub unsafe extern "C" fn get_real<M: FmuModel>(
     }
 }
 
+/// `fmi2GetInteger` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_integer<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -481,6 +493,7 @@ pub unsafe extern "C" fn get_integer<M: FmuModel>(
     }
 }
 
+/// `fmi2GetBoolean` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_boolean<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -503,6 +516,7 @@ pub unsafe extern "C" fn get_boolean<M: FmuModel>(
     }
 }
 
+/// `fmi2GetString` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_string<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -534,6 +548,7 @@ pub unsafe extern "C" fn get_string<M: FmuModel>(
     }
 }
 
+/// `fmi2SetReal` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_real<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -554,6 +569,7 @@ pub unsafe extern "C" fn set_real<M: FmuModel>(
     }
 }
 
+/// `fmi2SetInteger` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_integer<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -582,6 +598,7 @@ pub unsafe extern "C" fn set_integer<M: FmuModel>(
     }
 }
 
+/// `fmi2SetBoolean` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_boolean<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -607,6 +624,7 @@ pub unsafe extern "C" fn set_boolean<M: FmuModel>(
     }
 }
 
+/// `fmi2SetString` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_string<M: FmuModel>(
     c: Component,
     vr: *const ValueReference,
@@ -635,6 +653,7 @@ pub unsafe extern "C" fn set_string<M: FmuModel>(
     }
 }
 
+/// `fmi2GetFMUstate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_fmu_state<M: FmuModel>(c: Component, state: *mut FmuState) -> Status {
     unsafe {
         enter::<M>(c, Call::FmuState("fmi2GetFMUstate"), |inst| {
@@ -653,6 +672,7 @@ pub unsafe extern "C" fn get_fmu_state<M: FmuModel>(c: Component, state: *mut Fm
     }
 }
 
+/// `fmi2SetFMUstate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_fmu_state<M: FmuModel>(c: Component, state: FmuState) -> Status {
     unsafe {
         enter::<M>(c, Call::FmuState("fmi2SetFMUstate"), |inst| {
@@ -668,6 +688,7 @@ pub unsafe extern "C" fn set_fmu_state<M: FmuModel>(c: Component, state: FmuStat
     }
 }
 
+/// `fmi2FreeFMUstate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(c: Component, state: *mut FmuState) -> Status {
     unsafe {
         enter::<M>(c, Call::FmuState("fmi2FreeFMUstate"), |_| {
@@ -690,6 +711,7 @@ fn serialize<M: FmuModel>(catalog: &Catalog<M>, snap: &Snapshot<M>) -> Result<Ve
     postcard::to_extend(snap, bytes).map_err(|e| format!("cannot serialize the FMU state: {e}"))
 }
 
+/// `fmi2SerializedFMUstateSize` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn serialized_fmu_state_size<M: FmuModel>(
     c: Component,
     state: FmuState,
@@ -711,6 +733,7 @@ pub unsafe extern "C" fn serialized_fmu_state_size<M: FmuModel>(
     }
 }
 
+/// `fmi2SerializeFMUstate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn serialize_fmu_state<M: FmuModel>(
     c: Component,
     state: FmuState,
@@ -742,6 +765,7 @@ pub unsafe extern "C" fn serialize_fmu_state<M: FmuModel>(
     }
 }
 
+/// `fmi2DeSerializeFMUstate` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn deserialize_fmu_state<M: FmuModel>(
     c: Component,
     bytes: *const Byte,
@@ -787,6 +811,7 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: FmuModel>(
     }
 }
 
+/// `fmi2GetDirectionalDerivative` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_directional_derivative<M: FmuModel>(
     c: Component,
     _unknown: *const ValueReference,
@@ -803,6 +828,7 @@ pub unsafe extern "C" fn get_directional_derivative<M: FmuModel>(
     }
 }
 
+/// `fmi2SetRealInputDerivatives` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn set_real_input_derivatives<M: FmuModel>(
     c: Component,
     _vr: *const ValueReference,
@@ -819,6 +845,7 @@ pub unsafe extern "C" fn set_real_input_derivatives<M: FmuModel>(
     }
 }
 
+/// `fmi2GetRealOutputDerivatives` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_real_output_derivatives<M: FmuModel>(
     c: Component,
     _vr: *const ValueReference,
@@ -838,6 +865,7 @@ pub unsafe extern "C" fn get_real_output_derivatives<M: FmuModel>(
 /// Relative tolerance when matching the importer's communication point with our time.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// `fmi2DoStep` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn do_step<M: FmuModel>(
     c: Component,
     current_communication_point: Real,
@@ -896,6 +924,7 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
     }
 }
 
+/// `fmi2CancelStep` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn cancel_step<M: FmuModel>(c: Component) -> Status {
     unsafe {
         enter::<M>(c, Call::CancelStep, |inst| {
@@ -904,6 +933,7 @@ pub unsafe extern "C" fn cancel_step<M: FmuModel>(c: Component) -> Status {
     }
 }
 
+/// `fmi2GetStatus` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_status<M: FmuModel>(
     c: Component,
     kind: StatusKind,
@@ -916,6 +946,7 @@ pub unsafe extern "C" fn get_status<M: FmuModel>(
     }
 }
 
+/// `fmi2GetRealStatus` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_real_status<M: FmuModel>(
     c: Component,
     kind: StatusKind,
@@ -932,6 +963,7 @@ pub unsafe extern "C" fn get_real_status<M: FmuModel>(
     }
 }
 
+/// `fmi2GetIntegerStatus` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_integer_status<M: FmuModel>(
     c: Component,
     kind: StatusKind,
@@ -946,6 +978,7 @@ pub unsafe extern "C" fn get_integer_status<M: FmuModel>(
     }
 }
 
+/// `fmi2GetBooleanStatus` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_boolean_status<M: FmuModel>(
     c: Component,
     kind: StatusKind,
@@ -962,6 +995,7 @@ pub unsafe extern "C" fn get_boolean_status<M: FmuModel>(
     }
 }
 
+/// `fmi2GetStringStatus` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn get_string_status<M: FmuModel>(
     c: Component,
     kind: StatusKind,

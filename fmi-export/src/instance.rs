@@ -9,10 +9,15 @@ use std::ffi::{c_char, CString};
 /// Index of each log category in [`LOG_CATEGORIES`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Category {
+    /// `logEvents`: events and what the model tells of its run.
     Events = 0,
+    /// `logStatusWarning`: calls that return fmi2Warning.
     Warning = 1,
+    /// `logStatusDiscard`: calls that return fmi2Discard.
     Discard = 2,
+    /// `logStatusError`: calls that return fmi2Error.
     Error = 3,
+    /// `logStatusFatal`: calls that return fmi2Fatal.
     Fatal = 4,
 }
 

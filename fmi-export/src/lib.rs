@@ -8,6 +8,72 @@
 //! Exports are behind a feature because several model crates are also linked together as
 //! plain Rust libraries (by the master and the dynamic programming), where 34 identically
 //! named C symbols per crate would collide.
+//!
+//! A first-order lag as a model: its variables declared once, its model description made
+//! from them, and the model stepped in process through those declarations (what the exported
+//! FMU does behind fmi2DoStep):
+//!
+//! ```
+//! use fmi_export::{Declare, FmuModel, InProcess, LogSink, ModelInfo, StepError, Variable};
+//! use serde::{Deserialize, Serialize};
+//! use std::path::Path;
+//!
+//! #[derive(Clone, Serialize, Deserialize)]
+//! struct Lag {
+//!     tau: f64,
+//!     u: f64,
+//!     y: f64,
+//! }
+//!
+//! impl FmuModel for Lag {
+//!     fn info() -> ModelInfo {
+//!         ModelInfo {
+//!             model_name: "Lag",
+//!             model_identifier: "lag",
+//!             description: "A first-order lag",
+//!             version: "1.0",
+//!             resources: &[],
+//!             default_experiment: None,
+//!         }
+//!     }
+//!     fn variables() -> Vec<Variable<Self>> {
+//!         let d = Declare::<Self>::default();
+//!         vec![
+//!             d.real("u", "1", "Input [1]").input(0.0).rw(|m| m.u, |m, v| m.u = v),
+//!             d.real("y", "1", "Output [1]").output().ro(|m| m.y),
+//!             d.real("tau", "s", "Time constant [s]")
+//!                 .parameter(2.0)
+//!                 .min(1e-9)
+//!                 .rw(|m| m.tau, |m, v| m.tau = v),
+//!         ]
+//!     }
+//!     fn instantiate(_resources: &Path) -> Result<Self, String> {
+//!         Ok(Lag { tau: 2.0, u: 0.0, y: 0.0 })
+//!     }
+//!     fn initialize(&mut self, _start: f64, _log: &LogSink) -> Result<(), String> {
+//!         Ok(())
+//!     }
+//!     fn do_step(&mut self, _t: f64, h: f64, _log: &LogSink) -> Result<(), StepError> {
+//!         self.y += h / self.tau * (self.u - self.y);
+//!         Ok(())
+//!     }
+//! }
+//!
+//! let xml = fmi_export::model_description_xml::<Lag>()?;
+//! assert!(xml.contains(r#"name="tau""#) && xml.contains("guid="));
+//!
+//! let mut lag = InProcess::<Lag>::new(Path::new("."), "lag")?;
+//! lag.set_real(0, 1.0)?; // u, value reference 0: the declaration order
+//! let refused = lag.set_real(2, -1.0).unwrap_err(); // tau below its minimum
+//! assert!(refused.contains("tau"), "{refused}");
+//! lag.enter_initialization(0.0);
+//! lag.exit_initialization()?;
+//! lag.do_step(0.0, 0.5).map_err(|e| format!("{e:?}"))?;
+//! assert_eq!(lag.get_real(1), Some(0.25)); // y after one step of h/tau = 0.25
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+#![deny(missing_docs)]
 
 pub mod abi;
 mod catalog;

@@ -13,7 +13,9 @@ pub struct ModelInfo {
     pub model_name: &'static str,
     /// `modelIdentifier`: the shared-library name and the C-identifier of the FMU.
     pub model_identifier: &'static str,
+    /// The model description's `description`: what the model is, in a sentence.
     pub description: &'static str,
+    /// The model's version, the description's `version`.
     pub version: &'static str,
     /// Data files the FMU reads from its resources folder (names relative to the project's
     /// `data/` folder, copied by the packager with their provenance and licence).
@@ -40,7 +42,7 @@ pub enum StepError {
 /// fmi2SerializeFMUstate. Inputs and parameters are fields the declared variables write;
 /// outputs are fields the model updates in `initialize` and `do_step`.
 pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
-    /// The longest communication step the model takes in one call [s]. A model that sub-steps
+    /// The longest communication step the model takes in one call \[s\]. A model that sub-steps
     /// at a fixed size sets it so one fmi2DoStep stays a bounded amount of work: the glue
     /// refuses a longer step (fmi2Discard, the master may retry smaller) instead of hanging
     /// the importer for hours.

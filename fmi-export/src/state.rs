@@ -5,14 +5,24 @@
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[repr(u16)]
 pub enum State {
+    /// After fmi2Instantiate (or fmi2Reset).
     Instantiated = 1 << 0,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
     InitializationMode = 1 << 1,
+    /// Ready to step: after initialization, or after a step that completed.
     StepComplete = 1 << 2,
+    /// In an asynchronous step (never here: steps complete before they return).
     StepInProgress = 1 << 3,
+    /// After a step the model could not take (fmi2Discard).
     StepFailed = 1 << 4,
+    /// After fmi2CancelStep.
     StepCanceled = 1 << 5,
+    /// After fmi2Terminate.
     Terminated = 1 << 6,
+    /// After a call returned fmi2Error: only reset, the getters, the FMU-state calls and free
+    /// remain.
     Error = 1 << 7,
+    /// After fmi2Fatal: the instance can only be freed.
     Fatal = 1 << 8,
 }
 

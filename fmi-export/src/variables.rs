@@ -6,24 +6,40 @@ use model_description::{Causality, Initial, Variability};
 
 /// Reads and writes one variable's value on a model of type `M`.
 pub enum Access<M> {
+    /// A Real variable.
     Real {
+        /// Its start value, if it has one.
         start: Option<f64>,
+        /// Reads it from the model.
         get: fn(&M) -> f64,
+        /// Writes it on the model (none: an output or a calculated value).
         set: Option<fn(&mut M, f64)>,
     },
+    /// An Integer variable (or an Enumeration's value).
     Integer {
+        /// Its start value, if it has one.
         start: Option<i32>,
+        /// Reads it from the model.
         get: fn(&M) -> i32,
+        /// Writes it on the model (none: an output or a calculated value).
         set: Option<fn(&mut M, i32)>,
     },
+    /// A Boolean variable.
     Boolean {
+        /// Its start value, if it has one.
         start: Option<bool>,
+        /// Reads it from the model.
         get: fn(&M) -> bool,
+        /// Writes it on the model (none: an output or a calculated value).
         set: Option<fn(&mut M, bool)>,
     },
+    /// A String variable.
     String {
+        /// Its start value, if it has one.
         start: Option<&'static str>,
+        /// Reads it from the model.
         get: fn(&M) -> &str,
+        /// Writes it on the model (none: an output or a calculated value).
         set: Option<fn(&mut M, &str)>,
     },
 }
@@ -31,27 +47,37 @@ pub enum Access<M> {
 /// The named items of an enumeration type: `(name, description)`, values 1, 2, …
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Enumeration {
+    /// The enumeration type's name in the model description.
     pub type_name: &'static str,
+    /// Its items.
     pub items: &'static [(&'static str, &'static str)],
 }
 
 /// One declared variable.
 pub struct Variable<M> {
+    /// The variable's name, unique in the model.
     pub name: &'static str,
+    /// What it is, with its unit in brackets: the model description's `description`.
     pub description: &'static str,
+    /// Parameter, input, output or local.
     pub causality: Causality,
+    /// Constant, fixed, tunable, discrete or continuous.
     pub variability: Variability,
+    /// Exact, approx or calculated, where the standard asks for one.
     pub initial: Option<Initial>,
     /// Unit name from [`crate::units`] (Real variables only).
     pub unit: Option<&'static str>,
     /// Preferred display unit (must be one the unit defines).
     pub display_unit: Option<&'static str>,
+    /// The least value it may take (Real variables), checked on every set.
     pub min: Option<f64>,
+    /// The greatest value it may take (Real variables), checked on every set.
     pub max: Option<f64>,
     /// Names of the inputs this output depends on directly at a communication point.
     pub depends_on: &'static [&'static str],
     /// Set for Integer variables that are enumerations.
     pub enumeration: Option<Enumeration>,
+    /// How to read and write it on the model.
     pub access: Access<M>,
 }
 
@@ -134,9 +160,13 @@ impl<M> Variable<M> {
 /// The FMI 2.0 value families a get or set function serves (Enumerations are Integers).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Family {
+    /// fmi2GetReal and fmi2SetReal.
     Real,
+    /// fmi2GetInteger and fmi2SetInteger (Enumerations too).
     Integer,
+    /// fmi2GetBoolean and fmi2SetBoolean.
     Boolean,
+    /// fmi2GetString and fmi2SetString.
     String,
 }
 

@@ -17,6 +17,45 @@
 //! [`run::run`] ties them together for a whole run. Every error names its culprit: the
 //! component, the FMI function, the time and the FMU's own message.
 //!
+//! A system read from SSP 1.0, and what building it says when an FMU is missing:
+//!
+//! ```
+//! use cosim::ssp::{ParameterValue, Ssd};
+//! use cosim::system::System;
+//! use std::path::Path;
+//!
+//! let xml = r#"<?xml version="1.0" encoding="UTF-8"?>
+//! <ssd:SystemStructureDescription version="1.0" name="chain"
+//!     xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+//!     xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription"
+//!     xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues">
+//!   <ssd:System name="chain">
+//!     <ssd:Elements>
+//!       <ssd:Component name="source" source="sine.fmu">
+//!         <ssd:ParameterBindings><ssd:ParameterBinding><ssd:ParameterValues>
+//!           <ssv:ParameterSet version="1.0" name="source"><ssv:Parameters>
+//!             <ssv:Parameter name="amplitude"><ssv:Real value="2.5"/></ssv:Parameter>
+//!           </ssv:Parameters></ssv:ParameterSet>
+//!         </ssd:ParameterValues></ssd:ParameterBinding></ssd:ParameterBindings>
+//!       </ssd:Component>
+//!       <ssd:Component name="filter" source="lag.fmu"/>
+//!     </ssd:Elements>
+//!     <ssd:Connections>
+//!       <ssd:Connection startElement="source" startConnector="y" endElement="filter" endConnector="u"/>
+//!     </ssd:Connections>
+//!   </ssd:System>
+//! </ssd:SystemStructureDescription>"#;
+//! let ssd = Ssd::parse(xml, Path::new("chain.ssd"))?;
+//! assert_eq!(ssd.components[0].parameters, [("amplitude".to_owned(), ParameterValue::Real(2.5))]);
+//! assert_eq!(ssd.connections[0].to_string(), "source.y -> filter.u");
+//!
+//! let missing = System::build(&ssd, Path::new("no/such/folder"), false).err().unwrap();
+//! assert!(missing.to_string().starts_with("component \"source\": "), "{missing}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! A whole run of two FMUs, output to input:
+//!
 //! ```no_run
 //! use cosim::ssp::{ComponentDef, ConnectionDef, Ssd};
 //! use cosim::{simulate::Simulation, system::System};
@@ -47,6 +86,8 @@
 //! # Ok(())
 //! # }
 //! ```
+
+#![deny(missing_docs)]
 
 pub mod check;
 pub mod importer;

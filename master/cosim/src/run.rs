@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 /// A system read from an `.ssd` file or unpacked from an `.ssp` archive, with the folder its
 /// FMU sources are relative to (an unpacked archive lives as long as this value).
 pub struct SystemFile {
+    /// The system.
     pub ssd: Ssd,
+    /// The folder its FMU sources are relative to.
     pub base: PathBuf,
     _unpacked: Option<UnpackedSsp>,
 }
@@ -101,7 +103,9 @@ impl SystemFile {
 /// A value of the experiment and where it came from, for the user to see.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Chosen {
+    /// The value (a time or a step) \[s\].
     pub value: f64,
+    /// Where it came from, e.g. "the system's DefaultExperiment".
     pub from: String,
 }
 
@@ -146,7 +150,7 @@ pub fn default_experiment(ssd: &Ssd, system: &System) -> (Option<Chosen>, Option
 pub struct Finished {
     /// Communication steps taken (a shorter last one included).
     pub steps: usize,
-    /// The time the run ended at [s].
+    /// The time the run ended at \[s\].
     pub time: f64,
     /// The component that ended the simulation before the stop time, if one did.
     pub ended_by: Option<String>,

@@ -22,23 +22,36 @@ pub struct Probe {
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     #[error(transparent)]
+    /// An FMU call failed.
     Fmi(#[from] FmiError),
     #[error(transparent)]
+    /// The system could not be built or set up.
     System(#[from] SystemError),
     #[error("results file {path}: {source}")]
+    /// The results file could not be written.
     Output {
+        /// The results file.
         path: PathBuf,
+        /// Why it could not be written.
         source: std::io::Error,
     },
     #[error("{0}")]
+    /// The run was asked something it cannot do; the text says what.
     Invalid(String),
     /// A stopping signal arrived (see [`crate::interrupt`]).
     #[error("interrupted by {} at t = {time:.3} s", crate::interrupt::name(*.signal))]
-    Interrupted { signal: i32, time: f64 },
+    Interrupted {
+        /// The signal's number.
+        signal: i32,
+        /// The time the run stopped at \[s\].
+        time: f64,
+    },
     /// A run cut short after it had started writing results, which are kept.
     #[error("{source}; {} holds every row up to there", results.display())]
     Stopped {
+        /// The results file, which holds every row up to the stop.
         results: PathBuf,
+        /// Why the run stopped.
         source: Box<RunError>,
     },
 }
@@ -73,13 +86,19 @@ struct Wiring {
 pub enum Progress {
     /// Every component took the step.
     Stepped,
-    /// `component` ended the simulation (fmi2Discard with fmi2Terminated) at `time` [s]; the
+    /// `component` ended the simulation (fmi2Discard with fmi2Terminated) at `time` \[s\]; the
     /// components after it in the order did not take the step.
-    Ended { component: String, time: f64 },
+    Ended {
+        /// The component that ended it.
+        component: String,
+        /// When \[s\].
+        time: f64,
+    },
 }
 
 /// A running co-simulation.
 pub struct Simulation {
+    /// The system being stepped.
     pub system: System,
     wiring: Vec<Wiring>,
     slots: Vec<((usize, u32), Probe)>,
@@ -89,10 +108,10 @@ pub struct Simulation {
     strings: Vec<String>,
     scratch_real: Vec<f64>,
     scratch_int: Vec<i32>,
-    /// The current communication point [s]: `origin + count · step`, never a running sum, so
+    /// The current communication point \[s\]: `origin + count · step`, never a running sum, so
     /// 136 900 steps of 10 ms end at 1369 s exactly.
     pub time: f64,
-    /// The communication step [s].
+    /// The communication step \[s\].
     pub step: f64,
     origin: f64,
     count: u64,
@@ -415,7 +434,7 @@ pub struct Recorder {
     probes: Vec<Probe>,
     /// The text of each column (time first), reused from row to row.
     row: Vec<String>,
-    /// The time of the last row written [s].
+    /// The time of the last row written \[s\].
     last_time: Option<f64>,
 }
 
@@ -491,7 +510,7 @@ impl Recorder {
             })
     }
 
-    /// The time of the last row written [s], if any.
+    /// The time of the last row written \[s\], if any.
     pub fn last_time(&self) -> Option<f64> {
         self.last_time
     }

@@ -12,10 +12,15 @@ use std::path::{Path, PathBuf};
 /// A parameter value as SSP writes it; enumerations by item name.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ParameterValue {
+    /// A Real.
     Real(f64),
+    /// An Integer.
     Integer(i32),
+    /// A Boolean.
     Boolean(bool),
+    /// A String.
     String(String),
+    /// An Enumeration, by its item's name (set as that item's value).
     Enumeration(String),
 }
 
@@ -57,18 +62,24 @@ const STEP_NAMESPACE: &str = "urn:org.hevesim:ssp";
 /// One component: an FMU and the parameter values bound to it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComponentDef {
+    /// The component's name, unique in its system.
     pub name: String,
     /// The FMU's location, relative to the SSD's folder.
     pub source: String,
+    /// The parameter values bound to it, by variable name, in order (a later one wins).
     pub parameters: Vec<(String, ParameterValue)>,
 }
 
 /// A connection from an output of one component to an input of another.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConnectionDef {
+    /// The component the connection starts at.
     pub start_element: String,
+    /// Its output.
     pub start_connector: String,
+    /// The component the connection ends at.
     pub end_element: String,
+    /// Its input.
     pub end_connector: String,
 }
 
@@ -85,13 +96,17 @@ impl std::fmt::Display for ConnectionDef {
 /// A system structure description.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Ssd {
+    /// The system structure's name.
     pub name: String,
+    /// The name of its one system.
     pub system: String,
+    /// Its components.
     pub components: Vec<ComponentDef>,
+    /// Its connections.
     pub connections: Vec<ConnectionDef>,
-    /// (start, stop) time [s].
+    /// (start, stop) time \[s\].
     pub default_experiment: Option<(f64, f64)>,
-    /// The communication step [s] the system is meant to run at, kept in a hevesim annotation
+    /// The communication step \[s\] the system is meant to run at, kept in a hevesim annotation
     /// of the DefaultExperiment (SSP 1.0 has no attribute for it; other tools ignore it).
     pub default_step: Option<f64>,
 }
@@ -100,20 +115,35 @@ pub struct Ssd {
 #[derive(Debug, thiserror::Error)]
 pub enum SspError {
     #[error("{file}: {source}")]
+    /// The file could not be read or written.
     Io {
+        /// The file.
         file: PathBuf,
+        /// Why.
         source: std::io::Error,
     },
     #[error("{file}: not valid XML: {source}")]
+    /// The file is not valid XML.
     Xml {
+        /// The file.
         file: PathBuf,
+        /// What the XML reader found.
         source: quick_xml::Error,
     },
     #[error("{file}: {what}")]
-    Invalid { file: PathBuf, what: String },
-    #[error("{file}: not an SSP archive: {source}")]
-    Zip {
+    /// The file breaks a rule of SSP 1.0 or of this master; `what` says which.
+    Invalid {
+        /// The file.
         file: PathBuf,
+        /// What is wrong.
+        what: String,
+    },
+    #[error("{file}: not an SSP archive: {source}")]
+    /// The `.ssp` is not a zip archive.
+    Zip {
+        /// The file.
+        file: PathBuf,
+        /// What the zip reader found.
         source: zip::result::ZipError,
     },
 }
@@ -516,7 +546,9 @@ impl Ssd {
 
 /// An `.ssp` unpacked into a private folder (removed on drop) with its parsed SSD.
 pub struct UnpackedSsp {
+    /// The folder it is unpacked into.
     pub dir: tempfile::TempDir,
+    /// Its SystemStructure.ssd.
     pub ssd: Ssd,
 }
 

@@ -18,56 +18,86 @@ use std::sync::Arc;
 #[derive(Debug, thiserror::Error)]
 pub enum SystemError {
     #[error("component \"{component}\": {source}")]
+    /// A component's FMU could not be imported.
     Import {
+        /// The component.
         component: String,
+        /// Why its FMU could not be imported.
         source: Box<ImportError>,
     },
     #[error("component \"{component}\": {source}")]
+    /// A component's FMU refused a call while the system was set up.
     Fmi {
+        /// The component.
         component: String,
+        /// The call that failed.
         source: Box<FmiError>,
     },
     #[error("connection {connection}: {why}")]
-    Connection { connection: String, why: String },
+    /// A connection is not possible (no such variable, wrong causality, mismatched type or unit).
+    Connection {
+        /// The connection, `a.y -> b.u`.
+        connection: String,
+        /// Why it is not possible.
+        why: String,
+    },
     #[error("component \"{component}\", parameter \"{parameter}\": {why}")]
+    /// A parameter value cannot be bound.
     Parameter {
+        /// The component.
         component: String,
+        /// The parameter.
         parameter: String,
+        /// Why it cannot be bound.
         why: String,
     },
     #[error("algebraic loop of direct-feedthrough variables: {0}")]
+    /// The direct-feedthrough variables that feed back on themselves, in order.
     AlgebraicLoop(String),
     #[error("{0}")]
+    /// The system is not usable as given; the text says why.
     Invalid(String),
 }
 
 /// A variable of a component.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Port {
+    /// The component's index in [`System::components`].
     pub component: usize,
+    /// The variable's value reference.
     pub vr: u32,
+    /// Its type.
     pub kind: ValueKind,
 }
 
 /// A checked connection, output to input.
 #[derive(Debug, Clone)]
 pub struct Link {
+    /// The output.
     pub from: Port,
+    /// The input it feeds.
     pub to: Port,
+    /// The connection as text, `a.y -> b.u`.
     pub name: String,
 }
 
 /// One instance of the system with the parameter values bound to it.
 pub struct Component {
+    /// The component's name.
     pub name: String,
+    /// Its instance.
     pub instance: Box<dyn Unit>,
+    /// The parameter values set on it before initialization, by value reference.
     pub parameters: Vec<(u32, Value)>,
 }
 
 /// The checked system and its stepping order.
 pub struct System {
+    /// The components, in the SSD's order.
     pub components: Vec<Component>,
+    /// The connections.
     pub links: Vec<Link>,
+    /// The stepping order: component indices, each after the outputs it depends on.
     pub order: Vec<usize>,
 }
 

@@ -446,6 +446,9 @@ fn bsfc_panel<DB: DrawingBackend>(
 /// The iso-BSFC lines an engine engineer reads a map by [g/kWh].
 const BSFC_CONTOURS: [f64; 7] = [200.0, 210.0, 220.0, 240.0, 260.0, 300.0, 400.0];
 
+/// One iso-BSFC value [g/kWh] and its lines, each as points (rpm, N·m).
+type Contour = (f64, Vec<Vec<(f64, f64)>>);
+
 /// An engine's steady BSFC over speed and torque, below its full-load line, on a grid.
 struct BsfcMap {
     /// Grid points per speed and per torque.
@@ -494,7 +497,7 @@ impl BsfcMap {
 
     /// Each of [`BSFC_CONTOURS`] with its lines as points (rpm, N·m), cut where they would run
     /// above full load.
-    fn contours(&self) -> Result<Vec<(f64, Vec<Vec<(f64, f64)>>)>> {
+    fn contours(&self) -> Result<Vec<Contour>> {
         let builder = contour::ContourBuilder::new(self.size.0, self.size.1, true)
             .x_origin(self.origin.0)
             .y_origin(self.origin.1)

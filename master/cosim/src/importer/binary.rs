@@ -8,7 +8,10 @@ macro_rules! functions_struct {
         /// so an incomplete binary is refused at load; the master calls the ones it needs.
         #[allow(dead_code)]
         pub struct Functions {
-            $(pub $imp: abi::$alias,)*
+            $(
+                #[doc = concat!("The library's `", stringify!($export), "`.")]
+                pub $imp: abi::$alias,
+            )*
         }
 
         impl Functions {

@@ -8,33 +8,54 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum ImportError {
     #[error("{fmu}: cannot read the file: {source}")]
+    /// The file could not be read.
     Io {
+        /// The FMU's path.
         fmu: PathBuf,
+        /// Why it could not be read.
         source: std::io::Error,
     },
     #[error("{fmu}: not an FMU (not a zip archive): {source}")]
+    /// The file is not a zip archive.
     NotZip {
+        /// The FMU's path.
         fmu: PathBuf,
+        /// What the zip reader found.
         source: zip::result::ZipError,
     },
     #[error("{fmu}: {what}")]
-    Invalid { fmu: PathBuf, what: String },
-    #[error("{fmu}: {source}")]
-    Description {
+    /// The FMU breaks a rule of the standard, or has no binary for this machine; `what` says which.
+    Invalid {
+        /// The FMU's path.
         fmu: PathBuf,
+        /// What is wrong.
+        what: String,
+    },
+    #[error("{fmu}: {source}")]
+    /// Its modelDescription.xml could not be read.
+    Description {
+        /// The FMU's path.
+        fmu: PathBuf,
+        /// What the description's reader found.
         source: model_description::Error,
     },
     #[error("{fmu}: cannot load {binary}: {source}")]
+    /// Its binary could not be loaded.
     Load {
+        /// The FMU's path.
         fmu: PathBuf,
+        /// The shared library that failed to load.
         binary: PathBuf,
+        /// What the loader said.
         source: libloading::Error,
     },
 }
 
 /// An unpacked, loaded FMU: its description, its functions and its private folder.
 pub struct Fmu {
+    /// The `.fmu` file it came from.
     pub path: PathBuf,
+    /// Its model description.
     pub description: ModelDescription,
     pub(super) functions: Functions,
     /// Keeps the library loaded while instances exist; dropped before the folder.

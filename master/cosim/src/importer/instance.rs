@@ -11,20 +11,30 @@ use std::sync::Arc;
 #[derive(Debug, thiserror::Error)]
 #[error("{}{instance} ({fmu}) at t = {time} s: {function} returned {status}", message.as_ref().map(|m| format!("{m}\n  in ")).unwrap_or_default())]
 pub struct FmiError {
+    /// The instance's name.
     pub instance: String,
+    /// The FMU's model name (or a description of a unit that is not an FMU).
     pub fmu: String,
+    /// The FMI function that failed, e.g. `fmi2DoStep`.
     pub function: &'static str,
+    /// The status it returned, e.g. `fmi2Error`.
     pub status: &'static str,
+    /// The communication point of the call \[s\].
     pub time: f64,
+    /// The last error the instance logged, in its own words.
     pub message: Option<String>,
 }
 
 /// A scalar value of any FMI type.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Value {
+    /// A Real.
     Real(f64),
+    /// An Integer, or an Enumeration's value.
     Integer(i32),
+    /// A Boolean.
     Boolean(bool),
+    /// A String.
     String(String),
 }
 
@@ -43,7 +53,7 @@ enum Phase {
 pub enum StepEnd {
     /// The step was taken.
     Completed,
-    /// The FMU ended the simulation (fmi2Discard with fmi2Terminated) at this time [s].
+    /// The FMU ended the simulation (fmi2Discard with fmi2Terminated) at this time \[s\].
     Terminated(f64),
 }
 
@@ -375,7 +385,7 @@ impl Instance {
         Ok(())
     }
 
-    /// The instance's current time [s].
+    /// The instance's current time \[s\].
     pub fn time(&self) -> f64 {
         self.time
     }

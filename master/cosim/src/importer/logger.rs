@@ -7,7 +7,10 @@ use std::sync::Mutex;
 
 /// One instance's log sink; its address is the `componentEnvironment` the FMU hands back.
 pub struct InstanceLog {
+    /// The instance's name, as log lines show it.
     pub name: String,
+    /// The last message the FMU logged with an error status, for
+    /// [`crate::importer::FmiError::message`].
     pub last_error: Mutex<Option<String>>,
 }
 

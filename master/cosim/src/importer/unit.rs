@@ -10,19 +10,27 @@ pub trait Unit: Send {
     fn name(&self) -> &str;
     /// Its model description (variables, units, structure).
     fn description(&self) -> &ModelDescription;
+    /// Gets Reals by value reference into `out`.
     fn get_real(&mut self, vr: &[u32], out: &mut [f64]) -> Result<(), FmiError>;
+    /// Sets Reals by value reference.
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<(), FmiError>;
     /// Integers and Enumerations.
     fn get_integer(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError>;
+    /// Sets Integers and Enumerations by value reference.
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    /// Gets Booleans (0 or 1) by value reference into `out`.
     fn get_boolean(&mut self, vr: &[u32], out: &mut [i32]) -> Result<(), FmiError>;
+    /// Sets Booleans (0 or 1) by value reference.
     fn set_boolean(&mut self, vr: &[u32], values: &[i32]) -> Result<(), FmiError>;
+    /// Gets one String.
     fn get_string(&mut self, vr: u32) -> Result<String, FmiError>;
+    /// Sets one String.
     fn set_string(&mut self, vr: u32, value: &str) -> Result<(), FmiError>;
     /// Sets one value of any type.
     fn set(&mut self, vr: u32, value: &Value) -> Result<(), FmiError>;
     /// Sets up the experiment and enters initialization mode.
     fn enter_initialization(&mut self, start: f64, stop: Option<f64>) -> Result<(), FmiError>;
+    /// Leaves initialization mode: the unit is ready to step.
     fn exit_initialization(&mut self) -> Result<(), FmiError>;
     /// One communication step from communication point `time` over `h`.
     fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError>;
