@@ -35,12 +35,8 @@ pub fn run(args: Args) -> Result<()> {
     let fit = master::optimal::learned::learn(&dir, &cycles, &[]);
     bar.finish_and_clear();
     let fit = fit.map_err(anyhow::Error::msg)?;
-    let parameters: std::collections::BTreeMap<String, serde_json::Value> =
-        master::optimal::learned::overrides(&fit.rules)
-            .into_iter()
-            .map(|(k, v)| (k, serde_json::json!(v)))
-            .collect();
-    for (k, v) in &parameters {
+    let file = fit.parameter_file(&cycles);
+    for (k, v) in &file.parameters {
         println!("{k:<36} {v}");
     }
     println!(
@@ -50,12 +46,8 @@ pub fn run(args: Args) -> Result<()> {
         100.0 * fit.on_off_agreement,
         fit.power_rms_w / 1e3
     );
-    let json = serde_json::json!({
-        "description": format!("rules fitted to the DP's decisions over {} by `hevesim learn`; use with --strategy learned", cycles.join(", ")),
-        "parameters": parameters,
-        "fit": fit,
-    });
-    cosim::output::write_atomically(&output, serde_json::to_string_pretty(&json)?.as_bytes())?;
+    file.write(&output, ("fit", serde_json::to_value(&fit)?))
+        .map_err(anyhow::Error::msg)?;
     println!("parameter file: {}", output.display());
     Ok(())
 }

@@ -12,6 +12,7 @@
 
 use crate::optimal::{self, HybridDp, HybridModel};
 use crate::truck;
+use crate::truck::params::ParamFile;
 use fmu_controller::LearnedRules;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -211,6 +212,23 @@ pub fn learn(fmu_dir: &Path, cycles: &[String], overrides: &[String]) -> Result<
         .map(|c| samples(fmu_dir, &model, c))
         .collect::<Result<_, _>>()?;
     fit(&all.concat(), cycles)
+}
+
+impl Fit {
+    /// The fitted rules as a parameter file for `--strategy learned --params`, saying the
+    /// `cycles` they were fitted over.
+    pub fn parameter_file(&self, cycles: &[String]) -> ParamFile {
+        ParamFile {
+            description: format!(
+                "rules fitted to the DP's decisions over {} by `hevesim learn`; use with --strategy learned",
+                cycles.join(", ")
+            ),
+            parameters: overrides(&self.rules)
+                .into_iter()
+                .map(|(k, v)| (k, serde_json::json!(v)))
+                .collect(),
+        }
+    }
 }
 
 /// The fit as `controller.learned_*` overrides, as a parameter file holds them.

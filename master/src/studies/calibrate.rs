@@ -380,13 +380,12 @@ pub fn write(c: &Calibration, base_file: Option<&Path>, path: &Path) -> Result<(
             .join(", "),
         c.method
     );
-    let json = serde_json::json!({
-        "description": description,
-        "parameters": parameters,
-        "calibration": c,
-    });
-    cosim::output::write_atomically(path, serde_json::to_string_pretty(&json)?.as_bytes())?;
-    Ok(())
+    let file = ParamFile {
+        description,
+        parameters,
+    };
+    file.write(path, ("calibration", serde_json::to_value(c)?))
+        .map_err(anyhow::Error::msg)
 }
 
 #[cfg(test)]

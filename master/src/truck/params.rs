@@ -1,5 +1,6 @@
 //! Parameter files: a named set of `component.parameter` values that `fuds`, `table1`, `batch`,
-//! `sensitivity` and `calibrate` take with `--params FILE`, and that `calibrate` writes.
+//! `sensitivity` and `calibrate` take with `--params FILE`, and that `calibrate` and `learn`
+//! write.
 //!
 //! ```json
 //! { "description": "calibrated on the conventional truck over FUDS",
@@ -41,6 +42,19 @@ impl ParamFile {
             ));
         }
         Ok(file)
+    }
+
+    /// Writes the set to `path` (atomically), with `made_by` — what made it, a calibration's
+    /// targets and residuals or a fit's quality — under its key, kept for the reader.
+    pub fn write(&self, path: &Path, made_by: (&str, serde_json::Value)) -> Result<(), String> {
+        let mut json = serde_json::json!({
+            "description": self.description,
+            "parameters": self.parameters,
+        });
+        json[made_by.0] = made_by.1;
+        let text = serde_json::to_string_pretty(&json).map_err(|e| e.to_string())?;
+        cosim::output::write_atomically(path, text.as_bytes())
+            .map_err(|e| format!("parameter file {}: {e}", path.display()))
     }
 
     /// The set as `component.parameter=value` overrides, as `--set` takes them.
