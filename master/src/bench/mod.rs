@@ -2,6 +2,8 @@
 //! run and written as Markdown (BENCHMARKS.md): the figures, the micro-benchmarks of each model
 //! and of the FMI glue, and every target with its verdict. Every figure is the median of several
 //! runs with their min and max; the machine is shared and noisy, so the ratios are what count.
+//!
+//! May use the whole library; only the command line uses it.
 
 mod models;
 

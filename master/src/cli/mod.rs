@@ -1,6 +1,8 @@
 //! The command line: one module per command, each with its arguments and what it does; the
 //! arguments several commands share ([`args`]) and the summary printouts they share
 //! ([`print`]).
+//!
+//! May use everything: it is the top layer, and nothing uses it but `main.rs`.
 
 mod accel;
 mod args;

@@ -13,6 +13,9 @@
 //! engaging, the spin-up through the converter while the motor carries the truck.
 //! Everything that does not depend on SOC is computed once per stage, gear and control; the
 //! SOC loop only solves the battery's quadratic for the current.
+//!
+//! May use: [`crate::truck`], [`crate::run`] (the six models in process) and [`crate::units`];
+//! the studies run it.
 
 pub mod learned;
 mod model;

@@ -8,6 +8,7 @@ use crate::optimal::wheel_torque;
 use crate::report::chart::{self, tick, Axes, FONT};
 use crate::studies::launch::Launch;
 use crate::truck::resources::unpack_resources;
+use crate::truck::swap::Swapped;
 use crate::units::{MPH, RPM};
 use anyhow::{anyhow, bail, Context, Result};
 use fmu_engine::Engine;
@@ -851,21 +852,9 @@ fn settings_markdown(md: &mut String, table: &serde_json::Value) -> Result<()> {
             .as_str()
             .unwrap_or("")
     )?;
-    for unit in table["rule_based"]["swapped"]
-        .as_array()
-        .into_iter()
-        .flatten()
-    {
-        let field = |k: &str| unit[k].as_str().unwrap_or_default().to_owned();
-        writeln!(
-            md,
-            "The hybrid's {} is not the built-in unit: `{}` ({}, GUID `{}`).\n",
-            field("component"),
-            field("file"),
-            field("model_name"),
-            field("guid")
-        )?;
-    }
+    let swapped: Vec<Swapped> =
+        serde_json::from_value(table["rule_based"]["swapped"].clone()).unwrap_or_default();
+    super::swapped_units(md, "The hybrid's ", &swapped);
     Ok(())
 }
 

@@ -164,16 +164,7 @@ pub fn write_markdown(
 /// What was studied: the units swapped, the design, the cycles and strategies, the settings.
 fn study_markdown(md: &mut String, plan: &Plan, swapped: &[crate::truck::swap::Swapped]) {
     let s = &plan.study;
-    for u in swapped {
-        let _ = writeln!(
-            md,
-            "The {} is not the built-in unit: `{}` ({}, GUID `{}`).\n",
-            u.component,
-            u.file.display(),
-            u.model_name,
-            u.guid
-        );
-    }
+    super::swapped_units(md, "The ", swapped);
     let factors: Vec<String> = s
         .design
         .factors

@@ -1,6 +1,9 @@
 //! One run of a truck over a cycle: what to run ([`RunSpec`]), the run itself with its summary
 //! and energy audit ([`run`]), the checks a run makes of itself, the J2711 charge balance, and
 //! the six models run in process.
+//!
+//! May use: [`crate::truck`] and [`crate::units`]; the DP, the studies and the reports are
+//! built on it.
 
 pub mod charge_balance;
 pub mod checks;
