@@ -203,6 +203,41 @@ fn table1_wall(dir: &Path, out: &Path) -> Result<f64> {
     Ok(start.elapsed().as_secs_f64())
 }
 
+/// Everything the bench measured, each figure the spread of `runs` repetitions.
+struct Measured {
+    runs: usize,
+    /// The hybrid's FUDS fuel [kg] and audit residual [1], against the reference.
+    fuel: f64,
+    residual: f64,
+    /// Per truck: FUDS through the FMUs, and in process [s].
+    fuds: Vec<(Truck, Spread, Spread)>,
+    /// Loading the hybrid's six FMUs [s].
+    load: Spread,
+    /// The fmpy script over FUDS [s], if it ran.
+    fmpy: Option<Spread>,
+    /// Per model: its name, ns per step in process and through its FMU.
+    steps: Vec<(String, Vec<f64>, Vec<f64>)>,
+    /// The glue per value [ns]: get through FMI, in process; set through FMI, in process.
+    glue: [Spread; 4],
+    /// The battery FMU's set-step-get loop through FMI and in process [ns].
+    fmi_loop: Spread,
+    local_loop: Spread,
+    /// One DP solve, the same writing its policy [s], and its evaluations per second.
+    dp: Spread,
+    dp_with_policy: Spread,
+    evaluations: Spread,
+    /// `hevesim table1` [s].
+    table1: Spread,
+    /// One FUDS run against 16 in a batch, against a 10 × longer cycle, and alone against two
+    /// at once [s].
+    one: Spread,
+    sixteen: Spread,
+    one_cycle: Spread,
+    ten_cycles: Spread,
+    alone: Spread,
+    pair: Spread,
+}
+
 /// Runs every benchmark over the FMUs in `dir` and writes the tables to `output`.
 pub fn bench(
     dir: &Path,
@@ -217,7 +252,6 @@ pub fn bench(
 
     say("the physics check: the hybrid's FUDS fuel and audit against the reference");
     let (fuel, residual) = hybrid_physics(dir)?;
-
     say("FUDS runs through the FMUs and in process");
     let mut fuds = Vec::new();
     for truck in [Truck::Hybrid, Truck::Conventional] {
@@ -228,8 +262,6 @@ pub fn bench(
         )?;
         fuds.push((truck, fmi, direct));
     }
-    let (hybrid_fmi, hybrid_direct) = (fuds[0].1, fuds[0].2);
-
     say("loading the hybrid's six FMUs");
     let ssd = truck::system(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6);
     let load = repeat(runs, || {
@@ -237,37 +269,99 @@ pub fn bench(
         drop(System::build(&ssd, dir, false)?);
         Ok(start.elapsed().as_secs_f64())
     })?;
-
-    let fmpy = if fmpy_runs > 0 && python.is_file() {
+    if fmpy_runs > 0 && python.is_file() {
         say("the fmpy-driven co-simulation script");
-        let ssp = tmp.path().join("hybrid.ssp");
-        ssd.write_ssp(&ssp, |c| dir.join(&c.source))?;
-        let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/cosim_fmpy.py");
-        Some(repeat(fmpy_runs, || {
-            let start = Instant::now();
-            let status = std::process::Command::new(python)
-                .arg(&script)
-                .arg(&ssp)
-                .arg(DEFAULT_STEP.to_string())
-                .args([
-                    "controller",
-                    "engine",
-                    "motor",
-                    "driveline",
-                    "vehicle",
-                    "battery",
-                ])
-                .stdout(std::process::Stdio::null())
-                .status()
-                .with_context(|| format!("cannot run {}", python.display()))?;
-            anyhow::ensure!(status.success(), "the fmpy script failed ({status})");
-            Ok(start.elapsed().as_secs_f64())
-        })?)
-    } else {
-        None
-    };
-
+    }
+    let fmpy = fmpy_script(dir, &ssd, fmpy_runs, python, tmp.path())?;
     say("each model's step inside a FUDS run, and the FMI glue per value");
+    let (steps, glue) = micro(dir, runs)?;
+    say("one FMU in a Reference-style loop");
+    let (fmi_loop, local_loop) = battery_loop(dir, runs, tmp.path())?;
+    say("the DP solve, with and without its policy table");
+    let cycle = master::studies::comparison::fuds(dir)?;
+    let (dp, dp_with_policy, evaluations) = dp_solves(dir, &cycle, runs, tmp.path())?;
+    say("hevesim table1, as a user runs it");
+    let table1 = repeat(runs.min(3), || table1_wall(dir, &tmp.path().join("table1")))?;
+    say("growth: a batch of 16 runs on one thread, a 10 × longer cycle, two runs at once");
+    let [one, sixteen, one_cycle, ten_cycles, alone, pair] = growth(dir, &cycle, runs, tmp.path())?;
+    let m = Measured {
+        runs,
+        fuel,
+        residual,
+        fuds,
+        load,
+        fmpy,
+        steps,
+        glue,
+        fmi_loop,
+        local_loop,
+        dp,
+        dp_with_policy,
+        evaluations,
+        table1,
+        one,
+        sixteen,
+        one_cycle,
+        ten_cycles,
+        alone,
+        pair,
+    };
+    let mut md = String::new();
+    figures_markdown(&mut md, &m, fmpy_runs, python)?;
+    micro_markdown(&mut md, &m)?;
+    writeln!(
+        md,
+        "\n## Targets (issue 20)\n\n| target | measured | verdict |\n|---|---|---|"
+    )?;
+    for v in &verdicts(&m) {
+        writeln!(md, "| {} | {} | {} |", v.target, v.measured, v.cell())?;
+    }
+    cosim::output::write_atomically(output, md.as_bytes())?;
+    print!("{md}");
+    Ok(())
+}
+
+/// The fmpy-driven script over the hybrid `ssd`'s FUDS, `fmpy_runs` times (none with 0 runs
+/// or without `python`).
+fn fmpy_script(
+    dir: &Path,
+    ssd: &cosim::ssp::Ssd,
+    fmpy_runs: usize,
+    python: &Path,
+    tmp: &Path,
+) -> Result<Option<Spread>> {
+    if fmpy_runs == 0 || !python.is_file() {
+        return Ok(None);
+    }
+    let ssp = tmp.join("hybrid.ssp");
+    ssd.write_ssp(&ssp, |c| dir.join(&c.source))?;
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../tests/cosim_fmpy.py");
+    Ok(Some(repeat(fmpy_runs, || {
+        let start = Instant::now();
+        let status = std::process::Command::new(python)
+            .arg(&script)
+            .arg(&ssp)
+            .arg(DEFAULT_STEP.to_string())
+            .args([
+                "controller",
+                "engine",
+                "motor",
+                "driveline",
+                "vehicle",
+                "battery",
+            ])
+            .stdout(std::process::Stdio::null())
+            .status()
+            .with_context(|| format!("cannot run {}", python.display()))?;
+        anyhow::ensure!(status.success(), "the fmpy script failed ({status})");
+        Ok(start.elapsed().as_secs_f64())
+    })?))
+}
+
+/// Each model's step inside a FUDS run, in process and through its FMU, and the glue per
+/// value, `runs` times.
+#[allow(clippy::type_complexity)]
+fn micro(dir: &Path, runs: usize) -> Result<(Vec<(String, Vec<f64>, Vec<f64>)>, [Spread; 4])> {
     // Per model: (name, ns per step in process, ns per step through its FMU).
     let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
     for _ in 0..runs {
@@ -291,10 +385,14 @@ pub fn bench(
     }
     let glue = glue.map(Spread::of);
 
-    say("one FMU in a Reference-style loop");
+    Ok((steps, glue))
+}
+
+/// The battery FMU in a Reference-style loop, through FMI and in process [ns per iteration].
+fn battery_loop(dir: &Path, runs: usize, tmp: &Path) -> Result<(Spread, Spread)> {
     let iterations = 200_000;
     let battery = Arc::new(Fmu::load(&dir.join("battery.fmu"))?);
-    let resources = tmp.path().join("battery-resources");
+    let resources = tmp.join("battery-resources");
     master::truck::resources::unpack_resources(&dir.join("battery.fmu"), &resources)
         .map_err(anyhow::Error::msg)?;
     let def = ComponentDef {
@@ -302,7 +400,7 @@ pub fn bench(
         source: "battery.fmu".into(),
         parameters: Vec::new(),
     };
-    let (fmi_loop, local_loop) = alternate(
+    alternate(
         runs,
         || {
             let mut inst = Instance::new(battery.clone(), "battery", false)?;
@@ -312,13 +410,20 @@ pub fn bench(
             let mut unit = in_process::truck_unit(&def, &resources)?;
             unit_loop(unit.as_mut(), iterations)
         },
-    )?;
+    )
+}
 
-    say("the DP solve, with and without its policy table");
+/// One DP solve of `cycle` at the comparison's grid, and the same writing its policy table [s],
+/// with the solve's evaluations per second.
+fn dp_solves(
+    dir: &Path,
+    cycle: &fmu_controller::DriveCycle,
+    runs: usize,
+    tmp: &Path,
+) -> Result<(Spread, Spread, Spread)> {
     let model = HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = master::studies::comparison::fuds(dir)?;
-    let problem = HybridDp::for_cycle(&model, &cycle, 1001, 41);
-    let policy_file = tmp.path().join("policy.bin");
+    let problem = HybridDp::for_cycle(&model, cycle, 1001, 41);
+    let policy_file = tmp.join("policy.bin");
     let mut evaluations = Vec::new();
     let (dp, dp_with_policy) = alternate(
         runs,
@@ -334,12 +439,18 @@ pub fn bench(
             Ok(start.elapsed().as_secs_f64())
         },
     )?;
-    let evaluations = Spread::of(evaluations);
 
-    say("hevesim table1, as a user runs it");
-    let table1 = repeat(runs.min(3), || table1_wall(dir, &tmp.path().join("table1")))?;
+    Ok((dp, dp_with_policy, Spread::of(evaluations)))
+}
 
-    say("growth: a batch of 16 runs on one thread, a 10 × longer cycle, two runs at once");
+/// One FUDS run against 16 in a batch on one thread, against a 10 × longer `cycle`, and
+/// alone against two at once [s].
+fn growth(
+    dir: &Path,
+    cycle: &fmu_controller::DriveCycle,
+    runs: usize,
+    tmp: &Path,
+) -> Result<[Spread; 6]> {
     let single = spec(dir, Truck::Hybrid, "udds", false);
     let batch: Vec<BatchRun> = (0..16)
         .map(|k| BatchRun {
@@ -358,14 +469,14 @@ pub fn bench(
         || wall(&single),
         || {
             let start = Instant::now();
-            master::studies::batch::run(&batch, dir, &tmp.path().join("batch"), 1)?;
+            master::studies::batch::run(&batch, dir, &tmp.join("batch"), 1)?;
             Ok(start.elapsed().as_secs_f64())
         },
     )?;
     let long = spec(
         dir,
         Truck::Hybrid,
-        &repeated_fuds(&cycle, 10, tmp.path())?.display().to_string(),
+        &repeated_fuds(cycle, 10, tmp)?.display().to_string(),
         false,
     );
     let (one_cycle, ten_cycles) = alternate(runs, || wall(&single), || wall(&long))?;
@@ -387,7 +498,12 @@ pub fn bench(
         },
     )?;
 
-    let mut md = String::new();
+    Ok([one, sixteen, one_cycle, ten_cycles, alone, pair])
+}
+
+/// What BENCHMARKS.md measured, on which machine, and the physics check.
+fn heading_markdown(md: &mut String, m: &Measured) -> Result<()> {
+    let (fuel, residual, runs) = (m.fuel, m.residual, m.runs);
     writeln!(
         md,
         "# Benchmarks\n\nMeasured by `cargo xtask bench` (= `hevesim bench`) on {} at a {} ms \
@@ -406,8 +522,33 @@ pub fn bench(
         100.0 * residual,
         100.0 * REFERENCE_RESIDUAL
     )?;
+    Ok(())
+}
+
+/// The figures table of BENCHMARKS.md.
+fn figures_markdown(md: &mut String, m: &Measured, fmpy_runs: usize, python: &Path) -> Result<()> {
+    let (hybrid_fmi, hybrid_direct) = (m.fuds[0].1, m.fuds[0].2);
+    let Measured {
+        fuds,
+        load,
+        fmpy,
+        fmi_loop,
+        local_loop,
+        dp,
+        dp_with_policy,
+        evaluations,
+        table1,
+        one,
+        sixteen,
+        one_cycle,
+        ten_cycles,
+        alone,
+        pair,
+        ..
+    } = m;
+    heading_markdown(md, m)?;
     writeln!(md, "| what | wall time | ratio |\n|---|---|---|")?;
-    for (truck, fmi, direct) in &fuds {
+    for (truck, fmi, direct) in fuds.iter() {
         writeln!(
             md,
             "| {truck:?} FUDS, six FMUs through the master | {} | master / in process = {:.3} |",
@@ -493,6 +634,12 @@ pub fn bench(
         pair.median / alone.median
     )?;
 
+    Ok(())
+}
+
+/// The micro-benchmarks of BENCHMARKS.md: each model's step and the glue per value.
+fn micro_markdown(md: &mut String, m: &Measured) -> Result<()> {
+    let (steps, glue) = (&m.steps, &m.glue);
     writeln!(
         md,
         "\n## Micro-benchmarks\n\nEach model's step timed inside one hybrid FUDS run, in \
@@ -501,7 +648,7 @@ pub fn bench(
          | what | in process | through the FMU |\n|---|---|---|"
     )?;
     let (mut local_total, mut fmi_total) = (0.0, 0.0);
-    for (name, v, w) in &steps {
+    for (name, v, w) in steps.iter() {
         let (a, b) = (Spread::of(v.clone()), Spread::of(w.clone()));
         (local_total, fmi_total) = (local_total + a.median, fmi_total + b.median);
         writeln!(
@@ -522,18 +669,22 @@ pub fn bench(
         "fmi2SetReal per value (the vehicle's inputs), through FMI",
         "the same set in process",
     ];
-    for (label, s) in labels.iter().zip(&glue) {
+    for (label, s) in labels.iter().zip(glue.iter()) {
         writeln!(md, "| {label} | {} |", s.cell("ns", 1))?;
     }
 
+    Ok(())
+}
+
+/// Every target with its measured figure and verdict.
+fn verdicts(m: &Measured) -> Vec<Verdict> {
+    let (fuel, residual, fuds) = (m.fuel, m.residual, &m.fuds);
+    let (hybrid_fmi, hybrid_direct) = (m.fuds[0].1, m.fuds[0].2);
+    let fmpy = &m.fmpy;
     let fuel_change = (fuel / REFERENCE_FUEL_KG - 1.0).abs();
     let residual_change = (residual - REFERENCE_RESIDUAL).abs();
     let conventional_ratio = fuds[1].1.median / fuds[1].2.median;
     let hybrid_ratio = hybrid_fmi.median / hybrid_direct.median;
-    let policy_share = (dp_with_policy.median - dp.median) / dp.median;
-    let batch_ratio = sixteen.median / (16.0 * one.median);
-    let long_ratio = ten_cycles.median / (10.0 * one_cycle.median);
-    let both = pair.median / alone.median;
     let mut verdicts = vec![
         Verdict::bound(
             "1. hybrid FUDS through the six FMUs ≤ 0.2 s",
@@ -587,7 +738,29 @@ pub fn bench(
             short_by: String::new(),
         },
     });
-    verdicts.extend([
+    verdicts.extend(dp_and_growth_verdicts(m));
+    verdicts
+}
+
+/// The targets on the DP, `table1` and how the runs grow, with their verdicts.
+fn dp_and_growth_verdicts(m: &Measured) -> [Verdict; 7] {
+    let Measured {
+        dp,
+        dp_with_policy,
+        table1,
+        one,
+        sixteen,
+        one_cycle,
+        ten_cycles,
+        alone,
+        pair,
+        ..
+    } = m;
+    let policy_share = (dp_with_policy.median - dp.median) / dp.median;
+    let batch_ratio = sixteen.median / (16.0 * one.median);
+    let long_ratio = ten_cycles.median / (10.0 * one_cycle.median);
+    let both = pair.median / alone.median;
+    [
         Verdict::bound(
             "4. `hevesim table1` ≤ 6 s",
             format!("{:.2} s", table1.median),
@@ -634,15 +807,5 @@ pub fn bench(
             1.3,
             false,
         ),
-    ]);
-    writeln!(
-        md,
-        "\n## Targets (issue 20)\n\n| target | measured | verdict |\n|---|---|---|"
-    )?;
-    for v in &verdicts {
-        writeln!(md, "| {} | {} | {} |", v.target, v.measured, v.cell())?;
-    }
-    cosim::output::write_atomically(output, md.as_bytes())?;
-    print!("{md}");
-    Ok(())
+    ]
 }

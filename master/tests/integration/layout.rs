@@ -1,16 +1,12 @@
 //! The layout holds: no import circles between the modules of the master and of cosim (each
-//! crate's top-level modules, and the files of every folder), and no function grows past the
-//! length a reader can hold, outside tests.
+//! crate's top-level modules, and the files of every folder), and no function outside tests
+//! longer than a reader can hold.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// Longest function body outside tests, in lines (signature to closing brace).
 const MAX_FUNCTION_LINES: usize = 120;
-
-/// Functions still longer than [`MAX_FUNCTION_LINES`], with the length they may not exceed:
-/// `hevesim bench`, whose measurements issue 32 rebuilds as ratios against a start commit.
-const LONG_FUNCTIONS: &[(&str, &str, usize)] = &[("bench/mod.rs", "bench", 442)];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_owned()
@@ -245,13 +241,9 @@ fn functions_stay_short() {
             let text = std::fs::read_to_string(&file).unwrap();
             let text = text.split("#[cfg(test)]").next().unwrap_or_default();
             for (name, lines) in functions(text) {
-                let allowed = LONG_FUNCTIONS
-                    .iter()
-                    .find(|(f, n, _)| *f == rel && *n == name)
-                    .map_or(MAX_FUNCTION_LINES, |&(_, _, n)| n);
-                if lines > allowed {
+                if lines > MAX_FUNCTION_LINES {
                     long.push(format!(
-                        "{rel}: fn {name} is {lines} lines (at most {allowed})"
+                        "{rel}: fn {name} is {lines} lines (at most {MAX_FUNCTION_LINES})"
                     ));
                 }
             }
