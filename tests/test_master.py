@@ -172,8 +172,14 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     # Fig. 12's single lines carry no legend over the data; ticks carry only the decimals they need.
     fuds = texts("fig12_fuds")
     assert "demanded by the cycle" not in fuds and not any(t.endswith(".0") for t in fuds), fuds
-    # Fig. 13 names what the rules did in each stretch.
-    assert {"motor only", "engine on", "regenerative braking"} <= set(texts("fig13_rule_based_430_540"))
+    # Fig. 13 names where the power flows in each stretch: 430-446 s the truck stands, then both
+    # drive, then the engine drives and charges the pack, regeneration to the stop at 504 s, and
+    # from 510 s the motor and the engine by turns.
+    flows = {"stopped", "both driving", "engine driving and charging the pack", "regenerating", "motor alone", "engine alone"}
+    assert flows <= set(texts("fig13_rule_based_430_540"))
+    # Fig. 15 labels its iso-BSFC lines and names the best point.
+    bsfc = texts("fig15_bsfc_operating_points")
+    assert {"210", "220", "240", "260"} <= set(bsfc) and any(t.startswith("best 191 g/kWh at 1450 rpm") for t in bsfc), bsfc
     report = (tmp_path / "report.md").read_text()
     assert "Table 1" in report and "0–60 mph" in report and "Energy audits" in report
     assert all(f"figures/{stem}.png" in report for stem in stems)
