@@ -73,3 +73,19 @@ impl TruckArgs {
             .collect())
     }
 }
+
+/// The FMU folder of a command that runs only the built-in units.
+#[derive(clap::Args)]
+pub struct FmuDirArg {
+    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
+    #[arg(long)]
+    fmu_dir: Option<PathBuf>,
+}
+
+impl FmuDirArg {
+    /// The folder ([`truck::fmu_dir`]: the argument, else `$HEVESIM_FMU_DIR`, else the FMUs
+    /// this hevesim carries, else target/fmu).
+    pub fn dir(&self) -> Result<PathBuf> {
+        Ok(truck::fmu_dir(self.fmu_dir.as_deref())?)
+    }
+}

@@ -1,8 +1,8 @@
 //! `hevesim bench`: benchmarks side by side (master vs in process vs fmpy, FMI call cost, DP,
 //! growth, parallel runs), written as Markdown.
 
+use super::args::FmuDirArg;
 use anyhow::Result;
-use master::truck;
 use std::path::PathBuf;
 
 /// Benchmarks side by side (master vs in process vs fmpy, FMI call cost, DP, growth,
@@ -20,9 +20,8 @@ pub struct Args {
     pub python: PathBuf,
     #[arg(long, default_value = "BENCHMARKS.md")]
     pub output: PathBuf,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim bench`.
@@ -34,11 +33,5 @@ pub fn run(args: Args) -> Result<()> {
         output,
         fmu_dir,
     } = args;
-    crate::bench::bench(
-        &truck::fmu_dir(fmu_dir.as_deref())?,
-        runs,
-        fmpy_runs,
-        &python,
-        &output,
-    )
+    crate::bench::bench(&fmu_dir.dir()?, runs, fmpy_runs, &python, &output)
 }

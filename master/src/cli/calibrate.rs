@@ -2,10 +2,10 @@
 //! Brent's root finder for one parameter and one target, Nelder-Mead otherwise); writes a parameter
 //! file that fuds, table1, batch and sensitivity take with --params.
 
+use super::args::FmuDirArg;
 use super::print;
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
-use master::truck;
 use std::path::PathBuf;
 
 /// Fit free parameters to targets measured on the conventional truck (argmin: Brent's root
@@ -29,9 +29,8 @@ pub struct Args {
     /// Communication step [s].
     #[arg(long, default_value_t = DEFAULT_STEP)]
     pub step: f64,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim calibrate`.
@@ -44,7 +43,7 @@ pub fn run(args: Args) -> Result<()> {
         step,
         fmu_dir,
     } = args;
-    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let dir = fmu_dir.dir()?;
     let targets = targets
         .iter()
         .map(|t| master::studies::calibrate::Target::parse(t))

@@ -1,10 +1,11 @@
 //! `hevesim convergence`: fuel of the FUDS run as the communication step halves.
 
+use super::args::FmuDirArg;
 use super::print::spec;
 use anyhow::Result;
 use master::run;
-use master::truck::{self, Strategy, Truck};
-use std::path::{Path, PathBuf};
+use master::truck::{Strategy, Truck};
+use std::path::Path;
 
 /// Fuel of the FUDS run as the communication step halves.
 #[derive(clap::Args)]
@@ -18,9 +19,8 @@ pub struct Args {
         default_value = "0.04,0.02,0.01,0.005,0.0025"
     )]
     pub steps: Vec<f64>,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim convergence`.
@@ -30,7 +30,7 @@ pub fn run(args: Args) -> Result<()> {
         steps,
         fmu_dir,
     } = args;
-    convergence(&truck::fmu_dir(fmu_dir.as_deref())?, truck, &steps)
+    convergence(&fmu_dir.dir()?, truck, &steps)
 }
 
 fn convergence(dir: &Path, truck: Truck, steps: &[f64]) -> Result<()> {

@@ -1,6 +1,7 @@
 //! `hevesim dp`: dynamic-programming power management over a cycle (FUDS unless --cycle) on the
 //! simplified hybrid model.
 
+use super::args::FmuDirArg;
 use super::print::spinner;
 use anyhow::Result;
 use cosim::output::write_atomically;
@@ -29,9 +30,8 @@ pub struct Args {
     /// Also write the result as JSON.
     #[arg(long)]
     pub json: Option<PathBuf>,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim dp`.
@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<()> {
         json,
         fmu_dir,
     } = args;
-    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let dir = fmu_dir.dir()?;
     let r = dp(
         &dir,
         &cycle,

@@ -2,9 +2,9 @@
 //! decisions over the given cycles; writes a parameter file that fuds, table1, batch and sweeps
 //! take with --params (and prints how well the rules reproduce the DP).
 
+use super::args::FmuDirArg;
 use super::print;
 use anyhow::Result;
-use master::truck;
 use std::path::PathBuf;
 
 /// Fit the controller's learned rules (strategy learned) to the DP's optimal decisions over
@@ -17,9 +17,8 @@ pub struct Args {
     pub cycles: Vec<String>,
     #[arg(long, default_value = "learned.json")]
     pub output: PathBuf,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim learn`.
@@ -29,7 +28,7 @@ pub fn run(args: Args) -> Result<()> {
         output,
         fmu_dir,
     } = args;
-    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let dir = fmu_dir.dir()?;
     let bar =
         print::spinner("solving the DP over each cycle and fitting the rules to its decisions");
     let fit = master::optimal::learned::learn(&dir, &cycles, &[]);

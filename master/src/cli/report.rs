@@ -1,11 +1,11 @@
 //! `hevesim report`: the paper's figures (PNG and SVG) and report.md from the Table 1 results in
 //! --out, and fresh 0-60 mph launches.
 
+use super::args::FmuDirArg;
 use super::print;
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
 use master::studies::launch::launches;
-use master::truck;
 use std::path::PathBuf;
 
 /// The paper's figures (PNG and SVG) and report.md from the Table 1 results in --out, and
@@ -18,16 +18,15 @@ pub struct Args {
     /// The folder `hevesim table1` wrote; figures go to its figures/ subfolder.
     #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim report`.
 pub fn run(args: Args) -> Result<()> {
     let Args { step, out, fmu_dir } = args;
     let bar = print::spinner("drawing the figures (and running the launches they show)");
-    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let dir = fmu_dir.dir()?;
     let files = launches(&dir, &out, step)
         .and_then(|launches| master::report::figures::report(&dir, &out, &launches));
     bar.finish_and_clear();

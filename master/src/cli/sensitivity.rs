@@ -2,9 +2,9 @@
 //! parameter at the low and high end of its range, one at a time, on every core; writes
 //! sensitivity.json, report.md and a tornado figure (PNG, SVG).
 
+use super::args::FmuDirArg;
 use anyhow::Result;
 use master::run::DEFAULT_STEP;
-use master::truck;
 use std::path::PathBuf;
 
 /// How much each number the paper does not give moves Table 1: every such parameter at the
@@ -29,9 +29,8 @@ pub struct Args {
     /// Threads; 0 = one per core.
     #[arg(long, default_value_t = 0)]
     pub jobs: usize,
-    /// Folder with the six truck FMUs; default: $HEVESIM_FMU_DIR, else target/fmu.
-    #[arg(long)]
-    pub fmu_dir: Option<PathBuf>,
+    #[command(flatten)]
+    pub fmu_dir: FmuDirArg,
 }
 
 /// Runs `hevesim sensitivity`.
@@ -54,7 +53,7 @@ pub fn run(args: Args) -> Result<()> {
     let chosen = master::studies::sensitivity::select(&only)?;
     let base =
         master::truck::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
-    let dir = truck::fmu_dir(fmu_dir.as_deref())?;
+    let dir = fmu_dir.dir()?;
     eprintln!(
         "{} parameters at two ends each: {} comparisons (conventional; rules, DP, ECMS and learned rules charge-balanced)",
         chosen.len(),
