@@ -61,11 +61,12 @@ pub fn locate(x: &[f64], q: f64) -> (usize, f64) {
         return (last - 1, 1.0);
     }
     // The segment with x[i] <= q < x[i+1]: for a short axis, the count of inner breakpoints
-    // at or below q (branch-free, vectorized); for a long one (a drive cycle), a first guess
-    // as if the breakpoints were evenly spaced, a step either way, and the binary search if
-    // that misses. Either way the same segment, so the same value.
-    let i = if last <= 32 {
-        x[1..last].iter().filter(|&&b| b <= q).count()
+    // at or below q by a binary search without branches (a handful of compares where counting
+    // them all cost a hundred instructions on a 30-point axis); for a long one (a drive cycle, beyond 64 points),
+    // a first guess as if the breakpoints were evenly spaced, a step either way, and the
+    // binary search if that misses. Either way the same segment, so the same value.
+    let i = if last <= 64 {
+        at_or_below(&x[1..last], q)
     } else {
         let guess = (((q - x[0]) / (x[last] - x[0]) * last as f64) as usize).min(last - 1);
         let near = guess.saturating_sub(1)..(guess + 2).min(last);
@@ -74,6 +75,26 @@ pub fn locate(x: &[f64], q: f64) -> (usize, f64) {
             .unwrap_or_else(|| x.partition_point(|&b| b <= q) - 1)
     };
     (i, (q - x[i]) / (x[i + 1] - x[i]))
+}
+
+/// How many of the rising `b` are at or below `q`, by halving without a branch on the data
+/// (the compare becomes a conditional move), so a table look-up never mispredicts.
+#[inline]
+fn at_or_below(b: &[f64], q: f64) -> usize {
+    if b.is_empty() {
+        return 0;
+    }
+    let (mut base, mut n) = (0, b.len());
+    while n > 1 {
+        let half = n / 2;
+        base = if b[base + half] <= q {
+            base + half
+        } else {
+            base
+        };
+        n -= half;
+    }
+    base + usize::from(b[base] <= q)
 }
 
 /// y(x) by linear interpolation, held constant beyond the first and last breakpoint. A table
@@ -349,6 +370,21 @@ mod tests {
         assert_eq!(t.eval(-5.0), 10.0);
         assert_eq!(t.eval(9.0), 0.0);
         assert_eq!(t.eval(1.0), 20.0);
+    }
+
+    #[test]
+    fn short_axes_of_every_length_locate_as_the_counting_search_did() {
+        for len in 2..=66 {
+            let x: Vec<f64> = (0..len).map(|k| (k as f64).powf(1.5)).collect();
+            let last = x[len - 1];
+            for k in -10..=(10 * len as i32 + 10) {
+                let q = last * k as f64 / (10.0 * len as f64);
+                for q in [q, x[(k.max(0) as usize / 10).min(len - 1)]] {
+                    let counted = x[1..len - 1].iter().filter(|&&b| b <= q).count();
+                    assert_eq!(at_or_below(&x[1..len - 1], q), counted, "{len} points, {q}");
+                }
+            }
+        }
     }
 
     #[test]
