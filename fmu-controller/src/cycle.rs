@@ -162,19 +162,15 @@ impl DriveCycle {
         let header = first_header(path)
             .map_err(|e| format!("cycle: {}: cannot read: {e}", path.display()))?;
         check_columns(path, &header)?;
-        let f = DataFile::read(path).map_err(err)?;
-        let time = f.column("time_s").map_err(err)?.to_vec();
+        let mut f = DataFile::read(path).map_err(err)?;
+        let time = f.take_column("time_s").map_err(err)?;
         let (column, scale) = if f.has_column("speed_m_s") || !f.has_column("speed_mph") {
             ("speed_m_s", 1.0)
         } else {
             ("speed_mph", MPH)
         };
-        let speed: Vec<f64> = f
-            .column(column)
-            .map_err(err)?
-            .iter()
-            .map(|v| v * scale)
-            .collect();
+        let mut speed = f.take_column(column).map_err(err)?;
+        speed.iter_mut().for_each(|v| *v *= scale);
         let refuse = |row: usize, column: &str, why: String| err(f.value_error(row, column, why));
         if time[0] != 0.0 {
             return Err(refuse(
@@ -220,7 +216,7 @@ impl DriveCycle {
             ));
         }
         let duration = *time.last().expect("at least one row");
-        let route = road(&f, &time, &speed)?;
+        let route = road(&mut f, &time, &speed)?;
         let trace =
             Table1D::new(time, speed).map_err(|e| format!("cycle {}: {e}", path.display()))?;
         Ok(DriveCycle {
@@ -262,21 +258,22 @@ impl DriveCycle {
 
 /// The road of a cycle file `f` whose trace is `speed` over `time`: from its grade or
 /// elevation column, `None` without one or when it is level everywhere.
-fn road(f: &DataFile, time: &[f64], speed: &[f64]) -> Result<Option<Route>, String> {
+fn road(f: &mut DataFile, time: &[f64], speed: &[f64]) -> Result<Option<Route>, String> {
     let Some(&column) = GRADE_COLUMNS.iter().find(|c| f.has_column(c)) else {
         return Ok(None);
     };
-    let values = f.column(column).map_err(|e| format!("cycle: {e}"))?;
+    let mut values = f.take_column(column).map_err(|e| format!("cycle: {e}"))?;
     let distance = Route::trace_distance(time, speed);
     let route = if column == "elevation_m" {
-        Route::from_elevation(&distance, values)
+        Route::from_elevation(&distance, &values)
     } else {
-        let angle: Vec<f64> = match column {
-            "grade_rad" => values.to_vec(),
-            "grade_percent" => values.iter().map(|g| (g / 100.0).atan()).collect(),
-            _ => values.iter().map(|g| g.atan()).collect(),
-        };
-        Route::from_grade(&distance, &angle)
+        // The grade as an angle, in place: a long route's column is not copied.
+        match column {
+            "grade_rad" => {}
+            "grade_percent" => values.iter_mut().for_each(|g| *g = (*g / 100.0).atan()),
+            _ => values.iter_mut().for_each(|g| *g = g.atan()),
+        }
+        Route::from_grade(&distance, &values)
     };
     let route = route.map_err(|(k, why)| format!("cycle: {}", f.value_error(k, column, why)))?;
     Ok((!route.is_flat()).then_some(route))

@@ -52,6 +52,8 @@ impl Route {
             return Err((k, steeper(angle[k].tan())));
         }
         let mut route = Route::start();
+        route.distance.reserve_exact(distance.len());
+        route.elevation.reserve_exact(distance.len());
         for k in 1..distance.len() {
             let run = distance[k] - route.end();
             if run > 0.0 {

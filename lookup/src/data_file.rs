@@ -40,22 +40,34 @@ pub struct DataFile {
     path: PathBuf,
     header: Vec<String>,
     columns: HashMap<String, Vec<f64>>,
-    /// The 1-based line in the file of each data row (comments and the header counted).
-    lines: Vec<u64>,
+    /// Where the data rows lie in the file: (first row, its 1-based line) at the start and
+    /// wherever comment lines interrupt the rows, so a row's line is found without keeping one
+    /// per row (a day-long 1 Hz route has 83,043).
+    lines: Vec<(usize, u64)>,
 }
 
 impl DataFile {
     /// Reads a CSV file; comment lines start with `#`, every field must be a finite number.
+    /// The file is read twice, streaming: once to count its lines, once into columns of that
+    /// length, so a long file costs its columns and nothing more.
     pub fn read(path: &Path) -> Result<Self, DataError> {
-        let text = std::fs::read_to_string(path).map_err(|source| DataError::Io {
+        let io = |source| DataError::Io {
             path: path.to_owned(),
             source,
-        })?;
-        Self::parse(path, &text)
+        };
+        let open = || std::fs::File::open(path).map(std::io::BufReader::new);
+        let rows = count_lines(open().map_err(io)?).map_err(io)?;
+        Self::parse_from(path, open().map_err(io)?, rows)
     }
 
     /// Parses CSV text; `path` is only used to name the source in errors.
     pub fn parse(path: &Path, text: &str) -> Result<Self, DataError> {
+        let rows = text.bytes().filter(|&b| b == b'\n').count() + 1;
+        Self::parse_from(path, text.as_bytes(), rows)
+    }
+
+    /// Parses CSV from `reader` into columns made for `rows` rows at most.
+    fn parse_from(path: &Path, reader: impl std::io::Read, rows: usize) -> Result<Self, DataError> {
         let row_err = |line: u64, reason: String| DataError::Row {
             path: path.to_owned(),
             line,
@@ -64,22 +76,34 @@ impl DataFile {
         let mut reader = csv::ReaderBuilder::new()
             .comment(Some(b'#'))
             .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
+            .from_reader(reader);
         let header: Vec<String> = reader
             .headers()
             .map_err(|e| row_err(1, e.to_string()))?
             .iter()
             .map(str::to_owned)
             .collect();
-        let mut data: Vec<Vec<f64>> = vec![Vec::new(); header.len()];
-        let mut lines = Vec::new();
-        for record in reader.records() {
-            let record = record.map_err(|e| {
+        // Not vec![…; n]: a cloned Vec does not keep its capacity.
+        let mut data: Vec<Vec<f64>> = (0..header.len())
+            .map(|_| Vec::with_capacity(rows))
+            .collect();
+        let mut lines: Vec<(usize, u64)> = Vec::new();
+        let mut record = csv::StringRecord::new();
+        for row in 0.. {
+            let more = reader.read_record(&mut record).map_err(|e| {
                 let line = e.position().map_or(0, |p| p.line());
                 row_err(line, e.to_string())
             })?;
+            if !more {
+                break;
+            }
             let line = record.position().map_or(0, |p| p.line());
-            lines.push(line);
+            if lines
+                .last()
+                .is_none_or(|&(r, l)| l + (row - r) as u64 != line)
+            {
+                lines.push((row, line));
+            }
             for (k, field) in record.iter().enumerate() {
                 let v: f64 = field.parse().map_err(|_| {
                     row_err(
@@ -110,6 +134,20 @@ impl DataFile {
         })
     }
 
+    /// The 1-based line in the file of data row `row` (0-based).
+    fn line(&self, row: usize) -> u64 {
+        let at = self.lines.partition_point(|&(r, _)| r <= row);
+        at.checked_sub(1)
+            .map_or(0, |k| self.lines[k].1 + (row - self.lines[k].0) as u64)
+    }
+
+    /// Takes one column out, for a caller that keeps it (a drive cycle's trace) instead of
+    /// copying it; an error as [`DataFile::column`]'s.
+    pub fn take_column(&mut self, name: &str) -> Result<Vec<f64>, DataError> {
+        self.column(name)?;
+        Ok(self.columns.remove(name).unwrap_or_default())
+    }
+
     /// The values of one column, or an error naming the file and the columns it does have.
     pub fn column(&self, name: &str) -> Result<&[f64], DataError> {
         self.columns
@@ -132,7 +170,7 @@ impl DataFile {
     ) -> DataError {
         DataError::Row {
             path: self.path.clone(),
-            line: self.lines.get(row).copied().unwrap_or(0),
+            line: self.line(row),
             reason: format!("column \"{column}\": {reason}"),
         }
     }
@@ -153,6 +191,20 @@ impl DataFile {
     /// The file this table came from.
     pub fn path(&self) -> &Path {
         &self.path
+    }
+}
+
+/// Lines in `reader` (a last one without its newline counted).
+fn count_lines(mut reader: impl std::io::BufRead) -> std::io::Result<usize> {
+    let mut lines = 1;
+    loop {
+        let chunk = reader.fill_buf()?;
+        if chunk.is_empty() {
+            return Ok(lines);
+        }
+        lines += chunk.iter().filter(|&&b| b == b'\n').count();
+        let n = chunk.len();
+        reader.consume(n);
     }
 }
 
@@ -202,5 +254,22 @@ mod tests {
         let f = DataFile::parse(Path::new("t.csv"), GOOD).unwrap();
         let e = f.value_error(1, "b", "too big").to_string();
         assert_eq!(e, "t.csv: line 5: column \"b\": too big");
+    }
+
+    #[test]
+    fn a_file_read_streaming_names_each_rows_line_and_gives_up_its_columns() {
+        let text = "# c\na,b\n1,2\n3,4\n5,6";
+        let path = std::env::temp_dir().join(format!("lookup-{}.csv", std::process::id()));
+        std::fs::write(&path, text).unwrap();
+        let mut f = DataFile::read(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        for (row, line) in [(0, 3), (1, 4), (2, 5)] {
+            let e = f.value_error(row, "a", "x").to_string();
+            assert!(e.ends_with(&format!("line {line}: column \"a\": x")), "{e}");
+        }
+        assert_eq!(f.take_column("b").unwrap(), [2.0, 4.0, 6.0]);
+        assert!(!f.has_column("b"));
+        assert!(f.take_column("b").is_err());
+        assert_eq!(f.column("a").unwrap(), [1.0, 3.0, 5.0]);
     }
 }
