@@ -23,12 +23,12 @@ pub struct Grid {
 impl Grid {
     /// Spacing between grid points.
     pub fn spacing(&self) -> f64 {
-        (self.max - self.min) / (self.points - 1) as f64
+        (self.max - self.min) / (self.points - 1) as i64 as f64
     }
 
     /// The value of grid point `j`.
     pub fn value(&self, j: usize) -> f64 {
-        self.min + j as f64 * self.spacing()
+        self.min + j as i64 as f64 * self.spacing()
     }
 
     /// Linear interpolation of `values` (one per grid point) at `x`; `None` outside the grid.
@@ -52,12 +52,15 @@ impl Grid {
     fn locate(&self, x: f64) -> Option<(usize, f64)> {
         // A multiplication by the points per unit, not a division by the spacing: this runs
         // twice per control in the backward pass.
-        let s = (x - self.min) * ((self.points - 1) as f64 / (self.max - self.min));
-        if !(0.0..=(self.points - 1) as f64).contains(&s) {
+        // Counts converted through i64, which SSE2 does in one instruction where usize ↔ f64
+        // takes six: this is the solve's innermost arithmetic (the same values either way).
+        let last = (self.points - 1) as i64 as f64;
+        let s = (x - self.min) * (last / (self.max - self.min));
+        if !(0.0..=last).contains(&s) {
             return None;
         }
-        let j = (s as usize).min(self.points - 2);
-        Some((j, s - j as f64))
+        let j = (s as i64).min(self.points as i64 - 2);
+        Some((j as usize, s - j as f64))
     }
 }
 

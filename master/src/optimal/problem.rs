@@ -644,10 +644,11 @@ impl HybridDp {
     }
 
     fn pack_at(&self, soc: f64) -> Pack {
-        let s =
-            ((soc - self.grid.min) / self.grid.spacing()).clamp(0.0, (self.grid.points - 1) as f64);
-        let j = (s as usize).min(self.grid.points - 2);
-        let f = s - j as f64;
+        // Through i64, as the grid's own look-up (one instruction each way on SSE2).
+        let last = (self.grid.points - 1) as i64;
+        let s = ((soc - self.grid.min) / self.grid.spacing()).clamp(0.0, last as f64);
+        let j = (s as i64).min(last - 1) as usize;
+        let f = s - j as i64 as f64;
         let (a, b) = (&self.pack[j], &self.pack[j + 1]);
         let mix = |x: f64, y: f64| x + f * (y - x);
         Pack {
