@@ -69,6 +69,10 @@ enum Task {
     },
     /// Pack the FMUs, then run `hevesim bench`, which writes BENCHMARKS.md.
     Bench {
+        /// Also build this commit (a git revision) in target/baseline/REV and measure it beside
+        /// this build, for a speed issue's "× faster" targets.
+        #[arg(long)]
+        baseline: Option<String>,
         /// Arguments passed on to `hevesim bench`.
         #[arg(trailing_var_arg = true)]
         args: Vec<String>,
@@ -91,6 +95,44 @@ fn hevesim(command: &str, args: &[String]) -> Result<()> {
         bail!("hevesim {command} failed ({status})");
     }
     Ok(())
+}
+
+/// A checkout of `rev` in target/baseline/REV (a git worktree) with its master built in
+/// release and its FMUs packed, as `hevesim bench --baseline` wants it; reused when there.
+fn baseline_build(rev: &str) -> Result<PathBuf> {
+    let root = workspace_root();
+    let dir = target_dir(&root).join("baseline").join(rev);
+    let run = |what: &str, cmd: &mut Command| -> Result<()> {
+        let status = cmd.status().with_context(|| format!("cannot run {what}"))?;
+        if !status.success() {
+            bail!("{what} failed ({status})");
+        }
+        Ok(())
+    };
+    if !dir.join("Cargo.toml").is_file() {
+        run(
+            "git worktree add",
+            Command::new("git")
+                .current_dir(&root)
+                .args(["worktree", "add", "--detach"])
+                .arg(&dir)
+                .arg(rev),
+        )?;
+    }
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    for args in [
+        &["build", "--release", "-p", "master"][..],
+        &["xtask", "fmus"],
+    ] {
+        run(
+            &format!("cargo {} (baseline {rev})", args.join(" ")),
+            Command::new(&cargo)
+                .current_dir(&dir)
+                .env_remove("CARGO_TARGET_DIR")
+                .args(args),
+        )?;
+    }
+    Ok(dir)
 }
 
 /// One FMU crate: its package name, .fmu file name, identifier and model description.
@@ -248,7 +290,14 @@ fn main() -> Result<()> {
         } => pack(out, glibc.as_deref(), &binaries, &only).map(|_| ()),
         Task::Dist { out } => dist::dist(out, &crates()).map(|_| ()),
         Task::Table1 { args } => hevesim("table1", &args),
-        Task::Bench { args } => hevesim("bench", &args),
+        Task::Bench { baseline, args } => {
+            let mut args = args;
+            if let Some(rev) = baseline {
+                args.push("--baseline".into());
+                args.push(baseline_build(&rev)?.display().to_string());
+            }
+            hevesim("bench", &args)
+        }
         Task::NewUnit { name, description } => {
             new_unit::new_unit(&workspace_root(), &name, &description)
         }

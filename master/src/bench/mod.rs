@@ -5,9 +5,12 @@
 //!
 //! May use the whole library; only the command line uses it.
 
+mod baseline;
 mod models;
+mod start;
 
 use anyhow::{Context, Result};
+use baseline::{Baseline, ChildCost};
 use cosim::importer::{Fmu, Instance, Unit};
 use cosim::ssp::ComponentDef;
 use cosim::system::System;
@@ -186,11 +189,10 @@ impl Verdict {
     }
 }
 
-/// Wall time of `hevesim table1` over the FMUs in `dir`, as a user runs it [s].
-fn table1_wall(dir: &Path, out: &Path) -> Result<f64> {
-    let exe = std::env::current_exe()?;
+/// Wall time of `hevesim table1` by `exe` over the FMUs in `dir`, as a user runs it [s].
+fn table1_wall(exe: &Path, dir: &Path, out: &Path) -> Result<f64> {
     let start = Instant::now();
-    let status = std::process::Command::new(&exe)
+    let status = std::process::Command::new(exe)
         .arg("table1")
         .arg("--out")
         .arg(out)
@@ -199,7 +201,11 @@ fn table1_wall(dir: &Path, out: &Path) -> Result<f64> {
         .stdout(std::process::Stdio::null())
         .status()
         .with_context(|| format!("cannot run {} table1", exe.display()))?;
-    anyhow::ensure!(status.success(), "hevesim table1 failed ({status})");
+    anyhow::ensure!(
+        status.success(),
+        "{} table1 failed ({status})",
+        exe.display()
+    );
     Ok(start.elapsed().as_secs_f64())
 }
 
@@ -217,6 +223,12 @@ struct Measured {
     fmpy: Option<Spread>,
     /// Per model: its name, ns per step in process and through its FMU.
     steps: Vec<(String, Vec<f64>, Vec<f64>)>,
+    /// The long-haul route and FUDS as a user runs them (`hevesim fuds`, the hybrid, its
+    /// 0.1 s CSV written): wall time and peak memory.
+    long_haul: ChildCost,
+    fuds_child: Vec<ChildCost>,
+    /// The same measured on the issue's starting build, if one was given.
+    start: Option<start::Start>,
     /// The glue per value [ns]: get through FMI, in process; set through FMI, in process.
     glue: [Spread; 4],
     /// The battery FMU's set-step-get loop through FMI and in process [ns].
@@ -245,8 +257,10 @@ pub fn bench(
     fmpy_runs: usize,
     python: &Path,
     output: &Path,
+    baseline: Option<&Path>,
 ) -> Result<()> {
     let runs = runs.max(1);
+    let baseline = baseline.map(Baseline::at).transpose()?;
     let tmp = tempfile::tempdir()?;
     let say = |what: &str| eprintln!("bench: {what}");
 
@@ -281,7 +295,32 @@ pub fn bench(
     let cycle = master::studies::comparison::fuds(dir)?;
     let (dp, dp_with_policy, evaluations) = dp_solves(dir, &cycle, runs, tmp.path())?;
     say("hevesim table1, as a user runs it");
-    let table1 = repeat(runs.min(3), || table1_wall(dir, &tmp.path().join("table1")))?;
+    let exe = std::env::current_exe()?;
+    let table1_out = tmp.path().join("table1");
+    let now_table1 = || table1_wall(&exe, dir, &table1_out);
+    let (table1, start_table1) = match &baseline {
+        Some(b) => {
+            let (before, now) = alternate(
+                runs.min(3),
+                || table1_wall(&b.exe(), &b.fmus(), &table1_out),
+                now_table1,
+            )?;
+            (now, Some(before))
+        }
+        None => (repeat(runs.min(3), now_table1)?, None),
+    };
+    say("the long-haul route (83,042 s) and FUDS as a user runs them, with their peak memory");
+    let (long_haul, fuds_child) = start::route_and_fuds(&exe, dir, runs.min(3), tmp.path())?;
+    let start = match &baseline {
+        Some(b) => {
+            say(&format!(
+                "the starting build ({}): its models, its DP, its long haul",
+                b.commit
+            ));
+            Some(start::measure(b, dir, runs, start_table1, tmp.path())?)
+        }
+        None => None,
+    };
     say("growth: a batch of 16 runs on one thread, a 10 × longer cycle, two runs at once");
     let [one, sixteen, one_cycle, ten_cycles, alone, pair] = growth(dir, &cycle, runs, tmp.path())?;
     let m = Measured {
@@ -292,6 +331,9 @@ pub fn bench(
         load,
         fmpy,
         steps,
+        long_haul,
+        fuds_child,
+        start,
         glue,
         fmi_loop,
         local_loop,
@@ -309,6 +351,7 @@ pub fn bench(
     let mut md = String::new();
     figures_markdown(&mut md, &m, fmpy_runs, python)?;
     micro_markdown(&mut md, &m)?;
+    start::markdown(&mut md, &m)?;
     writeln!(
         md,
         "\n## Targets (issue 20)\n\n| target | measured | verdict |\n|---|---|---|"

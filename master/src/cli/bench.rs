@@ -20,6 +20,11 @@ pub struct Args {
     pub python: PathBuf,
     #[arg(long, default_value = "BENCHMARKS.md")]
     pub output: PathBuf,
+    /// A built checkout of the commit a speed issue started from (its target/release/hevesim
+    /// and target/fmu), measured beside this build for the issue's "× faster" targets;
+    /// `cargo xtask bench --baseline REV` builds one.
+    #[arg(long)]
+    pub baseline: Option<PathBuf>,
     #[command(flatten)]
     pub fmu_dir: FmuDirArg,
 }
@@ -31,7 +36,15 @@ pub fn run(args: Args) -> Result<()> {
         fmpy_runs,
         python,
         output,
+        baseline,
         fmu_dir,
     } = args;
-    crate::bench::bench(&fmu_dir.dir()?, runs, fmpy_runs, &python, &output)
+    crate::bench::bench(
+        &fmu_dir.dir()?,
+        runs,
+        fmpy_runs,
+        &python,
+        &output,
+        baseline.as_deref(),
+    )
 }

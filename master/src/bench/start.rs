@@ -1,0 +1,309 @@
+//! The targets of the second speed issue (32), each a ratio against the build the issue started
+//! from, measured in the same bench run: the six models' step, the DP solve and `hevesim
+//! table1` (both builds alternately), and the long-haul route against FUDS as a user runs them,
+//! with their peak memory.
+
+use super::baseline::{child, dp_solve, Baseline, ChildCost};
+use super::models::model_steps;
+use super::{alternate, Measured, Spread, Verdict, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
+use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// What the starting build measured, beside this build's figures taken alternately with it.
+pub struct Start {
+    pub commit: String,
+    /// Per model: ns per 10 ms step through its FMU, the starting build's and this one's.
+    steps: Vec<(String, Vec<f64>, Vec<f64>)>,
+    /// `hevesim dp`'s solve back to the start SOC [s] and its plan's fuel [kg]: before, now.
+    dp_before: (Spread, f64),
+    dp_now: (Spread, f64),
+    /// `hevesim table1` [s].
+    pub table1: Option<Spread>,
+    /// The long-haul route and FUDS, one run each.
+    long_haul: ChildCost,
+    fuds: ChildCost,
+}
+
+/// The arguments of a user's hybrid run over `cycle` with its CSV at `csv`.
+fn fuds_args<'a>(cycle: &'a str, csv: &'a str) -> [&'a str; 8] {
+    [
+        "fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--output", csv,
+    ]
+}
+
+/// The long-haul route once and FUDS `n` times by `exe` over the FMUs in `dir`.
+pub fn route_and_fuds(
+    exe: &Path,
+    dir: &Path,
+    n: usize,
+    tmp: &Path,
+) -> Result<(ChildCost, Vec<ChildCost>)> {
+    let csv = tmp.join("route.csv").display().to_string();
+    let fuds = (0..n)
+        .map(|_| child(exe, dir, &fuds_args("udds", &csv)))
+        .collect::<Result<Vec<_>>>()?;
+    let route = child(exe, dir, &fuds_args("long_haul", &csv))?;
+    Ok((route, fuds))
+}
+
+/// Measures the starting build `b` beside this one (its FMUs in `dir`), `runs` times where a
+/// figure is quick; `table1` is its `hevesim table1`, already taken.
+pub fn measure(
+    b: &Baseline,
+    dir: &Path,
+    runs: usize,
+    table1: Option<Spread>,
+    tmp: &Path,
+) -> Result<Start> {
+    let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    for _ in 0..runs {
+        let before = model_steps(&b.fmus(), true)?;
+        let now = model_steps(dir, true)?;
+        for (k, ((name, a), (_, c))) in before.into_iter().zip(now).enumerate() {
+            match steps.get_mut(k) {
+                Some((_, v, w)) => {
+                    v.push(a);
+                    w.push(c);
+                }
+                None => steps.push((name, vec![a], vec![c])),
+            }
+        }
+    }
+    let exe = std::env::current_exe()?;
+    let (mut fuel_before, mut fuel_now) = (0.0, 0.0);
+    let (before, now) = alternate(
+        runs.min(3),
+        || {
+            let (s, f) = dp_solve(&b.exe(), &b.fmus(), tmp)?;
+            fuel_before = f;
+            Ok(s)
+        },
+        || {
+            let (s, f) = dp_solve(&exe, dir, tmp)?;
+            fuel_now = f;
+            Ok(s)
+        },
+    )?;
+    let csv = tmp.join("start-route.csv").display().to_string();
+    let fuds = child(&b.exe(), &b.fmus(), &fuds_args("udds", &csv))?;
+    let long_haul = child(&b.exe(), &b.fmus(), &fuds_args("long_haul", &csv))?;
+    Ok(Start {
+        commit: b.commit.clone(),
+        steps,
+        dp_before: (before, fuel_before),
+        dp_now: (now, fuel_now),
+        table1,
+        long_haul,
+        fuds,
+    })
+}
+
+/// The median of what each child cost.
+fn median(runs: &[ChildCost]) -> ChildCost {
+    let of = |f: fn(&ChildCost) -> f64| Spread::of(runs.iter().map(f).collect()).median;
+    ChildCost {
+        seconds: of(|c| c.seconds),
+        peak_bytes: of(|c| c.peak_bytes),
+    }
+}
+
+/// A row: the target, its figure at the start and now, and the verdict on now.
+struct Row {
+    before: String,
+    verdict: Verdict,
+}
+
+/// The issue-32 section of BENCHMARKS.md: each target at the start and now, with its verdict.
+pub fn markdown(md: &mut String, m: &Measured) -> Result<()> {
+    let Some(s) = &m.start else {
+        writeln!(
+            md,
+            "\n## Targets (issue 32)\n\nNot measured: they compare against the issue's starting build (`cargo xtask bench --baseline d9d8cd1`)."
+        )?;
+        return Ok(());
+    };
+    writeln!(
+        md,
+        "\n## Targets (issue 32)\n\nEach against the build of the issue's starting commit {} measured in this run (its `hevesim` and its FMUs; the compared figures alternately).\n\n\
+         | target | at the start ({}) | now | verdict |\n|---|---|---|---|",
+        s.commit, s.commit
+    )?;
+    for r in rows(m, s) {
+        writeln!(
+            md,
+            "| {} | {} | {} | {} |",
+            r.verdict.target,
+            r.before,
+            r.verdict.measured,
+            r.verdict.cell()
+        )?;
+    }
+    writeln!(
+        md,
+        "\n| model step through its FMU, per 10 ms | at the start | now | × faster |\n|---|---|---|---|"
+    )?;
+    for (name, before, now) in &s.steps {
+        let (a, b) = (Spread::of(before.clone()), Spread::of(now.clone()));
+        writeln!(
+            md,
+            "| {name} | {} | {} | {:.2} |",
+            a.cell("ns", 0),
+            b.cell("ns", 0),
+            a.median / b.median
+        )?;
+    }
+    Ok(())
+}
+
+/// Sum over the models of their median step [ns]: the starting build's and this one's.
+fn model_totals(s: &Start) -> (f64, f64) {
+    s.steps.iter().fold((0.0, 0.0), |(a, b), (_, v, w)| {
+        (
+            a + Spread::of(v.clone()).median,
+            b + Spread::of(w.clone()).median,
+        )
+    })
+}
+
+/// Every issue-32 target with its figure at the start and now.
+fn rows(m: &Measured, s: &Start) -> Vec<Row> {
+    let (before_ns, now_ns) = model_totals(s);
+    let faster = before_ns / now_ns;
+    let ratio = |k: usize| m.fuds[k].1.median / m.fuds[k].2.median;
+    let (dp_before, dp_now) = (s.dp_before.0.median, s.dp_now.0.median);
+    let dp_fuel = (s.dp_now.1 / s.dp_before.1 - 1.0).abs();
+    let route = m.long_haul;
+    let fuds = median(&m.fuds_child);
+    let route_ratio = route.seconds / fuds.seconds;
+    let memory_ratio = route.peak_bytes / fuds.peak_bytes;
+    let mb = |c: &ChildCost| format!("{:.1} MB", c.peak_bytes / 1e6);
+    let mut rows = vec![Row {
+        before: format!("{before_ns:.0} ns"),
+        verdict: Verdict::bound(
+            "1. the six models' step ≥ 1.6 × faster (through their FMUs, both builds in this harness)",
+            format!("{now_ns:.0} ns = {faster:.2} × faster"),
+            faster,
+            1.6,
+            true,
+        ),
+    }];
+    for (k, truck) in [(0, "hybrid"), (1, "conventional")] {
+        rows.push(Row {
+            before: "see issue 20's table at the start".into(),
+            verdict: Verdict::bound(
+                &format!("2. FMU run / in-process run ≤ 1.10, {truck}"),
+                format!("{:.3}", ratio(k)),
+                ratio(k),
+                1.10,
+                false,
+            ),
+        });
+    }
+    let fmpy = m.fmpy.map(|f| f.median / m.fuds[0].1.median);
+    rows.push(Row {
+        before: "see issue 20's table at the start".into(),
+        verdict: match fmpy {
+            Some(x) => Verdict::bound(
+                "3. fmpy script / master ≥ 100 ×",
+                format!("{x:.1} ×"),
+                x,
+                100.0,
+                true,
+            ),
+            None => Verdict {
+                target: "3. fmpy script / master ≥ 100 ×".into(),
+                measured: "not run".into(),
+                met: None,
+                short_by: String::new(),
+            },
+        },
+    });
+    rows.push(Row {
+        before: format!("{dp_before:.2} s, plan {:.6} kg", s.dp_before.1),
+        verdict: Verdict {
+            target: "4. one 13-mode DP solve (1001 × 13 × 41, FUDS, `hevesim dp`) ≥ 2 × faster, its plan's fuel within 0.05 %".into(),
+            measured: format!(
+                "{dp_now:.2} s = {:.2} × faster, plan {:.6} kg ({:+.4} %)",
+                dp_before / dp_now,
+                s.dp_now.1,
+                100.0 * (s.dp_now.1 / s.dp_before.1 - 1.0)
+            ),
+            met: Some(dp_before / dp_now >= 2.0 && dp_fuel <= 5e-4),
+            short_by: format!("{:.2} × the target", 2.0 / (dp_before / dp_now)),
+        },
+    });
+    rows.push(match s.table1 {
+        Some(t) => Row {
+            before: format!("{:.2} s", t.median),
+            verdict: Verdict::bound(
+                "4. `hevesim table1` ≥ 2 × faster, wall-clock",
+                format!(
+                    "{:.2} s = {:.2} × faster",
+                    m.table1.median,
+                    t.median / m.table1.median
+                ),
+                t.median / m.table1.median,
+                2.0,
+                true,
+            ),
+        },
+        None => Row {
+            before: "not run".into(),
+            verdict: Verdict {
+                target: "4. `hevesim table1` ≥ 2 × faster, wall-clock".into(),
+                measured: "not run".into(),
+                met: None,
+                short_by: String::new(),
+            },
+        },
+    });
+    rows.push(Row {
+        before: format!(
+            "{:.1} s = {:.1} × FUDS ({:.2} s)",
+            s.long_haul.seconds,
+            s.long_haul.seconds / s.fuds.seconds,
+            s.fuds.seconds
+        ),
+        verdict: Verdict::bound(
+            "5. the long-haul route (83,042 s, its 0.1 s CSV written) ≤ 62 × a FUDS run (`hevesim fuds --truck hybrid --raw`)",
+            format!(
+                "{:.1} s = {route_ratio:.1} × FUDS ({:.2} s)",
+                route.seconds, fuds.seconds
+            ),
+            route_ratio,
+            62.0,
+            false,
+        ),
+    });
+    rows.push(Row {
+        before: format!("{} against FUDS's {}", mb(&s.long_haul), mb(&s.fuds)),
+        verdict: Verdict::bound(
+            "5. … its peak memory within 10 % of a FUDS run's",
+            format!("{} against {} = {memory_ratio:.2} ×", mb(&route), mb(&fuds)),
+            memory_ratio,
+            1.10,
+            false,
+        ),
+    });
+    let fuel_change = m.fuel / REFERENCE_FUEL_KG - 1.0;
+    let residual_change = m.residual - REFERENCE_RESIDUAL;
+    rows.push(Row {
+        before: format!(
+            "{REFERENCE_FUEL_KG:.6} kg, residual {:+.4} %",
+            100.0 * REFERENCE_RESIDUAL
+        ),
+        verdict: Verdict {
+            target: "6. the physics: hybrid FUDS fuel within 0.1 %, audit residual ± 0.005 points"
+                .into(),
+            measured: format!(
+                "{:.6} kg ({fuel_change:+.2e}), residual {:+.4} %",
+                m.fuel,
+                100.0 * m.residual
+            ),
+            met: Some(fuel_change.abs() <= 1e-3 && residual_change.abs() <= 5e-5),
+            short_by: "the physics moved".into(),
+        },
+    });
+    rows
+}
