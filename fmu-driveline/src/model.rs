@@ -486,7 +486,9 @@ impl Driveline {
     }
 
     /// Torques, powers and losses at state `x` with the gearbox coupled as `c`, and the state
-    /// derivative.
+    /// derivative. Inlined, so that the integrator's calls, which keep only the derivative,
+    /// compute none of the flows (the charging pump's tanh, the losses).
+    #[inline(always)]
     fn evaluate(&self, x: &State, c: &Coupling, u: &DrivelineInputs) -> (State, Flows) {
         let p = &self.params;
         let gb = &p.gearbox;
