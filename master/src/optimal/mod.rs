@@ -17,6 +17,7 @@
 //! May use: [`crate::truck`], [`crate::run`] (the six models in process) and [`crate::units`];
 //! the studies run it.
 
+mod columns;
 pub mod learned;
 mod model;
 mod pack;

@@ -2,6 +2,7 @@
 //! simplified model does, independent of SOC; the SOC step solves the battery's quadratic for
 //! the current.
 
+use super::columns::{self, Columns, StageBattery};
 use super::start::StartTable;
 use super::HybridModel;
 use dp::{Grid, Problem};
@@ -60,6 +61,9 @@ pub struct HybridDp {
     /// start's transient in its later stages (the engine still spinning up, its turbocharger
     /// still building boost), at this stage's turbine speed and torque.
     young: Vec<Vec<Option<Action>>>,
+    /// The same four tables as columns, for the SOC loop (`off`, `starting`, `running`, then
+    /// each of `young`).
+    columns: Vec<Columns>,
     /// Stages a started engine runs at least (its start included), and the on phases the
     /// modes count (the last holds every stage after the others).
     min_on: usize,
@@ -469,10 +473,16 @@ impl HybridDp {
         let pack = (0..grid.points)
             .map(|j| model.battery.at(grid.value(j)))
             .collect();
+        let columns = [&off, &starting, &running]
+            .into_iter()
+            .chain(&young)
+            .map(|t| Columns::of(t))
+            .collect();
         let mut problem = HybridDp {
             dt,
             levels,
             peak_torque: peak,
+            columns,
             off,
             starting,
             running,
@@ -617,23 +627,40 @@ impl HybridDp {
     /// throttle.
     #[inline]
     fn actions(&self, k: usize, mode: usize) -> (&[Option<Action>], std::ops::Range<usize>) {
+        let (table, row, controls) = self.row(k, mode);
+        let actions = match table {
+            0 => &self.off,
+            1 => &self.starting,
+            2 => &self.running,
+            young => &self.young[young - 3],
+        };
+        let width = if table == 0 { 1 } else { self.levels };
+        (&actions[row..row + width], controls)
+    }
+
+    /// Where `mode`'s actions at stage `k` are: its table (0 off, 1 starting, 2 running, 3… the
+    /// young stages, as [`Self::columns`] holds them), the row's first index, and its controls.
+    #[inline]
+    fn row(&self, k: usize, mode: usize) -> (usize, usize, std::ops::Range<usize>) {
         let levels = self.levels;
-        fn row(
-            table: &[Option<Action>],
-            k: usize,
-            gear: usize,
-            levels: usize,
-        ) -> &[Option<Action>] {
-            let at = (k * 4 + gear) * levels;
-            &table[at..at + levels]
-        }
+        let at = |gear: usize| (k * 4 + gear) * levels;
         match self.phase(mode) {
-            Phase::Off => (std::slice::from_ref(&self.off[k]), 0..1),
-            Phase::On { gear, stage: 1 } => (row(&self.starting, k, gear, levels), 1..levels),
-            Phase::On { gear, stage } if stage < self.phases => {
-                (row(&self.young[stage - 2], k, gear, levels), 0..levels)
-            }
-            Phase::On { gear, .. } => (row(&self.running, k, gear, levels), 0..levels),
+            Phase::Off => (0, k, 0..1),
+            Phase::On { gear, stage: 1 } => (1, at(gear), 1..levels),
+            Phase::On { gear, stage } if stage < self.phases => (stage + 1, at(gear), 0..levels),
+            Phase::On { gear, .. } => (2, at(gear), 0..levels),
+        }
+    }
+
+    /// The battery's side of a stage from `soc`.
+    #[inline]
+    fn stage_battery(&self, soc: f64) -> StageBattery {
+        StageBattery {
+            pack: self.pack_at(soc),
+            soc,
+            soc_per_coulomb: self.soc_per_coulomb,
+            coulombic_efficiency: self.coulombic_efficiency,
+            dt: self.dt,
         }
     }
 
@@ -680,64 +707,36 @@ impl Problem for HybridDp {
 
     #[inline]
     fn step(&self, k: usize, mode: usize, u: usize, soc: f64) -> Option<(f64, f64)> {
-        self.step_with(self.action(k, mode, u)?, soc, &self.pack_at(soc))
+        self.step_with(self.action(k, mode, u)?, &self.stage_battery(soc))
     }
 
-    /// The battery at `soc` is looked up once for all controls.
+    /// The battery at `soc` is looked up once for all controls, which step it together
+    /// ([`columns::for_each`]).
     #[inline]
     fn for_each_control<F: FnMut(usize, f64, f64)>(
         &self,
         k: usize,
         mode: usize,
         soc: f64,
-        mut each: F,
+        each: F,
     ) {
-        let pack = self.pack_at(soc);
-        let (actions, controls) = self.actions(k, mode);
-        for u in controls {
-            let step = actions[u]
-                .as_ref()
-                .and_then(|a| self.step_with(a, soc, &pack));
-            if let Some((next, cost)) = step {
-                each(u, next, cost);
-            }
-        }
+        let (table, row, controls) = self.row(k, mode);
+        columns::for_each(
+            &self.columns[table],
+            row,
+            controls,
+            &self.stage_battery(soc),
+            each,
+        );
     }
 }
 
 impl HybridDp {
     /// [`Problem::step`] with the battery at `soc` already looked up.
     #[inline]
-    fn step_with(&self, a: &Action, soc: f64, b: &Pack) -> Option<(f64, f64)> {
-        // Braking: friction takes what the battery cannot. Driving beyond the battery's
-        // discharge limit: the motor gives what it can and the truck falls short, at the
-        // shortfall penalty, as in the full model, whose motor limits include the battery's.
-        let power = if a.braking {
-            a.electrical_power.max(-b.max_charge)
-        } else {
-            a.electrical_power
-        };
-        let unmet = (power - b.max_discharge).max(0.0);
-        let power = power - unmet;
-        if -power > b.max_charge {
-            return None;
-        }
-        let r = if power >= 0.0 {
-            b.r_discharge
-        } else {
-            b.r_charge
-        };
-        let disc = b.voc * b.voc - 4.0 * r * power;
-        if disc < 0.0 {
-            return None;
-        }
-        let current = (b.voc - disc.sqrt()) / (2.0 * r);
-        let stored = if current < 0.0 {
-            self.coulombic_efficiency * current
-        } else {
-            current
-        };
-        let cost = a.cost + SHORTFALL_PENALTY * unmet * self.dt;
-        Some((soc - stored * self.soc_per_coulomb, cost))
+    fn step_with(&self, a: &Action, b: &StageBattery) -> Option<(f64, f64)> {
+        let (next, cost, possible) =
+            columns::battery_step(a.electrical_power, a.braking, a.cost, b);
+        possible.then_some((next, cost))
     }
 }
