@@ -142,3 +142,28 @@ pub fn dp_solve(exe: &Path, fmus: &Path, tmp: &Path) -> Result<(f64, f64)> {
     };
     Ok((read("solve_seconds")?, read("fuel_kg")?))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_peak_is_read_from_a_proc_status_text() {
+        let status =
+            "Name:\thevesim\nVmPeak:\t  40000 kB\nVmHWM:\t   15188 kB\nVmRSS:\t   9000 kB\n";
+        assert_eq!(vm_hwm_kb(status), Some(15188.0));
+        assert_eq!(vm_hwm_kb("Name:\tzombie\n"), None);
+    }
+
+    #[cfg(target_os = "linux")]
+    #[test]
+    fn a_child_that_holds_memory_reports_its_own_peak_not_ours() {
+        // This test process holds 64 MB; a shell holding almost nothing must not inherit it.
+        let ballast = vec![1u8; 64 << 20];
+        let cost = child(Path::new("/bin/sh"), Path::new("."), &["-c", "sleep 0.05"]).unwrap();
+        assert!(ballast.iter().all(|&b| b == 1));
+        assert!(cost.peak_bytes < 32e6, "peak {} bytes", cost.peak_bytes);
+        assert!(cost.seconds >= 0.05);
+        assert!(child(Path::new("/bin/sh"), Path::new("."), &["-c", "exit 3"]).is_err());
+    }
+}
