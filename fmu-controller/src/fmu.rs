@@ -28,6 +28,10 @@ pub struct ControllerFmu {
     pub(crate) copies: PlantCopies,
     m: Measurements,
     controller: Option<Controller>,
+    /// The cycle as loaded, by the name or path it was loaded from: an initialization the
+    /// master repeats (its inputs set again while it propagates them) keeps it instead of
+    /// reading the file again (a day-long route is 83,043 rows).
+    loaded_cycle: Option<(String, fmi_export::Shared<DriveCycle>)>,
     cycle_duration: f64,
     /// The cycle's route: total climb and descent [m].
     route_climb: (f64, f64),
@@ -319,6 +323,7 @@ impl FmuModel for ControllerFmu {
             copies: PlantCopies::default(),
             m: Measurements::default(),
             controller: None,
+            loaded_cycle: None,
             cycle_duration: 0.0,
             route_climb: (0.0, 0.0),
             out: Commands::default(),
@@ -326,7 +331,14 @@ impl FmuModel for ControllerFmu {
     }
 
     fn initialize(&mut self, start_time: f64, log: &LogSink) -> Result<(), String> {
-        let cycle = DriveCycle::load(&self.cycle, &self.resources)?;
+        // The controller of an earlier initialization goes first, so that it and the new one
+        // never hold their tables at once.
+        self.controller = None;
+        let cycle = match self.loaded_cycle.take() {
+            Some((name, cycle)) if name == self.cycle => cycle,
+            _ => DriveCycle::load(&self.cycle, &self.resources)?.into(),
+        };
+        self.loaded_cycle = Some((self.cycle.clone(), cycle.clone()));
         self.cycle_duration = cycle.duration;
         self.route_climb = cycle
             .route

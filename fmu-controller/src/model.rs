@@ -181,7 +181,7 @@ impl Controller {
         plant: PlantModel,
         driver: DriverParams,
         schedule: ShiftSchedule,
-        cycle: DriveCycle,
+        cycle: impl Into<fmi_export::Shared<DriveCycle>>,
     ) -> Result<Self, String> {
         if params.strategy == Strategy::DpPolicy && params.dp_policy.is_none() {
             return Err("strategy dp_policy needs a policy: set dp_policy_file to a file written by `hevesim dp --policy`".into());
