@@ -23,6 +23,9 @@ pub struct Start {
     /// The long-haul route and FUDS, one run each.
     long_haul: ChildCost,
     fuds: ChildCost,
+    /// FUDS run as a user runs it (`hevesim fuds --raw`), per truck (hybrid, conventional):
+    /// through the FMUs and `--in-process` [s], the starting build's and this one's.
+    children: [[Spread; 4]; 2],
 }
 
 /// The arguments of a user's hybrid run over `cycle` with its CSV at `csv`.
@@ -86,6 +89,10 @@ pub fn measure(
         },
     )?;
     let csv = tmp.join("start-route.csv").display().to_string();
+    let children = [
+        boundary(b, dir, "hybrid", runs.min(3), &csv)?,
+        boundary(b, dir, "conventional", runs.min(3), &csv)?,
+    ];
     let fuds = child(&b.exe(), &b.fmus(), &fuds_args("udds", &csv))?;
     let long_haul = child(&b.exe(), &b.fmus(), &fuds_args("long_haul", &csv))?;
     Ok(Start {
@@ -96,7 +103,34 @@ pub fn measure(
         table1,
         long_haul,
         fuds,
+        children,
     })
+}
+
+/// `truck`'s FUDS as a user runs it, through the FMUs and in process, by the starting build
+/// and by this one (its FMUs in `dir`), each `n` times in turn [s].
+fn boundary(b: &Baseline, dir: &Path, truck: &str, n: usize, csv: &str) -> Result<[Spread; 4]> {
+    let exe = std::env::current_exe()?;
+    let args = |in_process: bool| {
+        let mut a = vec!["fuds", "--truck", truck, "--raw", "--output", csv];
+        if in_process {
+            a.push("--in-process");
+        }
+        a
+    };
+    let runs: [(&Path, &Path, bool); 4] = [
+        (&b.exe(), &b.fmus(), false),
+        (&b.exe(), &b.fmus(), true),
+        (&exe, dir, false),
+        (&exe, dir, true),
+    ];
+    let mut seconds: [Vec<f64>; 4] = Default::default();
+    for _ in 0..n {
+        for (k, (exe, fmus, in_process)) in runs.iter().enumerate() {
+            seconds[k].push(child(exe, fmus, &args(*in_process))?.seconds);
+        }
+    }
+    Ok(seconds.map(Spread::of))
 }
 
 /// The median of what each child cost.
@@ -170,14 +204,6 @@ fn model_totals(s: &Start) -> (f64, f64) {
 fn rows(m: &Measured, s: &Start) -> Vec<Row> {
     let (before_ns, now_ns) = model_totals(s);
     let faster = before_ns / now_ns;
-    let ratio = |k: usize| m.fuds[k].1.median / m.fuds[k].2.median;
-    let (dp_before, dp_now) = (s.dp_before.0.median, s.dp_now.0.median);
-    let dp_fuel = (s.dp_now.1 / s.dp_before.1 - 1.0).abs();
-    let route = m.long_haul;
-    let fuds = median(&m.fuds_child);
-    let route_ratio = route.seconds / fuds.seconds;
-    let memory_ratio = route.peak_bytes / fuds.peak_bytes;
-    let mb = |c: &ChildCost| format!("{:.1} MB", c.peak_bytes / 1e6);
     let mut rows = vec![Row {
         before: format!("{before_ns:.0} ns"),
         verdict: Verdict::bound(
@@ -188,122 +214,165 @@ fn rows(m: &Measured, s: &Start) -> Vec<Row> {
             true,
         ),
     }];
+    rows.extend(boundary_rows(m, s));
+    rows.extend(work_rows(m, s));
+    rows.extend(route_rows(m, s));
+    rows
+}
+
+/// Targets 2 and 3: the FMI boundary against the models in process, and fmpy.
+fn boundary_rows(m: &Measured, s: &Start) -> Vec<Row> {
+    let ratio = |k: usize| m.fuds[k].1.median / m.fuds[k].2.median;
+    let as_children = |k: usize, build: usize| {
+        let c = &s.children[k];
+        c[2 * build].median / c[2 * build + 1].median
+    };
+    let mut rows = Vec::new();
     for (k, truck) in [(0, "hybrid"), (1, "conventional")] {
         rows.push(Row {
-            before: "see issue 20's table at the start".into(),
+            before: format!("as `hevesim fuds` runs it: {:.3}", as_children(k, 0)),
             verdict: Verdict::bound(
                 &format!("2. FMU run / in-process run ≤ 1.10, {truck}"),
-                format!("{:.3}", ratio(k)),
+                format!(
+                    "{:.3} (as `hevesim fuds` runs it: {:.3})",
+                    ratio(k),
+                    as_children(k, 1)
+                ),
                 ratio(k),
                 1.10,
                 false,
             ),
         });
     }
-    let fmpy = m.fmpy.map(|f| f.median / m.fuds[0].1.median);
-    rows.push(Row {
-        before: "see issue 20's table at the start".into(),
-        verdict: match fmpy {
-            Some(x) => Verdict::bound(
-                "3. fmpy script / master ≥ 100 ×",
-                format!("{x:.1} ×"),
-                x,
-                100.0,
-                true,
-            ),
-            None => Verdict {
-                target: "3. fmpy script / master ≥ 100 ×".into(),
-                measured: "not run".into(),
-                met: None,
-                short_by: String::new(),
-            },
-        },
-    });
-    rows.push(Row {
-        before: format!("{dp_before:.2} s, plan {:.6} kg", s.dp_before.1),
-        verdict: Verdict {
-            target: "4. one 13-mode DP solve (1001 × 13 × 41, FUDS, `hevesim dp`) ≥ 2 × faster, its plan's fuel within 0.05 %".into(),
-            measured: format!(
-                "{dp_now:.2} s = {:.2} × faster, plan {:.6} kg ({:+.4} %)",
-                dp_before / dp_now,
-                s.dp_now.1,
-                100.0 * (s.dp_now.1 / s.dp_before.1 - 1.0)
-            ),
-            met: Some(dp_before / dp_now >= 2.0 && dp_fuel <= 5e-4),
-            short_by: format!("{:.2} × the target", 2.0 / (dp_before / dp_now)),
-        },
-    });
-    rows.push(match s.table1 {
-        Some(t) => Row {
-            before: format!("{:.2} s", t.median),
-            verdict: Verdict::bound(
-                "4. `hevesim table1` ≥ 2 × faster, wall-clock",
-                format!(
-                    "{:.2} s = {:.2} × faster",
-                    m.table1.median,
-                    t.median / m.table1.median
+    let target = "3. fmpy script / master ≥ 100 ×";
+    rows.push(match m.fmpy {
+        Some(f) => {
+            let x = f.median / m.fuds[0].1.median;
+            Row {
+                before: format!(
+                    "{:.1} × (this run's fmpy script over the start's `hevesim fuds`, {:.3} s, against the same of this build, {:.3} s)",
+                    f.median / s.children[0][0].median,
+                    s.children[0][0].median,
+                    s.children[0][2].median
                 ),
-                t.median / m.table1.median,
-                2.0,
-                true,
-            ),
-        },
+                verdict: Verdict::bound(target, format!("{x:.1} ×"), x, 100.0, true),
+            }
+        }
         None => Row {
             before: "not run".into(),
-            verdict: Verdict {
-                target: "4. `hevesim table1` ≥ 2 × faster, wall-clock".into(),
-                measured: "not run".into(),
-                met: None,
-                short_by: String::new(),
-            },
-        },
-    });
-    rows.push(Row {
-        before: format!(
-            "{:.1} s = {:.1} × FUDS ({:.2} s)",
-            s.long_haul.seconds,
-            s.long_haul.seconds / s.fuds.seconds,
-            s.fuds.seconds
-        ),
-        verdict: Verdict::bound(
-            "5. the long-haul route (83,042 s, its 0.1 s CSV written) ≤ 62 × a FUDS run (`hevesim fuds --truck hybrid --raw`)",
-            format!(
-                "{:.1} s = {route_ratio:.1} × FUDS ({:.2} s)",
-                route.seconds, fuds.seconds
-            ),
-            route_ratio,
-            62.0,
-            false,
-        ),
-    });
-    rows.push(Row {
-        before: format!("{} against FUDS's {}", mb(&s.long_haul), mb(&s.fuds)),
-        verdict: Verdict::bound(
-            "5. … its peak memory within 10 % of a FUDS run's",
-            format!("{} against {} = {memory_ratio:.2} ×", mb(&route), mb(&fuds)),
-            memory_ratio,
-            1.10,
-            false,
-        ),
-    });
-    let fuel_change = m.fuel / REFERENCE_FUEL_KG - 1.0;
-    let residual_change = m.residual - REFERENCE_RESIDUAL;
-    rows.push(Row {
-        before: format!(
-            "{REFERENCE_FUEL_KG:.6} kg, residual {:+.4} %",
-            100.0 * REFERENCE_RESIDUAL
-        ),
-        verdict: Verdict {
-            target: "6. the physics: hybrid FUDS fuel within 0.1 %, audit residual ± 0.005 points"
-                .into(),
-            measured: format!(
-                "{:.6} kg ({fuel_change:+.2e}), residual {:+.4} %",
-                m.fuel,
-                100.0 * m.residual
-            ),
-            met: Some(fuel_change.abs() <= 1e-3 && residual_change.abs() <= 5e-5),
-            short_by: "the physics moved".into(),
+            verdict: not_run(target),
         },
     });
     rows
+}
+
+/// A target whose figure this run did not take.
+fn not_run(target: &str) -> Verdict {
+    Verdict {
+        target: target.into(),
+        measured: "not run".into(),
+        met: None,
+        short_by: String::new(),
+    }
+}
+
+/// Target 4: the DP solve and `hevesim table1`.
+fn work_rows(m: &Measured, s: &Start) -> Vec<Row> {
+    let (dp_before, dp_now) = (s.dp_before.0.median, s.dp_now.0.median);
+    let dp_fuel = (s.dp_now.1 / s.dp_before.1 - 1.0).abs();
+    let table1 = "4. `hevesim table1` ≥ 2 × faster, wall-clock";
+    vec![
+        Row {
+            before: format!("{dp_before:.2} s, plan {:.6} kg", s.dp_before.1),
+            verdict: Verdict {
+                target: "4. one 13-mode DP solve (1001 × 13 × 41, FUDS, `hevesim dp`) ≥ 2 × faster, its plan's fuel within 0.05 %".into(),
+                measured: format!(
+                    "{dp_now:.2} s = {:.2} × faster, plan {:.6} kg ({:+.4} %)",
+                    dp_before / dp_now,
+                    s.dp_now.1,
+                    100.0 * (s.dp_now.1 / s.dp_before.1 - 1.0)
+                ),
+                met: Some(dp_before / dp_now >= 2.0 && dp_fuel <= 5e-4),
+                short_by: format!("{:.2} × the target", 2.0 / (dp_before / dp_now)),
+            },
+        },
+        match s.table1 {
+            Some(t) => Row {
+                before: format!("{:.2} s", t.median),
+                verdict: Verdict::bound(
+                    table1,
+                    format!(
+                        "{:.2} s = {:.2} × faster",
+                        m.table1.median,
+                        t.median / m.table1.median
+                    ),
+                    t.median / m.table1.median,
+                    2.0,
+                    true,
+                ),
+            },
+            None => Row {
+                before: "not run".into(),
+                verdict: not_run(table1),
+            },
+        },
+    ]
+}
+
+/// Targets 5 and 6: the long-haul route against FUDS, and the physics.
+fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
+    let route = m.long_haul;
+    let fuds = median(&m.fuds_child);
+    let route_ratio = route.seconds / fuds.seconds;
+    let memory_ratio = route.peak_bytes / fuds.peak_bytes;
+    let mb = |c: &ChildCost| format!("{:.1} MB", c.peak_bytes / 1e6);
+    let fuel_change = m.fuel / REFERENCE_FUEL_KG - 1.0;
+    let residual_change = m.residual - REFERENCE_RESIDUAL;
+    vec![
+        Row {
+            before: format!(
+                "{:.1} s = {:.1} × FUDS ({:.2} s)",
+                s.long_haul.seconds,
+                s.long_haul.seconds / s.fuds.seconds,
+                s.fuds.seconds
+            ),
+            verdict: Verdict::bound(
+                "5. the long-haul route (83,042 s, its 0.1 s CSV written) ≤ 62 × a FUDS run (`hevesim fuds --truck hybrid --raw`)",
+                format!(
+                    "{:.1} s = {route_ratio:.1} × FUDS ({:.2} s)",
+                    route.seconds, fuds.seconds
+                ),
+                route_ratio,
+                62.0,
+                false,
+            ),
+        },
+        Row {
+            before: format!("{} against FUDS's {}", mb(&s.long_haul), mb(&s.fuds)),
+            verdict: Verdict::bound(
+                "5. … its peak memory within 10 % of a FUDS run's",
+                format!("{} against {} = {memory_ratio:.2} ×", mb(&route), mb(&fuds)),
+                memory_ratio,
+                1.10,
+                false,
+            ),
+        },
+        Row {
+            before: format!(
+                "{REFERENCE_FUEL_KG:.6} kg, residual {:+.4} %",
+                100.0 * REFERENCE_RESIDUAL
+            ),
+            verdict: Verdict {
+                target: "6. the physics: hybrid FUDS fuel within 0.1 %, audit residual ± 0.005 points"
+                    .into(),
+                measured: format!(
+                    "{:.6} kg ({fuel_change:+.2e}), residual {:+.4} %",
+                    m.fuel,
+                    100.0 * m.residual
+                ),
+                met: Some(fuel_change.abs() <= 1e-3 && residual_change.abs() <= 5e-5),
+                short_by: "the physics moved".into(),
+            },
+        },
+    ]
 }

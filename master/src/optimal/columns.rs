@@ -2,37 +2,22 @@
 //! power, stage cost, braking, present) so that the battery's step over all controls is one
 //! loop of selects, a square root and a division per control, which the compiler vectorizes
 //! (and, on a CPU with AVX, four controls wide). The battery step itself is [`battery_step`],
-//! the one function the scalar [`super::problem::HybridDp`] step also uses, so both give the
-//! same bits.
+//! the one function the DP problem's scalar step also uses, so both give the same bits.
 
-use super::problem::{Action, SHORTFALL_PENALTY};
 use super::PackAt;
 
-/// One table of actions (per stage, gear and control) as columns.
+/// Fuel-equivalent cost of mechanical energy the truck cannot deliver [kg/J]: 1 kg per 10 MJ,
+/// about four times what the engine spends on a joule, so falling short is never a saving.
+pub const SHORTFALL_PENALTY: f64 = 1e-7;
+
+/// One table of actions (per stage, gear and control) as columns: each action's electrical
+/// power [W] and stage cost [kg], whether it brakes, whether there is one.
 #[derive(Debug, Clone, Default)]
 pub struct Columns {
-    power: Vec<f64>,
-    cost: Vec<f64>,
-    braking: Vec<bool>,
-    present: Vec<bool>,
-}
-
-impl Columns {
-    /// The columns of `actions`, indexed as it is; a missing action is absent.
-    pub fn of(actions: &[Option<Action>]) -> Columns {
-        let field = |f: fn(&Action) -> f64| -> Vec<f64> {
-            actions.iter().map(|a| a.as_ref().map_or(0.0, f)).collect()
-        };
-        Columns {
-            power: field(|a| a.electrical_power),
-            cost: field(|a| a.cost),
-            braking: actions
-                .iter()
-                .map(|a| a.is_some_and(|a| a.braking))
-                .collect(),
-            present: actions.iter().map(Option::is_some).collect(),
-        }
-    }
+    pub power: Vec<f64>,
+    pub cost: Vec<f64>,
+    pub braking: Vec<bool>,
+    pub present: Vec<bool>,
 }
 
 /// What the battery step of a stage needs besides the action: the pack at this SOC and the

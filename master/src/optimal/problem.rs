@@ -137,9 +137,7 @@ pub const START_PENALTY: f64 = 0.5e-3;
 /// alternator 0.55 × battery 0.8) at 43 MJ/kg.
 pub const STARTER_FUEL_EQUIVALENT: f64 = 6.5 / 43.0e6;
 
-/// Fuel-equivalent cost of mechanical energy the truck cannot deliver [kg/J]: 1 kg per 10 MJ,
-/// about four times what the engine spends on a joule, so falling short is never a saving.
-pub const SHORTFALL_PENALTY: f64 = 1e-7;
+pub use super::columns::SHORTFALL_PENALTY;
 
 /// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a road whose grade
 /// has sine `sin_grade` (positive uphill): inertia of the truck and its wheels, aero, rolling
@@ -476,7 +474,7 @@ impl HybridDp {
         let columns = [&off, &starting, &running]
             .into_iter()
             .chain(&young)
-            .map(|t| Columns::of(t))
+            .map(|t| columns_of(t))
             .collect();
         let mut problem = HybridDp {
             dt,
@@ -738,5 +736,21 @@ impl HybridDp {
         let (next, cost, possible) =
             columns::battery_step(a.electrical_power, a.braking, a.cost, b);
         possible.then_some((next, cost))
+    }
+}
+
+/// A table of actions as the SOC loop's columns, indexed as it is; a missing action absent.
+fn columns_of(actions: &[Option<Action>]) -> Columns {
+    let field = |f: fn(&Action) -> f64| -> Vec<f64> {
+        actions.iter().map(|a| a.as_ref().map_or(0.0, f)).collect()
+    };
+    Columns {
+        power: field(|a| a.electrical_power),
+        cost: field(|a| a.cost),
+        braking: actions
+            .iter()
+            .map(|a| a.is_some_and(|a| a.braking))
+            .collect(),
+        present: actions.iter().map(Option::is_some).collect(),
     }
 }
