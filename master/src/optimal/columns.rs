@@ -154,3 +154,98 @@ fn step_batch_portable(
         ok[i] = possible & present[i];
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pack at mid SOC: 300 V, 0.3 / 0.35 Ω, 60 kW out, 40 kW in.
+    fn stage() -> StageBattery {
+        StageBattery {
+            pack: PackAt {
+                voc: 300.0,
+                r_discharge: 0.3,
+                r_charge: 0.35,
+                max_discharge: 60e3,
+                max_charge: 40e3,
+            },
+            soc: 0.6,
+            soc_per_coulomb: 1.0 / (3600.0 * 25.0),
+            coulombic_efficiency: 0.9,
+            dt: 1.0,
+        }
+    }
+
+    /// 150 controls from 80 kW drawn to 80 kW regenerated, every third braking, every seventh
+    /// absent: beyond both limits, braking and not.
+    fn columns() -> Columns {
+        let n = 150;
+        Columns {
+            power: (0..n)
+                .map(|k| 80e3 - k as f64 * 160e3 / (n - 1) as f64)
+                .collect(),
+            cost: (0..n).map(|k| 1e-3 * k as f64).collect(),
+            braking: (0..n).map(|k| k % 3 == 0).collect(),
+            present: (0..n).map(|k| k % 7 != 0).collect(),
+        }
+    }
+
+    #[test]
+    fn the_batched_step_gives_the_scalar_steps_bits_and_skips_what_cannot_be() {
+        let (c, s) = (columns(), stage());
+        let mut seen = Vec::new();
+        // A row starting past the first control, several batches long.
+        for_each(&c, 3, 2..140, &s, |u, next, cost| {
+            seen.push((u, next, cost))
+        });
+        let expected: Vec<(usize, f64, f64)> = (2..140)
+            .filter_map(|u| {
+                let k = 3 + u;
+                let (next, cost, possible) = battery_step(c.power[k], c.braking[k], c.cost[k], &s);
+                (possible && c.present[k]).then_some((u, next, cost))
+            })
+            .collect();
+        assert_eq!(seen.len(), expected.len());
+        for (a, b) in seen.iter().zip(&expected) {
+            assert_eq!(a.0, b.0);
+            assert_eq!(a.1.to_bits(), b.1.to_bits(), "control {}", a.0);
+            assert_eq!(a.2.to_bits(), b.2.to_bits(), "control {}", a.0);
+        }
+        // Regenerating beyond the charge limit without braking cannot be; braking, friction
+        // takes the rest; drawing beyond the discharge limit pays the shortfall.
+        let over_charge = |k: usize| c.power[k] < -s.pack.max_charge;
+        assert!(
+            (0..150).any(|k| over_charge(k) && !c.braking[k] && !seen.iter().any(|e| e.0 + 3 == k))
+        );
+        assert!(seen
+            .iter()
+            .any(|e| over_charge(e.0 + 3) && c.braking[e.0 + 3]));
+        let short = seen
+            .iter()
+            .find(|e| c.power[e.0 + 3] > s.pack.max_discharge)
+            .unwrap();
+        assert!(short.2 > c.cost[short.0 + 3]);
+    }
+
+    #[test]
+    fn the_avx_and_portable_loops_agree_bit_for_bit() {
+        let (c, s) = (columns(), stage());
+        let batch = Batch {
+            power: &c.power[..BATCH],
+            cost: &c.cost[..BATCH],
+            braking: &c.braking[..BATCH],
+            present: &c.present[..BATCH],
+        };
+        let mut a = ([0.0; BATCH], [0.0; BATCH], [false; BATCH]);
+        let mut b = a;
+        step_batch(&batch, &s, &mut a.0, &mut a.1, &mut a.2);
+        step_batch_portable(&batch, &s, &mut b.0, &mut b.1, &mut b.2);
+        for i in 0..BATCH {
+            assert_eq!(a.2[i], b.2[i]);
+            if a.2[i] {
+                assert_eq!(a.0[i].to_bits(), b.0[i].to_bits());
+                assert_eq!(a.1[i].to_bits(), b.1[i].to_bits());
+            }
+        }
+    }
+}
