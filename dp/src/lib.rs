@@ -31,20 +31,14 @@ impl Grid {
         self.min + j as i64 as f64 * self.spacing()
     }
 
-    /// Linear interpolation of `values` (one per grid point) at `x`; `None` outside the grid.
+    /// Linear interpolation of a row of value pairs (one pair per grid point, both values of a
+    /// point side by side, so one look-up reads one place) at `x`; `None` outside the grid.
     #[inline]
-    pub fn interpolate(&self, values: &[f32], x: f64) -> Option<f64> {
+    pub fn interpolate_pair(&self, values: &[[f32; 2]], x: f64) -> Option<(f64, f64)> {
         let (j, f) = self.locate(x)?;
-        Some(values[j] as f64 + f * (values[j + 1] as f64 - values[j] as f64))
-    }
-
-    /// Linear interpolation of two value rows at the same `x`, the segment located once;
-    /// `None` outside the grid.
-    #[inline]
-    pub fn interpolate_pair(&self, a: &[f32], b: &[f32], x: f64) -> Option<(f64, f64)> {
-        let (j, f) = self.locate(x)?;
-        let at = |v: &[f32]| v[j] as f64 + f * (v[j + 1] as f64 - v[j] as f64);
-        Some((at(a), at(b)))
+        let (a, b) = (values[j], values[j + 1]);
+        let at = |i: usize| a[i] as f64 + f * (b[i] as f64 - a[i] as f64);
+        Some((at(0), at(1)))
     }
 
     /// The grid segment holding `x` and the fraction along it; `None` outside the grid.
@@ -138,9 +132,8 @@ const NO_CONTROL: f32 = 1e3;
 /// backward pass took there.
 pub struct Solution {
     pub grid: Grid,
-    /// `cost[k][m * points + j]`, stages 0..=N.
-    cost: Vec<Vec<f32>>,
-    level: Vec<Vec<f32>>,
+    /// `values[k][m * points + j]`: the cost-to-go and the level set, stages 0..=N.
+    values: Vec<Vec<[f32; 2]>>,
     /// `choice[k][m * points + j]`: the mode switched to and the control, stages 0..N; kept so
     /// a policy table costs no second pass.
     choice: Vec<Vec<Choice>>,
@@ -173,22 +166,23 @@ pub struct Decision {
 }
 
 impl Solution {
-    fn row(&self, k: usize, m: usize) -> (&[f32], &[f32]) {
+    fn row(&self, k: usize, m: usize) -> &[[f32; 2]] {
         let n = self.grid.points;
-        (
-            &self.cost[k][m * n..(m + 1) * n],
-            &self.level[k][m * n..(m + 1) * n],
-        )
+        &self.values[k][m * n..(m + 1) * n]
     }
 
     /// Cost-to-go from stage `k` in mode `m` at `x` (interpolated), `None` outside the grid.
     pub fn cost_to_go(&self, k: usize, m: usize, x: f64) -> Option<f64> {
-        self.grid.interpolate(self.row(k, m).0, x)
+        self.grid
+            .interpolate_pair(self.row(k, m), x)
+            .map(|(c, _)| c)
     }
 
     /// The level set at stage `k`, mode `m`, state `x`.
     pub fn level(&self, k: usize, m: usize, x: f64) -> Option<f64> {
-        self.grid.interpolate(self.row(k, m).1, x)
+        self.grid
+            .interpolate_pair(self.row(k, m), x)
+            .map(|(_, l)| l)
     }
 
     /// The decision the backward pass took at stage `k`, mode `m`, grid point `j`: (mode
@@ -229,9 +223,9 @@ fn best_decision(
 ) -> Option<(Decision, f64)> {
     let mut best: Option<(Decision, f64, f64)> = None; // decision, level, total cost
     for &(m_next, switch) in problem.successors(m) {
-        let (cost_row, level_row) = solution.row(k + 1, m_next);
+        let row = solution.row(k + 1, m_next);
         problem.for_each_control(k, m_next, x, |u, next, stage| {
-            let Some((j, l)) = solution.grid.interpolate_pair(cost_row, level_row, next) else {
+            let Some((j, l)) = solution.grid.interpolate_pair(row, next) else {
                 return;
             };
             let total = j + stage + switch;
@@ -254,8 +248,7 @@ fn best_decision(
 #[inline]
 fn best_control(
     problem: &impl Problem,
-    cost_row: &[f32],
-    level_row: &[f32],
+    row: &[[f32; 2]],
     grid: &Grid,
     k: usize,
     m_next: usize,
@@ -263,7 +256,7 @@ fn best_control(
 ) -> Option<(f64, f64, usize)> {
     let mut best: Option<(f64, f64, usize)> = None;
     problem.for_each_control(k, m_next, x, |u, next, stage| {
-        let Some((j, l)) = grid.interpolate_pair(cost_row, level_row, next) else {
+        let Some((j, l)) = grid.interpolate_pair(row, next) else {
             return;
         };
         if beats((j + stage, l), best.map(|(c, l, _)| (c, l))) {
@@ -286,24 +279,20 @@ pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
     );
     let mut solution = Solution {
         grid,
-        cost: vec![Vec::new(); stages + 1],
-        level: vec![Vec::new(); stages + 1],
+        values: vec![Vec::new(); stages + 1],
         choice: vec![Vec::new(); stages],
     };
-    solution.cost[stages] = vec![0.0; modes * n];
-    solution.level[stages] = (0..modes * n)
-        .map(|i| target.violation(grid.value(i % n)) as f32)
+    solution.values[stages] = (0..modes * n)
+        .map(|i| [0.0, target.violation(grid.value(i % n)) as f32])
         .collect();
     for k in (0..stages).rev() {
         let by_next: Vec<Option<(f64, f64, usize)>> = (0..modes * n)
             .into_par_iter()
             .map(|i| {
                 let (m_next, j) = (i / n, i % n);
-                let (cost_row, level_row) = solution.row(k + 1, m_next);
                 best_control(
                     problem,
-                    cost_row,
-                    level_row,
+                    solution.row(k + 1, m_next),
                     &grid,
                     k,
                     m_next,
@@ -311,8 +300,7 @@ pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
                 )
             })
             .collect();
-        let mut cost = vec![0.0f32; modes * n];
-        let mut level = vec![NO_CONTROL; modes * n];
+        let mut values = vec![[0.0f32, NO_CONTROL]; modes * n];
         let mut choice = vec![Choice::NONE; modes * n];
         for m in 0..modes {
             for j in 0..n {
@@ -330,13 +318,11 @@ pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
                     }
                 }
                 if let Some((c, l)) = best {
-                    cost[m * n + j] = c as f32;
-                    level[m * n + j] = l as f32;
+                    values[m * n + j] = [c as f32, l as f32];
                 }
             }
         }
-        solution.cost[k] = cost;
-        solution.level[k] = level;
+        solution.values[k] = values;
         solution.choice[k] = choice;
     }
     solution
