@@ -20,7 +20,7 @@ use master::run::in_process;
 use master::run::{RunSpec, DEFAULT_STEP};
 use master::studies::batch::BatchRun;
 use master::truck::{self, Strategy, Truck};
-use models::{glue_per_value, hybrid_physics, model_steps};
+use models::{glue_per_value, hybrid_physics, model_steps, paired_steps};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -406,20 +406,7 @@ fn fmpy_script(
 #[allow(clippy::type_complexity)]
 fn micro(dir: &Path, runs: usize) -> Result<(Vec<(String, Vec<f64>, Vec<f64>)>, [Spread; 4])> {
     // Per model: (name, ns per step in process, ns per step through its FMU).
-    let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-    for _ in 0..runs {
-        let local = model_steps(dir, false)?;
-        let through = model_steps(dir, true)?;
-        for (k, ((name, a), (_, b))) in local.into_iter().zip(through).enumerate() {
-            match steps.get_mut(k) {
-                Some((_, v, w)) => {
-                    v.push(a);
-                    w.push(b);
-                }
-                None => steps.push((name, vec![a], vec![b])),
-            }
-        }
-    }
+    let steps = paired_steps(runs, || model_steps(dir, false), || model_steps(dir, true))?;
     let mut glue = [const { Vec::new() }; 4];
     for _ in 0..runs {
         for (v, ns) in glue.iter_mut().zip(glue_per_value(dir, 100_000)?) {

@@ -116,6 +116,30 @@ pub fn model_steps(dir: &Path, through_fmi: bool) -> Result<Vec<(String, f64)>> 
         .collect())
 }
 
+/// Per model: its name and the ns per step of `first` and of `second` (each a
+/// [`model_steps`] run), taken alternately `runs` times.
+#[allow(clippy::type_complexity)]
+pub fn paired_steps(
+    runs: usize,
+    mut first: impl FnMut() -> Result<Vec<(String, f64)>>,
+    mut second: impl FnMut() -> Result<Vec<(String, f64)>>,
+) -> Result<Vec<(String, Vec<f64>, Vec<f64>)>> {
+    let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
+    for _ in 0..runs {
+        let (a, b) = (first()?, second()?);
+        for (k, ((name, x), (_, y))) in a.into_iter().zip(b).enumerate() {
+            match steps.get_mut(k) {
+                Some((_, v, w)) => {
+                    v.push(x);
+                    w.push(y);
+                }
+                None => steps.push((name, vec![x], vec![y])),
+            }
+        }
+    }
+    Ok(steps)
+}
+
 /// Nanoseconds per value of getting every Real output of the vehicle and of setting its three
 /// inputs, through its FMU and in process: (get FMI, get in process, set FMI, set in process).
 pub fn glue_per_value(dir: &Path, iterations: usize) -> Result<[f64; 4]> {

@@ -4,7 +4,7 @@
 //! with their peak memory.
 
 use super::baseline::{child, dp_solve, Baseline, ChildCost};
-use super::models::model_steps;
+use super::models::{model_steps, paired_steps};
 use super::{alternate, Measured, Spread, Verdict, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
 use anyhow::Result;
 use std::fmt::Write as _;
@@ -59,20 +59,11 @@ pub fn measure(
     table1: Option<Spread>,
     tmp: &Path,
 ) -> Result<Start> {
-    let mut steps: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-    for _ in 0..runs {
-        let before = model_steps(&b.fmus(), true)?;
-        let now = model_steps(dir, true)?;
-        for (k, ((name, a), (_, c))) in before.into_iter().zip(now).enumerate() {
-            match steps.get_mut(k) {
-                Some((_, v, w)) => {
-                    v.push(a);
-                    w.push(c);
-                }
-                None => steps.push((name, vec![a], vec![c])),
-            }
-        }
-    }
+    let steps = paired_steps(
+        runs,
+        || model_steps(&b.fmus(), true),
+        || model_steps(dir, true),
+    )?;
     let exe = std::env::current_exe()?;
     let (mut fuel_before, mut fuel_now) = (0.0, 0.0);
     let (before, now) = alternate(
