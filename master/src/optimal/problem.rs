@@ -51,18 +51,14 @@ pub struct HybridDp {
     levels: usize,
     /// The engine's peak torque, the top torque level [N·m].
     peak_torque: f64,
-    /// The engine off, per stage.
-    off: Vec<Option<Action>>,
-    /// Per stage, gear and control: the stage of a start, and a running engine (control 0 its
-    /// closed throttle).
-    starting: Vec<Option<Action>>,
-    running: Vec<Option<Action>>,
-    /// The same in the stages after the start that the minimum on time still holds: the
-    /// start's transient in its later stages (the engine still spinning up, its turbocharger
-    /// still building boost), at this stage's turbine speed and torque.
-    young: Vec<Vec<Option<Action>>>,
-    /// The same four tables as columns, for the SOC loop (`off`, `starting`, `running`, then
-    /// each of `young`).
+    /// The actions, table by table ([`OFF`], [`STARTING`], [`RUNNING`], then from [`YOUNG`]
+    /// each stage after the start that the minimum on time still holds): the engine off per
+    /// stage; then per stage, gear and control the stage of a start, a running engine (control
+    /// 0 its closed throttle), and the start's transient in its later stages (the engine still
+    /// spinning up, its turbocharger still building boost) at this stage's turbine speed and
+    /// torque.
+    tables: Vec<Vec<Option<Action>>>,
+    /// The same tables as columns, for the SOC loop.
     columns: Vec<Columns>,
     /// Stages a started engine runs at least (its start included), and the on phases the
     /// modes count (the last holds every stage after the others).
@@ -138,6 +134,13 @@ pub const START_PENALTY: f64 = 0.5e-3;
 pub const STARTER_FUEL_EQUIVALENT: f64 = 6.5 / 43.0e6;
 
 pub use super::columns::SHORTFALL_PENALTY;
+
+/// The action tables of [`HybridDp`], in order: the engine off, a start, a running engine, and
+/// from `YOUNG` on the stages after a start that the minimum on time holds (the second first).
+const OFF: usize = 0;
+const STARTING: usize = 1;
+const RUNNING: usize = 2;
+const YOUNG: usize = 3;
 
 /// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a road whose grade
 /// has sine `sin_grade` (positive uphill): inertia of the truck and its wheels, aero, rolling
@@ -428,7 +431,10 @@ impl HybridDp {
         let mut off = Vec::with_capacity(stages);
         let mut starting = Vec::with_capacity(stages * 4 * levels);
         let mut running = Vec::with_capacity(stages * 4 * levels);
-        let mut young = vec![Vec::with_capacity(stages * 4 * levels); phases - 2];
+        // Not vec![…; n]: a cloned Vec does not keep its capacity.
+        let mut young: Vec<Vec<Option<Action>>> = (0..phases - 2)
+            .map(|_| Vec::with_capacity(stages * 4 * levels))
+            .collect();
         let mut distance = 0.0;
         let mut demand = Vec::with_capacity(stages);
         for k in 0..stages {
@@ -471,20 +477,15 @@ impl HybridDp {
         let pack = (0..grid.points)
             .map(|j| model.battery.at(grid.value(j)))
             .collect();
-        let columns = [&off, &starting, &running]
-            .into_iter()
-            .chain(&young)
-            .map(|t| columns_of(t))
-            .collect();
+        let tables: Vec<Vec<Option<Action>>> =
+            [off, starting, running].into_iter().chain(young).collect();
+        let columns = tables.iter().map(|t| columns_of(t)).collect();
         let mut problem = HybridDp {
             dt,
             levels,
             peak_torque: peak,
             columns,
-            off,
-            starting,
-            running,
-            young,
+            tables,
             min_on,
             phases,
             successors: Vec::new(),
@@ -626,27 +627,23 @@ impl HybridDp {
     #[inline]
     fn actions(&self, k: usize, mode: usize) -> (&[Option<Action>], std::ops::Range<usize>) {
         let (table, row, controls) = self.row(k, mode);
-        let actions = match table {
-            0 => &self.off,
-            1 => &self.starting,
-            2 => &self.running,
-            young => &self.young[young - 3],
-        };
-        let width = if table == 0 { 1 } else { self.levels };
-        (&actions[row..row + width], controls)
+        let width = if table == OFF { 1 } else { self.levels };
+        (&self.tables[table][row..row + width], controls)
     }
 
-    /// Where `mode`'s actions at stage `k` are: its table (0 off, 1 starting, 2 running, 3… the
-    /// young stages, as [`Self::columns`] holds them), the row's first index, and its controls.
+    /// Where `mode`'s actions at stage `k` are: its table (in [`Self::tables`] and
+    /// [`Self::columns`]), the row's first index, and its controls.
     #[inline]
     fn row(&self, k: usize, mode: usize) -> (usize, usize, std::ops::Range<usize>) {
         let levels = self.levels;
         let at = |gear: usize| (k * 4 + gear) * levels;
         match self.phase(mode) {
-            Phase::Off => (0, k, 0..1),
-            Phase::On { gear, stage: 1 } => (1, at(gear), 1..levels),
-            Phase::On { gear, stage } if stage < self.phases => (stage + 1, at(gear), 0..levels),
-            Phase::On { gear, .. } => (2, at(gear), 0..levels),
+            Phase::Off => (OFF, k, 0..1),
+            Phase::On { gear, stage: 1 } => (STARTING, at(gear), 1..levels),
+            Phase::On { gear, stage } if stage < self.phases => {
+                (YOUNG + stage - 2, at(gear), 0..levels)
+            }
+            Phase::On { gear, .. } => (RUNNING, at(gear), 0..levels),
         }
     }
 
@@ -688,7 +685,7 @@ impl HybridDp {
 
 impl Problem for HybridDp {
     fn stages(&self) -> usize {
-        self.off.len()
+        self.tables[OFF].len()
     }
 
     fn modes(&self) -> usize {
