@@ -111,7 +111,7 @@ fn wait_with_peak(mut process: std::process::Child) -> Result<(bool, f64)> {
             .ok()
             .and_then(|t| vm_hwm_kb(&t))
         {
-            peak = if peak.is_nan() { kb } else { peak.max(kb) };
+            peak = peak.max(kb); // f64::max: NaN (no reading yet) gives way
         }
         if let Some(status) = process.try_wait()? {
             return Ok((status.success(), peak * 1024.0));

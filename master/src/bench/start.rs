@@ -28,11 +28,16 @@ pub struct Start {
     children: [[Spread; 4]; 2],
 }
 
-/// The arguments of a user's hybrid run over `cycle` with its CSV at `csv`.
-fn fuds_args<'a>(cycle: &'a str, csv: &'a str) -> [&'a str; 8] {
-    [
-        "fuds", "--truck", "hybrid", "--raw", "--cycle", cycle, "--output", csv,
-    ]
+/// The arguments of a user's run of `truck` over `cycle` with its CSV at `csv`, through the
+/// FMUs or `in_process`.
+fn fuds_args<'a>(truck: &'a str, cycle: &'a str, csv: &'a str, in_process: bool) -> Vec<&'a str> {
+    let mut args = vec![
+        "fuds", "--truck", truck, "--raw", "--cycle", cycle, "--output", csv,
+    ];
+    if in_process {
+        args.push("--in-process");
+    }
+    args
 }
 
 /// The long-haul route once and FUDS `n` times by `exe` over the FMUs in `dir`.
@@ -44,9 +49,9 @@ pub fn route_and_fuds(
 ) -> Result<(ChildCost, Vec<ChildCost>)> {
     let csv = tmp.join("route.csv").display().to_string();
     let fuds = (0..n)
-        .map(|_| child(exe, dir, &fuds_args("udds", &csv)))
+        .map(|_| child(exe, dir, &fuds_args("hybrid", "udds", &csv, false)))
         .collect::<Result<Vec<_>>>()?;
-    let route = child(exe, dir, &fuds_args("long_haul", &csv))?;
+    let route = child(exe, dir, &fuds_args("hybrid", "long_haul", &csv, false))?;
     Ok((route, fuds))
 }
 
@@ -81,11 +86,11 @@ pub fn measure(
     )?;
     let csv = tmp.join("start-route.csv").display().to_string();
     let children = [
-        boundary(b, dir, "hybrid", runs.min(3), &csv)?,
-        boundary(b, dir, "conventional", runs.min(3), &csv)?,
+        boundary(b, (&exe, dir), "hybrid", runs.min(3), &csv)?,
+        boundary(b, (&exe, dir), "conventional", runs.min(3), &csv)?,
     ];
-    let fuds = child(&b.exe(), &b.fmus(), &fuds_args("udds", &csv))?;
-    let long_haul = child(&b.exe(), &b.fmus(), &fuds_args("long_haul", &csv))?;
+    let (long_haul, fuds) = route_and_fuds(&b.exe(), &b.fmus(), 1, tmp)?;
+    let fuds = fuds[0];
     Ok(Start {
         commit: b.commit.clone(),
         steps,
@@ -99,26 +104,25 @@ pub fn measure(
 }
 
 /// `truck`'s FUDS as a user runs it, through the FMUs and in process, by the starting build
-/// and by this one (its FMUs in `dir`), each `n` times in turn [s].
-fn boundary(b: &Baseline, dir: &Path, truck: &str, n: usize, csv: &str) -> Result<[Spread; 4]> {
-    let exe = std::env::current_exe()?;
-    let args = |in_process: bool| {
-        let mut a = vec!["fuds", "--truck", truck, "--raw", "--output", csv];
-        if in_process {
-            a.push("--in-process");
-        }
-        a
-    };
+/// and by this one (`exe`, its FMUs in `dir`), each `n` times in turn [s].
+fn boundary(
+    b: &Baseline,
+    (exe, dir): (&Path, &Path),
+    truck: &str,
+    n: usize,
+    csv: &str,
+) -> Result<[Spread; 4]> {
     let runs: [(&Path, &Path, bool); 4] = [
         (&b.exe(), &b.fmus(), false),
         (&b.exe(), &b.fmus(), true),
-        (&exe, dir, false),
-        (&exe, dir, true),
+        (exe, dir, false),
+        (exe, dir, true),
     ];
     let mut seconds: [Vec<f64>; 4] = Default::default();
     for _ in 0..n {
         for (k, (exe, fmus, in_process)) in runs.iter().enumerate() {
-            seconds[k].push(child(exe, fmus, &args(*in_process))?.seconds);
+            let args = fuds_args(truck, "udds", csv, *in_process);
+            seconds[k].push(child(exe, fmus, &args)?.seconds);
         }
     }
     Ok(seconds.map(Spread::of))
