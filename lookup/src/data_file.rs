@@ -41,8 +41,8 @@ pub struct DataFile {
     header: Vec<String>,
     columns: HashMap<String, Vec<f64>>,
     /// Where the data rows lie in the file: (first row, its 1-based line) at the start and
-    /// wherever comment lines interrupt the rows, so a row's line is found without keeping one
-    /// per row (a day-long 1 Hz route has 83,043).
+    /// wherever the rows' lines jump (a quoted field spanning lines), so a row's line is found
+    /// without keeping one per row (a day-long 1 Hz route has 83,043).
     lines: Vec<(usize, u64)>,
 }
 
@@ -144,8 +144,9 @@ impl DataFile {
     /// Takes one column out, for a caller that keeps it (a drive cycle's trace) instead of
     /// copying it; an error as [`DataFile::column`]'s.
     pub fn take_column(&mut self, name: &str) -> Result<Vec<f64>, DataError> {
-        self.column(name)?;
-        Ok(self.columns.remove(name).unwrap_or_default())
+        self.columns
+            .remove(name)
+            .ok_or_else(|| self.missing_column(name))
     }
 
     /// The values of one column, or an error naming the file and the columns it does have.
@@ -153,11 +154,16 @@ impl DataFile {
         self.columns
             .get(name)
             .map(Vec::as_slice)
-            .ok_or_else(|| DataError::MissingColumn {
-                path: self.path.clone(),
-                column: name.to_owned(),
-                header: self.header.join(", "),
-            })
+            .ok_or_else(|| self.missing_column(name))
+    }
+
+    /// The error for a column the file does not have, naming those it does.
+    fn missing_column(&self, name: &str) -> DataError {
+        DataError::MissingColumn {
+            path: self.path.clone(),
+            column: name.to_owned(),
+            header: self.header.join(", "),
+        }
     }
 
     /// An error at data row `row` (0-based) of `column`, naming the file, the row's 1-based
@@ -271,5 +277,12 @@ mod tests {
         assert!(!f.has_column("b"));
         assert!(f.take_column("b").is_err());
         assert_eq!(f.column("a").unwrap(), [1.0, 3.0, 5.0]);
+        // A quoted field spanning two lines: the rows after it are a line further down.
+        let f = DataFile::parse(Path::new("q.csv"), "a,b\n1,\"2\n\"\n3,4\n5,6\n").unwrap();
+        assert_eq!(f.column("b").unwrap(), [2.0, 4.0, 6.0]);
+        for (row, line) in [(0, 2), (1, 4), (2, 5)] {
+            let e = f.value_error(row, "a", "x").to_string();
+            assert!(e.ends_with(&format!("line {line}: column \"a\": x")), "{e}");
+        }
     }
 }
