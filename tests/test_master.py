@@ -127,9 +127,20 @@ def test_table1_prints_every_row_and_sane_figures(table1_run):
     assert dp["charge_balance"]["mpg"] > rb["charge_balance"]["mpg"], "replayed on the full truck, the DP beats the rules"
     plan = study["dp"]
     assert 0.6 <= plan["soc_end"] < 0.6 + 4e-4, "the DP's own plan ends at least where it began"
-    # The plan knows the truck's starts, minimum on time, idling and tyre slip: the six FMUs
-    # follow it within 2 % of its fuel (charge-balanced).
-    assert abs(dp["charge_balance"]["fuel_kg"] / plan["fuel_kg"] - 1) <= 0.02, (dp["charge_balance"]["fuel_kg"], plan["fuel_kg"])
+    # The plan carried onto the truck is what the replay through the six FMUs does, to the bit;
+    # the simplified model's own plan is a few per cent more optimistic (the fidelity check).
+    on_truck = study["on_truck"]
+    assert dp["fuel_kg"] == on_truck["fuel_kg"] and dp["soc_end"] == on_truck["soc_end"], (dp["fuel_kg"], on_truck)
+    assert dp["dp_parted_at"] is None and dp["dp_plan_stages"] == 1369
+    assert 0.0 < on_truck["fuel_kg"] / plan["fuel_kg"] - 1 < 0.05, (on_truck["fuel_kg"], plan["fuel_kg"])
+    fidelity = t["fidelity"]
+    assert [p["name"] for p in fidelity["pairs"]][:3] == ["rule-based", "ECMS", "learned rules"]
+    assert fidelity["replay"]["replay"]["fuel_kg"] == dp["fuel_kg"]
+    for pair in fidelity["pairs"]:
+        for side in ("model", "truck"):
+            e = pair[side]["energy"]
+            assert e["fuel"] == pytest.approx(pair[side]["fuel_kg"] * 43.0e6)
+    assert "The simplified model against the six FMUs" in (tmp_path / "report.md").read_text()
     rules, like = study["rules"], study["dp_at_rules_soc"]
     assert like["soc_end"] >= rules["soc_end"] - 1e-9
     assert like["cost_kg"] < rules["cost_kg"] and like["fuel_kg"] < rules["fuel_kg"], "same model, same SOCs"

@@ -8,7 +8,7 @@ import pytest
 from fmpy import read_model_description
 
 import hevesim
-from conftest import FMU_DIR, HEVESIM, fmu_path
+from conftest import DATA, FMU_DIR, HEVESIM, fmu_path
 
 
 def test_ecms_is_charge_sustaining_on_its_own_over_fuds():
@@ -32,3 +32,34 @@ def test_the_learned_rules_are_the_fit_of_the_dp_and_run_charge_balanced(tmp_pat
         assert start[name.split(".", 1)[1]] == pytest.approx(value, rel=1e-3, abs=1.0), name
     r = hevesim.run(truck="hybrid", strategy="learned", fmu_dir=FMU_DIR).summary
     assert r["trusted"] and r["charge_balance"]["method"] == "regression"
+
+
+def test_the_fidelity_check_books_the_model_and_the_truck_alike_and_says_what_misses(tmp_path):
+    # The first 300 s of FUDS (its first hill) as a cycle file.
+    rows = [line.split(",") for line in (DATA / "cycle_udds_1hz.csv").read_text().splitlines()
+            if line and not line.startswith("#")][1:302]
+    cycle = tmp_path / "part.csv"
+    cycle.write_text("time_s,speed_mph\n" + "\n".join(f"{r[0]},{r[1]}" for r in rows) + "\n")
+    out = subprocess.run([str(HEVESIM), "fidelity", "--cycle", str(cycle), "--soc-points", "401",
+                          "--torque-levels", "21", "--json", str(tmp_path / "f.json"),
+                          "--stages", str(tmp_path / "stages"), "--fmu-dir", str(FMU_DIR)],
+                         capture_output=True, text=True, check=True).stdout
+    f = json.loads((tmp_path / "f.json").read_text())
+    names = [p["name"] for p in f["pairs"]]
+    assert names[:3] == ["rule-based", "ECMS", "learned rules"] and len(names) == 5, names
+    # The plan on the truck is its replay's, to the bit.
+    r = f["replay"]
+    assert r["plan_fuel_kg"] == r["replay"]["fuel_kg"] and r["plan_soc_end"] == r["replay"]["soc_end"], r
+    for p in f["pairs"]:
+        for side in ("model", "truck"):
+            e = p[side]["energy"]
+            into = e["fuel"] + e["starter"] + e["battery_out"] + e["unmet"]
+            out_terms = sum(v for k, v in e.items() if k not in ("fuel", "starter", "battery_out", "unmet"))
+            assert abs(into - out_terms) < 2e-3 * e["fuel"], (p["name"], side, into - out_terms)
+            assert abs(p[side]["fuel_kg"] * 43.0e6 - e["fuel"]) < 1.0
+        # The same road on both sides: the trace's aero and rolling within 1 %.
+        for term in ("aero", "rolling"):
+            assert p["model"]["energy"][term] == pytest.approx(p["truck"]["energy"][term], rel=0.01), (p["name"], term)
+    assert ("Every pair and margin meets its target." in out) or ("Misses (" in out), out
+    stages = (tmp_path / "stages" / "rule-based.csv").read_text().splitlines()
+    assert len(stages) == 301 and stages[0].startswith("time [s],model soc [1],truck soc [1]"), stages[:2]

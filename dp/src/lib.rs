@@ -110,9 +110,10 @@ impl Target {
 }
 
 /// True if a candidate (total cost, level) beats the incumbent: feasible beats infeasible,
-/// among feasible the cheaper wins, among infeasible the one closer to feasibility.
+/// among feasible the cheaper wins, among infeasible the one closer to feasibility. The order
+/// every decision here is taken in, for a search that compares decisions itself.
 #[inline]
-fn beats(candidate: (f64, f64), incumbent: Option<(f64, f64)>) -> bool {
+pub fn beats(candidate: (f64, f64), incumbent: Option<(f64, f64)>) -> bool {
     let Some((bc, bl)) = incumbent else {
         return true;
     };
@@ -195,6 +196,49 @@ impl Solution {
     /// The best decision at stage `k` from mode `m` and state `x` (any `x`, on the grid or not).
     pub fn decide(&self, problem: &impl Problem, k: usize, m: usize, x: f64) -> Option<Decision> {
         best_decision(problem, self, k, m, x).map(|(d, _)| d)
+    }
+
+    /// The cost-to-go and the level set at stage `k`, mode `m`, state `x` (interpolated);
+    /// `None` outside the grid.
+    pub fn value(&self, k: usize, m: usize, x: f64) -> Option<(f64, f64)> {
+        self.grid.interpolate_pair(self.row(k, m), x)
+    }
+
+    /// The `count` best decisions at stage `k` from mode `m` and state `x`, best first as
+    /// [`Self::decide`] ranks them: those that can still meet the final constraint by their
+    /// cost to the end, then the others by how close they come. A search that tries decisions
+    /// on another model (the DP's rollout on a full simulation) takes its candidates from here.
+    pub fn ranked(
+        &self,
+        problem: &impl Problem,
+        k: usize,
+        m: usize,
+        x: f64,
+        count: usize,
+    ) -> Vec<Decision> {
+        let mut all: Vec<(Decision, (u8, f64))> = Vec::new();
+        for &(m_next, switch) in problem.successors(m) {
+            let row = self.row(k + 1, m_next);
+            problem.for_each_control(k, m_next, x, |u, next, stage| {
+                if let Some((j, l)) = self.grid.interpolate_pair(row, next) {
+                    let d = Decision {
+                        mode: m_next,
+                        control: u,
+                        next,
+                        cost: stage + switch,
+                        feasible: l <= 0.0,
+                    };
+                    let key = if l <= 0.0 {
+                        (0, j + stage + switch)
+                    } else {
+                        (1, l)
+                    };
+                    all.push((d, key));
+                }
+            });
+        }
+        all.sort_by(|(_, a), (_, b)| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        all.into_iter().take(count).map(|(d, _)| d).collect()
     }
 
     /// The optimal trajectory from (`m0`, `x0`): one decision per stage.

@@ -293,3 +293,72 @@ fn a_one_sided_target_stays_exact_over_a_thousand_off_grid_stages() {
     assert!(end >= 0.5 - 1e-12 && end < 0.5 + h, "ends at {end}");
     assert_eq!(traj.iter().map(|d| d.cost).sum::<f64>(), 500.0);
 }
+
+#[test]
+fn the_ranked_decisions_lead_with_the_one_decide_takes_in_its_order() {
+    // The graph of the shortest-path test: from 0 the modes 0 (wait), 1 and 2 compete.
+    let mut edges: Vec<Vec<(usize, f64)>> = (0..5).map(|m| vec![(m, 0.0)]).collect();
+    for (a, b, c) in [
+        (0, 1, 4.0),
+        (0, 2, 1.0),
+        (2, 1, 2.0),
+        (1, 3, 1.0),
+        (2, 3, 5.0),
+        (3, 4, 3.0),
+    ] {
+        edges[a].push((b, c));
+    }
+    let g = Graph {
+        edges,
+        destination: 4,
+    };
+    let grid = Grid {
+        min: 0.0,
+        max: 1.0,
+        points: 2,
+    };
+    let sol = solve(&g, grid, Target { lo: 1.0, hi: 1.0 });
+    let ranked = sol.ranked(&g, 0, 0, 0.0, 3);
+    let best = sol.decide(&g, 0, 0, 0.0).unwrap();
+    assert_eq!(
+        (ranked[0].mode, ranked[0].control),
+        (best.mode, best.control)
+    );
+    // Each by its cost to the end: through 2 (1 + 6), waiting (0 + 7), through 1 (4 + 4).
+    let totals: Vec<f64> = ranked
+        .iter()
+        .map(|d| d.cost + sol.cost_to_go(1, d.mode, d.next).unwrap())
+        .collect();
+    assert_eq!(totals, [7.0, 7.0, 8.0]);
+    assert_eq!(ranked[2].mode, 1);
+    assert_eq!(sol.ranked(&g, 0, 0, 0.0, 1).len(), 1);
+    // The LQ problem: the next best controls around the optimum.
+    let lq = Lq {
+        controls: (0..=40).map(|k| -1.0 + k as f64 * 0.05).collect(),
+        successors: vec![(0, 0.0)],
+    };
+    let lq_grid = Grid {
+        min: -1.5,
+        max: 1.5,
+        points: 61,
+    };
+    let sol = solve(
+        &lq,
+        lq_grid,
+        Target {
+            lo: -10.0,
+            hi: 10.0,
+        },
+    );
+    let ranked = sol.ranked(&lq, 0, 0, 0.5, 5);
+    assert_eq!(ranked.len(), 5);
+    assert_eq!(
+        ranked[0].control,
+        sol.decide(&lq, 0, 0, 0.5).unwrap().control
+    );
+    let best = ranked[0].control as i64;
+    assert!(
+        ranked.iter().all(|d| (d.control as i64 - best).abs() <= 3),
+        "{ranked:?}"
+    );
+}

@@ -213,4 +213,32 @@ impl<M: FmuModel> InProcess<M> {
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
         self.model.do_step(t, h, &self.log)
     }
+
+    /// A copy of the instance's state, as fmi2GetFMUstate takes it: the model and where the
+    /// calls have brought it.
+    pub fn save(&self) -> Saved<M> {
+        Saved {
+            model: self.model.clone(),
+            initializing: self.initializing,
+            dirty: self.dirty,
+            state: self.state,
+        }
+    }
+
+    /// Puts the instance back where [`Self::save`] found it, as fmi2SetFMUstate does.
+    pub fn restore(&mut self, saved: &Saved<M>) {
+        self.model.clone_from(&saved.model);
+        self.initializing = saved.initializing;
+        self.dirty = saved.dirty;
+        self.state = saved.state;
+    }
+}
+
+/// A saved state of an [`InProcess`] instance.
+#[derive(Clone)]
+pub struct Saved<M> {
+    model: M,
+    initializing: bool,
+    dirty: bool,
+    state: State,
 }

@@ -87,7 +87,7 @@ pub mod units;
 pub mod variables;
 
 pub use catalog::{Catalog, LOG_CATEGORIES};
-pub use in_process::InProcess;
+pub use in_process::{InProcess, Saved};
 pub use instance::{Category, LogSink};
 pub use model::{FmuModel, ModelInfo, StepError};
 pub use shared::Shared;

@@ -288,6 +288,25 @@ impl Battery {
         self.n() * table.eval(self.soc)
     }
 
+    /// The mean resistance a constant current of this sign sees over `dt` [s] from relaxed
+    /// branches [Ω]: Rb, plus each branch's R·(1 − τ/dt·(1 − e^(−dt/τ))), the mean of its
+    /// voltage as it charges towards R·i with time constant τ = R·C. For a quasi-static model
+    /// whose stages are short beside the polarization's τ (the DP's 1 s stages against its
+    /// ~60 s): the DC resistance [`Self::resistance`] is what the pack shows once the branches
+    /// settle, which a current that changes every few seconds never lets them do.
+    pub fn stage_resistance(&self, discharging: bool, dt: f64) -> f64 {
+        let mean = |(r, c): (f64, f64)| {
+            let tau = r * c;
+            if tau <= 0.0 {
+                return r;
+            }
+            let x = dt / tau;
+            r * (1.0 - (-x).exp_m1().abs() / x)
+        };
+        let [polarization, incipient] = self.branches(discharging);
+        self.ohmic_resistance() + mean(polarization) + mean(incipient)
+    }
+
     /// Pack terminal ohmic resistance Rb [Ω].
     pub fn ohmic_resistance(&self) -> f64 {
         self.n() * self.params.ohmic_resistance
@@ -484,6 +503,39 @@ mod tests {
             v > rint && v - rint < 1.2 * lag,
             "v - rint = {}, lag bound {lag}",
             v - rint
+        );
+    }
+
+    #[test]
+    fn a_stage_sees_the_mean_drop_of_a_pulse_from_relaxed_branches() {
+        let b = Battery::new(BatteryParams::default(), flat_maps(), 0.7).unwrap();
+        for (i, dt) in [(60.0, 1.0), (-60.0, 1.0), (60.0, 10.0)] {
+            // The pulse itself, in fine steps: the mean drop below the open-circuit voltage
+            // over i.
+            let mut pulse = b.clone();
+            let n = 10_000;
+            let drop: f64 = (0..n)
+                .map(|_| {
+                    pulse.step(i, dt / n as f64);
+                    pulse.open_circuit_voltage() - pulse.terminal_voltage(i)
+                })
+                .sum::<f64>()
+                / n as f64;
+            let r = b.stage_resistance(i > 0.0, dt);
+            assert_relative_eq!(drop / i, r, max_relative = 2e-4);
+            assert!(b.ohmic_resistance() < r && r < b.resistance(i), "{r}");
+        }
+        // A stage long beside the polarization settles to the DC resistance; a short one
+        // sees Rb.
+        assert_relative_eq!(
+            b.stage_resistance(true, 1e7),
+            b.resistance(1.0),
+            max_relative = 1e-4
+        );
+        assert_relative_eq!(
+            b.stage_resistance(true, 1e-7),
+            b.ohmic_resistance(),
+            max_relative = 1e-4
         );
     }
 

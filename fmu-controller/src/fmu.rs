@@ -216,7 +216,18 @@ impl FmuModel for ControllerFmu {
                 .ro(|m| m.controller.as_ref().map_or(0.0, |c| c.plant.motor_min_power)),
             d.integer("dp_off_plan_stages", "dp_policy: stages decided from a SOC the DP found no feasible decision for (the nearest SOC's decision was taken); 0 when the replay stays on its plan")
                 .output()
-                .ro(|m| m.controller.as_ref().map_or(0, |c| c.dp_off_plan_stages() as i32)),
+                .ro(|m| m.controller.as_ref().map_or(0, |c| c.replay().off_plan_stages() as i32)),
+            d.integer("dp_plan_stages", "dp_policy: stages decided by the plan's own decision (the replay on the plan: its mode the plan's and its SOC within dp_plan_band of the plan's)")
+                .output()
+                .ro(|m| m.controller.as_ref().map_or(0, |c| c.replay().followed_stages() as i32)),
+            d.integer("dp_parted_at", "dp_policy: the first stage the replay left its plan (SOC beyond dp_plan_band of the plan's, or another mode); -1 while it has not")
+                .output()
+                .ro(|m| m.controller.as_ref().and_then(|c| c.replay().parted_at()).map_or(-1, |k| k as i32)),
+            d.integer("dp_command", "dp_policy: a supervisor's decision for the present stage, coded as the policy codes its decisions (next DP mode x torque levels + level); -1: the replay decides")
+                .input(-1)
+                .min(-1.0)
+                .max(65535.0)
+                .rw(|m| m.m.dp_command.map_or(-1, i32::from), |m, v| m.m.dp_command = u16::try_from(v).ok()),
             d.integer("strategy", "Power management: 1 conventional (pedal = engine torque between closed throttle and full load), 2 rule_based (the paper's rules: normal, charging, braking modes), 3 dp_policy (a DP policy table from dp_policy_file, replayed in closed loop), 4 ecms (adaptive equivalent consumption minimisation), 5 learned (rules fitted to the DP by `hevesim learn`)")
                 .parameter(1)
                 .min(1.0)
@@ -240,6 +251,14 @@ impl FmuModel for ControllerFmu {
                 .parameter(ControllerParams::default().dp_soc_gain)
                 .min(0.0)
                 .rw(|m| m.params.dp_soc_gain, |m, v| m.params.dp_soc_gain = v),
+            d.real("dp_plan_band", "1", "dp_policy: how far from the plan's SOC the replay still follows the plan's own decisions; beyond it the policy table's [1]")
+                .parameter(ControllerParams::default().dp_plan_band)
+                .min(0.0)
+                .max(1.0)
+                .rw(|m| m.params.dp_plan_band, |m, v| m.params.dp_plan_band = v),
+            d.boolean("dp_open_loop", "dp_policy: follow the DP's own trajectory stage by stage whatever the SOC, without dp_soc_gain (the plan fed open loop, to measure the simplified model against the truck)")
+                .parameter(false)
+                .rw(|m| m.params.dp_open_loop, |m, v| m.params.dp_open_loop = v),
             d.real("ecms_s0", "1", "ecms: equivalence factor at the SOC target, fuel power per electrical power [1]")
                 .parameter(e.s0)
                 .min(0.0)

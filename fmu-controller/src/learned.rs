@@ -3,10 +3,10 @@
 //! in the rule-based controller's own terms — a power line that may move with SOC and a speed
 //! below which the engine may stay off, and an engine power that follows the request and the
 //! SOC error. The defaults are that fit, and a test refits and compares: the engine on above
-//! 8 kW of request + 400 kW per unit SOC above 0.6, at any speed (the speed threshold lands at
-//! 0, the grid's lowest), delivering 0.910 × the request + 5.7 kW − 13.5 kW × (0.6 − SOC): the
-//! power law's SOC term, fitted on plans that stay within a few thousandths of 0.6, is small
-//! and of the draining sign; the on-line's carries the charge.
+//! 10 kW of request + 400 kW per unit SOC above 0.6, at any speed (the speed threshold lands at
+//! 0, the grid's lowest), delivering 0.849 × the request + 8.9 kW + 106.6 kW × (0.6 − SOC) (the
+//! fit on issue 40's simplified model, whose pack and rotating parts follow the truck's: the
+//! power law now carries charge as well as the on-line).
 
 use serde::{Deserialize, Serialize};
 
@@ -31,12 +31,12 @@ impl Default for LearnedRules {
     /// The fit over the DP's plans for FUDS and HWFET from SOC 0.6 (`hevesim learn`).
     fn default() -> Self {
         LearnedRules {
-            p_on: 8_000.0,
+            p_on: 10_000.0,
             p_on_soc: 400_000.0,
             v_on: 0.0,
-            gain: 0.9098,
-            offset: 5_747.0,
-            soc_gain: -13_474.0,
+            gain: 0.8488,
+            offset: 8_861.0,
+            soc_gain: 106_559.0,
             soc_target: 0.6,
         }
     }

@@ -10,6 +10,7 @@ mod learned;
 mod model;
 pub mod plant;
 mod policy;
+mod replay;
 pub mod route;
 mod rule_based;
 mod shift;
@@ -25,6 +26,7 @@ pub use model::{
 };
 pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
 pub use policy::{DpPolicy, PolicyCommand, NO_DECISION};
+pub use replay::{Decided, Replay, ReplayRules};
 pub use route::{Route, MAX_GRADE};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 pub use shift::{ShiftSchedule, Shifter};

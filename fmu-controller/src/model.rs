@@ -14,7 +14,7 @@ use crate::driver::{Driver, DriverCommand, DriverParams, RoadLoad};
 use crate::ecms::{Ecms, EcmsParams};
 use crate::learned::LearnedRules;
 use crate::plant::PlantModel;
-use crate::policy::PolicyCommand;
+use crate::replay::{Replay, ReplayRules};
 use crate::rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};
 use crate::shift::{ShiftSchedule, Shifter};
 use serde::{Deserialize, Serialize};
@@ -49,6 +49,13 @@ pub struct ControllerParams {
     /// Engine power added per unit of SOC below the DP's planned SOC while the engine runs
     /// [W]: pulls the full model back onto the plan its simplified model could not foresee.
     pub dp_soc_gain: f64,
+    /// Replay the DP's own trajectory stage by stage, whatever the SOC, without the SOC
+    /// correction: the plan's decisions fed open loop into the truck, which separates what the
+    /// simplified model gets wrong from what the closed loop corrects.
+    pub dp_open_loop: bool,
+    /// How far from the plan's SOC the replay still follows the plan's own decisions; beyond
+    /// it the policy table's [1].
+    pub dp_plan_band: f64,
     /// The ECMS strategy's settings.
     pub ecms: EcmsParams,
     /// The learned rules' thresholds and power law.
@@ -65,6 +72,8 @@ impl Default for ControllerParams {
             external_driver: false,
             dp_policy: None,
             dp_soc_gain: 1.0e7,
+            dp_open_loop: false,
+            dp_plan_band: 0.02,
             ecms: EcmsParams::default(),
             learned: LearnedRules::default(),
         }
@@ -97,6 +106,9 @@ pub struct Measurements {
     pub pedal: f64,
     /// Brake pedal of an external driver [0, 1] (used only with `external_driver`).
     pub brake: f64,
+    /// A supervisor's decision for the DP replay's present stage, coded as the policy codes
+    /// its decisions (none: the replay decides).
+    pub dp_command: Option<u16>,
 }
 
 /// Which limit clipped a torque command.
@@ -140,10 +152,8 @@ pub struct Controller {
     charge_flag: ChargeFlag,
     engine_on_since: Option<f64>,
     launched: bool,
-    /// The DP policy's decision for the present stage (taken once, at the stage's start) and
-    /// that stage; the stages decided off the plan (from a cell without a decision).
-    dp_decision: Option<(usize, PolicyCommand)>,
-    dp_off_plan: u32,
+    /// The DP policy's replay: the present stage's decision and what the replay has done.
+    replay: Replay,
     ecms: Ecms,
     /// The first number of this step's decision that was not finite, named (see
     /// [`Controller::take_fault`]).
@@ -159,8 +169,7 @@ pub struct ControllerDynamics {
     charge_flag: ChargeFlag,
     engine_on_since: Option<f64>,
     launched: bool,
-    dp_decision: Option<(usize, PolicyCommand)>,
-    dp_off_plan: u32,
+    replay: Replay,
     ecms: Ecms,
 }
 
@@ -208,8 +217,7 @@ impl Controller {
             charge_flag: ChargeFlag(false),
             engine_on_since: None,
             launched: false,
-            dp_decision: None,
-            dp_off_plan: 0,
+            replay: Replay::default(),
             ecms: Ecms::default(),
             fault: None,
         })
@@ -228,8 +236,7 @@ impl Controller {
             charge_flag: self.charge_flag,
             engine_on_since: self.engine_on_since,
             launched: self.launched,
-            dp_decision: self.dp_decision,
-            dp_off_plan: self.dp_off_plan,
+            replay: self.replay.clone(),
             ecms: self.ecms.clone(),
         }
     }
@@ -241,8 +248,7 @@ impl Controller {
         self.charge_flag = d.charge_flag;
         self.engine_on_since = d.engine_on_since;
         self.launched = d.launched;
-        self.dp_decision = d.dp_decision;
-        self.dp_off_plan = d.dp_off_plan;
+        self.replay = d.replay;
         self.ecms = d.ecms;
         self.fault = None;
     }
@@ -265,10 +271,10 @@ impl Controller {
         0.0
     }
 
-    /// Stages the DP replay decided from a SOC the plan had no decision for (0 under the
+    /// The DP policy's replay: the stages it decided on and off the plan (all 0 under the
     /// other strategies).
-    pub fn dp_off_plan_stages(&self) -> u32 {
-        self.dp_off_plan
+    pub fn replay(&self) -> &Replay {
+        &self.replay
     }
 
     fn wheel_speed(&self, m: &Measurements) -> f64 {
@@ -606,9 +612,11 @@ impl Controller {
     }
 
     /// The dynamic-programming policy in closed loop: engine torque, on/off and gear decided
-    /// once a stage, as the DP decided them, from the SOC at the stage's start and the DP mode
-    /// of the stage before; the motor supplies the rest of the driver's request; braking as in
-    /// the rule table (the paper: both strategies brake alike).
+    /// once a stage ([`Replay::decide`]: the plan's decision while the replay is on the plan,
+    /// the policy table's from the SOC at the stage's start and the DP mode of the stage
+    /// before off it), the engine's power corrected for the SOC the stage began behind the
+    /// plan; the motor supplies the rest of the driver's request; braking as in the rule
+    /// table (the paper: both strategies brake alike).
     fn dp_policy(
         &mut self,
         t: f64,
@@ -622,24 +630,18 @@ impl Controller {
             .dp_policy
             .clone()
             .expect("checked when the controller was built");
-        let k = policy.stage(t);
-        let cmd = match self.dp_decision {
-            Some((stage, cmd)) if stage == k => cmd,
-            before => {
-                let from = before.map_or(0, |(_, c)| c.mode);
-                let cmd = policy.command(k, from, m.soc);
-                self.dp_off_plan += u32::from(cmd.off_plan);
-                self.dp_decision = Some((k, cmd));
-                cmd
-            }
+        let rules = ReplayRules {
+            open_loop: self.params.dp_open_loop,
+            plan_band: self.params.dp_plan_band,
         };
+        let decided = self.replay.decide(&policy, t, m.soc, m.dp_command, rules);
+        let cmd = decided.command;
         let s = if p_req < 0.0 {
             self.split(p_req, false, p_m_max, p_m_min)
         } else {
             let p_e = match cmd.engine_torque {
                 Some(torque) if cmd.engine_on => {
-                    let behind = policy.planned_soc(t) - m.soc;
-                    let p_e = torque * m.engine_speed + self.params.dp_soc_gain * behind;
+                    let p_e = torque * m.engine_speed + self.params.dp_soc_gain * decided.behind;
                     self.finite("the DP replay's engine power", p_e).max(0.0)
                 }
                 _ => 0.0,
@@ -824,6 +826,7 @@ mod tests {
             mode_gears: vec![0, 2],
             decision: vec![3; stages * 2 * n],
             planned_soc: vec![0.6; stages + 1],
+            planned: vec![3; stages],
         }
     }
 
@@ -865,8 +868,11 @@ mod tests {
         p.decision = (0..stages * 3 * n)
             .map(|i| next[(i / n) % 3] as u16)
             .collect();
-        p.planned_soc = vec![0.6; stages + 1];
+        // A plan no SOC is near: the table decides (and no correction toward that plan).
+        p.planned_soc = vec![0.0; stages + 1];
+        p.planned = vec![3; stages];
         let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
+        c.params.dp_soc_gain = 0.0;
         m.pedal = 0.3;
         let mut seen = Vec::new();
         for step in 0..400 {
@@ -892,6 +898,8 @@ mod tests {
         p.decision[0] = (levels + 1) as u16;
         // Stage 1 from off: the same, at index (1 · 2 modes + 0) · 3 SOC points + 0.
         p.decision[2 * n] = (levels + 1) as u16;
+        // A plan no SOC is near: the table decides.
+        p.planned_soc = vec![0.0; p.stages + 1];
         let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
         m.pedal = 0.3;
         m.soc = 0.6;
@@ -907,7 +915,7 @@ mod tests {
         // The next stage decides anew, at the SOC it starts at (0.4), from the mode the stage
         // before ended in (off).
         assert!(c.step(1.0, 0.01, &m).engine_on);
-        assert_eq!(c.dp_off_plan_stages(), 0);
+        assert_eq!(c.replay().off_plan_stages(), 0);
     }
 
     #[test]
@@ -947,16 +955,50 @@ mod tests {
     }
 
     #[test]
+    fn on_its_plan_the_replay_takes_the_plans_decision_off_it_the_tables_and_says_where() {
+        // The table: the engine off everywhere; the plan: on in gear 2 at 100 N·m.
+        let mut p = always_on();
+        p.decision = vec![0; p.decision.len()];
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
+        m.pedal = 0.3;
+        assert!(c.step(0.0, 0.01, &m).engine_on, "on the plan: its decision");
+        assert_eq!(c.replay().followed_stages(), 1);
+        // The next stage begins 0.03 below the plan's SOC, beyond the 0.02 band.
+        m.soc = 0.57;
+        assert!(
+            !c.step(1.0, 0.01, &m).engine_on,
+            "off the plan: the table's"
+        );
+        assert_eq!(c.replay().parted_at(), Some(1));
+        // A supervisor's decision wins over both, without the SOC correction.
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
+        m.pedal = 0.3;
+        m.soc = 0.5;
+        m.dp_command = Some(0);
+        assert!(
+            !c.step(0.0, 0.01, &m).engine_on,
+            "the supervisor's engine off"
+        );
+        m.dp_command = Some(3);
+        let cmd = c.step(1.0, 0.01, &m);
+        assert!(cmd.engine_on && (cmd.engine_torque_demand - 100.0).abs() < 1e-9);
+        assert_eq!(c.replay().parted_at(), None);
+    }
+
+    #[test]
     fn the_dp_replay_adds_engine_power_in_proportion_to_the_soc_behind_plan() {
         let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
         m.pedal = 0.3;
         let on_plan = c.step(0.5, 0.01, &m);
-        // The plan's SOC is stored as f32: 0.6 is 0.6 + 2.4e-8, worth 0.24 W.
-        assert!((on_plan.engine_torque_demand - 100.0).abs() < 1e-2);
+        assert_eq!(on_plan.engine_torque_demand, 100.0);
+        // The SOC behind the plan at a stage's start is held over the stage.
         m.soc = 0.599;
-        let behind = c.step(0.51, 0.01, &m);
+        let behind = c.step(1.0, 0.01, &m);
         let extra = (behind.engine_torque_demand - 100.0) * m.engine_speed;
-        assert!((extra - 1e7 * 0.001).abs() < 1.0, "{extra} W");
+        assert!((extra - 1e7 * 0.001).abs() < 1e-6, "{extra} W");
         assert!(behind.split.p_m < on_plan.split.p_m, "the motor takes less");
+        m.soc = 0.6;
+        let held = c.step(1.5, 0.01, &m);
+        assert_eq!(held.engine_torque_demand, behind.engine_torque_demand);
     }
 }

@@ -25,8 +25,13 @@ pub struct DpPolicy {
     /// stage before: `next mode · torque_levels.len() + level`, two bytes a cell;
     /// [`NO_DECISION`] where the DP found no feasible control.
     pub decision: Vec<u16>,
-    /// SOC of the DP's own trajectory at every stage boundary (`stages + 1` values) [1].
-    pub planned_soc: Vec<f32>,
+    /// SOC of the plan at every stage's decision (`stages + 1` values, the last its end) [1]:
+    /// full precision, so that a replay on the plan finds itself exactly on it.
+    pub planned_soc: Vec<f64>,
+    /// The decision the plan takes at every stage (`stages` values, coded as
+    /// [`Self::decision`]): what a replay on the plan follows, and an open-loop one whatever
+    /// the SOC.
+    pub planned: Vec<u16>,
 }
 
 /// A cell from which the DP found no control the stage allows (the battery cannot take what
@@ -48,8 +53,19 @@ pub struct PolicyCommand {
     pub off_plan: bool,
 }
 
+impl PolicyCommand {
+    /// The engine off, decided off the plan: where the policy has no decision at all.
+    pub const OFF_PLAN: PolicyCommand = PolicyCommand {
+        mode: 0,
+        engine_on: false,
+        engine_torque: None,
+        gear: 0,
+        off_plan: true,
+    };
+}
+
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-5\0";
+const TAG: &[u8] = b"hevesim-dp-policy-7\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -100,7 +116,10 @@ impl DpPolicy {
                 self.stages, self.soc_points
             ));
         }
-        if self.decision.len() != n || self.planned_soc.len() != self.stages + 1 {
+        if self.decision.len() != n
+            || self.planned_soc.len() != self.stages + 1
+            || self.planned.len() != self.stages
+        {
             return Err("inconsistent sizes".into());
         }
         if !(self.dt.is_finite() && self.dt > 0.0) {
@@ -118,11 +137,8 @@ impl DpPolicy {
                 "{levels} torque levels in {modes} modes: more decisions than two bytes hold"
             ));
         }
-        if !self
-            .torque_levels
-            .iter()
-            .chain(&self.planned_soc)
-            .all(|v| v.is_finite())
+        if !self.torque_levels.iter().all(|v| v.is_finite())
+            || !self.planned_soc.iter().all(|v| v.is_finite())
             || self.torque_levels[0] != 0.0
         {
             return Err("non-finite torque or SOC, or a level 0 that is not 0 N·m".into());
@@ -130,6 +146,7 @@ impl DpPolicy {
         if let Some(d) = self
             .decision
             .iter()
+            .chain(&self.planned)
             .find(|&&d| d != NO_DECISION && d as usize >= modes * levels)
         {
             return Err(format!(
@@ -152,12 +169,37 @@ impl DpPolicy {
         ((t / self.dt + 1e-9).max(0.0) as usize).min(self.stages - 1)
     }
 
-    /// The DP's planned SOC at time `t`, linear between stage boundaries [1].
-    pub fn planned_soc(&self, t: f64) -> f64 {
-        let s = (t / self.dt).clamp(0.0, self.stages as f64);
-        let k = (s as usize).min(self.stages - 1);
-        let (a, b) = (self.planned_soc[k] as f64, self.planned_soc[k + 1] as f64);
-        a + (s - k as f64) * (b - a)
+    /// The plan's SOC at stage `k`'s decision [1].
+    pub fn planned_soc(&self, k: usize) -> f64 {
+        self.planned_soc[k.min(self.stages)]
+    }
+
+    /// The mode the plan is in during stage `k`.
+    pub fn planned_mode(&self, k: usize) -> usize {
+        self.decode(self.planned[k.min(self.stages - 1)]).mode
+    }
+
+    /// The decision the plan takes at stage `k`, whatever the SOC: its mode, gear and torque
+    /// level; the engine off where the plan has none.
+    pub fn planned_command(&self, k: usize) -> PolicyCommand {
+        self.decode(self.planned[k.min(self.stages - 1)])
+    }
+
+    /// A decision as the policy codes it (`next mode · torque_levels.len() + level`), made a
+    /// command; [`NO_DECISION`], or a code naming no mode, is the engine off, off the plan.
+    pub fn decode(&self, d: u16) -> PolicyCommand {
+        let levels = self.torque_levels.len();
+        let (next, level) = (d as usize / levels, d as usize % levels);
+        let Some(&gear) = self.mode_gears.get(next).filter(|_| d != NO_DECISION) else {
+            return PolicyCommand::OFF_PLAN;
+        };
+        PolicyCommand {
+            mode: next,
+            engine_on: gear > 0,
+            engine_torque: (gear > 0 && level > 0).then(|| f64::from(self.torque_levels[level])),
+            gear,
+            off_plan: false,
+        }
     }
 
     /// The decision for stage `k` from `mode` (the mode of the stage before) at `soc`: the
@@ -187,13 +229,7 @@ impl DpPolicy {
             .find(|&jj| decided(jj))
         });
         let Some(cell) = found else {
-            return PolicyCommand {
-                mode: 0,
-                engine_on: false,
-                engine_torque: None,
-                gear: 0,
-                off_plan: true,
-            };
+            return PolicyCommand::OFF_PLAN;
         };
         let (next, level) = self.decided(base + cell);
         let gear = self.mode_gears[next];
@@ -241,6 +277,7 @@ mod tests {
             mode_gears: vec![0, 1, 2],
             decision: vec![3; n],
             planned_soc: vec![0.6; stages + 1],
+            planned: vec![3; stages],
         }
     }
 
@@ -255,7 +292,7 @@ mod tests {
     fn a_policy_reads_back_and_bad_ones_are_refused() {
         assert_eq!(read_back(&small()).unwrap(), small());
         type Spoil = fn(&mut DpPolicy);
-        let bad: [(&str, Spoil); 8] = [
+        let bad: [(&str, Spoil); 11] = [
             ("at least 1", |p| {
                 p.stages = 0;
                 p.decision.clear();
@@ -266,7 +303,10 @@ mod tests {
             ("must be positive", |p| p.dt = f64::INFINITY),
             ("not an interval", |p| p.soc_max = f64::NAN),
             ("non-finite", |p| p.torque_levels[1] = f32::NAN),
+            ("non-finite", |p| p.planned_soc[1] = f64::INFINITY),
             ("names mode 3 of 3", |p| p.decision[5] = 6),
+            ("names mode 3 of 3", |p| p.planned[1] = 6),
+            ("inconsistent sizes", |p| p.planned.truncate(1)),
             ("mode 0 must be the engine off", |p| p.mode_gears[0] = 1),
         ];
         for (why, spoil) in bad {

@@ -934,7 +934,7 @@ impl Driveline {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use approx::assert_relative_eq;
     use std::path::Path;

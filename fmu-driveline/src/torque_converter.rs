@@ -124,6 +124,25 @@ impl TorqueConverter {
         (2.0 * self.capacity.eval(sr) * pump - self.capacity.slope(sr) * turbine).max(0.0)
     }
 
+    /// How the pump speed that carries a held pump torque moves with the turbine speed,
+    /// dω_p/dω_t = −(∂T_p/∂ω_t)/(∂T_p/∂ω_p) = −C'(SR)·ω_p / (2C·ω_p − C'(SR)·ω_t) [1]: 0 at
+    /// stall, where the pump turns at the speed its torque sets whatever the turbine does, up to
+    /// about 1/SR in the coupling range, where the pump follows the turbine. For quasi-static
+    /// models (dynamic programming): how fast an engine in gear accelerates with the truck.
+    pub fn pump_speed_follow(&self, pump: f64, turbine: f64) -> f64 {
+        if pump < STOPPED {
+            return 0.0;
+        }
+        let sr = turbine / pump;
+        let (c, dc) = (self.capacity.eval(sr), self.capacity.slope(sr));
+        let stiffness = 2.0 * c * pump - dc * turbine;
+        if stiffness > 0.0 {
+            (-dc * pump / stiffness).max(0.0)
+        } else {
+            0.0
+        }
+    }
+
     /// The pump speed at which the converter carries `pump_torque` (> 0, drive) with the turbine
     /// at `turbine` ≥ 0 [rad/s], by bisection on the monotonic drive characteristic; `None` if it
     /// would exceed `max_pump`. For quasi-static models (dynamic programming).
@@ -166,5 +185,31 @@ impl TorqueConverter {
     /// Torque ratio at a speed ratio.
     pub fn torque_ratio(&self, speed_ratio: f64) -> f64 {
         self.torque_ratio.eval(speed_ratio)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::model::tests::converter;
+
+    #[test]
+    fn the_pump_follows_the_turbine_as_the_held_torque_says() {
+        let tc = converter();
+        // At a held pump torque, the pump speed's change with the turbine's, by finite
+        // differences of the converter's own solution.
+        for (turbine, torque) in [(20.0, 300.0), (120.0, 200.0), (160.0, 150.0), (180.0, 60.0)] {
+            let w = |t: f64| tc.pump_speed(t, torque, 400.0).unwrap();
+            let h = 0.01;
+            let numeric = (w(turbine + h) - w(turbine - h)) / (2.0 * h);
+            let analytic = tc.pump_speed_follow(w(turbine), turbine);
+            assert!(
+                (analytic - numeric).abs() < 0.02 + 0.02 * numeric.abs(),
+                "turbine {turbine} rad/s, {torque} N·m: {analytic} against {numeric}"
+            );
+        }
+        // Near stall the pump hardly follows; in the coupling range about one for one.
+        let stall = tc.pump_speed_follow(tc.pump_speed(5.0, 300.0, 400.0).unwrap(), 5.0);
+        let coupling = tc.pump_speed_follow(tc.pump_speed(180.0, 60.0, 400.0).unwrap(), 180.0);
+        assert!(stall < 0.2 && coupling > 0.8, "{stall}, {coupling}");
     }
 }

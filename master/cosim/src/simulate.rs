@@ -116,6 +116,21 @@ pub struct Simulation {
     origin: f64,
     count: u64,
     initialized: bool,
+    /// The master's side of each saved state, by slot ([`Self::save_state`]).
+    saved: Vec<Option<Buffers>>,
+}
+
+/// What the master holds of a system between steps: the latest value of every output it
+/// reads, and where it is in time.
+#[derive(Clone)]
+struct Buffers {
+    real: Vec<f64>,
+    int: Vec<i32>,
+    boolean: Vec<i32>,
+    strings: Vec<String>,
+    time: f64,
+    origin: f64,
+    count: u64,
 }
 
 impl Simulation {
@@ -143,6 +158,7 @@ impl Simulation {
             origin: start,
             count: 0,
             initialized: false,
+            saved: Vec::new(),
         };
         let links = sim.system.links.clone();
         for l in &links {
@@ -376,6 +392,53 @@ impl Simulation {
         self.count = 0;
         self.time = end;
         Ok(Progress::Stepped)
+    }
+
+    /// Saves the whole system's state in `slot`: every component's (fmi2GetFMUstate, refused
+    /// for a component that does not declare canGetAndSetFMUstate) and the master's own (the
+    /// outputs it holds, the time), replacing what the slot held.
+    pub fn save_state(&mut self, slot: usize) -> Result<(), RunError> {
+        if !self.initialized {
+            return Err(RunError::Invalid(
+                "a state can be saved only once the system is initialized".into(),
+            ));
+        }
+        for c in &mut self.system.components {
+            c.instance.save_state(slot)?;
+        }
+        if self.saved.len() <= slot {
+            self.saved.resize_with(slot + 1, || None);
+        }
+        let buffers = Buffers {
+            real: self.real.clone(),
+            int: self.int.clone(),
+            boolean: self.boolean.clone(),
+            strings: self.strings.clone(),
+            time: self.time,
+            origin: self.origin,
+            count: self.count,
+        };
+        self.saved[slot] = Some(buffers);
+        Ok(())
+    }
+
+    /// Puts the whole system back in the state saved in `slot` ([`Self::save_state`]): the
+    /// steps after it then run as they did from there.
+    pub fn restore_state(&mut self, slot: usize) -> Result<(), RunError> {
+        let Some(Some(b)) = self.saved.get(slot) else {
+            return Err(RunError::Invalid(format!(
+                "no state was saved in slot {slot}"
+            )));
+        };
+        self.real.clone_from(&b.real);
+        self.int.clone_from(&b.int);
+        self.boolean.clone_from(&b.boolean);
+        self.strings.clone_from(&b.strings);
+        (self.time, self.origin, self.count) = (b.time, b.origin, b.count);
+        for c in &mut self.system.components {
+            c.instance.restore_state(slot)?;
+        }
+        Ok(())
     }
 
     /// Ends every component's run (fmi2Terminate), in stepping order.

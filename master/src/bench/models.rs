@@ -73,6 +73,12 @@ impl Unit for Timed {
     fn terminate(&mut self) -> Result<(), FmiError> {
         self.unit.terminate()
     }
+    fn save_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        self.unit.save_state(slot)
+    }
+    fn restore_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        self.unit.restore_state(slot)
+    }
 }
 
 /// Nanoseconds per 10 ms step of each model of the hybrid over one FUDS run of the rule-based

@@ -21,9 +21,25 @@ pub struct Args {
     pub torque_levels: usize,
     #[arg(long, default_value_t = 0.6)]
     soc0: f64,
-    /// Write the policy table (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`).
+    /// Write the policy (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`):
+    /// the plan carried onto the truck by the rollout, which the replay follows, and the
+    /// table it falls back on off the plan.
     #[arg(long)]
     pub policy: Option<PathBuf>,
+    /// Write the simplified model's own plan as the policy's plan, without the rollout on the
+    /// truck.
+    #[arg(long)]
+    pub model_plan: bool,
+    /// Decisions the rollout tries a stage on the truck, the simplified model's best first.
+    #[arg(long, default_value_t = master::optimal::rollout::CANDIDATES)]
+    pub rollout_candidates: usize,
+    /// Override a parameter of the model (and of the truck the plan is carried onto):
+    /// component.parameter=value (repeatable; wins over --params).
+    #[arg(long = "set")]
+    pub overrides: Vec<String>,
+    /// A parameter file (what `hevesim calibrate` writes).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
     /// Write the planned trajectory (one row per 1 s stage) as CSV.
     #[arg(long)]
     pub trajectory: Option<PathBuf>,
@@ -36,26 +52,21 @@ pub struct Args {
 
 /// Runs `hevesim dp`.
 pub fn run(args: Args) -> Result<()> {
-    let Args {
-        cycle,
-        soc_points,
-        torque_levels,
-        soc0,
-        policy,
-        trajectory,
-        json,
-        fmu_dir,
-    } = args;
-    let dir = fmu_dir.dir()?;
-    let r = dp(
-        &dir,
-        &cycle,
-        soc0,
-        soc_points,
-        torque_levels,
-        policy.as_deref(),
-        trajectory.as_deref(),
-    )?;
+    master::optimal::check_grid(args.soc_points, args.torque_levels).map_err(anyhow::Error::msg)?;
+    let dir = args.fmu_dir.dir()?;
+    let file = truck::params::file_overrides(args.params.as_deref()).map_err(anyhow::Error::msg)?;
+    let overrides: Vec<String> = truck::applicable(&file, truck::Truck::Hybrid)
+        .into_iter()
+        .chain(args.overrides.iter().cloned())
+        .collect();
+    let on_truck = (!args.model_plan).then(|| master::run::RunSpec {
+        soc_initial: args.soc0,
+        overrides: overrides.clone(),
+        in_process: true,
+        ..master::run::RunSpec::new(truck::Truck::Hybrid, &args.cycle, &dir)
+    });
+    let r = dp(&dir, &args, &overrides, on_truck.as_ref())?;
+    let (cycle, json) = (args.cycle, args.json);
     print_dp(&r, &cycle);
     if let Some(path) = json {
         cosim::output::write_atomically(&path, serde_json::to_string_pretty(&r)?.as_bytes())?;
@@ -63,26 +74,41 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// Solves the DP over `cycle` (a built-in name or a CSV path, read as the controller FMU reads
-/// it) on the simplified model, optionally writing the policy and the planned trajectory (CSV);
-/// returns the summary.
+/// Solves the DP over the cycle `args` names (a built-in name or a CSV path, read as the
+/// controller FMU reads it) on the simplified model with `overrides`, carries it onto the
+/// truck `on_truck` if given, and writes the policy and the planned trajectory (CSV) if asked;
+/// returns the study.
 fn dp(
     dir: &Path,
-    cycle: &str,
-    soc0: f64,
-    soc_points: usize,
-    levels: usize,
-    policy: Option<&Path>,
-    trajectory: Option<&Path>,
+    args: &Args,
+    overrides: &[String],
+    on_truck: Option<&master::run::RunSpec>,
 ) -> Result<master::optimal::DpStudy> {
+    let (soc_points, levels) = (args.soc_points, args.torque_levels);
     let bar = spinner(&format!(
-        "the DP over {cycle}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: three solves"
+        "the DP over {}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: five solves{}",
+        args.cycle,
+        if on_truck.is_some() && args.policy.is_some() { ", and the plan carried onto the truck" } else { "" }
     ));
-    let model = master::optimal::HybridModel::load(dir).map_err(anyhow::Error::msg)?;
-    let cycle = truck::load_cycle(dir, cycle)?;
-    let (result, planned) =
-        master::optimal::study(&model, &cycle, soc0, soc_points, levels, policy)
-            .map_err(anyhow::Error::msg)?;
+    let model =
+        master::optimal::HybridModel::with_overrides(dir, overrides).map_err(anyhow::Error::msg)?;
+    let cycle = truck::load_cycle(dir, &args.cycle)?;
+    let truck = on_truck.map(|spec| master::optimal::OnTruck {
+        spec,
+        candidates: args.rollout_candidates,
+        model_policy: None,
+    });
+    let (result, planned) = master::optimal::study(
+        &model,
+        &cycle,
+        args.soc0,
+        soc_points,
+        levels,
+        args.policy.as_deref(),
+        truck,
+    )
+    .map_err(anyhow::Error::msg)?;
+    let trajectory = args.trajectory.as_deref();
     bar.finish_and_clear();
     if let Some(path) = trajectory {
         let mut w = csv::Writer::from_writer(Vec::new());
@@ -114,6 +140,22 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
     };
     let r = &s.rules;
     dp_row("DP, back to the start SOC", &s.dp, r.soc_start);
+    if let Some(t) = &s.on_truck {
+        println!(
+            "{:<36} {:>7} {:>10.4} {:>7.4} → {:<6.4}   (the rollout: {} stage runs tried, {} stages changed from the model's best, {:.1} s)",
+            "the same carried onto the truck",
+            "",
+            t.fuel_kg,
+            r.soc_start,
+            t.soc_end,
+            t.tried,
+            t.changed_stages,
+            t.seconds
+        );
+        if let Some(why) = &t.kept_model_plan {
+            println!("  the policy keeps the simplified model's own plan: {why}");
+        }
+    }
     println!(
         "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}",
         "the paper's rules",

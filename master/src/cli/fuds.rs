@@ -67,6 +67,7 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         progress: true,
         in_process,
         record: vars,
+        stage_log: None,
     };
     let s = charge_balance::reported(&spec, raw)?;
     print::print_run(&s);

@@ -13,6 +13,7 @@ mod check;
 mod contract;
 mod convergence;
 mod dp;
+mod fidelity;
 mod fuds;
 mod learn;
 mod pack_ssp;
@@ -67,6 +68,7 @@ enum Command {
     Calibrate(calibrate::Args),
     Convergence(convergence::Args),
     Dp(dp::Args),
+    Fidelity(fidelity::Args),
     Batch(batch::Args),
     Sweep(sweep::Args),
     Learn(learn::Args),
@@ -93,6 +95,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Calibrate(args) => calibrate::run(args),
         Command::Convergence(args) => convergence::run(args),
         Command::Dp(args) => dp::run(args),
+        Command::Fidelity(args) => fidelity::run(args, global),
         Command::Batch(args) => batch::run(args, global),
         Command::Sweep(args) => sweep::run(args),
         Command::Learn(args) => learn::run(args),

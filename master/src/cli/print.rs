@@ -66,9 +66,19 @@ pub fn print_run(s: &Summary) {
         println!("  SOC             {:.4} -> {:.4}", s.soc_start, s.soc_end);
     }
     println!(
-        "  shifts {} ({} timed out before the gear synchronised, {} dropped by a neutral command), engine starts {}",
-        s.shifts, s.shifts_timed_out, s.shifts_dropped, s.engine_starts
+        "  shifts {} gear to gear ({} timed out before the gear synchronised, {} dropped by a neutral command), engagements from neutral {}, engine starts {}",
+        s.shifts, s.shifts_timed_out, s.shifts_dropped, s.engagements, s.engine_starts
     );
+    if s.strategy == master::truck::Strategy::Dp {
+        let parted = s.dp_parted_at.map_or_else(
+            || "never left it".to_string(),
+            |k| format!("left it at stage {k} (t = {k} s)"),
+        );
+        println!(
+            "  DP replay      {} stages on its plan; {parted}",
+            s.dp_plan_stages
+        );
+    }
     let o = &s.operation;
     println!(
         "  shifting        {:.1} s in all, clutch slip {:.3} MJ; converter loss {:.2} MJ",

@@ -215,6 +215,38 @@ fn print_three_columns(public: &Comparison, fitted: &Comparison, calibrated: &Pa
 }
 
 /// The public model's runs in detail.
+/// The DP column's rows of the simplified model's plans and of the plan on the truck.
+fn dp_rows(c: &Comparison, row: &impl Fn(&str, String, String, String)) {
+    if let DpPlan::Study(study) = &c.dp_plan {
+        row(
+            "simplified model, from 0.6 [MPG]",
+            "".into(),
+            "".into(),
+            format!("{:.2} (end {:.4})", study.dp.mpg, study.dp.soc_end),
+        );
+        row(
+            "simplified model, at the rules' SOC",
+            "".into(),
+            format!(
+                "{:.2} ({:.4} -> {:.4})",
+                study.rules.mpg, study.rules.soc_start, study.rules.soc_end
+            ),
+            format!(
+                "{:.2} (end {:.4})",
+                study.dp_at_rules_soc.mpg, study.dp_at_rules_soc.soc_end
+            ),
+        );
+    }
+    if let Some(t) = c.dp_plan.on_truck() {
+        row(
+            "the plan on the truck [kg], raw",
+            "".into(),
+            "".into(),
+            format!("{:.4} (end {:.4})", t.fuel_kg, t.soc_end),
+        );
+    }
+}
+
 fn print_details(c: &Comparison) {
     let (conv, rb, dpr) = (&c.conventional, &c.rule_based, &c.dp);
     println!("Public-data model in detail (paper values in brackets)");
@@ -288,26 +320,7 @@ fn print_details(c: &Comparison) {
         )
     };
     row("max / RMS speed error [mph]", err(conv), err(rb), err(dpr));
-    if let DpPlan::Study(study) = &c.dp_plan {
-        row(
-            "simplified model, from 0.6 [MPG]",
-            "".into(),
-            "".into(),
-            format!("{:.2} (end {:.4})", study.dp.mpg, study.dp.soc_end),
-        );
-        row(
-            "simplified model, at the rules' SOC",
-            "".into(),
-            format!(
-                "{:.2} ({:.4} -> {:.4})",
-                study.rules.mpg, study.rules.soc_start, study.rules.soc_end
-            ),
-            format!(
-                "{:.2} (end {:.4})",
-                study.dp_at_rules_soc.mpg, study.dp_at_rules_soc.soc_end
-            ),
-        );
-    }
+    dp_rows(c, &row);
     let audit = |s: &Summary| s.audit.residual_percent(3).replace(" %", "");
     row(
         "energy audit residual [% fuel]",
@@ -327,10 +340,11 @@ fn print_details(c: &Comparison) {
         format!("{:.2}", conv.wall_seconds),
         format!("{:.2} per run", rb.wall_seconds),
         format!(
-            "{:.2} per run + DP {:.2}",
+            "{:.2} per run + DP {:.2} + rollout {:.2}",
             dpr.wall_seconds,
-            c.dp_plan.plan().solve_seconds
+            c.dp_plan.plan().solve_seconds,
+            c.dp_plan.on_truck().map_or(0.0, |t| t.seconds)
         ),
     );
-    println!("DP: solved on the simplified model (1001 SOC points x modes: the engine off, or in gear 1-4 starting, held on by its minimum on time or running; x 41 torque levels) built from the FMUs' own models, replayed in closed loop through the six FMUs.");
+    println!("DP: solved on the simplified model (1001 SOC points x modes: the engine off, or in gear 1-4 starting, held on by its minimum on time or running; x 41 torque levels) built from the FMUs' own models, carried onto the truck by a rollout over the six models (each stage's best decisions tried on them), and that plan replayed in closed loop through the six FMUs.");
 }

@@ -31,13 +31,23 @@ pub struct StageBattery {
     pub dt: f64,
 }
 
-/// The battery over one stage of an action drawing `power` [W] (braking: regeneration capped
-/// by the battery, friction taking the rest; driving beyond the discharge limit: the motor
-/// gives what it can, the shortfall at its penalty) with stage cost `cost` [kg]: the next SOC,
-/// the stage's cost with the penalty, and whether the battery can do it at all.
+/// The pack over one stage of an action drawing `power` [W]: braking, regeneration capped by
+/// the pack (friction takes the rest); driving beyond the discharge limit, the motor gives what
+/// it can and the rest is unmet.
+#[derive(Debug, Clone, Copy)]
+pub struct PackStep {
+    /// The power the pack gives at its terminals [W] and what it could not give [W].
+    pub power: f64,
+    pub unmet: f64,
+    /// The current [A], and the discriminant of the pack's quadratic (negative: no current
+    /// carries that power).
+    pub current: f64,
+    pub discriminant: f64,
+}
+
+/// [`PackStep`] of `power` [W] on the pack `b`.
 #[inline(always)]
-pub fn battery_step(power: f64, braking: bool, cost: f64, s: &StageBattery) -> (f64, f64, bool) {
-    let b = &s.pack;
+pub fn pack_step(power: f64, braking: bool, b: &PackAt) -> PackStep {
     let power = if braking {
         power.max(-b.max_charge)
     } else {
@@ -51,15 +61,36 @@ pub fn battery_step(power: f64, braking: bool, cost: f64, s: &StageBattery) -> (
         b.r_charge
     };
     let disc = b.voc * b.voc - 4.0 * r * power;
-    let current = (b.voc - disc.sqrt()) / (2.0 * r);
-    let stored = if current < 0.0 {
+    PackStep {
+        power,
+        unmet,
+        current: (b.voc - disc.sqrt()) / (2.0 * r),
+        discriminant: disc,
+    }
+}
+
+/// The current of a pack step that changes the SOC [A]: all of a discharging current, the
+/// coulombic efficiency's share of a charging one.
+#[inline(always)]
+pub fn stored_current(current: f64, s: &StageBattery) -> f64 {
+    if current < 0.0 {
         s.coulombic_efficiency * current
     } else {
         current
-    };
+    }
+}
+
+/// The battery over one stage of an action drawing `power` [W] ([`pack_step`]) with stage cost
+/// `cost` [kg]: the next SOC, the stage's cost with the shortfall's penalty, and whether the
+/// battery can do it at all.
+#[inline(always)]
+pub fn battery_step(power: f64, braking: bool, cost: f64, s: &StageBattery) -> (f64, f64, bool) {
+    let b = &s.pack;
+    let step = pack_step(power, braking, b);
+    let stored = stored_current(step.current, s);
     // `&`, not `&&`: no branch in the vectorized loop.
-    let possible = (-power <= b.max_charge) & (disc >= 0.0);
-    let total = cost + SHORTFALL_PENALTY * unmet * s.dt;
+    let possible = (-step.power <= b.max_charge) & (step.discriminant >= 0.0);
+    let total = cost + SHORTFALL_PENALTY * step.unmet * s.dt;
     (s.soc - stored * s.soc_per_coulomb, total, possible)
 }
 

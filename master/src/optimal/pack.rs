@@ -5,6 +5,15 @@
 use fmu_battery::Battery;
 use fmu_li_ion::LiIon;
 
+/// How long a pack current of one sign lasts, as the branches of the lead-acid pack see it
+/// [s]: a stage's current is part of a run of like currents (a stretch of motoring, of
+/// charging), so its branches are neither relaxed at each 1 s stage (Rb and a little of the
+/// rest: 25–35 % below the truck's losses) nor settled (the DC resistance: twice the truck's).
+/// Fitted on the six FMUs' rule-based and ECMS runs over HWFET and UDDS HDV, never FUDS: the
+/// pack's resistive losses over the runs' own 1 s mean currents match the truck's at 9.4–22.7 s
+/// (docs/assumptions.md).
+pub const CURRENT_PERSISTENCE: f64 = 15.0;
+
 /// One of the project's battery models, with the parameters the truck gave its unit.
 #[derive(Debug, Clone)]
 pub enum PlannedPack {
@@ -24,16 +33,19 @@ pub struct PackAt {
 }
 
 impl PlannedPack {
-    /// The pack at `soc`, its branches settled (the quasi-static pack of a 1 s stage).
+    /// The pack at `soc` as a stage sees it: the mean resistance of a current held for
+    /// [`CURRENT_PERSISTENCE`] from relaxed branches ([`Battery::stage_resistance`]), the
+    /// power limits the pack reports (its sustained ones).
     pub fn at(&self, soc: f64) -> PackAt {
+        let dt = CURRENT_PERSISTENCE;
         match self {
             PlannedPack::LeadAcid(b) => {
                 let b = b.with_soc(soc);
                 let lim = b.power_limits();
                 PackAt {
                     voc: b.open_circuit_voltage(),
-                    r_discharge: b.resistance(1.0),
-                    r_charge: b.resistance(-1.0),
+                    r_discharge: b.stage_resistance(true, dt),
+                    r_charge: b.stage_resistance(false, dt),
                     max_discharge: lim.discharge,
                     max_charge: lim.charge,
                 }
@@ -49,6 +61,14 @@ impl PlannedPack {
                     max_charge: lim.charge,
                 }
             }
+        }
+    }
+
+    /// The pack's open-circuit voltage at `soc` [V].
+    pub fn open_circuit_voltage(&self, soc: f64) -> f64 {
+        match self {
+            PlannedPack::LeadAcid(b) => b.with_soc(soc).open_circuit_voltage(),
+            PlannedPack::LiIon(p) => p.with_soc(soc).open_circuit_voltage(),
         }
     }
 

@@ -1,8 +1,8 @@
 //! Solving the DP over a cycle: the summary, the planned trajectory and the policy table.
 
-use super::{rule_based, HybridDp, HybridModel, Penalties, SimplifiedRun};
-use dp::{Problem, Solution, Target};
-use fmu_controller::{DpPolicy, DriveCycle, NO_DECISION};
+use super::HybridDp;
+use dp::{Decision, Problem, Solution, Target};
+use fmu_controller::{DpPolicy, NO_DECISION};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -27,9 +27,30 @@ pub struct DpResult {
     pub evaluations_per_second: f64,
 }
 
-/// The policy table u*(stage, mode, SOC grid point) the controller replays: the backward
-/// pass's own decisions, looked up, not re-optimized.
-pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage]) -> DpPolicy {
+/// A plan as the policy stores it: one decision (DP mode, control) per stage, and the SOC at
+/// every stage's decision (one more: the end).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    pub decisions: Vec<(usize, usize)>,
+    pub soc: Vec<f64>,
+}
+
+impl Plan {
+    /// The DP's own trajectory from `soc0` as a plan.
+    pub fn of_trajectory(trajectory: &[Decision], soc0: f64) -> Plan {
+        Plan {
+            decisions: trajectory.iter().map(|d| (d.mode, d.control)).collect(),
+            soc: std::iter::once(soc0)
+                .chain(trajectory.iter().map(|d| d.next))
+                .collect(),
+        }
+    }
+}
+
+/// The policy table u*(stage, mode, SOC grid point) the controller replays, the backward
+/// pass's own decisions, looked up, not re-optimized; and `plan`, which the replay follows
+/// while it is on it.
+pub fn policy(problem: &HybridDp, solution: &Solution, plan: &Plan) -> DpPolicy {
     let (n, stages, modes) = (problem.grid.points, problem.stages(), problem.modes());
     let levels = problem.levels();
     let decision = (0..stages * modes * n)
@@ -54,14 +75,24 @@ pub fn policy(problem: &HybridDp, solution: &Solution, planned: &[PlannedStage])
             .collect(),
         mode_gears: (0..modes).map(|m| problem.gear(m)).collect(),
         decision,
-        planned_soc: planned
+        planned_soc: plan.soc.clone(),
+        planned: plan
+            .decisions
             .iter()
-            .map(|p| p.soc as f32)
-            .chain(std::iter::once(
-                planned.last().map_or(0.0, |p| p.soc_next) as f32
-            ))
+            .map(|&(mode, control)| (mode * levels + control) as u16)
             .collect(),
     }
+}
+
+/// Writes the policy of `solution` with `plan` to `path`, atomically.
+pub fn write_policy(
+    problem: &HybridDp,
+    solution: &Solution,
+    plan: &Plan,
+    path: &Path,
+) -> Result<(), String> {
+    let bytes = policy(problem, solution, plan).to_bytes()?;
+    cosim::output::write_atomically(path, &bytes).map_err(|e| e.to_string())
 }
 
 /// One stage of the DP's planned trajectory, as `hevesim dp --trajectory` writes it.
@@ -81,6 +112,8 @@ pub struct PlannedStage {
     pub engine_speed_rad_s: f64,
     /// The engine torque level of the stage (0: off, or closed throttle).
     pub torque_level: usize,
+    /// The DP mode of the stage (0: the engine off; then the on phases gear by gear).
+    pub mode: usize,
     /// Fuel burnt in the stage [kg].
     pub fuel_kg: f64,
     /// Motor electrical power, negative when generating [W].
@@ -108,6 +141,25 @@ pub fn solve_to(
     target: Target,
     policy_file: Option<&Path>,
 ) -> Result<(DpResult, Vec<PlannedStage>), String> {
+    let solved = solve_model(problem, soc0, target)?;
+    if let Some(path) = policy_file {
+        let plan = Plan::of_trajectory(&solved.trajectory, soc0);
+        write_policy(problem, &solved.solution, &plan, path)?;
+    }
+    Ok((solved.result, solved.planned))
+}
+
+/// A DP solved on the simplified model: the solution (cost-to-go and decisions everywhere),
+/// its trajectory from the start SOC, the summary and the planned stages.
+pub struct Solved {
+    pub solution: Solution,
+    pub trajectory: Vec<Decision>,
+    pub result: DpResult,
+    pub planned: Vec<PlannedStage>,
+}
+
+/// Solves the DP from `soc0` to a final SOC within `target` and runs its forward pass.
+pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solved, String> {
     let (grid, levels, soc_points) = (problem.grid, problem.levels(), problem.grid.points);
     let start = std::time::Instant::now();
     let solution = dp::solve(problem, grid, target);
@@ -135,6 +187,7 @@ pub fn solve_to(
                 engine_torque_nm: a.map_or(0.0, |a| a.engine_torque),
                 engine_speed_rad_s: a.map_or(0.0, |a| a.engine_speed),
                 torque_level: d.control,
+                mode: d.mode,
                 fuel_kg: a.map_or(0.0, |a| a.fuel),
                 motor_electrical_power_w: a.map_or(0.0, |a| a.electrical_power),
             };
@@ -147,10 +200,6 @@ pub fn solve_to(
             "the DP found no charge-sustaining trajectory from SOC {soc0} (stopped at stage {})",
             planned.len()
         ));
-    }
-    if let Some(path) = policy_file {
-        let bytes = policy(problem, &solution, &planned).to_bytes()?;
-        cosim::output::write_atomically(path, &bytes).map_err(|e| e.to_string())?;
     }
     let fuel: f64 = planned.iter().map(|p| p.fuel_kg).sum();
     let shifts = planned
@@ -175,89 +224,24 @@ pub fn solve_to(
     // those and its closed throttle.
     let per_point = 1 + (problem.modes() - 1) * levels - 4;
     let evaluations = (problem.stages() * per_point * soc_points) as f64;
-    Ok((
-        DpResult {
-            soc_points,
-            torque_levels: levels,
-            fuel_kg: fuel,
-            cost_kg: trajectory.iter().map(|d| d.cost).sum(),
-            mpg: crate::units::mpg(problem.distance, fuel),
-            soc_end: soc,
-            shifts,
-            engine_starts: starts,
-            engine_on_stages,
-            short_stages,
-            solve_seconds,
-            evaluations_per_second: evaluations / solve_seconds,
-        },
-        planned,
-    ))
-}
-
-/// The DP beside the paper's rules on the very same simplified model.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct DpStudy {
-    /// The DP from the requested SOC back to it (the policy the full model replays).
-    pub dp: DpResult,
-    /// The rules from the same initial SOC (their final SOC is wherever their charge flag
-    /// leaves it).
-    pub rules: SimplifiedRun,
-    /// The DP from the rules' initial SOC to at least their final SOC: the like-for-like
-    /// comparison on the objective (fuel + drivability penalties).
-    pub dp_at_rules_soc: DpResult,
-    /// The same without drivability penalties: the least fuel the model allows.
-    pub dp_fuel_only: DpResult,
-    /// Beyond the paper: adaptive ECMS and the learned rules from the same initial SOC, and the
-    /// DP to at least each one's final SOC.
-    pub ecms: SimplifiedRun,
-    pub dp_at_ecms_soc: DpResult,
-    pub learned: SimplifiedRun,
-    pub dp_at_learned_soc: DpResult,
-}
-
-/// Solves the DP of `cycle` from `soc0` (writing the policy to `policy_file` if given), runs the
-/// rules on the same model, and solves the DP again between the rules' initial and final SOC,
-/// with and without the drivability penalties.
-pub fn study(
-    model: &HybridModel,
-    cycle: &DriveCycle,
-    soc0: f64,
-    soc_points: usize,
-    levels: usize,
-    policy_file: Option<&Path>,
-) -> Result<(DpStudy, Vec<PlannedStage>), String> {
-    let mut problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
-    let (dp, planned) = solve(&problem, soc0, policy_file)?;
-    let rules = rule_based(&problem, model, soc0);
-    let no_worse = Target {
-        lo: rules.soc_end,
-        hi: f64::INFINITY,
+    let result = DpResult {
+        soc_points,
+        torque_levels: levels,
+        fuel_kg: fuel,
+        cost_kg: trajectory.iter().map(|d| d.cost).sum(),
+        mpg: crate::units::mpg(problem.distance, fuel),
+        soc_end: soc,
+        shifts,
+        engine_starts: starts,
+        engine_on_stages,
+        short_stages,
+        solve_seconds,
+        evaluations_per_second: evaluations / solve_seconds,
     };
-    let (dp_at_rules_soc, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
-    let ecms = super::ecms(&problem, model, soc0);
-    let learned = super::learned(&problem, model, soc0);
-    let at_least = |end: f64| Target {
-        lo: end,
-        hi: f64::INFINITY,
-    };
-    let (dp_at_ecms_soc, _) = solve_to(&problem, soc0, at_least(ecms.soc_end), None)?;
-    let (dp_at_learned_soc, _) = solve_to(&problem, soc0, at_least(learned.soc_end), None)?;
-    problem.set_penalties(Penalties {
-        shift: 0.0,
-        start: 0.0,
-    });
-    let (dp_fuel_only, _) = solve_to(&problem, rules.soc_start, no_worse, None)?;
-    Ok((
-        DpStudy {
-            dp,
-            rules,
-            dp_at_rules_soc,
-            dp_fuel_only,
-            ecms,
-            dp_at_ecms_soc,
-            learned,
-            dp_at_learned_soc,
-        },
+    Ok(Solved {
+        solution,
+        trajectory,
+        result,
         planned,
-    ))
+    })
 }

@@ -3,12 +3,12 @@
 //! the current.
 
 use super::columns::{self, Columns, StageBattery};
+use super::stage::{EngineStage, Place, StageLoad, StartTables};
 use super::start::StartTable;
 use super::HybridModel;
 use dp::{Grid, Problem};
 use fmu_controller::DriveCycle;
 use fmu_engine::Engine;
-use fmu_vehicle::{VehicleParams, GRAVITY};
 
 /// What a control does during one stage, independent of SOC.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,6 +60,9 @@ pub struct HybridDp {
     tables: Vec<Vec<Option<Action>>>,
     /// The same tables as columns, for the SOC loop.
     columns: Vec<Columns>,
+    /// The start's and the spin-up's transients and the torque levels, which the ledger
+    /// books a trajectory's stages from.
+    pub(super) start_tables: StartTables,
     /// Stages a started engine runs at least (its start included), and the on phases the
     /// modes count (the last holds every stage after the others).
     min_on: usize,
@@ -142,46 +145,6 @@ const STARTING: usize = 1;
 const RUNNING: usize = 2;
 const YOUNG: usize = 3;
 
-/// Wheel torque that holds `speed` [m/s] at acceleration `accel` [m/s²] on a road whose grade
-/// has sine `sin_grade` (positive uphill): inertia of the truck and its wheels, aero, rolling
-/// resistance and grade, bearing drag [N·m]. Standing, the brakes hold the truck on a hill.
-pub fn wheel_torque(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
-    let r = v.wheel_radius;
-    r * (v.mass() * accel + road_force(v, speed, sin_grade))
-        + v.wheel_inertia * accel / r
-        + v.bearing_damping * speed / r
-}
-
-/// Aero drag, rolling resistance and grade at `speed` [m/s] on a grade of sine `sin_grade`, the
-/// last two only while the truck moves [N].
-fn road_force(v: &VehicleParams, speed: f64, sin_grade: f64) -> f64 {
-    let cos = (1.0 - sin_grade * sin_grade).sqrt();
-    let moving = if speed > 0.0 { 1.0 } else { 0.0 };
-    v.steady_road_load().force(speed, sin_grade, cos, moving)
-}
-
-/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine
-/// `sin_grade` [rad/s]: faster than rolling by the tyre's slip, which carries the tyre force on
-/// the rear axle's normal load (static plus the load transfer) through the vehicle model's own
-/// tyre law `F = μ·N·tanh(C·slip/μ)`, slip relative to the faster of wheel and road speed.
-pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
-    let rolling = speed / v.wheel_radius;
-    if speed < 0.05 {
-        return rolling;
-    }
-    let force = v.mass() * accel + road_force(v, speed, sin_grade);
-    let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * GRAVITY
-        + v.mass() * accel * v.cg_height_over_wheelbase;
-    let mu = v.friction_coefficient;
-    let grip = (force / (mu * normal.max(1.0))).clamp(-0.99, 0.99);
-    let slip = mu / v.slip_stiffness * grip.atanh();
-    if slip >= 0.0 {
-        rolling / (1.0 - slip)
-    } else {
-        rolling * (1.0 + slip)
-    }
-}
-
 /// Engine brake torque of control `u` of `levels` [N·m]: 0, then even steps up to `peak`.
 fn level_torque(u: usize, levels: usize, peak: f64) -> f64 {
     u as f64 / (levels - 1) as f64 * peak
@@ -192,190 +155,6 @@ pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 
 /// Stage length of the DP [s]: the cycle's own sampling.
 pub const STAGE: f64 = 1.0;
-
-/// What the engine gives in a stage: fuel [kg], gearbox output torque [N·m], brake torque [N·m]
-/// and speed [rad/s], and the fuel-equivalent of its starter's work [kg].
-#[derive(Debug, Clone, Copy, Default)]
-struct EngineStage {
-    fuel: f64,
-    output_torque: f64,
-    torque: f64,
-    speed: f64,
-    starter: f64,
-}
-
-/// What the cycle asks of the powertrain in one stage, with the model that meets it: the
-/// engine's and the motor's shares are computed from it.
-struct StageLoad<'a> {
-    model: &'a HybridModel,
-    dt: f64,
-    /// Pinion torque the cycle asks [N·m] and transmission output speed [rad/s].
-    pinion: f64,
-    output_speed: f64,
-    motor_speed: f64,
-    standing: bool,
-}
-
-impl<'a> StageLoad<'a> {
-    /// Stage `k` of `cycle` at steps of `dt`, beginning `start` [m] along its road: what it
-    /// demands of the truck, and its load on the driveline. The stage follows the trace's mean
-    /// speed and acceleration over it, on the road's mean grade there (so its grade work is m·g
-    /// times the road's rise over it).
-    fn of(
-        model: &'a HybridModel,
-        cycle: &DriveCycle,
-        k: usize,
-        dt: f64,
-        start: f64,
-    ) -> (Demand, StageLoad<'a>) {
-        let (v, d) = (&model.vehicle, &model.driveline);
-        let (v0, v1) = (cycle.speed(k as f64 * dt), cycle.speed((k + 1) as f64 * dt));
-        let speed = 0.5 * (v0 + v1);
-        let end = start + speed * dt;
-        let accel = (v1 - v0) / dt;
-        let sin_grade = cycle
-            .route
-            .as_ref()
-            .map_or(0.0, |r| r.mean_sin_grade(start, end));
-        let w_w = wheel_speed(v, speed, accel, sin_grade);
-        let wheel = wheel_torque(v, speed, accel, sin_grade);
-        let axle = wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
-        let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
-        let pinion = if axle >= 0.0 {
-            axle / (i_d * eta_d)
-        } else {
-            axle * eta_d / i_d
-        };
-        let w_o = i_d * w_w;
-        let w_m = d.motor_ratio * w_o;
-        let demand = Demand {
-            speed,
-            output_speed: w_o,
-            motor_speed: w_m,
-            pinion_power: pinion * w_o,
-            wheel_power: wheel * w_w,
-        };
-        let load = StageLoad {
-            model,
-            dt,
-            pinion,
-            output_speed: w_o,
-            motor_speed: w_m,
-            standing: speed < 0.05 && wheel.abs() < 1.0,
-        };
-        (demand, load)
-    }
-
-    /// Turbine (gearbox input) speed in gear `g` (1–4) [rad/s].
-    fn turbine_speed(&self, g: u8) -> f64 {
-        self.model.driveline.gearbox.ratio(g) * self.output_speed
-    }
-
-    /// Gearbox output torque in gear `g` from turbine torque `t_turb`, less the churning [N·m].
-    fn output_torque(&self, g: u8, t_turb: f64) -> f64 {
-        let gb = &self.model.driveline.gearbox;
-        gb.output_torque(g, t_turb - gb.churn(g, self.turbine_speed(g)))
-    }
-
-    /// The engine at steady torque `t_e` in gear `g` (1–4): the converter solved for the pump
-    /// speed that carries it; `None` while braking or standing, or where no speed does.
-    fn steady(&self, g: u8, t_e: f64) -> Option<EngineStage> {
-        let (m, d) = (self.model, &self.model.driveline);
-        if self.pinion <= 0.0 || self.standing {
-            return None;
-        }
-        let idle = m.engine.params().governor.idle_speed;
-        let governed = m.engine.params().governor.governed_speed;
-        let w_t = self.turbine_speed(g);
-        let w_e = m
-            .converter
-            .pump_speed(w_t, t_e - d.charging_pump_torque, governed)
-            .filter(|&w_e| w_e >= idle && t_e <= m.engine.max_torque(w_e))?;
-        let (_, t_turb) = m.converter.torques(w_e, w_t);
-        let fuel = m.engine.steady_fuel_rate(w_e, t_e)? * self.dt;
-        Some(EngineStage {
-            fuel,
-            output_torque: self.output_torque(g, t_turb),
-            torque: t_e,
-            speed: w_e,
-            starter: 0.0,
-        })
-    }
-
-    /// The engine on at closed throttle in gear `g`: dragged by the turbine above idle without
-    /// fuel, or held at idle by its governor against the converter (at a stop the brakes hold
-    /// the converter's creep); `None` where the turbine would over-speed it.
-    fn closed_throttle(&self, g: u8) -> Option<EngineStage> {
-        let (m, d) = (self.model, &self.model.driveline);
-        let gov = &m.engine.params().governor;
-        let w_t = self.turbine_speed(g);
-        if w_t > gov.governed_speed {
-            return None;
-        }
-        let load = |w: f64| m.converter.torques(w, w_t).0 + d.charging_pump_torque;
-        let friction = |w: f64| m.engine.friction_torque(w);
-        let (w_e, t_e, fuel) = if load(gov.idle_speed) <= friction(gov.idle_speed) {
-            let (mut lo, mut hi) = (gov.idle_speed, w_t.max(gov.idle_speed));
-            for _ in 0..50 {
-                let mid = 0.5 * (lo + hi);
-                if friction(mid) > load(mid) {
-                    lo = mid;
-                } else {
-                    hi = mid;
-                }
-            }
-            (lo, friction(lo), 0.0)
-        } else {
-            let t_e = load(gov.idle_speed);
-            let fuel = m.engine.steady_fuel_rate(gov.idle_speed, t_e)? * self.dt;
-            (gov.idle_speed, t_e, fuel)
-        };
-        let (_, t_turb) = m.converter.torques(w_e, w_t);
-        let output_torque = if self.standing {
-            0.0
-        } else {
-            self.output_torque(g, t_turb)
-        };
-        Some(EngineStage {
-            fuel,
-            output_torque,
-            torque: t_e,
-            speed: w_e,
-            starter: 0.0,
-        })
-    }
-
-    /// The stage with the engine doing `e`: the motor makes up the pinion's demand within its
-    /// envelope. Braking, friction takes what regeneration cannot; short of torque (the cycle
-    /// asks more than engine and motor can give), the motor gives its most and the truck falls
-    /// slightly behind, at the shortfall penalty, as the full model does.
-    fn drive(&self, e: EngineStage) -> Option<Action> {
-        let (m, d) = (self.model, &self.model.driveline);
-        let w_m = self.motor_speed;
-        let t_mo = self.pinion - e.output_torque;
-        let eta_c = d.motor_coupling_efficiency;
-        let t_m = if t_mo >= 0.0 {
-            t_mo / (d.motor_ratio * eta_c)
-        } else {
-            t_mo * eta_c / d.motor_ratio
-        };
-        let (t_min, t_max) = m.motor.envelope(w_m);
-        let braking = self.pinion < 0.0;
-        let t_m = if braking { t_m.max(t_min) } else { t_m };
-        let short = t_m > t_max;
-        let unmet = (t_m - t_max).max(0.0) * w_m * self.dt;
-        (t_min <= t_m).then(|| Action {
-            fuel: e.fuel,
-            cost: e.fuel + e.starter + SHORTFALL_PENALTY * unmet,
-            electrical_power: m.motor.electrical_power(t_m.min(t_max), w_m),
-            braking,
-            short,
-            engine_torque: e.torque,
-            engine_speed: e.speed,
-            motor_shaft_power: t_m.min(t_max) * w_m,
-        })
-    }
-}
 
 impl HybridDp {
     /// The problem of `cycle` at 1 s stages on `soc_points` points over [`SOC_WINDOW`].
@@ -426,8 +205,11 @@ impl HybridDp {
                 stages,
             )
         };
-        let starts = table(model.engine.unloaded_at(0.0), d.gearbox.inertia_phase, 1);
-        let spin_up = table(model.engine.unloaded_at(idle), 0.0, phases - 2);
+        let tables = StartTables {
+            start: table(model.engine.unloaded_at(0.0), d.gearbox.inertia_phase, 1),
+            spin_up: table(model.engine.unloaded_at(idle), 0.0, phases - 2),
+            torques,
+        };
         let mut off = Vec::with_capacity(stages);
         let mut starting = Vec::with_capacity(stages * 4 * levels);
         let mut running = Vec::with_capacity(stages * 4 * levels);
@@ -443,33 +225,18 @@ impl HybridDp {
             demand.push(stage);
             off.push(load.drive(EngineStage::default()));
             for g in 1..=4u8 {
-                let w_t = load.turbine_speed(g);
-                for (u, &t_e) in torques.iter().enumerate() {
-                    if u == 0 {
-                        let closed = load.closed_throttle(g).and_then(|e| load.drive(e));
-                        starting.push(None);
-                        young.iter_mut().for_each(|y| y.push(closed));
-                        running.push(closed);
-                        continue;
-                    }
-                    let steady = load.steady(g, t_e);
-                    let transient = |table: &StartTable, stage: usize| {
-                        steady.and_then(|_| {
-                            let s = table.at(w_t, u, stage);
-                            load.drive(EngineStage {
-                                fuel: s.fuel,
-                                output_torque: load.output_torque(g, s.turbine_torque),
-                                torque: t_e,
-                                speed: s.end_speed,
-                                starter: STARTER_FUEL_EQUIVALENT * s.starter_work,
-                            })
-                        })
+                let closed = load.closed_throttle(g);
+                for u in 0..levels {
+                    let steady = (u > 0).then(|| load.steady(g, tables.torques[u])).flatten();
+                    let act = |place| {
+                        load.engine_at(&tables, place, g, u, closed, steady)
+                            .and_then(|e| load.drive(e))
                     };
-                    starting.push(transient(&starts, 0));
+                    starting.push(act(Place::Start));
                     for (i, y) in young.iter_mut().enumerate() {
-                        y.push(transient(&spin_up, i));
+                        y.push(act(Place::Young(i)));
                     }
-                    running.push(steady.and_then(|e| load.drive(e)));
+                    running.push(act(Place::Running));
                 }
             }
         }
@@ -477,15 +244,16 @@ impl HybridDp {
         let pack = (0..grid.points)
             .map(|j| model.battery.at(grid.value(j)))
             .collect();
-        let tables: Vec<Vec<Option<Action>>> =
+        let actions: Vec<Vec<Option<Action>>> =
             [off, starting, running].into_iter().chain(young).collect();
-        let columns = tables.iter().map(|t| columns_of(t)).collect();
+        let columns = actions.iter().map(|t| columns_of(t)).collect();
         let mut problem = HybridDp {
             dt,
             levels,
             peak_torque: peak,
             columns,
-            tables,
+            tables: actions,
+            start_tables: tables,
             min_on,
             phases,
             successors: Vec::new(),
@@ -584,6 +352,12 @@ impl HybridDp {
         self.min_on
     }
 
+    /// The on phases the modes count: the start, the stages the minimum on time holds, and
+    /// running on (the last holds every stage after the others).
+    pub(super) fn phases(&self) -> usize {
+        self.phases
+    }
+
     /// The mode of `phase`: 0 is the engine off, then the on phases gear by gear.
     pub fn mode_of(&self, phase: Phase) -> usize {
         match phase {
@@ -649,7 +423,7 @@ impl HybridDp {
 
     /// The battery's side of a stage from `soc`.
     #[inline]
-    fn stage_battery(&self, soc: f64) -> StageBattery {
+    pub(super) fn stage_battery(&self, soc: f64) -> StageBattery {
         StageBattery {
             pack: self.pack_at(soc),
             soc,

@@ -29,6 +29,12 @@ pub struct StartStage {
     pub end_speed: f64,
     /// Work of the starter [J].
     pub starter_work: f64,
+    /// Brake work at the flywheel, the converter pump's and the charging pump's work, and the
+    /// change of the engine's kinetic energy over the stage [J].
+    pub brake_work: f64,
+    pub pump_work: f64,
+    pub charging_work: f64,
+    pub kinetic_change: f64,
 }
 
 /// Starts over their first stages of `dt` at every torque level, on a grid of turbine speeds.
@@ -61,11 +67,16 @@ pub fn simulate(
     let h = dt / steps as f64;
     let mut out = Vec::with_capacity(stages);
     let (mut impulse, mut fuel, mut starter) = (0.0, 0.0, 0.0);
+    let (mut pump_work, mut charging_work, mut brake_work) = (0.0, 0.0, 0.0);
+    let inertia = e.params().inertia;
+    let kinetic = |w: f64| 0.5 * inertia * w * w;
+    let mut begin = kinetic(e.speed());
     for i in 0..steps * stages {
         let engaged = i as f64 * h >= engagement - 1e-9;
         let w = e.speed();
         let (load, slope, turbine_torque) = if engaged {
             let (pump, turb) = converter.torques(w, turbine);
+            pump_work += pump * w * h;
             (
                 pump + charging_pump,
                 converter.pump_torque_slope(w, turbine),
@@ -74,6 +85,7 @@ pub fn simulate(
         } else {
             (charging_pump, 0.0, 0.0)
         };
+        charging_work += charging_pump * w * h;
         let demand = if engaged && w >= ready_speed {
             torque
         } else {
@@ -82,13 +94,20 @@ pub fn simulate(
         e.step(demand, true, load, slope, h);
         impulse += turbine_torque * h;
         if (i + 1) % steps == 0 {
+            let end = kinetic(e.speed());
             out.push(StartStage {
                 fuel: e.fuel_used() - fuel,
                 turbine_torque: impulse / dt,
                 end_speed: e.speed(),
                 starter_work: e.starter_work() - starter,
+                brake_work: e.brake_work() - brake_work,
+                pump_work,
+                charging_work,
+                kinetic_change: end - begin,
             });
-            (impulse, fuel, starter) = (0.0, e.fuel_used(), e.starter_work());
+            (impulse, fuel, starter, brake_work) =
+                (0.0, e.fuel_used(), e.starter_work(), e.brake_work());
+            (pump_work, charging_work, begin) = (0.0, 0.0, end);
         }
     }
     out
@@ -149,6 +168,10 @@ impl StartTable {
             turbine_torque: mix(a.turbine_torque, b.turbine_torque),
             end_speed: mix(a.end_speed, b.end_speed),
             starter_work: mix(a.starter_work, b.starter_work),
+            brake_work: mix(a.brake_work, b.brake_work),
+            pump_work: mix(a.pump_work, b.pump_work),
+            charging_work: mix(a.charging_work, b.charging_work),
+            kinetic_change: mix(a.kinetic_change, b.kinetic_change),
         }
     }
 }

@@ -6,6 +6,7 @@
 //! [`crate::studies::launch`]'s).
 
 pub mod chart;
+pub mod fidelity;
 pub mod figures;
 pub mod pareto;
 pub mod sweep;

@@ -130,6 +130,7 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
         let mut s = spec.clone();
         s.soc_initial = soc;
         s.output = None;
+        s.stage_log = None;
         // The raw run showed its progress and said what it had to say before it ran.
         s.progress = false;
         super::run(&s)

@@ -6,7 +6,7 @@ use crate::truck::resources::unpack_resources;
 use cosim::importer::{FmiError, StepEnd, Unit, Value};
 use cosim::ssp::{ComponentDef, Ssd};
 use cosim::system::{System, SystemError};
-use fmi_export::{FmuModel, InProcess, StepError};
+use fmi_export::{FmuModel, InProcess, Saved, StepError};
 use model_description::ModelDescription;
 use std::path::Path;
 
@@ -15,6 +15,8 @@ struct Local<M: FmuModel> {
     name: String,
     model: InProcess<M>,
     time: f64,
+    /// States saved by slot, with the time each was saved at.
+    saved: Vec<Option<(Saved<M>, f64)>>,
 }
 
 impl<M: FmuModel> Local<M> {
@@ -171,6 +173,32 @@ impl<M: FmuModel> Unit for Local<M> {
     fn terminate(&mut self) -> Result<(), FmiError> {
         Ok(())
     }
+
+    fn save_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        if self.saved.len() <= slot {
+            self.saved.resize_with(slot + 1, || None);
+        }
+        match &mut self.saved[slot] {
+            Some((saved, time)) => {
+                *saved = self.model.save();
+                *time = self.time;
+            }
+            empty => *empty = Some((self.model.save(), self.time)),
+        }
+        Ok(())
+    }
+
+    fn restore_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        let Some(Some((saved, time))) = self.saved.get(slot) else {
+            return Err(self.fail(
+                "fmi2SetFMUstate",
+                format!("no state was saved in slot {slot}"),
+            ));
+        };
+        self.model.restore(saved);
+        self.time = *time;
+        Ok(())
+    }
 }
 
 fn local<M: FmuModel>(def: &ComponentDef, resources: &Path) -> Result<Box<dyn Unit>, SystemError> {
@@ -180,6 +208,7 @@ fn local<M: FmuModel>(def: &ComponentDef, resources: &Path) -> Result<Box<dyn Un
         name: def.name.clone(),
         model,
         time: 0.0,
+        saved: Vec::new(),
     }))
 }
 
@@ -214,6 +243,7 @@ pub fn initialized_model<M: FmuModel>(def: &ComponentDef, fmu_dir: &Path) -> Res
         name: def.name.clone(),
         model: InProcess::<M>::new(resources.path(), &def.name)?,
         time: 0.0,
+        saved: Vec::new(),
     };
     for (name, value) in &def.parameters {
         let (vr, v) = cosim::system::bind(local.description(), &def.name, name, value)
@@ -228,14 +258,19 @@ pub fn initialized_model<M: FmuModel>(def: &ComponentDef, fmu_dir: &Path) -> Res
 }
 
 /// The truck system of `ssd` with every component in process, reading its data files from
-/// the resources of the FMU it replaces (in `fmu_dir`), unpacked into `scratch`.
+/// the resources of the FMU it replaces (in `fmu_dir`), unpacked into `scratch`; the battery is
+/// the lithium-ion unit's model where `fmu_dir` swaps that unit in.
 pub fn truck_system(ssd: &Ssd, fmu_dir: &Path, scratch: &Path) -> Result<System, SystemError> {
-    crate::truck::swap::builtin_only(fmu_dir, "a run in process", false)
+    let li_ion = crate::truck::swap::li_ion_battery(fmu_dir).map_err(SystemError::Invalid)?;
+    crate::truck::swap::builtin_only(fmu_dir, "a run in process", li_ion)
         .map_err(SystemError::Invalid)?;
     System::assemble(ssd, |def| {
         let resources = scratch.join(&def.name);
         unpack_resources(&fmu_dir.join(&def.source), &resources)
             .map_err(|why| SystemError::Invalid(format!("component \"{}\": {why}", def.name)))?;
+        if li_ion && def.name == "battery" {
+            return local::<fmu_li_ion::LiIonFmu>(def, &resources);
+        }
         truck_unit(def, &resources)
     })
 }

@@ -8,12 +8,15 @@
 pub mod charge_balance;
 pub mod checks;
 pub mod in_process;
+pub mod ledger;
 mod probes;
 mod progress;
+mod stage_log;
 mod summary;
 mod tracking;
 
-pub use summary::{Audit, Operation, Shortfall, Summary};
+pub use stage_log::TruckStage;
+pub use summary::{Audit, DrivelineTerms, Operation, Shortfall, Summary};
 
 use crate::truck::{assemble, Strategy, Truck};
 use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH};
@@ -67,6 +70,9 @@ pub struct RunSpec {
     /// The variables the results CSV records (`component.variable`); empty: the truck's usual
     /// set.
     pub record: Vec<String>,
+    /// Cut the run into stages of this length [s] ([`Summary::stages`]): the fidelity check's
+    /// view of the truck beside the DP's stages.
+    pub stage_log: Option<f64>,
 }
 
 impl RunSpec {
@@ -85,6 +91,7 @@ impl RunSpec {
             overrides: Vec::new(),
             in_process: false,
             record: Vec::new(),
+            stage_log: None,
         }
     }
 }
@@ -124,14 +131,70 @@ pub fn default_outputs(truck: Truck) -> Vec<String> {
     v.into_iter().map(str::to_owned).collect()
 }
 
-/// Runs one truck over one cycle and summarizes it; a CSV, if asked for, is streamed as the
-/// run goes and keeps every row up to a failure.
-pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
-    let wall = Instant::now();
-    if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
-        eprintln!("warning: {w}");
+/// A truck assembled, built (through its FMUs or in process), probed and initialized: what a
+/// run steps, and what the DP's rollout steps stage by stage.
+pub struct Started {
+    pub sim: Simulation,
+    probes: TruckProbes,
+    /// The notes of the truck's linking, and the cycle its controller runs.
+    pub notes: Vec<String>,
+    pub cycle: String,
+    /// The results CSV, when the spec asks for one (created before the initialization, which
+    /// it records).
+    pub recorder: Option<Recorder>,
+    /// Where the in-process units unpacked their resources, kept while they run.
+    _scratch: tempfile::TempDir,
+}
+
+impl Started {
+    /// Fuel the engine has burnt [kg], the pack's SOC [1], the starter's work [J] (0 where no
+    /// unit reports it).
+    pub fn fuel_used(&self) -> f64 {
+        self.sim.value(self.probes.fuel_used)
     }
-    let (ssd, mut notes, cycle) = prepare(spec)?;
+
+    /// The pack's SOC [1] (NaN without a pack).
+    pub fn soc(&self) -> f64 {
+        self.probes.soc(&self.sim)
+    }
+
+    /// The starter's work so far [J] (0 where no unit reports it).
+    pub fn starter_work(&self) -> f64 {
+        self.probes.energy(&self.sim, self.probes.starter_work)
+    }
+
+    /// How far the truck is below the cycle's speed [m/s] (negative ahead of it), and the
+    /// cycle's speed [m/s].
+    pub fn speed_behind(&self) -> (f64, f64) {
+        let cycle = self.sim.value(self.probes.cycle_speed);
+        (cycle - self.sim.value(self.probes.speed), cycle)
+    }
+
+    /// Sets input `component.variable` of the truck to `value`, by name: an input no
+    /// connection feeds keeps it until set again.
+    pub fn set_input(
+        &mut self,
+        name: &str,
+        value: &cosim::importer::Value,
+    ) -> Result<(), RunError> {
+        let (component, variable) = name
+            .split_once('.')
+            .ok_or_else(|| RunError::Invalid(format!("\"{name}\" is not component.variable")))?;
+        let k =
+            self.sim.system.component(component).ok_or_else(|| {
+                RunError::Invalid(format!("the truck has no component {component}"))
+            })?;
+        let unit = &mut self.sim.system.components[k].instance;
+        let (v, _) = cosim::system::variable(unit.description(), variable)
+            .ok_or_else(|| RunError::Invalid(format!("{component} has no variable {variable}")))?;
+        let vr = v.value_reference;
+        Ok(unit.set(vr, value)?)
+    }
+}
+
+/// Assembles, builds and initializes the truck `spec` describes.
+pub fn start(spec: &RunSpec) -> Result<Started, RunError> {
+    let (ssd, notes, cycle) = prepare(spec)?;
     let scratch = tempfile::tempdir().map_err(|e| RunError::Invalid(e.to_string()))?;
     let system = if spec.in_process {
         in_process::truck_system(&ssd, &spec.fmu_dir, scratch.path())
@@ -140,9 +203,34 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     }
     .map_err(crate::truck::linked::hint)?;
     let mut sim = Simulation::new(system, 0.0, spec.step)?;
-    let p = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid, &spec.fmu_dir)?;
-    let mut recorder = recorder(spec, &mut sim)?;
+    let probes = TruckProbes::new(&mut sim, spec.truck == Truck::Hybrid, &spec.fmu_dir)?;
+    let recorder = recorder(spec, &mut sim)?;
     sim.initialize(None)?;
+    Ok(Started {
+        sim,
+        probes,
+        notes,
+        cycle,
+        recorder,
+        _scratch: scratch,
+    })
+}
+
+/// Runs one truck over one cycle and summarizes it; a CSV, if asked for, is streamed as the
+/// run goes and keeps every row up to a failure.
+pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
+    let wall = Instant::now();
+    if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
+        eprintln!("warning: {w}");
+    }
+    let Started {
+        mut sim,
+        probes: p,
+        mut notes,
+        cycle,
+        mut recorder,
+        _scratch,
+    } = start(spec)?;
     let steps = (sim.value(p.cycle_duration) / spec.step).round() as usize;
     let interval = spec
         .output
@@ -159,26 +247,21 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let mut integral = Flows::default();
     let mut previous = p.flows(&sim);
     let mut tracking = Tracking::new(&sim, &p, fmu_controller::Launch::builtin(&cycle));
+    let mut stage_log = spec
+        .stage_log
+        .map(|length| stage_log::StageLog::new(length, &sim, &p));
     if let Some(r) = recorder.as_mut() {
         r.record(&sim)?;
     }
     for k in 1..=steps {
-        let stepped = sim.advance().and_then(|progress| match progress {
-            Progress::Stepped => Ok(()),
-            Progress::Ended { component, time } => Err(RunError::Invalid(format!(
-                "{component} ended the simulation at t = {time} s, before the cycle's end"
-            ))),
-        });
-        if let Err(e) = stepped {
-            return Err(match recorder.as_mut() {
-                Some(r) => r.stopped(sim.time, e),
-                None => e,
-            });
-        }
+        step_within_cycle(&mut sim, recorder.as_mut())?;
         let now = p.flows(&sim);
         integral.add_trapezoid(&previous, &now, spec.step);
         previous = now;
         tracking.observe(&sim, &p, now.cycle_speed, spec.step);
+        if let Some(log) = stage_log.as_mut() {
+            log.observe(&sim, &p, spec.step);
+        }
         if let Some(r) = recorder.as_mut() {
             if k.is_multiple_of(interval) {
                 r.record(&sim)?;
@@ -218,8 +301,11 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         shifts: tracking.shifts,
         engine_starts: tracking.starts,
         dp_off_plan_stages: sim.value(p.dp_off_plan) as u32,
+        dp_plan_stages: sim.value(p.dp_plan) as u32,
+        dp_parted_at: u32::try_from(sim.value(p.dp_parted_at) as i64).ok(),
         shifts_timed_out: sim.value(p.shifts_timed_out) as u32,
         shifts_dropped: sim.value(p.shifts_dropped) as u32,
+        engagements: tracking.engagements,
         wall_seconds: wall.elapsed().as_secs_f64(),
         operation: Operation {
             engine_bsfc_g_per_kwh: fuel_kg * 1e3
@@ -228,11 +314,14 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
             engine_seconds_above_2700_rpm: tracking.above_2700,
             converter_loss_energy: integral.converter_loss,
             shift_seconds: sim.value(p.shift_time),
+            engine_on_seconds: tracking.engine_on_time,
+            gear_seconds: tracking.gear_time,
         },
         net_battery_energy,
         audit,
         launch_time: tracking.launch_time,
         charge_balance: None,
+        stages: stage_log.map_or_else(Vec::new, stage_log::StageLog::stages),
         swapped: crate::truck::swap::swapped(&spec.fmu_dir),
         trusted: true,
         // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
@@ -243,6 +332,24 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         },
     }
     .checked())
+}
+
+/// One communication step of a run that must last its cycle: a unit ending the simulation
+/// early is an error, and any error keeps the results CSV's rows so far.
+pub fn step_within_cycle(
+    sim: &mut Simulation,
+    recorder: Option<&mut Recorder>,
+) -> Result<(), RunError> {
+    let stepped = sim.advance().and_then(|progress| match progress {
+        Progress::Stepped => Ok(()),
+        Progress::Ended { component, time } => Err(RunError::Invalid(format!(
+            "{component} ended the simulation at t = {time} s, before the cycle's end"
+        ))),
+    });
+    stepped.map_err(|e| match recorder {
+        Some(r) => r.stopped(sim.time, e),
+        None => e,
+    })
 }
 
 /// The results CSV `spec` asks for, recording its variables (the truck's usual set if it names
@@ -336,6 +443,7 @@ fn audit(
         engine_losses: fuel_kg * FUEL_LHV - p.energy(sim, p.brake_work),
         engine_kinetic_change: end[0] - start[0],
         driveline_losses: i.driveline_losses,
+        driveline_terms: summary::DrivelineTerms::from_integrals(i.driveline),
         shift_losses: p.energy(sim, p.shift_loss),
         driveline_stored_change: end[1] - start[1],
         motor_losses: i.motor_losses,

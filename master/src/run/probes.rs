@@ -22,6 +22,8 @@ pub(super) struct TruckProbes {
     pub(super) engine_speed: Probe,
     pub(super) brake_torque: Probe,
     pub(super) dp_off_plan: Probe,
+    pub(super) dp_plan: Probe,
+    pub(super) dp_parted_at: Probe,
     pub(super) shifts_timed_out: Probe,
     pub(super) shifts_dropped: Probe,
     pub(super) brake_work: Option<Probe>,
@@ -122,6 +124,8 @@ impl TruckProbes {
             engine_speed: s("engine.speed")?,
             brake_torque: s("engine.brake_torque")?,
             dp_off_plan: s("controller.dp_off_plan_stages")?,
+            dp_plan: s("controller.dp_plan_stages")?,
+            dp_parted_at: s("controller.dp_parted_at")?,
             shifts_timed_out: s("driveline.shifts_timed_out")?,
             shifts_dropped: s("driveline.shifts_dropped")?,
             route: [s("controller.route_climb")?, s("controller.route_descent")?],
@@ -166,6 +170,7 @@ impl TruckProbes {
             None => (0.0, 0.0, 0.0, 0.0),
         };
         Flows {
+            driveline: self.driveline_losses.map(v),
             converter_loss: v(self.driveline_losses[0]),
             positive_brake_power: (sim.value(self.brake_torque) * sim.value(self.engine_speed))
                 .max(0.0),
@@ -182,6 +187,14 @@ impl TruckProbes {
             wheel_losses: self.vehicle_dissipation.iter().map(|&p| v(p)).sum(),
             cycle_speed: sim.value(self.cycle_speed),
         }
+    }
+
+    /// The motor's electrical and mechanical power now [W] (0 without a motor).
+    pub(super) fn motor_powers(&self, sim: &Simulation) -> (f64, f64) {
+        let v = |p: Option<Probe>| p.map_or(0.0, |p| sim.value(p));
+        self.hybrid.as_ref().map_or((0.0, 0.0), |h| {
+            (v(h.motor_electrical), v(h.motor_mechanical))
+        })
     }
 
     pub(super) fn stored(&self, sim: &Simulation) -> [f64; 3] {
@@ -201,6 +214,8 @@ impl TruckProbes {
 /// Powers at one communication point, or their integrals over a run [W or J].
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct Flows {
+    /// The driveline's loss outputs, in the order of [`DRIVELINE_LOSSES`].
+    pub(super) driveline: [f64; 8],
     pub(super) converter_loss: f64,
     pub(super) positive_brake_power: f64,
     pub(super) driveline_losses: f64,
@@ -223,6 +238,9 @@ impl Flows {
     /// Adds the trapezoid of `a` and `b` over `h` to every field.
     pub(super) fn add_trapezoid(&mut self, a: &Flows, b: &Flows, h: f64) {
         let t = |x: f64, y: f64| 0.5 * h * (x + y);
+        for ((i, x), y) in self.driveline.iter_mut().zip(a.driveline).zip(b.driveline) {
+            *i += t(x, y);
+        }
         self.converter_loss += t(a.converter_loss, b.converter_loss);
         self.positive_brake_power += t(a.positive_brake_power, b.positive_brake_power);
         self.driveline_losses += t(a.driveline_losses, b.driveline_losses);

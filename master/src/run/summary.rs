@@ -14,6 +14,8 @@ pub struct Audit {
     pub engine_losses: f64,
     pub engine_kinetic_change: f64,
     pub driveline_losses: f64,
+    /// The driveline's losses term by term, as its outputs give them.
+    pub driveline_terms: DrivelineTerms,
     pub shift_losses: f64,
     pub driveline_stored_change: f64,
     pub motor_losses: f64,
@@ -44,6 +46,39 @@ impl Audit {
     }
 }
 
+/// The driveline's losses over a run, one term per loss output of the driveline [J]: they sum
+/// to [`Audit::driveline_losses`].
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct DrivelineTerms {
+    pub converter: f64,
+    pub gear_mesh: f64,
+    pub churning: f64,
+    pub charging_pump: f64,
+    pub coupling: f64,
+    pub differential: f64,
+    pub axle_churning: f64,
+    pub damping: f64,
+}
+
+impl DrivelineTerms {
+    /// The terms from their integrals in the order of
+    /// [`crate::truck::reads::DRIVELINE_LOSSES`].
+    pub fn from_integrals(t: [f64; 8]) -> DrivelineTerms {
+        let [converter, gear_mesh, churning, charging_pump, coupling, differential, axle_churning, damping] =
+            t;
+        DrivelineTerms {
+            converter,
+            gear_mesh,
+            churning,
+            charging_pump,
+            coupling,
+            differential,
+            axle_churning,
+            damping,
+        }
+    }
+}
+
 /// What one run measured.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -70,15 +105,23 @@ pub struct Summary {
     pub rms_speed_error_mph: f64,
     pub soc_start: f64,
     pub soc_end: f64,
+    /// Gear-to-gear shifts: the engaged gear changing from one gear to another (an engagement
+    /// from neutral, after the engine was off, is not a shift).
     pub shifts: u32,
-    /// Shifts whose inertia phase timed out before the new gear synchronised, and shifts a
-    /// neutral command dropped unfinished (both counted in `shifts` as well).
+    /// Shifts whose inertia phase timed out before the new gear synchronised (counted in
+    /// `shifts` as well), and shifts a neutral command dropped unfinished (not counted).
     pub shifts_timed_out: u32,
     pub shifts_dropped: u32,
+    /// Engagements of a gear from neutral: the hybrid's engine coming back on.
+    pub engagements: u32,
     pub engine_starts: u32,
     /// Stages the DP replay decided from a SOC its plan had no decision for (0 for the other
     /// strategies).
     pub dp_off_plan_stages: u32,
+    /// Stages the DP replay took its plan's own decision in, and the first stage it left the
+    /// plan at, if it did (the stage where the truck and the plan part).
+    pub dp_plan_stages: u32,
+    pub dp_parted_at: Option<u32>,
     pub wall_seconds: f64,
     pub audit: Audit,
     /// Time from full pedal to the launch's target speed [s], for launch cycles.
@@ -94,6 +137,9 @@ pub struct Summary {
     pub warnings: Vec<String>,
     /// The units that are not the built-in ones (file and GUID); empty for the built-in truck.
     pub swapped: Vec<crate::truck::swap::Swapped>,
+    /// The run cut into stages, when its spec asked for them ([`super::RunSpec::stage_log`]).
+    #[serde(skip)]
+    pub stages: Vec<super::TruckStage>,
 }
 
 impl Summary {
@@ -134,4 +180,8 @@ pub struct Operation {
     pub converter_loss_energy: f64,
     /// Time spent shifting [s]; the clutches' slip energy is the audit's `shift_losses`.
     pub shift_seconds: f64,
+    /// Time with the engine commanded on [s].
+    pub engine_on_seconds: f64,
+    /// Time in each engaged gear, neutral first (gears 1–4 after it) [s].
+    pub gear_seconds: [f64; 5],
 }

@@ -1,6 +1,7 @@
 //! What a run tracks step by step besides the energy flows: how well the truck follows its
-//! cycle, where full pedal fell short, the shifts and engine starts, the engine's time above
-//! its rated speed and its map, and a launch's time to its target speed.
+//! cycle, where full pedal fell short, the shifts, engagements and engine starts, the time the
+//! engine runs and the time in each gear, the engine's time above its rated speed and its map,
+//! and a launch's time to its target speed.
 
 use super::probes::TruckProbes;
 use super::summary::Shortfall;
@@ -20,10 +21,16 @@ pub(super) struct Tracking {
     pub(super) sq_err: f64,
     shortfall: Option<Shortfall>,
     saturated_time: f64,
+    /// Gear-to-gear shifts (the engaged gear changing from one gear to another), engagements
+    /// from neutral, and engine starts (the controller's engine-on command rising).
     pub(super) shifts: u32,
+    pub(super) engagements: u32,
     pub(super) starts: u32,
     gear: f64,
     engine_on: f64,
+    /// Time with the engine commanded on, and in each engaged gear (0: neutral) [s].
+    pub(super) engine_on_time: f64,
+    pub(super) gear_time: [f64; 5],
     /// Time above 2400 and 2700 rpm [s].
     pub(super) above_2400: f64,
     pub(super) above_2700: f64,
@@ -45,9 +52,12 @@ impl Tracking {
             shortfall: None,
             saturated_time: 0.0,
             shifts: 0,
+            engagements: 0,
             starts: 0,
             gear: sim.value(p.gear),
             engine_on: sim.value(p.engine_on),
+            engine_on_time: 0.0,
+            gear_time: [0.0; 5],
             above_2400: 0.0,
             above_2700: 0.0,
             launch,
@@ -83,14 +93,20 @@ impl Tracking {
         self.sq_err += err * err * step;
         let g = sim.value(p.gear);
         if g != self.gear && g != 0.0 {
-            self.shifts += 1;
+            if self.gear == 0.0 {
+                self.engagements += 1;
+            } else {
+                self.shifts += 1;
+            }
         }
-        if g != 0.0 {
-            self.gear = g;
-        }
+        self.gear = g;
+        self.gear_time[(g.clamp(0.0, 4.0) as usize).min(4)] += step;
         let on = sim.value(p.engine_on);
         if on > self.engine_on {
             self.starts += 1;
+        }
+        if on > 0.0 {
+            self.engine_on_time += step;
         }
         self.engine_on = on;
         let engine_speed = sim.value(p.engine_speed);

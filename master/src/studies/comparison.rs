@@ -3,6 +3,8 @@
 //! sensitivity study and the calibration each evaluate — and beyond the paper, the hybrid under
 //! adaptive ECMS and under the rules learned from the DP.
 
+use super::fidelity;
+use crate::optimal::rollout::Rollout;
 use crate::optimal::{
     self, DpResult, DpStudy, HybridDp, HybridModel, PlannedStage, DP_SOC_POINTS, DP_TORQUE_LEVELS,
 };
@@ -57,20 +59,29 @@ pub struct ComparisonSpec {
 /// inertia follows, as in the hybrid).
 pub const V6_TWIN: &str = "engine.cylinders=6";
 
-/// The DP's side of a comparison: its plan, and with `study` the simplified-model benchmarks.
+/// The DP's side of a comparison: its plan on the simplified model and on the truck, and with
+/// `study` the simplified-model benchmarks.
 #[derive(Debug, Clone, Serialize)]
 #[serde(untagged)]
 pub enum DpPlan {
-    Plan(DpResult),
+    Plan { model: DpResult, on_truck: Rollout },
     Study(Box<DpStudy>),
 }
 
 impl DpPlan {
-    /// The plan the truck replays.
+    /// The plan on the simplified model.
     pub fn plan(&self) -> &DpResult {
         match self {
-            DpPlan::Plan(p) => p,
+            DpPlan::Plan { model, .. } => model,
             DpPlan::Study(s) => &s.dp,
+        }
+    }
+
+    /// The plan carried onto the truck, which the truck replays.
+    pub fn on_truck(&self) -> Option<&Rollout> {
+        match self {
+            DpPlan::Plan { on_truck, .. } => Some(on_truck),
+            DpPlan::Study(s) => s.on_truck.as_ref(),
         }
     }
 }
@@ -91,6 +102,8 @@ pub struct Comparison {
     /// The DP's planned trajectory, stage by stage.
     #[serde(skip)]
     pub planned: Vec<PlannedStage>,
+    /// The simplified model held to the truck (with the DP study): each strategy on both.
+    pub fidelity: Option<fidelity::Fidelity>,
 }
 
 impl Comparison {
@@ -172,11 +185,24 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         Ok((conventional, conventional_v6, rule_based, ecms, learned))
     };
     let policy = out.join("dp_policy.bin");
+    // The plan is carried onto the truck in process: the same models as the FMUs, bit for bit.
+    let truck = RunSpec {
+        in_process: true,
+        output: None,
+        progress: false,
+        ..run(Truck::Hybrid, Strategy::Dp, "dp")
+    };
+    let model_policy = out.join("dp_model_plan.bin");
     let plan = || -> Result<_> {
         let model = HybridModel::with_overrides(&spec.fmu_dir, &spec.overrides)
             .map_err(anyhow::Error::msg)?;
         let cycle = fuds(&spec.fmu_dir)?;
-        Ok(if spec.study {
+        let planned = if spec.study {
+            let on_truck = optimal::OnTruck {
+                spec: &truck,
+                candidates: optimal::rollout::CANDIDATES,
+                model_policy: Some(&model_policy),
+            };
             let (study, planned) = optimal::study(
                 &model,
                 &cycle,
@@ -184,24 +210,47 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
                 DP_SOC_POINTS,
                 DP_TORQUE_LEVELS,
                 Some(&policy),
+                Some(on_truck),
             )
             .map_err(anyhow::Error::msg)?;
             (DpPlan::Study(Box::new(study)), planned)
         } else {
             let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
-            let (plan, planned) =
-                optimal::solve(&problem, SOC0, Some(&policy)).map_err(anyhow::Error::msg)?;
-            (DpPlan::Plan(plan), planned)
-        })
+            let (model, planned, on_truck) = optimal::solve_on_truck(
+                &problem,
+                &model,
+                SOC0,
+                &truck,
+                optimal::rollout::CANDIDATES,
+                &policy,
+                None,
+            )
+            .map_err(anyhow::Error::msg)?;
+            (DpPlan::Plan { model, on_truck }, planned)
+        };
+        Ok((planned, model, cycle))
     };
     let (runs, plan) = rayon::join(runs, plan);
-    let ((conventional, conventional_v6, rule_based, ecms, learned), (dp_plan, planned)) =
-        (runs?, plan?);
+    let (
+        (conventional, conventional_v6, rule_based, ecms, learned),
+        ((dp_plan, planned), model, cycle),
+    ) = (runs?, plan?);
     let mut replay = run(Truck::Hybrid, Strategy::Dp, "dp");
     replay
         .overrides
         .push(format!("controller.dp_policy_file={}", policy.display()));
     let dp = charge_balanced(&replay)?;
+    let fidelity = match &dp_plan {
+        DpPlan::Study(study) => {
+            let open = run(Truck::Hybrid, Strategy::Dp, "dp_model_plan_open_loop");
+            let truck = [&rule_based, &ecms, &learned, &dp];
+            let model_plan = (open, model_policy.as_path());
+            Some(check_fidelity(
+                study, &planned, &model, &cycle, truck, model_plan,
+            )?)
+        }
+        DpPlan::Plan { .. } => None,
+    };
     Ok(Comparison {
         conventional,
         conventional_v6,
@@ -211,6 +260,41 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         learned,
         dp_plan,
         planned,
+        fidelity,
+    })
+}
+
+/// The fidelity check of a comparison's DP study: its runs on the model beside the truck's
+/// (the rules, ECMS, the learned rules and the DP replay, charge-balanced), and the model's
+/// plan (its policy file) fed open loop into `open`, the hybrid's run spec.
+fn check_fidelity(
+    study: &DpStudy,
+    planned: &[PlannedStage],
+    model: &HybridModel,
+    cycle: &DriveCycle,
+    [rules, ecms, learned, dp]: [&Summary; 4],
+    (mut open, model_policy): (RunSpec, &Path),
+) -> Result<fidelity::Fidelity> {
+    (open.output, open.progress) = (None, false);
+    open.overrides.extend([
+        format!("controller.dp_policy_file={}", model_policy.display()),
+        "controller.dp_open_loop=true".into(),
+    ]);
+    let open_loop = &run::run(&open)?;
+    let problem = HybridDp::for_cycle(model, cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
+    fidelity::assemble(&fidelity::Inputs {
+        cycle: "udds",
+        soc0: SOC0,
+        problem: &problem,
+        model,
+        drive: cycle,
+        study,
+        planned,
+        rules,
+        ecms,
+        learned,
+        dp,
+        open_loop,
     })
 }
 
@@ -297,6 +381,7 @@ impl Table1 {
             "dp_gain_percent": public.gain(&public.dp),
             "ecms": public.ecms,
             "learned": public.learned,
+            "fidelity": public.fidelity,
         })
     }
 }

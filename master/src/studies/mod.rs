@@ -8,6 +8,7 @@
 pub mod batch;
 pub mod calibrate;
 pub mod comparison;
+pub mod fidelity;
 pub mod launch;
 pub mod sensitivity;
 pub mod sweep;

@@ -16,7 +16,7 @@ pub const DRIVELINE_LOSSES: [&str; 8] = [
 
 /// What a run reads of its units after every step for the summary's figures: required of
 /// every unit (the contract, [`crate::truck::contract`]).
-pub const SUMMARY_READS: [&str; 17] = [
+pub const SUMMARY_READS: [&str; 19] = [
     "controller.cycle_speed",
     "controller.cycle_duration",
     "controller.tracking_saturated",
@@ -29,6 +29,8 @@ pub const SUMMARY_READS: [&str; 17] = [
     "engine.brake_torque",
     "driveline.shift_time_total",
     "controller.dp_off_plan_stages",
+    "controller.dp_plan_stages",
+    "controller.dp_parted_at",
     "driveline.shifts_timed_out",
     "driveline.shifts_dropped",
     "controller.route_climb",

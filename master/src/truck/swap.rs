@@ -84,7 +84,7 @@ pub fn stage(base: &Path, swaps: &[String], trucks: &[Truck]) -> Result<Staged, 
         let (component, mut file) = parse(arg)?;
         // A bare name is a unit of the FMU folder: `battery=li_ion` is `<folder>/li_ion.fmu`.
         let bare = file.components().count() == 1 && file.extension().is_none();
-        if bare && !file.exists() {
+        if bare && !file.is_file() {
             file = base.join(&file).with_extension("fmu");
         }
         if let Some((_, first)) = chosen.iter().find(|(c, _)| *c == component) {

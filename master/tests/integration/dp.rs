@@ -4,9 +4,10 @@ use crate::common;
 use common::fmu_dir;
 
 use dp::Problem;
+use master::optimal::rollout::CANDIDATES;
 use master::optimal::{
-    ecms, learned, rule_based, simulate_start, solve, solve_to, wheel_speed, HybridDp, HybridModel,
-    Penalties, Phase,
+    ecms, learned, rule_based, simulate_start, solve, solve_on_truck, solve_to, wheel_speed,
+    HybridDp, HybridModel, Penalties, Phase,
 };
 use master::run;
 use master::run::RunSpec;
@@ -97,59 +98,67 @@ fn the_dp_beats_the_rules_on_the_same_simplified_model() {
 }
 
 #[test]
-fn the_replayed_policy_keeps_the_full_truck_on_the_planned_soc() {
+fn the_plan_carried_onto_the_truck_is_what_its_replay_does_and_a_replay_off_it_says_so() {
     let dir = fmu_dir();
     let model = HybridModel::load(&dir).unwrap();
     let tmp = tempfile::tempdir().unwrap();
     let cycle_file = first_300_s_file(tmp.path());
     let cycle = fmu_controller::DriveCycle::from_csv(&cycle_file, "part").unwrap();
     let policy = tmp.path().join("policy.bin");
-    let (dp, plan) = solve(
-        &HybridDp::for_cycle(&model, &cycle, 1001, 41),
-        0.6,
-        Some(&policy),
-    )
-    .unwrap();
-    let results = tmp.path().join("replay.csv");
-    let spec = RunSpec {
-        strategy: Strategy::Dp,
-        output: Some((results.clone(), 1.0)),
-        overrides: vec![format!("controller.dp_policy_file={}", policy.display())],
+    let truck = RunSpec {
+        in_process: true,
         ..RunSpec::new(Truck::Hybrid, &cycle_file.display().to_string(), &dir)
     };
-    let run = run::run(&spec).unwrap();
-
-    let mut reader = csv::Reader::from_path(&results).unwrap();
-    let column = reader
-        .headers()
-        .unwrap()
-        .iter()
-        .position(|h| h == "battery.soc")
-        .unwrap();
-    let mut worst: (f64, usize) = (0.0, 0);
-    for (k, row) in reader.records().enumerate().take(plan.len()) {
-        let soc: f64 = row.unwrap()[column].parse().unwrap();
-        let off = soc - plan[k].soc;
-        if off.abs() > worst.0.abs() {
-            worst = (off, k);
-        }
+    let problem = HybridDp::for_cycle(&model, &cycle, 1001, 41);
+    let (plan, _, rolled) =
+        solve_on_truck(&problem, &model, 0.6, &truck, CANDIDATES, &policy, None).unwrap();
+    assert_eq!(rolled.plan.decisions.len(), problem.stages());
+    // The rollout's plan, or the model's own where its replay did better: what the truck did.
+    match &rolled.kept_model_plan {
+        None => assert!(rolled.tried >= problem.stages() && rolled.changed_stages > 0),
+        Some(why) => assert!(
+            why.contains("did better") || why.contains("could not go on"),
+            "{why}"
+        ),
     }
-    // Over FUDS the replay stays within 0.0024 of the plan; on this piece within 0.0022, at the
-    // 199 s climb to 47 mph where the engine is at full load in both.
+    // The replay, through the FMUs, closed loop: the truck does what the plan did, to the bit.
+    let replay = |soc0: f64| {
+        run::run(&RunSpec {
+            strategy: Strategy::Dp,
+            soc_initial: soc0,
+            overrides: vec![format!("controller.dp_policy_file={}", policy.display())],
+            ..RunSpec::new(Truck::Hybrid, &cycle_file.display().to_string(), &dir)
+        })
+        .unwrap()
+    };
+    let on_plan = replay(0.6);
+    assert_eq!(on_plan.fuel_kg, rolled.fuel_kg);
+    assert_eq!(on_plan.soc_end, rolled.soc_end);
+    if rolled.kept_model_plan.is_none() {
+        assert_eq!(on_plan.dp_parted_at, None);
+        assert_eq!(on_plan.dp_plan_stages as usize, problem.stages());
+        assert!(on_plan.trusted, "{:?}", on_plan.warnings);
+    }
+    // The plan on the truck burns more than the simplified model's own, and ends where the
+    // DP ends, at its start SOC within a few thousandths.
     assert!(
-        worst.0.abs() <= 0.004,
-        "replayed SOC off the plan by {:.4} at {} s",
-        worst.0,
-        worst.1
+        rolled.fuel_kg > plan.fuel_kg,
+        "{} vs {}",
+        rolled.fuel_kg,
+        plan.fuel_kg
     );
-    assert!((run.soc_end - dp.soc_end).abs() <= 0.005);
-    // The plan has the truck's starts, minimum on time and tyre slip: the full model burns
-    // little more (2.1 % here, its shifts and the engine's lag behind torque steps).
+    assert!((rolled.soc_end - 0.6).abs() < 0.004, "{}", rolled.soc_end);
+    // From a SOC beyond the plan's band the replay follows the table, and its summary says
+    // where it left the plan.
+    let off = replay(0.65);
+    assert_eq!(off.dp_parted_at, Some(0));
+    assert!(!off.trusted);
     assert!(
-        run.fuel_kg > dp.fuel_kg && run.fuel_kg < 1.03 * dp.fuel_kg,
-        "replay {} kg vs plan {} kg",
-        run.fuel_kg,
-        dp.fuel_kg
+        off.warnings
+            .iter()
+            .any(|w| w.contains("left its plan at stage 0")),
+        "{:?}",
+        off.warnings
     );
 }
 

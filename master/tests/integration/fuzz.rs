@@ -219,6 +219,7 @@ fn policy_bytes() -> Vec<u8> {
         mode_gears: vec![0, 1, 2, 3, 4],
         decision: (0..n).map(|i| (i % 5 * 7 + i % 7) as u16).collect(),
         planned_soc: vec![0.6, 0.59, 0.6, 0.61],
+        planned: vec![7, 8, 0],
     }
     .to_bytes()
     .unwrap()
@@ -235,9 +236,12 @@ proptest! {
         std::fs::write(&file, &bytes).unwrap();
         if let Ok(p) = bounded("policy", bytes.len(), || fmu_controller::DpPolicy::read(&file)) {
             for t in [0.0, 1.5, 1e9, f64::NAN] {
-                prop_assert!(p.planned_soc(t).is_finite() || t.is_nan());
+                let k = p.stage(t);
+                prop_assert!(p.planned_soc(k).is_finite());
+                let planned = p.planned_command(k);
+                prop_assert!(planned.engine_torque.is_none_or(f64::is_finite) && planned.gear <= 4);
                 for soc in [0.0, 0.6, 2.0, f64::NAN] {
-                    let c = p.command(p.stage(t), 2, soc);
+                    let c = p.command(k, 2, soc);
                     prop_assert!(c.engine_torque.is_none_or(f64::is_finite) && c.gear <= 4);
                 }
             }

@@ -9,6 +9,7 @@ mod charge_balance;
 mod dp;
 mod driveline_physics;
 mod errors;
+mod fidelity;
 mod fuzz;
 mod in_process;
 mod layout;

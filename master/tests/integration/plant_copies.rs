@@ -23,6 +23,9 @@ const OWN: &[(&str, &str)] = &[
     ("end_at_cycle_end", "how the run ends"),
     ("dp_policy_file", "the DP's plan"),
     ("dp_soc_gain", "the replay's tracking gain"),
+    ("dp_open_loop", "the replay fed open loop"),
+    ("dp_plan_band", "how far the replay follows its plan"),
+    ("dp_command", "a supervisor's decision"),
     ("ecms_s0", "ECMS's equivalence factor"),
     ("ecms_kp", "ECMS's adaptation"),
     ("ecms_ki", "ECMS's adaptation"),
@@ -84,6 +87,8 @@ fn every_controller_parameter_is_a_copy_of_the_plants_or_its_own() {
         external_driver: _,
         dp_policy: _,
         dp_soc_gain: _,
+        dp_open_loop: _,
+        dp_plan_band: _,
         ecms: _,
         learned: _,
     } = ControllerParams::default();

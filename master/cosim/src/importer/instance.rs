@@ -65,6 +65,8 @@ pub struct Instance {
     _callbacks: Box<CallbackFunctions>,
     phase: Phase,
     time: f64,
+    /// States saved with fmi2GetFMUstate, by slot; freed with the instance.
+    states: Vec<abi::FmuState>,
 }
 
 // The component pointer is used only from the thread that owns the instance.
@@ -109,6 +111,7 @@ impl Instance {
             _callbacks: callbacks,
             phase: Phase::Instantiated,
             time: 0.0,
+            states: Vec::new(),
         };
         if c.is_null() {
             inst.phase = Phase::Failed;
@@ -389,11 +392,60 @@ impl Instance {
     pub fn time(&self) -> f64 {
         self.time
     }
+
+    /// Refused unless the FMU declares canGetAndSetFMUstate, naming it.
+    fn can_save(&self, function: &'static str) -> Result<(), FmiError> {
+        let declared = self.fmu.description.co_simulation.as_ref();
+        if declared.and_then(|cs| cs.can_get_and_set_fmu_state) == Some(true) {
+            return Ok(());
+        }
+        let mut e = self.refused(function);
+        e.message = Some(format!(
+            "{} does not declare canGetAndSetFMUstate: its state cannot be saved and restored",
+            self.fmu.path.display()
+        ));
+        Err(e)
+    }
+
+    /// fmi2GetFMUstate into `slot`, reusing the state the slot held (as the standard lets an
+    /// FMU do).
+    pub fn save_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        self.can_save("fmi2GetFMUstate")?;
+        self.require("fmi2GetFMUstate", Self::READABLE)?;
+        if self.states.len() <= slot {
+            self.states.resize(slot + 1, std::ptr::null_mut());
+        }
+        let s = unsafe { (self.fmu.functions.get_fmu_state)(self.c, &mut self.states[slot]) };
+        self.check("fmi2GetFMUstate", s)
+    }
+
+    /// fmi2SetFMUstate from `slot`.
+    pub fn restore_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        self.can_save("fmi2SetFMUstate")?;
+        self.require("fmi2SetFMUstate", Self::READABLE)?;
+        let state = self
+            .states
+            .get(slot)
+            .copied()
+            .unwrap_or(std::ptr::null_mut());
+        if state.is_null() {
+            let mut e = self.refused("fmi2SetFMUstate");
+            e.message = Some(format!("no state was saved in slot {slot}"));
+            return Err(e);
+        }
+        let s = unsafe { (self.fmu.functions.set_fmu_state)(self.c, state) };
+        self.check("fmi2SetFMUstate", s)
+    }
 }
 
 impl Drop for Instance {
     fn drop(&mut self) {
         if !self.c.is_null() {
+            for state in &mut self.states {
+                if !state.is_null() {
+                    unsafe { (self.fmu.functions.free_fmu_state)(self.c, state) };
+                }
+            }
             if self.phase == Phase::Stepping {
                 unsafe { (self.fmu.functions.terminate)(self.c) };
             }

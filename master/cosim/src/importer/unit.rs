@@ -36,6 +36,11 @@ pub trait Unit: Send {
     fn do_step(&mut self, time: f64, h: f64) -> Result<StepEnd, FmiError>;
     /// Ends the unit's run (fmi2Terminate); the unit can then only be read and freed.
     fn terminate(&mut self) -> Result<(), FmiError>;
+    /// Saves the unit's whole state in `slot` (fmi2GetFMUstate), replacing what the slot held;
+    /// the unit keeps its slots until it is freed.
+    fn save_state(&mut self, slot: usize) -> Result<(), FmiError>;
+    /// Puts the unit back in the state saved in `slot` (fmi2SetFMUstate).
+    fn restore_state(&mut self, slot: usize) -> Result<(), FmiError>;
 }
 
 impl Unit for Instance {
@@ -90,5 +95,11 @@ impl Unit for Instance {
     }
     fn terminate(&mut self) -> Result<(), FmiError> {
         Instance::terminate(self)
+    }
+    fn save_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        Instance::save_state(self, slot)
+    }
+    fn restore_state(&mut self, slot: usize) -> Result<(), FmiError> {
+        Instance::restore_state(self, slot)
     }
 }

@@ -31,6 +31,7 @@ pub(super) fn write_markdown(
     table1_markdown(&mut md, table)?;
     launches_markdown(&mut md, launches)?;
     audits_markdown(&mut md, table)?;
+    crate::report::fidelity::fidelity_markdown(&mut md, table)?;
     figures_markdown(&mut md, out, files)?;
     Ok(cosim::output::write_atomically(
         &out.join("report.md"),

@@ -183,8 +183,8 @@ impl Study {
                 self.soc0, self.step
             ));
         }
-        if self.dp_soc_points < 2 || self.dp_torque_levels < 2 {
-            return Err("dp_soc_points and dp_torque_levels must be at least 2".into());
+        if let Err(why) = crate::optimal::check_grid(self.dp_soc_points, self.dp_torque_levels) {
+            return Err(format!("dp_soc_points and dp_torque_levels: {why}"));
         }
         for c in &self.cycles {
             truck::load_cycle(fmu_dir, c).map_err(|e| e.to_string())?;

@@ -34,7 +34,7 @@ impl Sizes {
         // ∫ Voc dSOC over [0, 1] (midpoint rule) times the capacity.
         let n = 200;
         let mean_voc = (0..n)
-            .map(|i| m.battery.at((i as f64 + 0.5) / n as f64).voc)
+            .map(|i| m.battery.open_circuit_voltage((i as f64 + 0.5) / n as f64))
             .sum::<f64>()
             / n as f64;
         let capacity_c = m.battery.capacity_ah() * 3600.0;

@@ -293,7 +293,19 @@ impl Task {
                     let problem =
                         HybridDp::for_cycle(&model, &drive, s.dp_soc_points, s.dp_torque_levels);
                     let policy = scratch.path().join("dp_policy.bin");
-                    let (result, _) = optimal::solve(&problem, s.soc0, Some(&policy))?;
+                    let truck = RunSpec {
+                        in_process: true,
+                        ..spec.clone()
+                    };
+                    let (result, _, _) = optimal::solve_on_truck(
+                        &problem,
+                        &model,
+                        s.soc0,
+                        &truck,
+                        optimal::rollout::CANDIDATES,
+                        &policy,
+                        None,
+                    )?;
                     plan = Some(result.mpg);
                     spec.overrides
                         .push(format!("controller.dp_policy_file={}", policy.display()));
