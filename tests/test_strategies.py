@@ -63,3 +63,23 @@ def test_the_fidelity_check_books_the_model_and_the_truck_alike_and_says_what_mi
     assert ("Every pair and margin meets its target." in out) or ("Misses (" in out), out
     stages = (tmp_path / "stages" / "rule-based.csv").read_text().splitlines()
     assert len(stages) == 301 and stages[0].startswith("time [s],model soc [1],truck soc [1]"), stages[:2]
+
+
+def test_a_climb_the_truck_cannot_hold_is_compared_by_the_dps_objective_and_its_unreachable_end_soc_said(tmp_path):
+    # 40 mph up 8 % for a minute, then a stop: no control holds the trace, and no stop charges.
+    cycle = tmp_path / "climb.csv"
+    cycle.write_text("time_s,speed_mph,grade_percent\n0,0,0\n30,40,8\n90,40,8\n120,0,0\n130,0,0\n")
+    run = subprocess.run([str(HEVESIM), "--strict", "dp", "--cycle", str(cycle), "--model-plan",
+                          "--json", str(tmp_path / "dp.json"), "--fmu-dir", str(FMU_DIR)],
+                         capture_output=True, text=True)
+    assert run.returncode == 2, run.stderr
+    assert "not charge-sustaining" in run.stderr, run.stderr
+    d = json.loads((tmp_path / "dp.json").read_text())
+    assert d["dp"]["meets_end_soc"] is False and d["dp"]["soc_target"] == 0.6, d["dp"]
+    assert d["dp_at_rules_soc"]["meets_end_soc"] is True
+    rules, dp = d["rules"], d["dp_at_rules_soc"]
+    # The DP delivers more of the climb than the rules and is ahead on its objective; fuel alone
+    # is not the comparison, and the line says so.
+    assert rules["shortfall_j"] - dp["shortfall_j"] > 1e5, (rules, dp)
+    assert dp["cost_kg"] < rules["cost_kg"], (rules, dp)
+    assert "like for like (same start and end SOC): -" in run.stdout and "by the objective" in run.stdout, run.stdout

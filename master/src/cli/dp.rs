@@ -5,6 +5,7 @@ use super::args::FmuDirArg;
 use super::print::spinner;
 use anyhow::Result;
 use cosim::output::write_atomically;
+use master::optimal::LikeForLike;
 use master::truck;
 use std::path::{Path, PathBuf};
 
@@ -50,8 +51,9 @@ pub struct Args {
     pub fmu_dir: FmuDirArg,
 }
 
-/// Runs `hevesim dp`.
-pub fn run(args: Args) -> Result<()> {
+/// Runs `hevesim dp`; a plan that cannot reach its end SOC is warned of (status 2 with
+/// `--strict`).
+pub fn run(args: Args, global: super::Global) -> Result<()> {
     master::optimal::check_grid(args.soc_points, args.torque_levels).map_err(anyhow::Error::msg)?;
     let dir = args.fmu_dir.dir()?;
     let file = truck::params::file_overrides(args.params.as_deref()).map_err(anyhow::Error::msg)?;
@@ -70,6 +72,15 @@ pub fn run(args: Args) -> Result<()> {
     print_dp(&r, &cycle);
     if let Some(path) = json {
         cosim::output::write_atomically(&path, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    }
+    if !r.dp.meets_end_soc {
+        eprintln!(
+            "warning: the DP's plan over {cycle} is not charge-sustaining: it ends at SOC {:.4}, short of {:.4}, and no control of the model brings it back (the cycle's end leaves no way to recharge)",
+            r.dp.soc_end, r.dp.soc_target
+        );
+        if global.strict {
+            std::process::exit(2);
+        }
     }
     Ok(())
 }
@@ -133,9 +144,22 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
         "", "MPG", "fuel [kg]", "SOC start → end", "shifts", "starts", "solve [s]"
     );
     let dp_row = |label: &str, d: &master::optimal::DpResult, start: f64| {
+        let missed = (!d.meets_end_soc).then(|| {
+            format!(
+                "  (not charge-sustaining: it cannot reach SOC {:.4}, the closest it comes)",
+                d.soc_target
+            )
+        });
         println!(
-            "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}",
-            d.mpg, d.fuel_kg, start, d.soc_end, d.shifts, d.engine_starts, d.solve_seconds
+            "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}{}",
+            d.mpg,
+            d.fuel_kg,
+            start,
+            d.soc_end,
+            d.shifts,
+            d.engine_starts,
+            d.solve_seconds,
+            missed.unwrap_or_default()
         )
     };
     let r = &s.rules;
@@ -186,8 +210,8 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
     match void(r) {
         Some(why) => println!("DP over the rules like for like: the rules' run is {why}"),
         None => println!(
-            "DP over the rules like for like (same start and end SOC): {:+.1} % fuel",
-            100.0 * (s.dp_at_rules_soc.fuel_kg / r.fuel_kg - 1.0)
+            "DP over the rules like for like (same start and end SOC): {}",
+            LikeForLike::of(&s.dp_at_rules_soc, r).describe()
         ),
     }
     for (label, run, dp) in [
@@ -200,8 +224,8 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
     ] {
         let against = void(run).unwrap_or_else(|| {
             format!(
-                "the DP to its end SOC: {:+.1} % fuel",
-                100.0 * (dp.fuel_kg / run.fuel_kg - 1.0)
+                "the DP to its end SOC: {}",
+                LikeForLike::of(dp, run).describe()
             )
         });
         println!(

@@ -94,7 +94,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sensitivity(args) => sensitivity::run(args),
         Command::Calibrate(args) => calibrate::run(args),
         Command::Convergence(args) => convergence::run(args),
-        Command::Dp(args) => dp::run(args),
+        Command::Dp(args) => dp::run(args, global),
         Command::Fidelity(args) => fidelity::run(args, global),
         Command::Batch(args) => batch::run(args, global),
         Command::Sweep(args) => sweep::run(args),

@@ -67,7 +67,7 @@ pub use rollout::solve_on_truck;
 pub use rules::{ecms, learned, rule_based, SimplifiedRun};
 pub use stage::{wheel_speed, wheel_torque};
 pub use start::{simulate as simulate_start, StartStage};
-pub use study::{study, DpStudy, OnTruck};
+pub use study::{study, DpStudy, LikeForLike, OnTruck, SAME_WORK_J};
 
 #[cfg(test)]
 mod tests {

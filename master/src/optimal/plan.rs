@@ -19,8 +19,16 @@ pub struct DpResult {
     pub shifts: usize,
     pub engine_starts: usize,
     pub engine_on_stages: usize,
-    /// Stages where the truck could not deliver the cycle's demand.
+    /// Stages where the truck could not deliver the cycle's demand, and the energy it falls
+    /// short by over the cycle [J]: two runs that deliver different work are not compared by
+    /// their fuel alone.
     pub short_stages: usize,
+    pub shortfall_j: f64,
+    /// The least end SOC asked for, and whether the plan reaches it (within a grid step): a
+    /// cycle may leave no way back (a climb at its end), and the DP's plan is then the closest
+    /// it comes, not a charge-sustaining one.
+    pub soc_target: f64,
+    pub meets_end_soc: bool,
     pub solve_seconds: f64,
     /// Stage-model evaluations in the backward pass per second (modes × their controls × SOC
     /// points per stage).
@@ -206,20 +214,15 @@ pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solv
         .windows(2)
         .filter(|w| w[0].engine_on && w[1].engine_on && w[0].gear != w[1].gear)
         .count();
-    let starts = planned
-        .windows(2)
-        .filter(|w| !w[0].engine_on && w[1].engine_on)
-        .count();
+    // A start is a stage whose engine runs its first stage (the first stage's too).
+    let starts = planned.iter().filter(|p| p.on_stages == 1).count();
     let engine_on_stages = planned.iter().filter(|p| p.engine_on).count();
-    let short_stages = trajectory
+    let shortfalls: Vec<f64> = planned
         .iter()
         .enumerate()
-        .filter(|(k, d)| {
-            problem
-                .action(*k, d.mode, d.control)
-                .is_some_and(|a| a.short)
-        })
-        .count();
+        .map(|(k, p)| problem.shortfall(k, p.mode, p.torque_level, p.soc))
+        .collect();
+    let short_stages = shortfalls.iter().filter(|&&e| e > 0.0).count();
     // The engine-off mode tries one control, a start every torque level, a running engine
     // those and its closed throttle.
     let per_point = 1 + (problem.modes() - 1) * levels - 4;
@@ -235,6 +238,9 @@ pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solv
         engine_starts: starts,
         engine_on_stages,
         short_stages,
+        shortfall_j: shortfalls.iter().sum(),
+        soc_target: target.lo,
+        meets_end_soc: soc >= target.lo - grid.spacing(),
         solve_seconds,
         evaluations_per_second: evaluations / solve_seconds,
     };

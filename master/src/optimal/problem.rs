@@ -21,8 +21,9 @@ pub struct Action {
     pub electrical_power: f64,
     /// A braking stage: regeneration is capped by the battery, friction brakes take the rest.
     pub braking: bool,
-    /// The motor is at its envelope and still short of the cycle's demand.
-    pub short: bool,
+    /// Mechanical energy the truck falls short of the cycle's demand by in the stage, the motor
+    /// at its envelope [J] (0 when it meets it).
+    pub shortfall: f64,
     /// Engine brake torque and speed [N·m, rad/s] (0 with the engine off).
     pub engine_torque: f64,
     pub engine_speed: f64,
@@ -501,6 +502,17 @@ impl Problem for HybridDp {
 }
 
 impl HybridDp {
+    /// The energy the truck falls short of the stage's demand by from `soc` [J]: the motor's
+    /// beyond its envelope and the power the pack cannot give beyond its discharge limit, the
+    /// two the stage cost prices at [`SHORTFALL_PENALTY`].
+    pub fn shortfall(&self, k: usize, mode: usize, u: usize, soc: f64) -> f64 {
+        self.action(k, mode, u).map_or(0.0, |a| {
+            let b = self.stage_battery(soc);
+            let pack = columns::pack_step(a.electrical_power, a.braking, &b.pack);
+            a.shortfall + pack.unmet * b.dt
+        })
+    }
+
     /// [`Problem::step`] with the battery at `soc` already looked up.
     #[inline]
     fn step_with(&self, a: &Action, b: &StageBattery) -> Option<(f64, f64)> {

@@ -20,6 +20,8 @@ pub struct SimplifiedRun {
     pub cost_kg: f64,
     pub shifts: usize,
     pub engine_starts: usize,
+    /// The energy the truck falls short of the cycle's demand by [J], as the DP counts it.
+    pub shortfall_j: f64,
     /// Stages where the battery could not do what the rules asked, so the engine was started
     /// (or stopped) against them.
     pub overridden_stages: usize,
@@ -72,6 +74,7 @@ impl SimplifiedRun {
             cost_kg: 0.0,
             shifts: 0,
             engine_starts: 0,
+            shortfall_j: 0.0,
             overridden_stages: 0,
             infeasible_stages: 0,
             outside_grid_stages: 0,
@@ -178,6 +181,7 @@ fn forward(
         run.decisions.push((mode, u));
         run.fuel_kg += problem.action(k, mode, u).map_or(0.0, |a| a.fuel);
         run.cost_kg += cost;
+        run.shortfall_j += problem.shortfall(k, mode, u, soc);
         if on && running && gear != last_gear {
             run.shifts += 1;
             run.cost_kg += problem.penalties().shift;

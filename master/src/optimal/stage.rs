@@ -426,7 +426,7 @@ impl<'a> StageLoad<'a> {
             cost: e.fuel + STARTER_FUEL_EQUIVALENT * e.starter_work + SHORTFALL_PENALTY * unmet,
             electrical_power: self.model.motor.electrical_power(share.torque, w_m),
             braking: share.braking,
-            short: share.unmet_torque > 0.0,
+            shortfall: unmet,
             engine_torque: e.torque,
             engine_speed: e.speed,
             motor_shaft_power: share.torque * w_m,

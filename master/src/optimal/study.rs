@@ -106,3 +106,52 @@ pub fn study(
         planned,
     ))
 }
+
+/// Shortfalls closer than this deliver the same work, as far as a fuel comparison goes [J]:
+/// 10 kJ, under 0.1 % of a UDDS's wheel work and 1 g of fuel at the penalty's price.
+pub const SAME_WORK_J: f64 = 1e4;
+
+/// The DP's margin over a causal run on the same model to the same end SOC. Where the truck
+/// cannot meet the cycle (a steep climb at speed), the two may fall short by different
+/// amounts, and fuel alone then rewards delivering less: the DP buys delivered work with fuel
+/// at its shortfall penalty. The objective (fuel, penalties, shortfall) is what the DP
+/// minimizes, and it can never lose there.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct LikeForLike {
+    /// The DP's fuel and objective against the run's [% more, negative: less].
+    pub fuel_percent: f64,
+    pub cost_percent: f64,
+    /// Work the DP delivers beyond the run's (the run's shortfall less the DP's) [J].
+    pub more_delivered_j: f64,
+}
+
+impl LikeForLike {
+    /// The DP's plan `dp` against the causal run `run`.
+    pub fn of(dp: &DpResult, run: &SimplifiedRun) -> LikeForLike {
+        LikeForLike {
+            fuel_percent: 100.0 * (dp.fuel_kg / run.fuel_kg - 1.0),
+            cost_percent: 100.0 * (dp.cost_kg / run.cost_kg - 1.0),
+            more_delivered_j: run.shortfall_j - dp.shortfall_j,
+        }
+    }
+
+    /// Whether both deliver the same work, so their fuel compares like for like.
+    pub fn same_work(&self) -> bool {
+        self.more_delivered_j.abs() <= SAME_WORK_J
+    }
+
+    /// The comparison in words: fuel where both deliver the same work, else the objective
+    /// beside the fuel and the work the DP delivers beyond the run's.
+    pub fn describe(&self) -> String {
+        if self.same_work() {
+            format!("{:+.1} % fuel", self.fuel_percent)
+        } else {
+            format!(
+                "{:+.1} % by the objective (fuel, penalties and shortfall); {:+.1} % fuel, for {:+.2} MJ more of the cycle's demand delivered",
+                self.cost_percent,
+                self.fuel_percent,
+                self.more_delivered_j / 1e6
+            )
+        }
+    }
+}

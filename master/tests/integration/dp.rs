@@ -7,7 +7,7 @@ use dp::Problem;
 use master::optimal::rollout::CANDIDATES;
 use master::optimal::{
     ecms, learned, rule_based, simulate_start, solve, solve_on_truck, solve_to, wheel_speed,
-    HybridDp, HybridModel, Penalties, Phase,
+    HybridDp, HybridModel, LikeForLike, Penalties, Phase,
 };
 use master::run;
 use master::run::RunSpec;
@@ -39,6 +39,7 @@ fn the_dp_is_charge_sustaining_and_grid_converged() {
     let (fine, plan) = solve(&problem(1001), 0.6, None).unwrap();
     let (finer, _) = solve(&problem(2001), 0.6, None).unwrap();
     for r in [&fine, &finer] {
+        assert!(r.meets_end_soc);
         // At least the initial SOC, and no more than one grid spacing above it.
         assert!(
             r.soc_end >= 0.6 - 1e-9 && r.soc_end < 0.6 + 4e-4,
@@ -95,6 +96,45 @@ fn the_dp_beats_the_rules_on_the_same_simplified_model() {
         fuel_only.fuel_kg,
         rules.fuel_kg
     );
+}
+
+/// A climb no control holds the trace on (40 mph up 8 %), then a stop: issue 40's case, where
+/// the rules burned less fuel than the DP to the same end SOC.
+fn short_climb(dir: &Path) -> fmu_controller::DriveCycle {
+    let csv = dir.join("climb.csv");
+    std::fs::write(
+        &csv,
+        "time_s,speed_mph,grade_percent\n0,0,0\n30,40,8\n90,40,8\n120,0,0\n130,0,0\n",
+    )
+    .unwrap();
+    fmu_controller::DriveCycle::from_csv(&csv, "climb").unwrap()
+}
+
+#[test]
+fn where_the_truck_falls_short_the_dp_buys_delivered_work_and_never_loses_on_its_objective() {
+    let model = HybridModel::load(&fmu_dir()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let problem = HybridDp::for_cycle(&model, &short_climb(dir.path()), 1001, 41);
+    let rules = rule_based(&problem, &model, 0.6);
+    let no_worse = dp::Target {
+        lo: rules.soc_end,
+        hi: f64::INFINITY,
+    };
+    let (dp, _) = solve_to(&problem, 0.6, no_worse, None).unwrap();
+    assert!(dp.meets_end_soc && dp.soc_end >= rules.soc_end - 1e-9);
+    // Both fall short of the climb by over a megajoule; the DP delivers more of it.
+    assert!(rules.shortfall_j > 1e6 && dp.shortfall_j > 1e6);
+    let margin = LikeForLike::of(&dp, &rules);
+    assert!(!margin.same_work(), "{margin:?}");
+    assert!(margin.more_delivered_j > 0.0, "{margin:?}");
+    // On the objective it minimizes it is ahead, whatever the fuel alone says.
+    assert!(dp.cost_kg < rules.cost_kg, "{margin:?}");
+    assert!(margin.describe().contains("by the objective"));
+    // Back to the start SOC is out of reach after the climb (no charging at a stop): the plan
+    // says so instead of passing for charge-sustaining.
+    let (back, _) = solve(&problem, 0.6, None).unwrap();
+    assert!(!back.meets_end_soc && back.soc_end < 0.55, "{back:?}");
+    assert_eq!(back.soc_target, 0.6);
 }
 
 #[test]
