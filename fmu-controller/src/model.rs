@@ -986,6 +986,29 @@ mod tests {
     }
 
     #[test]
+    fn a_replay_past_the_policys_last_stage_has_left_its_plan_and_says_where() {
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
+        m.pedal = 0.3;
+        for t in [0.0, 1.0] {
+            c.step(t, 0.01, &m);
+        }
+        assert_eq!(c.replay().parted_at(), None);
+        // The policy has two stages, ending at 2 s (still its last); the cycle goes on.
+        c.step(2.0, 0.01, &m);
+        assert_eq!(c.replay().parted_at(), None);
+        let cmd = c.step(2.01, 0.01, &m);
+        assert!(cmd.engine_on, "the last stage's table decision");
+        assert_eq!(c.replay().parted_at(), Some(2));
+        assert_eq!(c.replay().off_plan_stages(), 1);
+        c.step(3.0, 0.01, &m);
+        assert_eq!(
+            c.replay().off_plan_stages(),
+            2,
+            "every stage past the end counts"
+        );
+    }
+
+    #[test]
     fn the_dp_replay_adds_engine_power_in_proportion_to_the_soc_behind_plan() {
         let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
         m.pedal = 0.3;

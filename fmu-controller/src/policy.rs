@@ -164,9 +164,22 @@ impl DpPolicy {
         (d / levels, d % levels)
     }
 
-    /// The stage holding time `t` (a time a rounding error short of a stage's start is in it).
+    /// The stage holding time `t` (a time a rounding error short of a stage's start is in it),
+    /// counted on past the policy's last stage; the instant the last stage ends (the cycle's
+    /// end) is still in it.
+    pub fn stage_of(&self, t: f64) -> usize {
+        let k = (t / self.dt + 1e-9).max(0.0) as usize;
+        let end = self.stages as f64 * self.dt;
+        if t <= end + 1e-9 * end.max(1.0) {
+            k.min(self.stages - 1)
+        } else {
+            k
+        }
+    }
+
+    /// [`Self::stage_of`] within the policy: its last stage past its end.
     pub fn stage(&self, t: f64) -> usize {
-        ((t / self.dt + 1e-9).max(0.0) as usize).min(self.stages - 1)
+        self.stage_of(t).min(self.stages - 1)
     }
 
     /// The plan's SOC at stage `k`'s decision [1].
@@ -205,8 +218,10 @@ impl DpPolicy {
     /// The decision for stage `k` from `mode` (the mode of the stage before) at `soc`: the
     /// mode and torque level of the nearest SOC grid point, the torque interpolated linearly
     /// in SOC with the neighbour only where that neighbour goes to the same mode. A cell with
-    /// no decision takes the nearest SOC's that has one, and says so.
+    /// no decision takes the nearest SOC's that has one, and says so; so does a SOC outside
+    /// the grid (the edge's decision is taken) and a stage past the last (the last's).
     pub fn command(&self, k: usize, mode: usize, soc: f64) -> PolicyCommand {
+        let outside = k >= self.stages || !(self.soc_min..=self.soc_max).contains(&soc);
         let k = k.min(self.stages - 1);
         let m = mode.min(self.modes() - 1);
         let last = self.soc_points - 1;
@@ -255,7 +270,7 @@ impl DpPolicy {
             engine_on: on,
             engine_torque,
             gear,
-            off_plan: cell != nearest,
+            off_plan: cell != nearest || outside,
         }
     }
 }
@@ -347,5 +362,19 @@ mod tests {
             "{none:?}"
         );
         assert_eq!(read_back(&p).unwrap(), p, "the mark is stored");
+    }
+
+    #[test]
+    fn a_soc_outside_the_grid_or_a_stage_past_the_last_is_off_the_plan() {
+        let p = small();
+        assert!(!p.command(1, 0, 0.6).off_plan);
+        for (k, soc) in [(0, 0.39), (0, 0.81), (0, f64::NAN), (2, 0.6), (7, 0.6)] {
+            let c = p.command(k, 0, soc);
+            assert!(c.off_plan, "stage {k}, SOC {soc}: {c:?}");
+        }
+        // The stage counts on past the end, the end's instant still the last stage's; the
+        // table's stage is the last.
+        assert_eq!((p.stage_of(5.0), p.stage(5.0)), (5, 1));
+        assert_eq!((p.stage_of(2.0), p.stage_of(2.01)), (1, 2));
     }
 }

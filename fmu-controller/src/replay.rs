@@ -52,14 +52,16 @@ impl Replay {
         supervisor: Option<u16>,
         rules: ReplayRules,
     ) -> Decided {
-        let k = policy.stage(t);
+        let k = policy.stage_of(t);
         if let Some(d) = self.decided.filter(|d| d.stage == k) {
             return d;
         }
         let from = self.decided.map_or(0, |d| d.command.mode);
         let behind = policy.planned_soc(k) - soc;
-        let on_plan =
-            behind.abs() <= rules.plan_band && (k == 0 || from == policy.planned_mode(k - 1));
+        // Past the policy's last stage there is no plan: the replay has left it.
+        let on_plan = k < policy.stages
+            && behind.abs() <= rules.plan_band
+            && (k == 0 || from == policy.planned_mode(k - 1));
         let (command, behind) = if let Some(code) = supervisor {
             (policy.decode(code), 0.0)
         } else if rules.open_loop {

@@ -9,16 +9,30 @@ use super::trucks::{Strategy, Truck};
 use cosim::ssp::{ComponentDef, ConnectionDef, ParameterValue, Ssd};
 use std::path::Path;
 
-/// The overrides of `overrides` that name a component `truck` has: a parameter set meant for
-/// both trucks (a calibration, a sensitivity point) leaves the conventional truck's missing
-/// motor and battery alone.
+/// The overrides of `overrides` meant for `truck`: a parameter set meant for both trucks (a
+/// calibration, a sensitivity point) names the hybrid's motor and battery, which the
+/// conventional truck leaves alone. Only the other truck's components are dropped, by name: any
+/// other name stays, so the run refuses it with its did-you-mean as it refuses `--set`.
 pub fn applicable(overrides: &[String], truck: Truck) -> Vec<String> {
-    let ssd = system(truck, truck.paper_strategy(), "udds", 0.6);
+    let names = |t: Truck| -> Vec<String> {
+        system(t, t.paper_strategy(), "udds", 0.6)
+            .components
+            .into_iter()
+            .map(|c| c.name)
+            .collect()
+    };
+    let other_truck = match truck {
+        Truck::Hybrid => Truck::Conventional,
+        Truck::Conventional => Truck::Hybrid,
+    };
+    let (own, other) = (names(truck), names(other_truck));
     overrides
         .iter()
         .filter(|o| {
             let component = o.split_once('.').map_or(o.as_str(), |(c, _)| c);
-            ssd.components.iter().any(|c| c.name == component)
+            let others_only =
+                other.iter().any(|c| c == component) && !own.iter().any(|c| c == component);
+            !others_only
         })
         .cloned()
         .collect()
@@ -209,4 +223,25 @@ pub fn real_value(
         .as_ref()
         .and_then(|r| r.start)
         .ok_or_else(|| format!("{name} is not a Real parameter with a start value"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_the_other_trucks_components_are_dropped_and_a_typo_stays_to_be_refused() {
+        let set = |s: &[&str]| s.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        let all = set(&[
+            "engin.fuel_map_scale=0.5",
+            "motor.efficiency_scale=0.9",
+            "battery.capacity_scale=1.1",
+            "engine.fuel_map_scale=0.98",
+        ]);
+        assert_eq!(
+            applicable(&all, Truck::Conventional),
+            set(&["engin.fuel_map_scale=0.5", "engine.fuel_map_scale=0.98"])
+        );
+        assert_eq!(applicable(&all, Truck::Hybrid), all);
+    }
 }
