@@ -258,6 +258,29 @@ def test_a_step_beyond_the_verified_ones_is_warned_before_the_run(tmp_path):
     assert any(warning in w for w in json.loads(summary.read_text())["warnings"])
 
 
+def test_a_step_beyond_the_verified_ones_is_warned_by_every_way_in_without_a_progress_bar(tmp_path):
+    """batch and sweep (no progress bar) and Python warn before running as fuds does (issue 41)."""
+    import warnings
+    import hevesim
+    cycle = tmp_path / "short.csv"
+    cycle.write_text(SHORT_CYCLE)
+    warning = "outside the 2.5 to 40 ms the truck is verified at"
+    runs = tmp_path / "runs.json"
+    runs.write_text(json.dumps([{"name": "coarse", "truck": "conventional", "cycle": str(cycle), "step": 0.05}]))
+    out = ok("batch", runs, "--out", tmp_path / "batch", "--fmu-dir", FMU_DIR)
+    assert f'run "coarse": a 0.05 s communication step is {warning}' in out.stderr, out.stderr
+    study = tmp_path / "study.toml"
+    study.write_text(f'truck = "conventional"\nstrategies = ["conventional"]\ncycles = ["{cycle}"]\nstep = 0.05\n'
+                     '[design]\nkind = "factorial"\n[design.factors]\n'
+                     '"vehicle.total_mass" = {{ from = 7000, to = 7500, levels = 2 }}\n')
+    out = run("sweep", study, "--dry-run", "--out", tmp_path / "sweep", "--fmu-dir", FMU_DIR)
+    assert warning in out.stderr, (out.stdout, out.stderr)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        hevesim.run(truck="conventional", cycle=str(cycle), step=0.05, fmu_dir=FMU_DIR)
+    assert any(warning in str(w.message) for w in said), [str(w.message) for w in said]
+
+
 def test_an_infinite_fuel_economy_is_named_not_passed_as_a_number(tmp_path):
     """A crawl the motor alone carries burns no fuel: its raw MPG is infinite, which the run
     says instead of reporting it as a figure like any other (issue 27)."""

@@ -239,3 +239,19 @@ battery = ["battery", "li_ion"]
     bad.write_text(study.read_text() + '[design.factors]\n"battery.ambient_temperature" = [273.15]\n')
     r = sweep_cli(bad, tmp_path / "bad", check=False)
     assert r.returncode == 1 and "battery.ambient_temperature is not a parameter of the truck with battery = battery" in r.stderr, r.stderr
+
+
+def test_a_conventional_sweep_fills_its_table_and_a_second_run_runs_nothing(tmp_path):
+    """The conventional truck has no SOC: its results must store and read back (issue 41)."""
+    cycle = tmp_path / "short.csv"
+    cycle.write_text("time_s,speed_mph\n0,0\n10,20\n30,20\n40,0\n50,0\n")
+    study = tmp_path / "study.toml"
+    study.write_text(f'truck = "conventional"\nstrategies = ["conventional"]\ncycles = ["{cycle}"]\nlaunch = false\n'
+                     '[design.factors]\n"vehicle.total_mass" = [7000, 7500]\n')
+    first = sweep_cli(study, tmp_path / "out")
+    assert "no result yet" not in first.stdout + first.stderr, first.stdout
+    t = pd.read_csv(tmp_path / "out" / "results.csv")
+    assert len(t) == 2 and t["soc_end [1]"].isna().all(), t
+    assert t["mpg [mi/gal]"].iloc[0] > t["mpg [mi/gal]"].iloc[1] > 0, "the heavier truck burns more"
+    again = sweep_cli(study, tmp_path / "out", "--dry-run")
+    assert "2 stored" in again.stderr and "0 to run" in again.stderr, again.stderr

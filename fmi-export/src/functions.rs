@@ -941,7 +941,7 @@ pub unsafe extern "C" fn get_status<M: FmuModel>(
 ) -> Status {
     unsafe {
         enter::<M>(c, Call::GetStatus("fmi2GetStatus"), |inst| {
-            inst.fail(&format!("fmi2GetStatus: status kind {kind} is not available; this FMU never returns fmi2Pending"))
+            inst.unavailable(&format!("fmi2GetStatus: status kind {kind} is not available; this FMU never returns fmi2Pending"))
         })
     }
 }
@@ -954,8 +954,11 @@ pub unsafe extern "C" fn get_real_status<M: FmuModel>(
 ) -> Status {
     unsafe {
         enter::<M>(c, Call::GetStatus("fmi2GetRealStatus"), |inst| {
-            if kind != LAST_SUCCESSFUL_TIME || value.is_null() {
-                return inst.fail(&format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) with a non-NULL value is available, got kind {kind}"));
+            if kind != LAST_SUCCESSFUL_TIME {
+                return inst.unavailable(&format!("fmi2GetRealStatus: only fmi2LastSuccessfulTime (2) is available, got kind {kind}"));
+            }
+            if value.is_null() {
+                return inst.fail("fmi2GetRealStatus: value is NULL");
             }
             *value = inst.clock.last_successful_time;
             OK
@@ -971,7 +974,7 @@ pub unsafe extern "C" fn get_integer_status<M: FmuModel>(
 ) -> Status {
     unsafe {
         enter::<M>(c, Call::GetStatus("fmi2GetIntegerStatus"), |inst| {
-            inst.fail(&format!(
+            inst.unavailable(&format!(
                 "fmi2GetIntegerStatus: the standard defines no integer status; got kind {kind}"
             ))
         })
@@ -986,8 +989,13 @@ pub unsafe extern "C" fn get_boolean_status<M: FmuModel>(
 ) -> Status {
     unsafe {
         enter::<M>(c, Call::GetStatus("fmi2GetBooleanStatus"), |inst| {
-            if kind != TERMINATED || value.is_null() {
-                return inst.fail(&format!("fmi2GetBooleanStatus: only fmi2Terminated (3) with a non-NULL value is available, got kind {kind}"));
+            if kind != TERMINATED {
+                return inst.unavailable(&format!(
+                    "fmi2GetBooleanStatus: only fmi2Terminated (3) is available, got kind {kind}"
+                ));
+            }
+            if value.is_null() {
+                return inst.fail("fmi2GetBooleanStatus: value is NULL");
             }
             *value = if inst.clock.terminated { TRUE } else { FALSE };
             OK
@@ -1003,7 +1011,7 @@ pub unsafe extern "C" fn get_string_status<M: FmuModel>(
 ) -> Status {
     unsafe {
         enter::<M>(c, Call::GetStatus("fmi2GetStringStatus"), |inst| {
-            inst.fail(&format!("fmi2GetStringStatus: status kind {kind} is not available; this FMU never returns fmi2Pending"))
+            inst.unavailable(&format!("fmi2GetStringStatus: status kind {kind} is not available; this FMU never returns fmi2Pending"))
         })
     }
 }

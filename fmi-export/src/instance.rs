@@ -193,6 +193,14 @@ impl<M: FmuModel> Instance<M> {
         abi::ERROR
     }
 
+    /// Logs why a status the importer asked for is not available and answers fmi2Discard, the
+    /// instance's state unchanged: what the standard says a slave that cannot give a status
+    /// returns (2.1.3), as the Reference FMUs do.
+    pub fn unavailable(&self, text: &str) -> Status {
+        self.log.status(abi::DISCARD, text);
+        abi::DISCARD
+    }
+
     /// Logs why a step was discarded and moves to stepFailed, as any fmi2Discard from
     /// fmi2DoStep does.
     pub fn discard(&mut self, text: &str) -> Status {

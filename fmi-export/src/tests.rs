@@ -676,12 +676,24 @@ fn unsupported_functions_say_so() {
     assert_eq!(unsafe { f::cancel_step::<M>(fmu.c) }, ERROR);
     let fmu = Fmu::new("unsupported2");
     fmu.start(None);
+    // A status it cannot give is fmi2Discard, and the instance goes on (the standard's 2.1.3).
     let mut s = OK;
     assert_eq!(
         unsafe { f::get_status::<M>(fmu.c, DO_STEP_STATUS, &mut s) },
-        ERROR
+        DISCARD
     );
     assert!(fmu.logged("never returns fmi2Pending"));
+    let mut last = f64::NAN;
+    assert_eq!(
+        unsafe { f::get_real_status::<M>(fmu.c, LAST_SUCCESSFUL_TIME, &mut last) },
+        OK
+    );
+    let mut terminated = TRUE;
+    assert_eq!(
+        unsafe { f::get_boolean_status::<M>(fmu.c, DO_STEP_STATUS, &mut terminated) },
+        DISCARD
+    );
+    assert_eq!(fmu.step(0.0, 0.1), OK, "still stepping");
     assert_eq!(
         unsafe { CStr::from_ptr(f::get_version::<M>()) }.to_str(),
         Ok("2.0")

@@ -83,6 +83,21 @@ impl DataFile {
             .iter()
             .map(str::to_owned)
             .collect();
+        // A column twice would be read as one of the two, whichever the map kept.
+        if let Some((k, name)) = header
+            .iter()
+            .enumerate()
+            .find(|(k, name)| header[..*k].contains(name))
+        {
+            return Err(row_err(
+                1,
+                format!(
+                    "column \"{name}\" appears twice (columns {} and {}): which one is meant?",
+                    header.iter().position(|h| h == name).map_or(0, |i| i + 1),
+                    k + 1
+                ),
+            ));
+        }
         // Not vec![…; n]: a cloned Vec does not keep its capacity.
         let mut data: Vec<Vec<f64>> = (0..header.len())
             .map(|_| Vec::with_capacity(rows))
@@ -228,6 +243,17 @@ mod tests {
         let e = f.column("c").unwrap_err().to_string();
         assert!(
             e.contains("t.csv") && e.contains("\"c\"") && e.contains("a, b"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn a_column_named_twice_is_refused() {
+        let e = DataFile::parse(Path::new("c.csv"), "time_s,speed_mph,speed_mph\n0,1,2\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("c.csv") && e.contains("\"speed_mph\" appears twice (columns 2 and 3)"),
             "{e}"
         );
     }

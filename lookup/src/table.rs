@@ -17,6 +17,14 @@ pub enum TableError {
     /// A value is NaN or infinite.
     #[error("table value at position {0} is not finite")]
     NotFinite(usize),
+    /// A long-format table gives one combination of its axes' values twice.
+    #[error("({x}, {y}) is given twice (rows {first} and {second}): which value is meant?")]
+    Repeated {
+        x: f64,
+        y: f64,
+        first: usize,
+        second: usize,
+    },
     /// A long-format table lacks a combination of its axes' values.
     #[error("no value for ({x}, {y}): the grid needs a row for every pair of the axes' values")]
     Missing { x: f64, y: f64 },
@@ -286,14 +294,24 @@ impl Table2D {
         };
         let (x, y) = (axis(xs), axis(ys));
         let mut z = vec![f64::NAN; x.len() * y.len()];
-        let mut given = vec![false; z.len()];
-        for ((&xi, &yj), &v) in xs.iter().zip(ys).zip(zs) {
+        // The data row (0-based) that gave each grid point.
+        let mut given: Vec<Option<usize>> = vec![None; z.len()];
+        for (row, ((&xi, &yj), &v)) in xs.iter().zip(ys).zip(zs).enumerate() {
             let i = x.partition_point(|&b| b < xi);
             let j = y.partition_point(|&b| b < yj);
-            z[i * y.len() + j] = v;
-            given[i * y.len() + j] = true;
+            let k = i * y.len() + j;
+            if let Some(first) = given[k] {
+                return Err(TableError::Repeated {
+                    x: xi,
+                    y: yj,
+                    first: first + 1,
+                    second: row + 1,
+                });
+            }
+            z[k] = v;
+            given[k] = Some(row);
         }
-        if let Some(k) = given.iter().position(|g| !g) {
+        if let Some(k) = given.iter().position(Option::is_none) {
             return Err(TableError::Missing {
                 x: x[k / y.len()],
                 y: y[k % y.len()],
@@ -452,6 +470,18 @@ mod tests {
         assert_eq!(t.at(1, 1), 4.0);
         let missing = Table2D::from_long(&xs[..3], &ys[..3], &zs[..3]);
         assert_eq!(missing, Err(TableError::Missing { x: 0.0, y: 6.0 }));
+        // A point given twice is refused, not the last row kept.
+        let twice = |v: &[f64]| [v, &v[3..]].concat();
+        let repeated = Table2D::from_long(&twice(&xs), &twice(&ys), &twice(&zs));
+        assert_eq!(
+            repeated,
+            Err(TableError::Repeated {
+                x: 0.0,
+                y: 6.0,
+                first: 4,
+                second: 5
+            })
+        );
     }
 
     #[test]

@@ -73,6 +73,13 @@ def _units(fmu_dir, fmus, trucks):
     return os.fspath(folder)
 
 
+def _check_step(step):
+    """Warns of a communication step outside the steps the truck is verified at."""
+    said = _hevesim.unverified_step(float(step))
+    if said:
+        warnings.warn(said, stacklevel=3)
+
+
 def run(truck="hybrid", cycle="udds", strategy=None, params=None, step=0.01, soc0=0.6,
         record=(), raw=False, interval=0.1, fmu_dir=None, fmus=None):
     """Runs `truck` ("conventional" or "hybrid") over `cycle` (a built-in such as "udds", a CSV
@@ -82,6 +89,7 @@ def run(truck="hybrid", cycle="udds", strategy=None, params=None, step=0.01, soc
     `fmus` ({"battery": "my_pack.fmu"}, held to the truck's contract first); returns a `Result`.
     Errors carry the model's message (and a did-you-mean for names that are nearly right) as
     ValueError."""
+    _check_step(step)
     fmu_dir = _units(fmu_dir, fmus, [truck])
     overrides = [f"{k}={v}" for k, v in (params or {}).items()]
     with tempfile.TemporaryDirectory(prefix="hevesim-") as folder:
@@ -107,6 +115,7 @@ def table1(out="out", step=0.01, params=None, fmu_dir=None):
     ECMS and the learned rules) and the MPG of the paper, of the public-data model and of the model calibrated on the conventional truck
     (`params`: a parameter file, default the shipped calibration), hybrids charge-balanced, with
     the gains over the conventional truck in %. The full JSON is in `.attrs["table1"]`."""
+    _check_step(step)
     j = json.loads(_hevesim.table1(float(step), os.fspath(out),
                                    None if params is None else os.fspath(params),
                                    None if fmu_dir is None else os.fspath(fmu_dir)))

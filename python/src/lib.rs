@@ -23,6 +23,13 @@ fn fmu_dir(given: Option<PathBuf>) -> PyResult<PathBuf> {
     truck::fmu_dir(given.as_deref()).map_err(|e| PyRuntimeError::new_err(e.to_string()))
 }
 
+/// Why a communication step `step` [s] is outside the steps the truck is verified at, if it
+/// is: what the Python side warns of before a run.
+#[pyfunction]
+fn unverified_step(step: f64) -> Option<String> {
+    master::run::unverified_step(step)
+}
+
 /// The folder of the truck's units for runs of `trucks`: `fmu_dir` (or the FMUs the extension
 /// carries) with `fmus` (`component=path`) swapped in, each held to the truck's contract first;
 /// with the contract's warnings, which the Python side raises as warnings.
@@ -245,6 +252,7 @@ fn sweep_collect(
 #[pymodule]
 fn _hevesim(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(stage_units, m)?)?;
+    m.add_function(wrap_pyfunction!(unverified_step, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(params, m)?)?;
     m.add_function(wrap_pyfunction!(dp, m)?)?;

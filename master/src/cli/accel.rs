@@ -12,7 +12,7 @@ use std::path::Path;
 #[derive(clap::Args)]
 pub struct Args {
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     #[command(flatten)]
     pub units: UnitArgs,

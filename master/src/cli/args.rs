@@ -89,3 +89,18 @@ impl FmuDirArg {
         Ok(truck::fmu_dir(self.fmu_dir.as_deref())?)
     }
 }
+
+/// `--step`, read: a finite step above 0 [s]; one outside the steps the truck is verified at
+/// is warned of here, before any run, whichever command takes it.
+pub fn step_seconds(text: &str) -> Result<f64, String> {
+    let step: f64 = text
+        .parse()
+        .map_err(|_| format!("\"{text}\" is not a number of seconds"))?;
+    if !(step.is_finite() && step > 0.0) {
+        return Err(format!("{step} s: a communication step must be above 0"));
+    }
+    if let Some(w) = master::run::unverified_step(step) {
+        eprintln!("warning: {w}");
+    }
+    Ok(step)
+}

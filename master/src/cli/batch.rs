@@ -36,6 +36,11 @@ pub fn run(args: Args, global: Global) -> Result<()> {
         units,
     } = args;
     let mut list = master::studies::batch::read(&runs)?;
+    for r in &list {
+        if let Some(w) = master::run::unverified_step(r.step) {
+            eprintln!("warning: run \"{}\": {w}", r.name);
+        }
+    }
     let base =
         master::truck::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
     for r in &mut list {

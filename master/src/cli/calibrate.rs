@@ -27,7 +27,7 @@ pub struct Args {
     #[arg(long, default_value = "calibration.json")]
     pub output: PathBuf,
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     #[command(flatten)]
     pub fmu_dir: FmuDirArg,

@@ -12,7 +12,7 @@ pub struct Args {
     #[command(flatten)]
     pub the: TruckArgs,
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     /// Results CSV (every 0.1 s).
     #[arg(long)]

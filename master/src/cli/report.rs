@@ -13,7 +13,7 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct Args {
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     /// The folder `hevesim table1` wrote; figures go to its figures/ subfolder.
     #[arg(long, default_value = "out")]

@@ -13,7 +13,7 @@ use std::path::PathBuf;
 #[derive(clap::Args)]
 pub struct Args {
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     /// Study only these parameters (comma-separated); default: all (see --list).
     #[arg(long, value_delimiter = ',')]

@@ -53,6 +53,9 @@ pub fn run(args: Args) -> Result<()> {
     }
     let path = study.context("give a study file")?;
     let study = sweep::Study::read(&path).map_err(anyhow::Error::msg)?;
+    if let Some(w) = master::run::unverified_step(study.step) {
+        eprintln!("warning: {}: {w}", path.display());
+    }
     let dir = units.dir(&[study.truck])?;
     let plan = sweep::plan(&study, &dir).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     let stored = plan.tasks.len()

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args)]
 pub struct Args {
     /// Communication step [s].
-    #[arg(long, default_value_t = DEFAULT_STEP)]
+    #[arg(long, default_value_t = DEFAULT_STEP, value_parser = super::args::step_seconds)]
     pub step: f64,
     /// The calibrated column's parameter file; default: the calibration shipped in
     /// data/calibration.json (`hevesim calibrate` makes one).

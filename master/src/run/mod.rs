@@ -220,9 +220,6 @@ pub fn start(spec: &RunSpec) -> Result<Started, RunError> {
 /// run goes and keeps every row up to a failure.
 pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
     let wall = Instant::now();
-    if let Some(w) = unverified_step(spec.step).filter(|_| spec.progress) {
-        eprintln!("warning: {w}");
-    }
     let Started {
         mut sim,
         probes: p,

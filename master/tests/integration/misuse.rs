@@ -258,13 +258,32 @@ impl Drop for Fixture<'_> {
 /// How a call is made: with valid arguments (value-reference arrays empty), at time `t`.
 type Make = fn(&Functions, Component, &Fixture, f64) -> Status;
 
-/// One FMI function: its name, the states the standard allows it in, whether this FMU
-/// implements it (an unimplemented one fails with its own reason where it is allowed), and
-/// how to call it.
+/// What a function allowed in a state answers: fmi2OK; fmi2Error where the FMU does not
+/// implement it (with its own reason); fmi2Discard where it asks for a status the FMU cannot
+/// give (the standard's 2.1.3), the instance's state unchanged.
+#[derive(Clone, Copy, PartialEq, Debug)]
+enum Answer {
+    Ok,
+    Unsupported,
+    Unavailable,
+}
+
+impl From<bool> for Answer {
+    fn from(implemented: bool) -> Answer {
+        if implemented {
+            Answer::Ok
+        } else {
+            Answer::Unsupported
+        }
+    }
+}
+
+/// One FMI function: its name, the states the standard allows it in, what it answers there,
+/// and how to call it.
 struct Call {
     name: &'static str,
     allowed: &'static [Reach],
-    implemented: bool,
+    answer: Answer,
     make: Make,
 }
 
@@ -278,7 +297,7 @@ macro_rules! call {
         Call {
             name: $name,
             allowed: $allowed,
-            implemented: $implemented,
+            answer: Answer::from($implemented),
             make: |$f, $c, $x, $t| {
                 let _ = (&$x, $t);
                 unsafe { $body }
@@ -425,26 +444,41 @@ fn calls() -> Vec<Call> {
         call!("fmi2CancelStep", &[], false, |f, c, x, t| (f.cancel_step)(
             c
         )),
-        call!("fmi2GetStatus", STATUS, false, |f, c, x, t| {
-            let mut s = 0;
-            (f.get_status)(c, abi::DO_STEP_STATUS, &mut s)
-        }),
+        call!(
+            "fmi2GetStatus",
+            STATUS,
+            Answer::Unavailable,
+            |f, c, x, t| {
+                let mut s = 0;
+                (f.get_status)(c, abi::DO_STEP_STATUS, &mut s)
+            }
+        ),
         call!("fmi2GetRealStatus", STATUS, true, |f, c, x, t| {
             let mut v = f64::NAN;
             (f.get_real_status)(c, abi::LAST_SUCCESSFUL_TIME, &mut v)
         }),
-        call!("fmi2GetIntegerStatus", STATUS, false, |f, c, x, t| {
-            let mut v = 0;
-            (f.get_integer_status)(c, abi::DO_STEP_STATUS, &mut v)
-        }),
+        call!(
+            "fmi2GetIntegerStatus",
+            STATUS,
+            Answer::Unavailable,
+            |f, c, x, t| {
+                let mut v = 0;
+                (f.get_integer_status)(c, abi::DO_STEP_STATUS, &mut v)
+            }
+        ),
         call!("fmi2GetBooleanStatus", STATUS, true, |f, c, x, t| {
             let mut v = abi::TRUE;
             (f.get_boolean_status)(c, abi::TERMINATED, &mut v)
         }),
-        call!("fmi2GetStringStatus", STATUS, false, |f, c, x, t| {
-            let mut v = null();
-            (f.get_string_status)(c, abi::PENDING_STATUS, &mut v)
-        }),
+        call!(
+            "fmi2GetStringStatus",
+            STATUS,
+            Answer::Unavailable,
+            |f, c, x, t| {
+                let mut v = null();
+                (f.get_string_status)(c, abi::PENDING_STATUS, &mut v)
+            }
+        ),
     ]
 }
 
@@ -476,14 +510,28 @@ fn every_function_in_every_state() {
                     let expected =
                         format!("{} is not allowed in state {}", call.name, state.name());
                     assert!(why.contains(&expected), "{case}: logged \"{why}\"");
-                } else if call.implemented {
-                    assert_eq!(status, abi::OK, "{case}: {why}");
                 } else {
-                    assert_eq!(status, abi::ERROR, "{case}");
-                    assert!(
-                        !why.is_empty() && !why.contains("is not allowed"),
-                        "{case}: \"{why}\""
-                    );
+                    match call.answer {
+                        Answer::Ok => assert_eq!(status, abi::OK, "{case}: {why}"),
+                        Answer::Unsupported => assert_eq!(status, abi::ERROR, "{case}"),
+                        Answer::Unavailable => {
+                            assert_eq!(status, abi::DISCARD, "{case}");
+                            raw.ok(
+                                "still usable after the status it could not give",
+                                (raw.f().get_real_status)(
+                                    raw.c,
+                                    abi::LAST_SUCCESSFUL_TIME,
+                                    &mut 0.0,
+                                ),
+                            );
+                        }
+                    }
+                    if call.answer != Answer::Ok {
+                        assert!(
+                            !why.is_empty() && !why.contains("is not allowed"),
+                            "{case}: \"{why}\""
+                        );
+                    }
                 }
             }
         }

@@ -39,10 +39,18 @@ impl Store {
         })
     }
 
-    /// Writes `record` atomically under its key.
+    /// Writes `record` atomically under its key; a record that would not read back (a figure
+    /// JSON cannot hold) is refused, never stored to be run again and again.
     pub fn save(&self, record: &Record) -> Result<(), String> {
         let file = self.file(&record.key);
         let json = serde_json::to_string_pretty(record).map_err(|e| e.to_string())?;
+        if let Err(e) = serde_json::from_str::<Record>(&json) {
+            return Err(format!(
+                "the result of {} would not read back from {} ({e}): not stored",
+                record.task.label(),
+                file.display()
+            ));
+        }
         write_atomically(&file, json.as_bytes()).map_err(|e| format!("{}: {e}", file.display()))
     }
 }

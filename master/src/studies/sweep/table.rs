@@ -234,7 +234,7 @@ pub fn cells(row: &Row, factors: &[(String, Option<String>)], units: &[String]) 
             json!(r.mpg_raw),
             json!(r.fuel_kg),
             json!(r.fuel_kg_raw),
-            json!(r.soc_end),
+            num(r.soc_end),
             r.balance.clone().map_or(Value::Null, text),
             json!(r.trusted),
             json!(r.engine_starts),

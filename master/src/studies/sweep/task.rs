@@ -74,7 +74,8 @@ pub struct CycleResult {
     /// Fuel as reported (like `mpg`) and raw [kg].
     pub fuel_kg: f64,
     pub fuel_kg_raw: f64,
-    pub soc_end: f64,
+    /// The end SOC [1]; none for a truck without a battery (a NaN, which JSON cannot store).
+    pub soc_end: Option<f64>,
     /// How the charge-balanced figure was made ("regression", "EXTRAPOLATED"); none for a
     /// conventional truck.
     pub balance: Option<String>,
@@ -316,7 +317,7 @@ impl Task {
                     mpg_raw: r.mpg,
                     fuel_kg: r.reported_fuel_kg(),
                     fuel_kg_raw: r.fuel_kg,
-                    soc_end: r.soc_end,
+                    soc_end: r.soc_end.is_finite().then_some(r.soc_end),
                     balance: r
                         .charge_balance
                         .as_ref()
