@@ -16,9 +16,71 @@ const TRUCK: [&str; 6] = [
     "controller",
 ];
 
+/// The source folders whose code shapes a result beside the FMUs' (the master, its importer,
+/// the DP, the tables, and the models the DP and in-process runs compile in).
+const SOURCES: [&str; 11] = [
+    "src",
+    "cosim/src",
+    "../dp/src",
+    "../lookup/src",
+    "../fmi-export/src",
+    "../fmu-engine/src",
+    "../fmu-driveline/src",
+    "../fmu-vehicle/src",
+    "../fmu-motor/src",
+    "../fmu-battery/src",
+    "../fmu-controller/src",
+];
+
+/// FNV-1a of `bytes` onto `id`.
+fn fnv(id: u64, bytes: &[u8]) -> u64 {
+    bytes
+        .iter()
+        .fold(id, |h, &b| (h ^ b as u64).wrapping_mul(0x100_0000_01b3))
+}
+
+/// Every file under `dir`, sorted.
+fn files_under(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let mut paths: Vec<PathBuf> = entries.filter_map(|e| Some(e.ok()?.path())).collect();
+    paths.sort();
+    for p in paths {
+        if p.is_dir() {
+            files_under(&p, out);
+        } else {
+            out.push(p);
+        }
+    }
+}
+
+/// `HEVESIM_SOURCE_ID`: FNV-1a over the names and bytes of [`SOURCES`], so a stored result
+/// (a sweep's task) names the code that made it; two builds of one tree agree.
+fn source_id(manifest: &std::path::Path) {
+    let mut id: u64 = 0xcbf2_9ce4_8422_2325;
+    for folder in SOURCES {
+        let dir = manifest.join(folder);
+        println!("cargo:rerun-if-changed={}", dir.display());
+        let mut files = Vec::new();
+        files_under(&dir, &mut files);
+        for f in files {
+            let name = f
+                .strip_prefix(manifest)
+                .unwrap_or(&f)
+                .to_string_lossy()
+                .into_owned();
+            id = fnv(id, name.as_bytes());
+            id = fnv(id, &std::fs::read(&f).unwrap_or_default());
+        }
+    }
+    println!("cargo:rustc-env=HEVESIM_SOURCE_ID={id:016x}");
+}
+
 fn main() {
     println!("cargo:rerun-if-env-changed=HEVESIM_EMBED_FMUS");
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets it"));
+    source_id(&manifest);
     let dir = std::env::var_os("HEVESIM_EMBED_FMUS")
         .map(PathBuf::from)
         .unwrap_or_else(|| manifest.join("../target/fmu"));
@@ -48,9 +110,7 @@ fn main() {
         for (name, file) in names.iter().zip(&files) {
             println!("cargo:rerun-if-changed={}", file.display());
             let bytes = std::fs::read(file).expect("a readable FMU");
-            for b in bytes {
-                id = (id ^ b as u64).wrapping_mul(0x100_0000_01b3);
-            }
+            id = fnv(id, &bytes);
             let path = file.canonicalize().expect("an FMU path");
             writeln!(code, "    (\"{name}.fmu\", include_bytes!({:?})),", path).unwrap();
         }

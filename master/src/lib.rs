@@ -12,3 +12,7 @@ pub mod run;
 pub mod studies;
 pub mod truck;
 pub mod units;
+
+/// The code this hevesim was built from (a digest of its sources, made by `build.rs`): what a
+/// stored result names beside the FMUs, since the DP and the charge balance shape it too.
+pub const SOURCE_ID: &str = env!("HEVESIM_SOURCE_ID");

@@ -133,7 +133,12 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
         s.stage_log = None;
         // The raw run showed its progress and said what it had to say before it ran.
         s.progress = false;
-        super::run(&s)
+        // It starts off the DP plan's SOC on purpose: its replay leaving the plan for the
+        // policy's table is the policy at work, not a failed check.
+        super::run(&s).map(|mut run| {
+            run.trusted = run.trusted_but_for_the_plan;
+            run
+        })
     })?;
     if !balance.trusted() {
         raw.warn(match balance.method {

@@ -54,16 +54,18 @@ impl Summary {
                 self.dp_off_plan_stages
             ));
         }
-        if let Some(k) = self.dp_parted_at {
-            self.warn(format!(
-                "the DP replay left its plan at stage {k} (t = {k} s, its SOC beyond the plan's band or in another mode) and followed the policy table from there: {} of its stages were the plan's",
-                self.dp_plan_stages
-            ));
-        }
         if self.max_tracked_error_mph.is_nan() || self.max_tracked_error_mph > TRACKING_LIMIT_MPH {
             self.warn(format!(
                 "the truck did not follow the cycle: {:.1} mph off where full pedal sufficed (limit {TRACKING_LIMIT_MPH} mph)",
                 self.max_tracked_error_mph
+            ));
+        }
+        // Last: every check before this one is what a run off the plan's start is judged by.
+        self.trusted_but_for_the_plan = self.trusted;
+        if let Some(k) = self.dp_parted_at {
+            self.warn(format!(
+                "the DP replay left its plan at stage {k} (t = {k} s, its SOC beyond the plan's band or in another mode) and followed the policy table from there: {} of its stages were the plan's",
+                self.dp_plan_stages
             ));
         }
         self

@@ -321,6 +321,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         stages: stage_log.map_or_else(Vec::new, stage_log::StageLog::stages),
         swapped: crate::truck::swap::swapped(&spec.fmu_dir),
         trusted: true,
+        trusted_but_for_the_plan: true,
         // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but
         // not a failed check (the checks themselves judge the run).
         warnings: {

@@ -135,6 +135,11 @@ pub struct Summary {
     /// Whether the run passed its own checks (see [`crate::run::checks`]); `warnings` says why not.
     pub trusted: bool,
     pub warnings: Vec<String>,
+    /// Whether it passed every check but the DP replay's keeping to its plan: what a charge
+    /// balance's run from another start SOC is judged by, since it starts off the plan on
+    /// purpose and the policy's table deciding there is the policy at work.
+    #[serde(skip)]
+    pub trusted_but_for_the_plan: bool,
     /// The units that are not the built-in ones (file and GUID); empty for the built-in truck.
     pub swapped: Vec<crate::truck::swap::Swapped>,
     /// The run cut into stages, when its spec asked for them ([`super::RunSpec::stage_log`]).

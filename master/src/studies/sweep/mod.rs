@@ -44,7 +44,7 @@ pub fn plan(study: &Study, fmu_dir: &Path) -> Result<Plan, String> {
         checked.iter().map(|(n, (k, _))| (n.clone(), *k)).collect();
     let designs = design::with_units(design::designs(study, &kinds)?, &study.design.units);
     let mut settings =
-        task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?);
+        task::Settings::of(study, &kinds, &task::fmu_identity(fmu_dir, study.truck)?)?;
     if !study.design.units.is_empty() {
         for set in study.unit_sets() {
             let dir = units::dir(fmu_dir, &set, study.truck)?;

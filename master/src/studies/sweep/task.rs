@@ -19,6 +19,11 @@ use super::design::{Point, Values};
 use super::study::{FactorKind, Study};
 use super::units::{self, Units};
 
+/// `bytes` as lowercase hex digits.
+fn hex(bytes: &[u8]) -> String {
+    bytes.iter().map(|b| format!("{b:02x}")).collect()
+}
+
 /// What a task runs.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(tag = "run", rename_all = "snake_case")]
@@ -48,6 +53,13 @@ pub struct Settings {
     /// folder's [`fmu_identity`]); empty when it compares none.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub units: BTreeMap<String, String>,
+    /// The content of every file the study names (a cycle, a parameter that is a file):
+    /// path → SHA-256 digest; an edited file is another input.
+    #[serde(default)]
+    pub files: BTreeMap<String, String>,
+    /// The code that computes a result ([`crate::SOURCE_ID`]).
+    #[serde(default)]
+    pub hevesim: String,
 }
 
 /// One task: its design's number in the study (for tables, not part of the key), the factor
@@ -119,14 +131,32 @@ pub struct Record {
 impl Settings {
     /// The settings `study` gives every task, for factors of these `kinds` and FMUs of identity
     /// `fmus`.
-    pub fn of(study: &Study, kinds: &BTreeMap<String, FactorKind>, fmus: &str) -> Settings {
-        Settings {
+    pub fn of(
+        study: &Study,
+        kinds: &BTreeMap<String, FactorKind>,
+        fmus: &str,
+    ) -> Result<Settings, String> {
+        let fixed = study.fixed_overrides();
+        let named = study.cycles.iter().map(String::as_str).chain(
+            fixed
+                .iter()
+                .filter_map(|o| o.split_once('=').map(|(_, v)| v)),
+        );
+        let mut files = BTreeMap::new();
+        for name in named {
+            let path = Path::new(name);
+            if path.is_file() {
+                let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+                files.insert(name.to_owned(), hex(&Sha256::digest(&bytes)));
+            }
+        }
+        Ok(Settings {
             truck: study.truck,
             soc0: study.soc0,
             step: study.step,
             dp_soc_points: study.dp_soc_points,
             dp_torque_levels: study.dp_torque_levels,
-            fixed: study.fixed_overrides(),
+            fixed,
             integers: kinds
                 .iter()
                 .filter(|(_, k)| **k == FactorKind::Integer)
@@ -134,7 +164,9 @@ impl Settings {
                 .collect(),
             fmus: fmus.to_owned(),
             units: BTreeMap::new(),
-        }
+            files,
+            hevesim: crate::SOURCE_ID.to_owned(),
+        })
     }
 
     /// A design's overrides: the fixed ones, then the factors' (Integers without a point).
@@ -204,10 +236,7 @@ impl Task {
         };
         let json = serde_json::to_vec(&inputs)
             .map_err(|e| format!("the task {} cannot be stored: {e}", self.label()))?;
-        Ok(Sha256::digest(&json)[..16]
-            .iter()
-            .map(|b| format!("{b:02x}"))
-            .collect())
+        Ok(hex(&Sha256::digest(&json)[..16]))
     }
 
     /// The run's overrides: the fixed ones, then the factors'.
@@ -234,6 +263,13 @@ impl Task {
     /// for. A model's refusal is an [`Outcome::Failed`]; only a run stopped by a signal, or
     /// FMUs other than the planned ones, is an error.
     pub fn run(&self, fmu_dir: &Path) -> Result<Record, TaskError> {
+        if self.settings.hevesim != crate::SOURCE_ID {
+            return Err(TaskError::Fmus(format!(
+                "this hevesim (build {}) is not the one the sweep was planned with ({}): run it with the same hevesim",
+                crate::SOURCE_ID,
+                self.settings.hevesim
+            )));
+        }
         let here = fmu_identity(fmu_dir, self.settings.truck).map_err(TaskError::Fmus)?;
         if here != self.settings.fmus {
             return Err(TaskError::Fmus(format!(
@@ -341,7 +377,8 @@ pub enum TaskError {
     /// A signal stopped its run: the sweep stops, the task is not stored.
     #[error("{0}")]
     Interrupted(cosim::simulate::RunError),
-    /// The FMUs here are not those the task was planned with, or cannot be read.
+    /// The FMUs here (or this hevesim) are not those the task was planned with, or cannot be
+    /// read.
     #[error("{0}")]
     Fmus(String),
     /// The task's inputs cannot be written down to key its result ([`Task::key`]).
@@ -427,6 +464,8 @@ mod tests {
             integers: Vec::new(),
             fmus: "test".into(),
             units: BTreeMap::new(),
+            files: BTreeMap::new(),
+            hevesim: crate::SOURCE_ID.into(),
         };
         let task = |x: f64| Task {
             design: 0,
@@ -441,5 +480,31 @@ mod tests {
             let e = task(bad).key().unwrap_err();
             assert!(e.contains("is not a finite number"), "{e}");
         }
+        // Another build of hevesim, or another content of a file it names, is another task.
+        let mut other = task(1.0);
+        other.settings.hevesim = "another build".into();
+        assert_ne!(other.key().unwrap(), task(1.0).key().unwrap());
+        let mut edited = task(1.0);
+        edited.settings.files.insert("mine.csv".into(), "00".into());
+        assert_ne!(edited.key().unwrap(), task(1.0).key().unwrap());
+    }
+
+    #[test]
+    fn a_study_names_the_content_of_its_cycle_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let cycle = dir.path().join("mine.csv");
+        let study = |speed: u32| {
+            std::fs::write(&cycle, format!("time_s,speed_mph\n0,0\n10,{speed}\n20,0\n")).unwrap();
+            let toml = format!(
+                "cycles = [{:?}, \"udds\"]\n[design.factors]\n\"motor.scale\" = [1.0]\n",
+                cycle.display().to_string()
+            );
+            let study: Study = toml::from_str(&toml).unwrap();
+            Settings::of(&study, &BTreeMap::new(), "test").unwrap()
+        };
+        let (thirty, fifty) = (study(30), study(50));
+        assert_eq!(thirty.files.len(), 1, "the file, not the built-in");
+        assert_ne!(thirty.files, fifty.files);
+        assert_eq!(thirty.hevesim, crate::SOURCE_ID);
     }
 }
