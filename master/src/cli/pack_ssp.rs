@@ -21,18 +21,15 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     let Args { the, output, units } = args;
     let dir = units.dir(&[the.truck])?;
-    let (mut ssd, notes) = truck::assemble(
-        the.truck,
-        the.strategy(),
-        &the.cycle,
-        the.soc0,
-        &the.overrides()?,
-    )
-    .map_err(anyhow::Error::msg)?;
+    let overrides = master::truck::swap::fitted_overrides(the.truck, &dir, &the.overrides()?)
+        .map_err(anyhow::Error::msg)?;
+    let (mut ssd, notes) =
+        truck::assemble(the.truck, the.strategy(), &the.cycle, the.soc0, &overrides)
+            .map_err(anyhow::Error::msg)?;
     for note in notes {
         eprintln!("warning: {note}");
     }
-    master::truck::swap::fit(&mut ssd, &dir, &the.overrides()?).map_err(anyhow::Error::msg)?;
+    master::truck::swap::fit(&mut ssd, &dir).map_err(anyhow::Error::msg)?;
     ssd.default_experiment = Some((0.0, truck::load_cycle(&dir, &the.cycle)?.duration));
     ssd.default_step = Some(DEFAULT_STEP);
     ssd.write_ssp(&output, |c| dir.join(&c.source))

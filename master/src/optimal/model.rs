@@ -40,7 +40,9 @@ impl HybridModel {
     pub fn with_overrides(fmu_dir: &Path, overrides: &[String]) -> Result<HybridModel, String> {
         let li_ion = crate::truck::swap::li_ion_battery(fmu_dir)?;
         crate::truck::swap::builtin_only(fmu_dir, "the DP's simplified model", li_ion)?;
-        let (ssd, _) = truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides)?;
+        let overrides = crate::truck::swap::fitted_overrides(Truck::Hybrid, fmu_dir, overrides)?;
+        let (ssd, _) =
+            truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, &overrides)?;
         let def = |name: &str| {
             ssd.components
                 .iter()

@@ -388,15 +388,18 @@ fn net_battery_energy(
 /// its controller runs (`spec.cycle`, unless an override named another); refused if the
 /// results CSV would overwrite that cycle.
 fn prepare(spec: &RunSpec) -> Result<(Ssd, Vec<String>, String), RunError> {
+    let overrides =
+        crate::truck::swap::fitted_overrides(spec.truck, &spec.fmu_dir, &spec.overrides)
+            .map_err(RunError::Invalid)?;
     let (mut ssd, notes) = assemble(
         spec.truck,
         spec.strategy,
         &spec.cycle,
         spec.soc_initial,
-        &spec.overrides,
+        &overrides,
     )
     .map_err(RunError::Invalid)?;
-    crate::truck::swap::fit(&mut ssd, &spec.fmu_dir, &spec.overrides).map_err(RunError::Invalid)?;
+    crate::truck::swap::fit(&mut ssd, &spec.fmu_dir).map_err(RunError::Invalid)?;
     let cycle = ssd
         .components
         .iter()

@@ -41,8 +41,9 @@ pub fn parameters(
 ) -> Result<Vec<Parameter>, String> {
     // As the truck is assembled: its own settings, and what follows them (the controller's
     // copies of the hybrid's V6 and ratios, the V6's inertia).
-    let (mut ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &[])?;
-    crate::truck::swap::fit(&mut ssd, fmu_dir, &[])?;
+    let overrides = crate::truck::swap::fitted_overrides(truck, fmu_dir, &[])?;
+    let (mut ssd, _) = truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, &overrides)?;
+    crate::truck::swap::fit(&mut ssd, fmu_dir)?;
     if let Some(c) = component {
         if !ssd.components.iter().any(|d| d.name == c) {
             let names: Vec<&str> = ssd.components.iter().map(|d| d.name.as_str()).collect();

@@ -34,7 +34,7 @@ pub const RULES: &[(&str, &str)] = &[
     ),
     (
         "vehicle.sprung_mass",
-        "follows the hybrid's pack and motor: + 11 kg per module beyond the paper's 25 and + 60 kg × (motor.scale − 1); another battery unit's reported mass in place of the paper pack's 275 kg; unless it or vehicle.total_mass is set",
+        "follows the hybrid's pack and motor: the pack's battery.module_count × battery.module_mass in place of the paper's 25 × 11 kg, + 60 kg × (motor.scale − 1); another battery unit's reported mass in place of the paper pack's 275 kg; unless it or vehicle.total_mass is set",
     ),
     (
         "engine.inertia",
@@ -105,16 +105,18 @@ pub fn expand(overrides: &[String]) -> Result<Vec<String>, String> {
         out.retain(|o| !o.starts_with("vehicle.sprung_mass="));
         out.push(format!("vehicle.sprung_mass={:?}", total - unsprung));
     }
-    let sized = ["battery.module_count", "motor.scale"];
+    let sized = ["battery.module_count", "battery.module_mass", "motor.scale"];
     if total_mass.is_none()
         && set(&out, "vehicle.sprung_mass").is_none()
         && sized.iter().any(|k| set(&out, k).is_some())
     {
-        let paper_modules = f64::from(fmu_battery::BatteryParams::default().modules);
+        let paper = fmu_battery::BatteryParams::default();
+        let paper_modules = f64::from(paper.modules);
         let modules = real(&out, "battery.module_count", paper_modules)?;
         let scale = real(&out, "motor.scale", 1.0)?;
-        let module_mass = fmu_battery::BatteryParams::default().module_mass;
-        let added = (modules - paper_modules) * module_mass + (scale - 1.0) * MOTOR_MASS;
+        let module_mass = real(&out, "battery.module_mass", paper.module_mass)?;
+        let added =
+            modules * module_mass - paper_modules * paper.module_mass + (scale - 1.0) * MOTOR_MASS;
         out.push(format!("vehicle.sprung_mass={:?}", v.sprung_mass + added));
     }
     Ok(out)
@@ -294,6 +296,17 @@ mod tests {
         let sprung = value(&out, "vehicle.sprung_mass").unwrap();
         let module = fmu_battery::BatteryParams::default().module_mass;
         assert!((sprung - v.sprung_mass - 10.0 * module - 0.5 * MOTOR_MASS).abs() < 1e-9);
+        // Heavier modules weigh in too, with or without a new count.
+        let out = expand(&["battery.module_mass=13".into()]).unwrap();
+        let sprung = value(&out, "vehicle.sprung_mass").unwrap();
+        assert!((sprung - v.sprung_mass - 25.0 * (13.0 - module)).abs() < 1e-9);
+        let out = expand(&[
+            "battery.module_count=30".into(),
+            "battery.module_mass=13".into(),
+        ])
+        .unwrap();
+        let sprung = value(&out, "vehicle.sprung_mass").unwrap();
+        assert!((sprung - v.sprung_mass - (30.0 * 13.0 - 25.0 * module)).abs() < 1e-9);
         // The paper's sizes weigh what the paper's truck weighs.
         let out = expand(&["battery.module_count=25".into(), "motor.scale=1".into()]).unwrap();
         assert_eq!(value(&out, "vehicle.sprung_mass"), Some(v.sprung_mass));

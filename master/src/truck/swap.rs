@@ -187,39 +187,40 @@ fn write(
     }
 }
 
+/// `overrides` with the mass of a swapped battery unit that reports its `mass` (`truck`'s
+/// sprung mass with that pack in place of the paper's), unless `overrides` set the truck's mass
+/// by hand: resolved before the truck is assembled, so the vehicle, the controller's copies
+/// and the DP's model all carry the one truck.
+pub fn fitted_overrides(
+    truck: crate::truck::Truck,
+    dir: &Path,
+    overrides: &[String],
+) -> Result<Vec<String>, String> {
+    let mut out = overrides.to_vec();
+    let battery_swapped = swapped(dir).iter().any(|s| s.component == "battery");
+    if truck != crate::truck::Truck::Hybrid
+        || !battery_swapped
+        || crate::truck::linked::mass_set(overrides)
+    {
+        return Ok(out);
+    }
+    let (ssd, _) = crate::truck::assemble(truck, truck.paper_strategy(), "udds", 0.6, overrides)?;
+    if let Some(mass) = pack_mass(&ssd, dir)? {
+        let scale = crate::truck::real_value("motor.scale", truck, overrides, dir)?;
+        let sprung = crate::truck::linked::sprung_mass_with_pack(mass, scale);
+        out.push(format!("vehicle.sprung_mass={sprung:?}"));
+    }
+    Ok(out)
+}
+
 /// Fits the assembled truck `ssd` to the swapped units in `dir`: drops the bindings the linked
 /// rules made for parameters a unit does not have (staging warned of each; a parameter set by
-/// hand stays, so the system's own error names it), and gives the truck the mass of a battery
-/// unit that reports its `mass`, unless `overrides` set the truck's mass by hand.
-pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path, overrides: &[String]) -> Result<(), String> {
+/// hand stays, so the system's own error names it). The mass of a swapped pack is not fitted
+/// here but before assembly ([`fitted_overrides`]).
+pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path) -> Result<(), String> {
     let swapped = swapped(dir);
     if swapped.is_empty() {
         return Ok(());
-    }
-    if swapped.iter().any(|s| s.component == "battery")
-        && !crate::truck::linked::mass_set(overrides)
-    {
-        if let Some(mass) = pack_mass(ssd, dir)? {
-            let scale = ssd
-                .components
-                .iter()
-                .find(|c| c.name == "motor")
-                .and_then(|c| c.parameters.iter().rev().find(|(n, _)| n == "scale"))
-                .and_then(|(_, v)| match v {
-                    cosim::ssp::ParameterValue::Real(x) => Some(*x),
-                    cosim::ssp::ParameterValue::Integer(x) => Some(f64::from(*x)),
-                    _ => None,
-                })
-                .unwrap_or(1.0);
-            let sprung = crate::truck::linked::sprung_mass_with_pack(mass, scale);
-            if let Some(v) = ssd.components.iter_mut().find(|c| c.name == "vehicle") {
-                v.parameters.retain(|(n, _)| n != "sprung_mass");
-                v.parameters.push((
-                    "sprung_mass".into(),
-                    cosim::ssp::ParameterValue::Real(sprung),
-                ));
-            }
-        }
     }
     let contract = Contract::get()?;
     for s in &swapped {

@@ -516,14 +516,15 @@ fn every_function_in_every_state() {
                         Answer::Unsupported => assert_eq!(status, abi::ERROR, "{case}"),
                         Answer::Unavailable => {
                             assert_eq!(status, abi::DISCARD, "{case}");
-                            raw.ok(
-                                "still usable after the status it could not give",
+                            let mut last = f64::NAN;
+                            let after = unsafe {
                                 (raw.f().get_real_status)(
                                     raw.c,
                                     abi::LAST_SUCCESSFUL_TIME,
-                                    &mut 0.0,
-                                ),
-                            );
+                                    &mut last,
+                                )
+                            };
+                            raw.ok("still usable after the status it could not give", after);
                         }
                     }
                     if call.answer != Answer::Ok {

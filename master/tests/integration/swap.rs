@@ -140,27 +140,39 @@ fn the_li_ion_unit_is_a_battery_the_dp_plans_on_and_the_truck_carries() {
     assert_eq!(pack.params().modules, 31);
     // The truck weighs the Li-ion pack instead of the paper's 25 lead-acid modules, unless its
     // mass is set by hand.
+    // The vehicle, the controller's copy of its mass and the DP's model carry the one truck.
     let sprung = |overrides: &[String]| {
+        let fitted = swap::fitted_overrides(Truck::Hybrid, &staged.dir, overrides).unwrap();
         let (mut ssd, _) =
-            truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, overrides).unwrap();
-        swap::fit(&mut ssd, &staged.dir, overrides).unwrap();
-        let vehicle = ssd.components.iter().find(|c| c.name == "vehicle").unwrap();
+            truck::assemble(Truck::Hybrid, Strategy::RuleBased, "udds", 0.6, &fitted).unwrap();
+        swap::fit(&mut ssd, &staged.dir).unwrap();
+        let real = |component: &str, name: &str| {
+            let def = ssd.components.iter().find(|c| c.name == component).unwrap();
+            def.parameters
+                .iter()
+                .rev()
+                .find_map(|(n, v)| match v {
+                    cosim::ssp::ParameterValue::Real(x) if n == name => Some(*x),
+                    _ => None,
+                })
+                .unwrap()
+        };
+        let (vehicle, copy) = (
+            real("vehicle", "sprung_mass"),
+            real("controller", "vehicle_sprung_mass"),
+        );
+        assert_eq!(vehicle, copy, "the controller's copy of the mass");
+        let planned = HybridModel::with_overrides(&staged.dir, overrides).unwrap();
+        assert_eq!(planned.vehicle.sprung_mass, vehicle, "the DP's truck");
         vehicle
-            .parameters
-            .iter()
-            .rev()
-            .find_map(|(n, v)| match (n.as_str(), v) {
-                ("sprung_mass", cosim::ssp::ParameterValue::Real(x)) => Some(*x),
-                _ => None,
-            })
     };
     let paper = fmu_vehicle::VehicleParams::default().sprung_mass;
-    let li_ion = sprung(&[]).unwrap();
+    let li_ion = sprung(&[]);
     assert!(
         (li_ion - (paper - 275.0 + 31.0 * 1.13472)).abs() < 1e-9,
         "{li_ion}"
     );
-    let by_hand = sprung(&["vehicle.total_mass=9000".to_owned()]).unwrap();
+    let by_hand = sprung(&["vehicle.total_mass=9000".to_owned()]);
     assert!(
         (by_hand - (9000.0 - 430.9 - 244.9)).abs() < 0.2,
         "{by_hand}"
