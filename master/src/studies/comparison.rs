@@ -64,7 +64,10 @@ pub const V6_TWIN: &str = "engine.cylinders=6";
 #[derive(Debug, Clone, Serialize)]
 #[serde(untagged)]
 pub enum DpPlan {
-    Plan { model: DpResult, on_truck: Rollout },
+    Plan {
+        model: Box<DpResult>,
+        on_truck: Rollout,
+    },
     Study(Box<DpStudy>),
 }
 
@@ -226,7 +229,13 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
                 None,
             )
             .map_err(anyhow::Error::msg)?;
-            (DpPlan::Plan { model, on_truck }, planned)
+            (
+                DpPlan::Plan {
+                    model: Box::new(model),
+                    on_truck,
+                },
+                planned,
+            )
         };
         Ok((planned, model, cycle))
     };

@@ -300,24 +300,69 @@ pub fn li_ion_battery(dir: &Path) -> Result<bool, String> {
         .any(|s| s.component == "battery" && s.guid == *guid))
 }
 
-/// Refuses a swapped set where the work needs the project's own Rust models (`what`: the DP,
-/// the in-process run), naming the swapped units it has no model of; `li_ion`: the battery is
-/// the lithium-ion unit, which it has.
+/// Refuses, naming what, a run of `what` on the models compiled into this hevesim when the units
+/// in `dir` are not those models: a swapped unit it has no model of (the Li-ion battery, when
+/// `li_ion`, it has), or a unit of another build (its GUID is not the compiled model's), whether
+/// the swap manifest says so or not.
 pub fn builtin_only(dir: &Path, what: &str, li_ion: bool) -> Result<(), String> {
     let swapped: Vec<Swapped> = swapped(dir)
         .into_iter()
         .filter(|s| !(li_ion && s.component == "battery"))
         .collect();
-    if swapped.is_empty() {
-        return Ok(());
+    if !swapped.is_empty() {
+        let names: Vec<String> = swapped.iter().map(|s| label(dir, &s.component)).collect();
+        return Err(format!(
+            "{what} runs the built-in units' own Rust models, and {} {} swapped: it has no model of {}",
+            names.join(", "),
+            if names.len() == 1 { "is" } else { "are" },
+            if names.len() == 1 { "it" } else { "them" }
+        ));
     }
-    let names: Vec<String> = swapped.iter().map(|s| label(dir, &s.component)).collect();
-    Err(format!(
-        "{what} runs the built-in units' own Rust models, and {} {} swapped: it has no model of {}",
-        names.join(", "),
-        if names.len() == 1 { "is" } else { "are" },
-        if names.len() == 1 { "it" } else { "them" }
-    ))
+    use fmi_export::Catalog;
+    let compiled = [
+        (
+            "engine",
+            Catalog::<fmu_engine::EngineFmu>::get()?.guid.clone(),
+        ),
+        (
+            "driveline",
+            Catalog::<fmu_driveline::DrivelineFmu>::get()?.guid.clone(),
+        ),
+        (
+            "vehicle",
+            Catalog::<fmu_vehicle::VehicleFmu>::get()?.guid.clone(),
+        ),
+        ("motor", Catalog::<fmu_motor::MotorFmu>::get()?.guid.clone()),
+        (
+            "battery",
+            if li_ion {
+                Catalog::<fmu_li_ion::LiIonFmu>::get()?.guid.clone()
+            } else {
+                Catalog::<fmu_battery::BatteryFmu>::get()?.guid.clone()
+            },
+        ),
+        (
+            "controller",
+            Catalog::<fmu_controller::ControllerFmu>::get()?
+                .guid
+                .clone(),
+        ),
+    ];
+    for (name, guid) in compiled {
+        let file = dir.join(format!("{name}.fmu"));
+        if !file.is_file() {
+            continue;
+        }
+        let md = cosim::importer::read_description(&file).map_err(|e| e.to_string())?;
+        if md.guid != guid {
+            return Err(format!(
+                "{what} runs the models compiled into this hevesim, and {} is another build of the {name} (GUID {}, this hevesim's {guid}): pack the FMUs with this hevesim (cargo xtask fmus), or give it their folder",
+                file.display(),
+                md.guid
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -90,3 +90,33 @@ fn the_lithium_ion_unit_swapped_in_runs_in_process_as_through_its_fmu() {
     assert_eq!(fmi.fuel_kg.to_bits(), local.fuel_kg.to_bits());
     assert_eq!(fmi.soc_end.to_bits(), local.soc_end.to_bits());
 }
+
+#[test]
+fn a_folder_of_units_not_the_compiled_models_is_refused_by_what_runs_those_models() {
+    // An engine that is another unit (another declaration, another GUID), no manifest saying so.
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(common::fmu_dir()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "fmu") {
+            std::fs::copy(&path, dir.path().join(path.file_name().unwrap())).unwrap();
+        }
+    }
+    std::fs::copy(dir.path().join("motor.fmu"), dir.path().join("engine.fmu")).unwrap();
+    let e = run::run(&RunSpec {
+        in_process: true,
+        ..RunSpec::new(Truck::Conventional, "accel_0_60", dir.path())
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("engine.fmu is another build of the engine") && e.contains("a run in process"),
+        "{e}"
+    );
+    let e = master::optimal::HybridModel::load(dir.path())
+        .err()
+        .unwrap();
+    assert!(
+        e.contains("the DP's simplified model runs the models compiled into this hevesim"),
+        "{e}"
+    );
+}

@@ -689,7 +689,7 @@ fn null_arrays_and_impossible_lengths() {
             check(
                 "status value NULL",
                 &|r| (r.f().get_real_status)(r.c, abi::LAST_SUCCESSFUL_TIME, null_mut()),
-                "non-NULL",
+                "value is NULL",
             );
             // An empty request is valid and touches nothing.
             let raw = Raw::new(&fmu);
