@@ -196,49 +196,7 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         ..run(Truck::Hybrid, Strategy::Dp, "dp")
     };
     let model_policy = out.join("dp_model_plan.bin");
-    let plan = || -> Result<_> {
-        let model = HybridModel::with_overrides(&spec.fmu_dir, &spec.overrides)
-            .map_err(anyhow::Error::msg)?;
-        let cycle = fuds(&spec.fmu_dir)?;
-        let planned = if spec.study {
-            let on_truck = optimal::OnTruck {
-                spec: &truck,
-                candidates: optimal::rollout::CANDIDATES,
-                model_policy: Some(&model_policy),
-            };
-            let (study, planned) = optimal::study(
-                &model,
-                &cycle,
-                SOC0,
-                DP_SOC_POINTS,
-                DP_TORQUE_LEVELS,
-                Some(&policy),
-                Some(on_truck),
-            )
-            .map_err(anyhow::Error::msg)?;
-            (DpPlan::Study(Box::new(study)), planned)
-        } else {
-            let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
-            let (model, planned, on_truck) = optimal::solve_on_truck(
-                &problem,
-                &model,
-                SOC0,
-                &truck,
-                optimal::rollout::CANDIDATES,
-                &policy,
-                None,
-            )
-            .map_err(anyhow::Error::msg)?;
-            (
-                DpPlan::Plan {
-                    model: Box::new(model),
-                    on_truck,
-                },
-                planned,
-            )
-        };
-        Ok((planned, model, cycle))
-    };
+    let plan = || dp_plan(spec, &truck, &policy, &model_policy);
     let (runs, plan) = rayon::join(runs, plan);
     let (
         (conventional, conventional_v6, rule_based, ecms, learned),
@@ -271,6 +229,59 @@ pub fn compare(spec: &ComparisonSpec) -> Result<Comparison> {
         planned,
         fidelity,
     })
+}
+
+/// The DP's side of a comparison: solved over FUDS on the simplified model (with `spec.study`
+/// beside the causal strategies there) and carried onto `truck` by the rollout, its policy
+/// written to `policy` (and the model's own plan to `model_policy`); with the planned stages,
+/// the model and the cycle.
+fn dp_plan(
+    spec: &ComparisonSpec,
+    truck: &RunSpec,
+    policy: &Path,
+    model_policy: &Path,
+) -> Result<((DpPlan, Vec<PlannedStage>), HybridModel, DriveCycle)> {
+    let model =
+        HybridModel::with_overrides(&spec.fmu_dir, &spec.overrides).map_err(anyhow::Error::msg)?;
+    let cycle = fuds(&spec.fmu_dir)?;
+    let planned = if spec.study {
+        let on_truck = optimal::OnTruck {
+            spec: truck,
+            candidates: optimal::rollout::CANDIDATES,
+            model_policy: Some(model_policy),
+        };
+        let (study, planned) = optimal::study(
+            &model,
+            &cycle,
+            SOC0,
+            DP_SOC_POINTS,
+            DP_TORQUE_LEVELS,
+            Some(policy),
+            Some(on_truck),
+        )
+        .map_err(anyhow::Error::msg)?;
+        (DpPlan::Study(Box::new(study)), planned)
+    } else {
+        let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);
+        let (model, planned, on_truck) = optimal::solve_on_truck(
+            &problem,
+            &model,
+            SOC0,
+            truck,
+            optimal::rollout::CANDIDATES,
+            policy,
+            None,
+        )
+        .map_err(anyhow::Error::msg)?;
+        (
+            DpPlan::Plan {
+                model: Box::new(model),
+                on_truck,
+            },
+            planned,
+        )
+    };
+    Ok((planned, model, cycle))
 }
 
 /// The fidelity check of a comparison's DP study: its runs on the model beside the truck's
