@@ -272,7 +272,7 @@ def test_a_step_beyond_the_verified_ones_is_warned_by_every_way_in_without_a_pro
     study = tmp_path / "study.toml"
     study.write_text(f'truck = "conventional"\nstrategies = ["conventional"]\ncycles = ["{cycle}"]\nstep = 0.05\n'
                      '[design]\nkind = "factorial"\n[design.factors]\n'
-                     '"vehicle.total_mass" = {{ from = 7000, to = 7500, levels = 2 }}\n')
+                     '"vehicle.total_mass" = { from = 7000, to = 7500, levels = 2 }\n')
     out = run("sweep", study, "--dry-run", "--out", tmp_path / "sweep", "--fmu-dir", FMU_DIR)
     assert warning in out.stderr, (out.stdout, out.stderr)
     with warnings.catch_warnings(record=True) as said:
