@@ -13,30 +13,9 @@ use super::columns::{pack_step, stored_current};
 use super::stage::{road_forces, EngineStage, Place, StageLoad};
 use super::{HybridDp, HybridModel, Phase};
 use crate::run::ledger::{EnergyTerms, Ledger};
+use crate::run::Stage;
 use crate::units::FUEL_LHV;
 use fmu_controller::DriveCycle;
-
-/// One stage of a trajectory on the simplified model, as the fidelity check writes it beside
-/// the truck's.
-#[derive(Debug, Clone, Copy, serde::Serialize)]
-pub struct ModelStage {
-    /// Stage start [s].
-    pub time_s: f64,
-    /// SOC at the stage's start and end [1].
-    pub soc: f64,
-    pub soc_next: f64,
-    /// Gear 1–4 with the engine on, 0 (neutral) with it off.
-    pub gear: u8,
-    pub engine_on: bool,
-    pub engine_torque_nm: f64,
-    pub engine_speed_rad_s: f64,
-    /// Fuel burnt in the stage [kg].
-    pub fuel_kg: f64,
-    /// The motor's electrical power, negative generating [W].
-    pub motor_electrical_power_w: f64,
-    /// Power the engine's and the motor's shafts deliver [W].
-    pub shaft_power_w: f64,
-}
 
 /// Books `decisions` (one DP mode and control per stage) from `soc0` on `problem`, built from
 /// `model` over `cycle`: the ledger and its stages. Refused, naming the stage, where a decision
@@ -47,7 +26,7 @@ pub fn ledger(
     cycle: &DriveCycle,
     decisions: &[(usize, usize)],
     soc0: f64,
-) -> Result<(Ledger, Vec<ModelStage>), String> {
+) -> Result<(Ledger, Vec<Stage>), String> {
     let dt = problem.dt;
     let mut books = Ledger {
         soc_start: soc0,
@@ -95,7 +74,7 @@ pub fn ledger(
             }
         }
         before = Some(gear);
-        stages.push(ModelStage {
+        stages.push(Stage {
             time_s: k as f64 * dt,
             soc,
             soc_next: booked.soc_next,

@@ -53,7 +53,7 @@ pub const DP_SOC_POINTS: usize = 1001;
 /// See [`DP_SOC_POINTS`].
 pub const DP_TORQUE_LEVELS: usize = 41;
 
-pub use ledger::{ledger, ModelStage};
+pub use ledger::ledger;
 pub use model::HybridModel;
 pub use pack::{PackAt, PlannedPack};
 pub use plan::{

@@ -15,7 +15,7 @@ mod stage_log;
 mod summary;
 mod tracking;
 
-pub use stage_log::TruckStage;
+pub use stage_log::Stage;
 pub use summary::{Audit, DrivelineTerms, Operation, Shortfall, Summary};
 
 use crate::truck::{assemble, Strategy, Truck};

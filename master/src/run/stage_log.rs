@@ -6,9 +6,10 @@
 use super::probes::TruckProbes;
 use cosim::simulate::Simulation;
 
-/// One stage of the truck's run.
+/// One stage of a run, the truck's (means over the stage, from its 10 ms steps) or the DP
+/// model's (one value a stage): what the fidelity check sets side by side.
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
-pub struct TruckStage {
+pub struct Stage {
     /// Stage start [s].
     pub time_s: f64,
     /// SOC at the stage's start and end [1].
@@ -32,8 +33,8 @@ pub struct TruckStage {
 /// Stages of `length` [s] as the run goes.
 pub(super) struct StageLog {
     length: f64,
-    stages: Vec<TruckStage>,
-    open: TruckStage,
+    stages: Vec<Stage>,
+    open: Stage,
     /// Time in the stage, in each gear and with the engine on [s]; fuel used at its start [kg].
     elapsed: f64,
     in_gear: [f64; 5],
@@ -47,9 +48,9 @@ impl StageLog {
         StageLog {
             length,
             stages: Vec::new(),
-            open: TruckStage {
+            open: Stage {
                 soc: p.soc(sim),
-                ..TruckStage::default()
+                ..Stage::default()
             },
             elapsed: 0.0,
             in_gear: [0.0; 5],
@@ -82,7 +83,7 @@ impl StageLog {
             .max_by(|&a, &b| self.in_gear[a].total_cmp(&self.in_gear[b]))
             .unwrap_or(0);
         let o = self.open;
-        let closed = TruckStage {
+        let closed = Stage {
             time_s: self.stages.len() as f64 * self.length,
             soc_next: p.soc(sim),
             gear: gear as u8,
@@ -95,15 +96,15 @@ impl StageLog {
             ..o
         };
         self.stages.push(closed);
-        self.open = TruckStage {
+        self.open = Stage {
             soc: closed.soc_next,
-            ..TruckStage::default()
+            ..Stage::default()
         };
         (self.elapsed, self.in_gear, self.on, self.fuel_at_start) = (0.0, [0.0; 5], 0.0, fuel);
     }
 
     /// The stages closed so far.
-    pub(super) fn stages(self) -> Vec<TruckStage> {
+    pub(super) fn stages(self) -> Vec<Stage> {
         self.stages
     }
 }

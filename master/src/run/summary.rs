@@ -144,7 +144,7 @@ pub struct Summary {
     pub swapped: Vec<crate::truck::swap::Swapped>,
     /// The run cut into stages, when its spec asked for them ([`super::RunSpec::stage_log`]).
     #[serde(skip)]
-    pub stages: Vec<super::TruckStage>,
+    pub stages: Vec<super::Stage>,
 }
 
 impl Summary {

@@ -8,10 +8,10 @@
 //! (like for like, to the strategy's own end SOC) against its margin on the truck (both
 //! charge-balanced per SAE J2711).
 
-use crate::optimal::{self, HybridModel, ModelStage, SimplifiedRun};
+use crate::optimal::{self, HybridModel, SimplifiedRun};
 use crate::run::charge_balance::charge_balanced;
 use crate::run::ledger::Ledger;
-use crate::run::{self, RunSpec, Summary, TruckStage};
+use crate::run::{self, RunSpec, Stage, Summary};
 use crate::truck::{self, Strategy, Truck};
 use anyhow::Result;
 use serde::Serialize;
@@ -65,9 +65,9 @@ pub struct Pair {
     pub tolerance: Tolerance,
     /// The stages of each, for `--stages`.
     #[serde(skip)]
-    pub model_stages: Vec<ModelStage>,
+    pub model_stages: Vec<Stage>,
     #[serde(skip)]
-    pub truck_stages: Vec<TruckStage>,
+    pub truck_stages: Vec<Stage>,
 }
 
 /// Relative difference of `truck` from `model` [1] (0 when both are 0).
@@ -437,7 +437,7 @@ pub fn assemble(i: &Inputs) -> Result<Fidelity> {
 fn pair(
     name: &'static str,
     model: Ledger,
-    model_stages: Vec<ModelStage>,
+    model_stages: Vec<Stage>,
     truck: &Summary,
     tolerance: Tolerance,
 ) -> Pair {
