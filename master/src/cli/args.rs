@@ -104,3 +104,41 @@ pub fn step_seconds(text: &str) -> Result<f64, String> {
     }
     Ok(step)
 }
+
+/// What the DP plans on and how finely, shared by the commands that solve it (`dp`, `fidelity`).
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// Initial battery SOC of the plan and of every run beside it [1].
+    #[arg(long, default_value_t = master::run::SOC0)]
+    pub soc0: f64,
+    /// The DP's SOC grid points and engine torque levels.
+    #[arg(long, default_value_t = master::optimal::DP_SOC_POINTS)]
+    pub soc_points: usize,
+    #[arg(long, default_value_t = master::optimal::DP_TORQUE_LEVELS)]
+    pub torque_levels: usize,
+    /// Decisions the rollout tries a stage on the truck, the simplified model's best first (1: the
+    /// model's plan itself).
+    #[arg(long, default_value_t = master::optimal::rollout::CANDIDATES)]
+    pub rollout_candidates: usize,
+    /// Override a parameter of the model (and of the truck the plan is carried onto):
+    /// component.parameter=value (repeatable; wins over --params).
+    #[arg(long = "set")]
+    pub overrides: Vec<String>,
+    /// A parameter file (what `hevesim calibrate` writes).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+}
+
+impl PlanArgs {
+    /// The hybrid's overrides: the parameter file's, then `--set`; the grid checked first.
+    pub fn overrides(&self) -> Result<Vec<String>> {
+        master::optimal::check_grid(self.soc_points, self.torque_levels)
+            .map_err(anyhow::Error::msg)?;
+        let file =
+            truck::params::file_overrides(self.params.as_deref()).map_err(anyhow::Error::msg)?;
+        Ok(truck::applicable(&file, Truck::Hybrid)
+            .into_iter()
+            .chain(self.overrides.iter().cloned())
+            .collect())
+    }
+}

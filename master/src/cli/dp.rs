@@ -16,12 +16,6 @@ pub struct Args {
     /// Drive cycle: a built-in or a CSV file, as for `fuds`; its grade is the stages' load.
     #[arg(long, default_value = "udds")]
     pub cycle: String,
-    #[arg(long, default_value_t = 1001)]
-    pub soc_points: usize,
-    #[arg(long, default_value_t = 41)]
-    pub torque_levels: usize,
-    #[arg(long, default_value_t = 0.6)]
-    soc0: f64,
     /// Write the policy (for `hevesim fuds --strategy dp --set controller.dp_policy_file=…`):
     /// the plan carried onto the truck by the rollout, which the replay follows, and the
     /// table it falls back on off the plan.
@@ -31,16 +25,8 @@ pub struct Args {
     /// truck.
     #[arg(long)]
     pub model_plan: bool,
-    /// Decisions the rollout tries a stage on the truck, the simplified model's best first.
-    #[arg(long, default_value_t = master::optimal::rollout::CANDIDATES)]
-    pub rollout_candidates: usize,
-    /// Override a parameter of the model (and of the truck the plan is carried onto):
-    /// component.parameter=value (repeatable; wins over --params).
-    #[arg(long = "set")]
-    pub overrides: Vec<String>,
-    /// A parameter file (what `hevesim calibrate` writes).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
+    #[command(flatten)]
+    pub plan: super::args::PlanArgs,
     /// Write the planned trajectory (one row per 1 s stage) as CSV.
     #[arg(long)]
     pub trajectory: Option<PathBuf>,
@@ -54,15 +40,10 @@ pub struct Args {
 /// Runs `hevesim dp`; a plan that cannot reach its end SOC is warned of (status 2 with
 /// `--strict`).
 pub fn run(args: Args, global: super::Global) -> Result<()> {
-    master::optimal::check_grid(args.soc_points, args.torque_levels).map_err(anyhow::Error::msg)?;
+    let overrides = args.plan.overrides()?;
     let dir = args.fmu_dir.dir()?;
-    let file = truck::params::file_overrides(args.params.as_deref()).map_err(anyhow::Error::msg)?;
-    let overrides: Vec<String> = truck::applicable(&file, truck::Truck::Hybrid)
-        .into_iter()
-        .chain(args.overrides.iter().cloned())
-        .collect();
     let on_truck = (!args.model_plan).then(|| master::run::RunSpec {
-        soc_initial: args.soc0,
+        soc_initial: args.plan.soc0,
         overrides: overrides.clone(),
         in_process: true,
         ..master::run::RunSpec::new(truck::Truck::Hybrid, &args.cycle, &dir)
@@ -95,7 +76,7 @@ fn dp(
     overrides: &[String],
     on_truck: Option<&master::run::RunSpec>,
 ) -> Result<master::optimal::DpStudy> {
-    let (soc_points, levels) = (args.soc_points, args.torque_levels);
+    let (soc_points, levels) = (args.plan.soc_points, args.plan.torque_levels);
     let bar = spinner(&format!(
         "the DP over {}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: five solves{}",
         args.cycle,
@@ -106,13 +87,13 @@ fn dp(
     let cycle = truck::load_cycle(dir, &args.cycle)?;
     let truck = on_truck.map(|spec| master::optimal::OnTruck {
         spec,
-        candidates: args.rollout_candidates,
+        candidates: args.plan.rollout_candidates,
         model_policy: None,
     });
     let (result, planned) = master::optimal::study(
         &model,
         &cycle,
-        args.soc0,
+        args.plan.soc0,
         soc_points,
         levels,
         args.policy.as_deref(),

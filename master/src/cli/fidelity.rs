@@ -7,7 +7,6 @@ use anyhow::Result;
 use cosim::output::write_atomically;
 use master::run::ledger::Ledger;
 use master::studies::fidelity::{self, Fidelity, FidelitySpec, Pair};
-use master::truck::{self, Truck};
 use std::path::{Path, PathBuf};
 
 /// The DP's simplified model against the six FMUs: each causal strategy, the DP's plan and its
@@ -17,24 +16,8 @@ pub struct Args {
     /// Drive cycle: a built-in or a CSV file, as for `fuds`.
     #[arg(long, default_value = "udds")]
     pub cycle: String,
-    /// Initial battery SOC of every run and of the plan [1].
-    #[arg(long, default_value_t = 0.6)]
-    pub soc0: f64,
-    /// The DP's SOC grid points and engine torque levels.
-    #[arg(long, default_value_t = master::optimal::DP_SOC_POINTS)]
-    pub soc_points: usize,
-    #[arg(long, default_value_t = master::optimal::DP_TORQUE_LEVELS)]
-    pub torque_levels: usize,
-    /// Decisions the rollout tries a stage on the truck, the simplified model's best first (1: the
-    /// model's plan itself).
-    #[arg(long, default_value_t = master::optimal::rollout::CANDIDATES)]
-    pub rollout_candidates: usize,
-    /// Override a parameter of the model and the truck: component.parameter=value (repeatable).
-    #[arg(long = "set")]
-    pub overrides: Vec<String>,
-    /// A parameter file (what `hevesim calibrate` writes).
-    #[arg(long)]
-    pub params: Option<PathBuf>,
+    #[command(flatten)]
+    pub plan: super::args::PlanArgs,
     /// Write each pair's stages (model and truck side by side, one row per DP stage) as CSV
     /// files into this folder, to find where the two part.
     #[arg(long)]
@@ -49,19 +32,15 @@ pub struct Args {
 /// Runs `hevesim fidelity`: prints the check, writes what was asked, and fails (status 2 with
 /// `--strict`) where a pair misses its target.
 pub fn run(args: Args, global: super::Global) -> Result<()> {
-    master::optimal::check_grid(args.soc_points, args.torque_levels).map_err(anyhow::Error::msg)?;
-    let file = truck::params::file_overrides(args.params.as_deref()).map_err(anyhow::Error::msg)?;
+    let plan = &args.plan;
     let spec = FidelitySpec {
+        overrides: plan.overrides()?,
         fmu_dir: args.fmu_dir.dir()?,
         cycle: args.cycle.clone(),
-        soc0: args.soc0,
-        overrides: truck::applicable(&file, Truck::Hybrid)
-            .into_iter()
-            .chain(args.overrides)
-            .collect(),
-        soc_points: args.soc_points,
-        torque_levels: args.torque_levels,
-        rollout_candidates: args.rollout_candidates,
+        soc0: plan.soc0,
+        soc_points: plan.soc_points,
+        torque_levels: plan.torque_levels,
+        rollout_candidates: plan.rollout_candidates,
     };
     let bar = spinner(&format!(
         "the fidelity check over {}: the DP and the causal strategies on the simplified model and on the six models, charge-balanced",
