@@ -166,6 +166,20 @@ pub struct Decision {
     pub feasible: bool,
 }
 
+impl Decision {
+    /// Switching to `mode` with `control`, reaching `next` at stage cost `cost` (the switch
+    /// included), where the next stage's level set is `level`.
+    fn to(mode: usize, control: usize, next: f64, cost: f64, level: f64) -> Decision {
+        Decision {
+            mode,
+            control,
+            next,
+            cost,
+            feasible: level <= 0.0,
+        }
+    }
+}
+
 impl Solution {
     fn row(&self, k: usize, m: usize) -> &[[f32; 2]] {
         let n = self.grid.points;
@@ -221,13 +235,7 @@ impl Solution {
             let row = self.row(k + 1, m_next);
             problem.for_each_control(k, m_next, x, |u, next, stage| {
                 if let Some((j, l)) = self.grid.interpolate_pair(row, next) {
-                    let d = Decision {
-                        mode: m_next,
-                        control: u,
-                        next,
-                        cost: stage + switch,
-                        feasible: l <= 0.0,
-                    };
+                    let d = Decision::to(m_next, u, next, stage + switch, l);
                     let key = if l <= 0.0 {
                         (0, j + stage + switch)
                     } else {
@@ -274,13 +282,7 @@ fn best_decision(
             };
             let total = j + stage + switch;
             if beats((total, l), best.map(|(_, bl, bc)| (bc, bl))) {
-                let d = Decision {
-                    mode: m_next,
-                    control: u,
-                    next,
-                    cost: stage + switch,
-                    feasible: l <= 0.0,
-                };
+                let d = Decision::to(m_next, u, next, stage + switch, l);
                 best = Some((d, l, total));
             }
         });
