@@ -39,7 +39,7 @@ pub fn write(
         collected.missing,
         wall_seconds,
         out,
-        &crate::truck::swap::swapped(fmu_dir),
+        &crate::truck::swap::swapped(fmu_dir)?,
     )?);
     Ok(files)
 }

@@ -319,7 +319,7 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         launch_time: tracking.launch_time,
         charge_balance: None,
         stages: stage_log.map_or_else(Vec::new, stage_log::StageLog::stages),
-        swapped: crate::truck::swap::swapped(&spec.fmu_dir),
+        swapped: crate::truck::swap::swapped(&spec.fmu_dir).map_err(RunError::Invalid)?,
         trusted: true,
         trusted_but_for_the_plan: true,
         // A copy set by hand, or a step beyond the verified ones, is a user's choice: said, but

@@ -44,17 +44,38 @@ pub fn parse(arg: &str) -> Result<(String, PathBuf), String> {
     Ok((component.to_owned(), PathBuf::from(file)))
 }
 
-/// The swapped units of the folder `dir` (none for a folder of the built-in units).
-pub fn swapped(dir: &Path) -> Vec<Swapped> {
-    std::fs::read(dir.join(MANIFEST))
-        .ok()
-        .and_then(|bytes| serde_json::from_slice(&bytes).ok())
-        .unwrap_or_default()
+/// The swapped units of the folder `dir`: none for a folder without a manifest (the built-in
+/// units, or a user's own folder, whose units [`builtin_only`] checks by GUID); a manifest that
+/// is there but cannot be read is refused, never taken for "nothing swapped".
+pub fn swapped(dir: &Path) -> Result<Vec<Swapped>, String> {
+    let file = dir.join(MANIFEST);
+    let bytes = match std::fs::read(&file) {
+        Ok(bytes) => bytes,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => {
+            return Err(format!(
+                "{}: cannot read the swap manifest: {e}",
+                file.display()
+            ))
+        }
+    };
+    serde_json::from_slice(&bytes).map_err(|e| {
+        format!(
+            "{}: the swap manifest is corrupt ({e}); delete {} and stage the units again (--fmu)",
+            file.display(),
+            dir.display()
+        )
+    })
 }
 
-/// `component` as messages name it: `battery`, or `battery (my_pack.fmu)` when it is swapped.
+/// `component` as messages name it: `battery`, or `battery (my_pack.fmu)` when it is swapped
+/// (a manifest that cannot be read names no file: the run has refused it already).
 pub fn label(dir: &Path, component: &str) -> String {
-    match swapped(dir).iter().find(|s| s.component == component) {
+    match swapped(dir)
+        .unwrap_or_default()
+        .iter()
+        .find(|s| s.component == component)
+    {
         Some(s) => format!(
             "{component} ({})",
             s.file.file_name().unwrap_or_default().to_string_lossy()
@@ -197,7 +218,7 @@ pub fn fitted_overrides(
     overrides: &[String],
 ) -> Result<Vec<String>, String> {
     let mut out = overrides.to_vec();
-    let battery_swapped = swapped(dir).iter().any(|s| s.component == "battery");
+    let battery_swapped = swapped(dir)?.iter().any(|s| s.component == "battery");
     if truck != crate::truck::Truck::Hybrid
         || !battery_swapped
         || crate::truck::linked::mass_set(overrides)
@@ -218,7 +239,7 @@ pub fn fitted_overrides(
 /// hand stays, so the system's own error names it). The mass of a swapped pack is not fitted
 /// here but before assembly ([`fitted_overrides`]).
 pub fn fit(ssd: &mut cosim::ssp::Ssd, dir: &Path) -> Result<(), String> {
-    let swapped = swapped(dir);
+    let swapped = swapped(dir)?;
     if swapped.is_empty() {
         return Ok(());
     }
@@ -295,7 +316,7 @@ fn pack_mass(ssd: &cosim::ssp::Ssd, dir: &Path) -> Result<Option<f64>, String> {
 /// model the DP then plans on.
 pub fn li_ion_battery(dir: &Path) -> Result<bool, String> {
     let guid = &fmi_export::Catalog::<fmu_li_ion::LiIonFmu>::get()?.guid;
-    Ok(swapped(dir)
+    Ok(swapped(dir)?
         .iter()
         .any(|s| s.component == "battery" && s.guid == *guid))
 }
@@ -305,7 +326,7 @@ pub fn li_ion_battery(dir: &Path) -> Result<bool, String> {
 /// `li_ion`, it has), or a unit of another build (its GUID is not the compiled model's), whether
 /// the swap manifest says so or not.
 pub fn builtin_only(dir: &Path, what: &str, li_ion: bool) -> Result<(), String> {
-    let swapped: Vec<Swapped> = swapped(dir)
+    let swapped: Vec<Swapped> = swapped(dir)?
         .into_iter()
         .filter(|s| !(li_ion && s.component == "battery"))
         .collect();
@@ -393,10 +414,20 @@ mod tests {
     }
 
     #[test]
+    fn a_corrupt_manifest_is_refused_not_read_as_nothing_swapped() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join(MANIFEST), b"[{\"component\": \"battery\"").unwrap();
+        let e = swapped(dir.path()).unwrap_err();
+        assert!(e.contains("swap manifest is corrupt"), "{e}");
+        let e = builtin_only(dir.path(), "the DP", false).unwrap_err();
+        assert!(e.contains("swap manifest is corrupt"), "{e}");
+    }
+
+    #[test]
     fn nothing_swapped_is_the_folder_itself() {
         let s = stage(Path::new("somewhere"), &[], &[Truck::Hybrid]).unwrap();
         assert_eq!(s.dir, Path::new("somewhere"));
-        assert!(swapped(Path::new("somewhere")).is_empty());
+        assert!(swapped(Path::new("somewhere")).unwrap().is_empty());
         assert_eq!(label(Path::new("somewhere"), "battery"), "battery");
     }
 }
