@@ -90,7 +90,7 @@ pub use catalog::{Catalog, LOG_CATEGORIES};
 pub use in_process::{InProcess, Saved};
 pub use instance::{Category, LogSink};
 pub use model::{FmuModel, ModelInfo, StepError};
-pub use shared::Shared;
+pub use shared::{Kept, Shared};
 pub use state::State;
 pub use variables::{Declare, Enumeration, Family, Variable};
 

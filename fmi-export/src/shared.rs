@@ -162,9 +162,64 @@ impl<'de, T: DeserializeOwned + Send + Sync + 'static> Deserialize<'de> for Shar
     }
 }
 
+/// A file's contents loaded once per instance and kept while the names or paths it was loaded
+/// by stay: a unit's default tables read at instantiation, a table a user names read at the
+/// initialization that names it, and the default read again (never the user's kept) when a
+/// later initialization names the default again. The master repeats an FMU's initialization
+/// (its inputs set again while it propagates them), so a day-long route or a DP policy is not
+/// read again each time. The key is in the FMU state with the data's fingerprint.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(bound(
+    serialize = "",
+    deserialize = "T: DeserializeOwned + Send + Sync + 'static"
+))]
+pub struct Kept<T>(Option<(String, Shared<T>)>);
+
+impl<T> Default for Kept<T> {
+    fn default() -> Self {
+        Kept(None)
+    }
+}
+
+impl<T: Serialize + Send + Sync + 'static> Kept<T> {
+    /// What `key` names: kept, or loaded by `load` (the old contents dropped first); whether it
+    /// was loaded now is the second value.
+    pub fn get(
+        &mut self,
+        key: &str,
+        load: impl FnOnce() -> Result<T, String>,
+    ) -> Result<(Shared<T>, bool), String> {
+        match &self.0 {
+            Some((k, v)) if k == key => return Ok((v.clone(), false)),
+            _ => self.0 = None,
+        }
+        let v = Shared::new(load()?);
+        self.0 = Some((key.to_owned(), v.clone()));
+        Ok((v, true))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn kept_data_follows_its_key_back_to_the_default() {
+        let mut kept = Kept::default();
+        let (a, loaded) = kept.get("default.csv", || Ok(vec![1.0f64])).unwrap();
+        assert!(loaded && a[0] == 1.0);
+        let (b, loaded) = kept.get("mine.csv", || Ok(vec![2.0])).unwrap();
+        assert!(loaded && b[0] == 2.0);
+        let (_, loaded) = kept.get("mine.csv", || Err("read twice".into())).unwrap();
+        assert!(!loaded);
+        // Back to the default name: the default's contents, not the user's kept ones.
+        let (c, loaded) = kept.get("default.csv", || Ok(vec![1.0])).unwrap();
+        assert!(loaded && c[0] == 1.0);
+        let e = kept
+            .get("gone.csv", || Err("no such file".into()))
+            .unwrap_err();
+        assert_eq!(e, "no such file");
+    }
 
     #[test]
     fn a_shared_value_serializes_as_its_fingerprint_and_comes_back_while_it_lives() {

@@ -29,7 +29,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct BatteryFmu {
     resources: PathBuf,
-    maps: fmi_export::Shared<ModuleMaps>,
+    maps: fmi_export::Kept<ModuleMaps>,
     params: BatteryParams,
     module_count: i32,
     soc_initial: f64,
@@ -46,9 +46,9 @@ impl BatteryFmu {
         self.pack.as_ref()
     }
 
-    /// The module maps named by `module_table`: a file in the resources folder, or a path.
-    fn load_maps(&self) -> Result<ModuleMaps, String> {
-        let path = fmi_export::resource_path(&self.resources, &self.module_table);
+    /// The module maps named by `table`: a file in the resources folder, or a path.
+    fn read_maps(resources: &Path, table: &str) -> Result<ModuleMaps, String> {
+        let path = fmi_export::resource_path(resources, table);
         ModuleMaps::read(&path).map_err(|e| format!("module_table: {e}"))
     }
 
@@ -196,10 +196,11 @@ impl FmuModel for BatteryFmu {
     }
 
     fn instantiate(resources: &Path) -> Result<Self, String> {
-        let maps = ModuleMaps::read(&resources.join(DEFAULT_TABLE)).map_err(|e| e.to_string())?;
+        let mut maps = fmi_export::Kept::default();
+        maps.get(DEFAULT_TABLE, || Self::read_maps(resources, DEFAULT_TABLE))?;
         Ok(BatteryFmu {
             resources: resources.to_owned(),
-            maps: maps.into(),
+            maps,
             params: BatteryParams::default(),
             module_count: 0,
             soc_initial: 0.0,
@@ -211,16 +212,14 @@ impl FmuModel for BatteryFmu {
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
-        if self.module_table != DEFAULT_TABLE {
-            self.maps = self.load_maps()?.into();
+        let (maps, loaded) = self.maps.get(&self.module_table, || {
+            Self::read_maps(&self.resources, &self.module_table)
+        })?;
+        if loaded {
             log.event(|| format!("module map loaded from {}", self.module_table));
         }
         self.params.modules = self.module_count as u32;
-        self.pack = Some(Battery::new(
-            self.params.clone(),
-            self.maps.clone(),
-            self.soc_initial,
-        )?);
+        self.pack = Some(Battery::new(self.params.clone(), maps, self.soc_initial)?);
         self.update_outputs();
         Ok(())
     }
@@ -238,5 +237,31 @@ impl FmuModel for BatteryFmu {
         }
         self.update_outputs();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use fmi_export::InProcess;
+
+    /// A table set back to its default name during initialization is the default table again
+    /// at the next initialization, never the user's kept one (issue 41, item 16).
+    #[test]
+    fn a_table_set_back_to_its_default_is_the_default_again() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let mut m = InProcess::<BatteryFmu>::new(&data, "battery").unwrap();
+        let vr = |name: &str| m.description().variable(name).unwrap().value_reference;
+        let (table, voc) = (vr("module_table"), vr("open_circuit_voltage"));
+        m.enter_initialization(0.0);
+        m.refresh().unwrap();
+        let default = m.get_real(voc).unwrap();
+        m.set_string(table, "battery_module_pb16.csv").unwrap();
+        m.refresh().unwrap();
+        let other = m.get_real(voc).unwrap();
+        assert!((other - default).abs() > 1e-3, "{other} vs {default} V");
+        m.set_string(table, DEFAULT_TABLE).unwrap();
+        m.exit_initialization().unwrap();
+        assert_eq!(m.get_real(voc).unwrap(), default);
     }
 }

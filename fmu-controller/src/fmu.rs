@@ -31,43 +31,13 @@ pub struct ControllerFmu {
     /// The cycle and the DP policy as loaded, by the name or path they were loaded from (not
     /// part of a state: the controller it built holds them).
     #[serde(skip)]
-    loaded_cycle: Kept<DriveCycle>,
+    loaded_cycle: fmi_export::Kept<DriveCycle>,
     #[serde(skip)]
-    loaded_policy: Kept<crate::policy::DpPolicy>,
+    loaded_policy: fmi_export::Kept<crate::policy::DpPolicy>,
     cycle_duration: f64,
     /// The cycle's route: total climb and descent [m].
     route_climb: (f64, f64),
     out: Commands,
-}
-
-/// A file's contents loaded once per instance and kept while the name or path it was loaded
-/// by stays: the master repeats an FMU's initialization (its inputs set again while it
-/// propagates them), and a day-long route (83,043 rows) or a DP policy (31 MB) is then not read
-/// again each time. A reset instance starts without it (`fmi2Reset` restores the fresh model).
-#[derive(Debug, Clone)]
-struct Kept<T>(Option<(String, fmi_export::Shared<T>)>);
-
-impl<T> Default for Kept<T> {
-    fn default() -> Self {
-        Kept(None)
-    }
-}
-
-impl<T: serde::Serialize + Send + Sync + 'static> Kept<T> {
-    /// What `key` names: kept, or loaded by `load` (the old contents dropped first).
-    fn get(
-        &mut self,
-        key: &str,
-        load: impl FnOnce() -> Result<T, String>,
-    ) -> Result<fmi_export::Shared<T>, String> {
-        match &self.0 {
-            Some((k, v)) if k == key => return Ok(v.clone()),
-            _ => self.0 = None,
-        }
-        let v = fmi_export::Shared::new(load()?);
-        self.0 = Some((key.to_owned(), v.clone()));
-        Ok(v)
-    }
 }
 
 impl ControllerFmu {
@@ -374,8 +344,8 @@ impl FmuModel for ControllerFmu {
             copies: PlantCopies::default(),
             m: Measurements::default(),
             controller: None,
-            loaded_cycle: Kept::default(),
-            loaded_policy: Kept::default(),
+            loaded_cycle: fmi_export::Kept::default(),
+            loaded_policy: fmi_export::Kept::default(),
             cycle_duration: 0.0,
             route_climb: (0.0, 0.0),
             out: Commands::default(),
@@ -386,9 +356,12 @@ impl FmuModel for ControllerFmu {
         // The controller of an earlier initialization goes first, so that it and the new one
         // never hold their tables at once.
         self.controller = None;
-        let cycle = self.loaded_cycle.get(&self.cycle, || {
-            DriveCycle::load(&self.cycle, &self.resources)
-        })?;
+        let cycle = self
+            .loaded_cycle
+            .get(&self.cycle, || {
+                DriveCycle::load(&self.cycle, &self.resources)
+            })?
+            .0;
         self.cycle_duration = cycle.duration;
         self.route_climb = cycle
             .route
@@ -414,7 +387,8 @@ impl FmuModel for ControllerFmu {
             let file = std::path::Path::new(&self.dp_policy_file);
             Some(
                 self.loaded_policy
-                    .get(&self.dp_policy_file, || crate::policy::DpPolicy::read(file))?,
+                    .get(&self.dp_policy_file, || crate::policy::DpPolicy::read(file))?
+                    .0,
             )
         } else {
             None

@@ -31,7 +31,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LiIonFmu {
     resources: PathBuf,
-    maps: fmi_export::Shared<ModuleMaps>,
+    maps: fmi_export::Kept<ModuleMaps>,
     params: LiIonParams,
     module_count: i32,
     string_count: i32,
@@ -67,6 +67,20 @@ impl LiIonFmu {
             heat_power: pack.heat_power(i),
             mass: pack.mass(),
         };
+    }
+}
+
+impl LiIonFmu {
+    /// The module's resistance and temperature tables named by `rint` and `temperature`: files
+    /// in the resources folder, or paths.
+    fn read_maps(resources: &Path, rint: &str, temperature: &str) -> Result<ModuleMaps, String> {
+        let path = |name: &str| fmi_export::resource_path(resources, name);
+        ModuleMaps::read(&path(rint), &path(temperature)).map_err(|e| format!("module tables: {e}"))
+    }
+
+    /// What the two tables' names key the kept maps by.
+    fn maps_key(rint: &str, temperature: &str) -> String {
+        format!("{rint}\n{temperature}")
     }
 }
 
@@ -190,14 +204,13 @@ impl FmuModel for LiIonFmu {
     }
 
     fn instantiate(resources: &Path) -> Result<Self, String> {
-        let maps = ModuleMaps::read(
-            &resources.join(RINT_TABLE),
-            &resources.join(TEMPERATURE_TABLE),
-        )
-        .map_err(|e| e.to_string())?;
+        let mut maps = fmi_export::Kept::default();
+        maps.get(&Self::maps_key(RINT_TABLE, TEMPERATURE_TABLE), || {
+            Self::read_maps(resources, RINT_TABLE, TEMPERATURE_TABLE)
+        })?;
         Ok(LiIonFmu {
             resources: resources.to_owned(),
-            maps: maps.into(),
+            maps,
             params: LiIonParams::default(),
             module_count: 0,
             string_count: 0,
@@ -211,11 +224,11 @@ impl FmuModel for LiIonFmu {
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
-        if self.rint_table != RINT_TABLE || self.temperature_table != TEMPERATURE_TABLE {
-            let path = |name: &str| fmi_export::resource_path(&self.resources, name);
-            let maps = ModuleMaps::read(&path(&self.rint_table), &path(&self.temperature_table))
-                .map_err(|e| format!("module tables: {e}"))?;
-            self.maps = maps.into();
+        let key = Self::maps_key(&self.rint_table, &self.temperature_table);
+        let (maps, loaded) = self.maps.get(&key, || {
+            Self::read_maps(&self.resources, &self.rint_table, &self.temperature_table)
+        })?;
+        if loaded {
             log.event(|| {
                 format!(
                     "module tables loaded from {} and {}",
@@ -227,7 +240,7 @@ impl FmuModel for LiIonFmu {
             u32::try_from(self.module_count).map_err(|_| "module_count must be at least 1")?;
         self.params.strings =
             u32::try_from(self.string_count).map_err(|_| "string_count must be at least 1")?;
-        let pack = LiIon::new(self.params.clone(), self.maps.clone(), self.soc_initial)?;
+        let pack = LiIon::new(self.params.clone(), maps, self.soc_initial)?;
         log.event(|| {
             format!(
                 "pack of {} x {} modules: {:.0} V open-circuit, {:.2} A.h, {:.1} kg, at {:.1} C",

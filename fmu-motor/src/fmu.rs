@@ -35,7 +35,7 @@ struct Outputs {
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct MotorFmu {
     resources: PathBuf,
-    maps: fmi_export::Shared<MotorMaps>,
+    maps: fmi_export::Kept<MotorMaps>,
     params: MotorParams,
     efficiency_table: String,
     limits_table: String,
@@ -83,6 +83,23 @@ impl MotorFmu {
                 )
             })
             .unwrap_or_default()
+    }
+}
+
+impl MotorFmu {
+    /// The efficiency map and torque envelope named by `efficiency` and `limits`: files in the
+    /// resources folder, or paths.
+    fn read_maps(resources: &Path, efficiency: &str, limits: &str) -> Result<MotorMaps, String> {
+        MotorMaps::read(
+            &fmi_export::resource_path(resources, efficiency),
+            &fmi_export::resource_path(resources, limits),
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// What the two tables' names key the kept maps by.
+    fn maps_key(efficiency: &str, limits: &str) -> String {
+        format!("{efficiency}\n{limits}")
     }
 }
 
@@ -178,14 +195,13 @@ impl FmuModel for MotorFmu {
     }
 
     fn instantiate(resources: &Path) -> Result<Self, String> {
-        let maps = MotorMaps::read(
-            &resources.join(DEFAULT_EFFICIENCY),
-            &resources.join(DEFAULT_LIMITS),
-        )
-        .map_err(|e| e.to_string())?;
+        let mut maps = fmi_export::Kept::default();
+        maps.get(&Self::maps_key(DEFAULT_EFFICIENCY, DEFAULT_LIMITS), || {
+            Self::read_maps(resources, DEFAULT_EFFICIENCY, DEFAULT_LIMITS)
+        })?;
         Ok(MotorFmu {
             resources: resources.to_owned(),
-            maps: maps.into(),
+            maps,
             params: MotorParams::default(),
             efficiency_table: String::new(),
             limits_table: String::new(),
@@ -196,13 +212,11 @@ impl FmuModel for MotorFmu {
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
-        if self.efficiency_table != DEFAULT_EFFICIENCY || self.limits_table != DEFAULT_LIMITS {
-            self.maps = MotorMaps::read(
-                &fmi_export::resource_path(&self.resources, &self.efficiency_table),
-                &fmi_export::resource_path(&self.resources, &self.limits_table),
-            )
-            .map_err(|e| e.to_string())?
-            .into();
+        let key = Self::maps_key(&self.efficiency_table, &self.limits_table);
+        let (maps, loaded) = self.maps.get(&key, || {
+            Self::read_maps(&self.resources, &self.efficiency_table, &self.limits_table)
+        })?;
+        if loaded {
             log.event(|| {
                 format!(
                     "motor maps loaded from {} and {}",
@@ -210,7 +224,7 @@ impl FmuModel for MotorFmu {
                 )
             });
         }
-        self.motor = Some(Motor::new(self.params.clone(), self.maps.clone())?);
+        self.motor = Some(Motor::new(self.params.clone(), maps)?);
         let limits = self.limits_now();
         self.update_outputs(limits);
         Ok(())

@@ -159,7 +159,7 @@ fn book(
         applied * w_o * (1.0 - 1.0 / eta_d)
     };
     let w_w = wh.wheel_speed;
-    let churn = wh.axle_torque - wh.wheel_torque;
+    let churn = wh.axle_torque - (wh.wheel_torque - wh.beyond_grip_torque);
     // The wheels get what the axle delivers less its churning; against the cycle's demand the
     // difference is friction braking (more delivered than a braking stage wants) or unmet.
     let delivered = applied * w_o - differential - churn * w_w;

@@ -40,26 +40,55 @@ pub(super) fn road_forces(v: &VehicleParams, speed: f64, sin_grade: f64) -> (f64
     (aero, rolling, grade)
 }
 
-/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine
-/// `sin_grade` [rad/s]: faster than rolling by the tyre's slip, which carries the tyre force on
-/// the rear axle's normal load (static plus the load transfer) through the vehicle model's own
-/// tyre law `F = μ·N·tanh(C·slip/μ)`, slip relative to the faster of wheel and road speed.
-pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
+/// The rear axle's tyres under the force the cycle asks of them: the share of the tyre law's
+/// limit μ·N used (its grip, within ±[`GRIP_LIMIT`]), the driven wheels' speed [rad/s] and the
+/// force beyond that limit the tyres cannot carry [N] (0 but on a road or a launch steeper than
+/// the grip allows).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Traction {
+    pub wheel_speed: f64,
+    pub beyond_grip: f64,
+}
+
+/// The share of the tyre law's limit μ·N a planned stage may use: tanh reaches 1 only at
+/// infinite slip, so a stage asking more is planned at this grip (slip atanh(0.99)/C·μ, 26 %
+/// at the defaults) and the rest of its force is a shortfall, not a plan the vehicle FMU,
+/// whose tyre saturates there, could follow.
+pub const GRIP_LIMIT: f64 = 0.99;
+
+/// [`Traction`] at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine
+/// `sin_grade`: the tyre force on the rear axle's normal load (static plus the load transfer)
+/// through the vehicle model's own tyre law `F = μ·N·tanh(C·slip/μ)`, slip relative to the
+/// faster of wheel and road speed; the driven wheels turn faster than rolling by that slip.
+pub fn traction(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> Traction {
     let rolling = speed / v.wheel_radius;
     if speed < 0.05 {
-        return rolling;
+        return Traction {
+            wheel_speed: rolling,
+            beyond_grip: 0.0,
+        };
     }
     let force = v.mass() * accel + road_force(v, speed, sin_grade);
     let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * GRAVITY
         + v.mass() * accel * v.cg_height_over_wheelbase;
     let mu = v.friction_coefficient;
-    let grip = (force / (mu * normal.max(1.0))).clamp(-0.99, 0.99);
+    let limit = GRIP_LIMIT * mu * normal.max(1.0);
+    let grip = (force / limit).clamp(-1.0, 1.0) * GRIP_LIMIT;
     let slip = mu / v.slip_stiffness * grip.atanh();
-    if slip >= 0.0 {
-        rolling / (1.0 - slip)
-    } else {
-        rolling * (1.0 + slip)
+    Traction {
+        wheel_speed: if slip >= 0.0 {
+            rolling / (1.0 - slip)
+        } else {
+            rolling * (1.0 + slip)
+        },
+        beyond_grip: (force.abs() - limit).max(0.0) * force.signum(),
     }
+}
+
+/// Driven-wheel speed at `speed` [m/s] and acceleration `accel` [m/s²] on a grade of sine
+/// `sin_grade` [rad/s] ([`traction`]).
+pub fn wheel_speed(v: &VehicleParams, speed: f64, accel: f64, sin_grade: f64) -> f64 {
+    traction(v, speed, accel, sin_grade).wheel_speed
 }
 
 /// What the engine gives in a stage: fuel [kg], gearbox output torque [N·m], brake torque [N·m]
@@ -113,7 +142,8 @@ impl Place {
 }
 
 /// The wheels' side of a stage: the trace's mean speed [m/s] and acceleration [m/s²], the
-/// road's mean grade sine, the driven wheels' speed [rad/s], their torque and the axle's [N·m],
+/// road's mean grade sine, the driven wheels' speed [rad/s], the torque the trace asks of them,
+/// the part of it beyond the tyres' grip and the axle's torque (for what the tyres carry) [N·m],
 /// and the torque at the transmission output that accelerates what always turns with the
 /// wheels (the output shaft, the pinion and propshaft, the motor's rotor) [N·m].
 #[derive(Debug, Clone, Copy)]
@@ -123,6 +153,7 @@ pub(super) struct Wheels {
     pub(super) sin_grade: f64,
     pub(super) wheel_speed: f64,
     pub(super) wheel_torque: f64,
+    pub(super) beyond_grip_torque: f64,
     pub(super) axle_torque: f64,
     pub(super) inertia_torque: f64,
 }
@@ -175,9 +206,13 @@ impl<'a> StageLoad<'a> {
             .route
             .as_ref()
             .map_or(0.0, |r| r.mean_sin_grade(start, end));
-        let w_w = wheel_speed(v, speed, accel, sin_grade);
+        let tyres = traction(v, speed, accel, sin_grade);
+        let w_w = tyres.wheel_speed;
         let wheel = wheel_torque(v, speed, accel, sin_grade);
-        let axle = wheel + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
+        // The powertrain is asked for what the tyres carry; the rest is the stage's shortfall.
+        let beyond_grip = tyres.beyond_grip * v.wheel_radius;
+        let carried = wheel - beyond_grip;
+        let axle = carried + d.axle_churn_constant * (w_w / 1.0).tanh() + d.axle_churn_linear * w_w;
         let (i_d, eta_d) = (d.differential_ratio, d.differential_efficiency);
         let alpha_o = i_d * accel / v.wheel_radius;
         let rotating =
@@ -212,6 +247,7 @@ impl<'a> StageLoad<'a> {
                 sin_grade,
                 wheel_speed: w_w,
                 wheel_torque: wheel,
+                beyond_grip_torque: beyond_grip,
                 axle_torque: axle,
                 inertia_torque: inertia,
             },
@@ -416,11 +452,14 @@ impl<'a> StageLoad<'a> {
     }
 
     /// The stage's action with the engine doing `e` and the motor the rest ([`Self::motor_share`]),
-    /// a shortfall at its penalty, as the full model falls behind.
+    /// a shortfall at its penalty, as the full model falls behind: the motor beyond its
+    /// envelope, and a driving force beyond the tyres' grip.
     pub(super) fn drive(&self, e: EngineStage) -> Option<Action> {
         let share = self.motor_share(&e)?;
         let w_m = self.motor_speed;
-        let unmet = share.unmet_torque * w_m * self.dt;
+        let wh = &self.wheels;
+        let unmet = share.unmet_torque * w_m * self.dt
+            + wh.beyond_grip_torque.max(0.0) * wh.wheel_speed * self.dt;
         Some(Action {
             fuel: e.fuel,
             cost: e.fuel + STARTER_FUEL_EQUIVALENT * e.starter_work + SHORTFALL_PENALTY * unmet,

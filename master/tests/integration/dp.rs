@@ -6,8 +6,8 @@ use common::fmu_dir;
 use dp::Problem;
 use master::optimal::rollout::CANDIDATES;
 use master::optimal::{
-    ecms, learned, rule_based, simulate_start, solve, solve_on_truck, solve_to, wheel_speed,
-    HybridDp, HybridModel, LikeForLike, Penalties, Phase,
+    ecms, learned, rule_based, simulate_start, solve, solve_on_truck, solve_to, traction,
+    wheel_speed, wheel_torque, HybridDp, HybridModel, LikeForLike, Penalties, Phase, GRIP_LIMIT,
 };
 use master::run;
 use master::run::RunSpec;
@@ -315,6 +315,51 @@ fn the_dp_wheel_slips_as_the_vehicle_models_tyre() {
     let back = mu * normal * (v.slip_stiffness * slip / mu).tanh();
     assert!((back / force - 1.0).abs() < 1e-9, "{back} vs {force} N");
     assert!(slip > 0.005 && slip < 0.05, "{slip}");
+}
+
+/// A climb steeper than the tyres' grip (30 % on ice, μ 0.3 on the rear axle's load) is planned at the
+/// grip the vehicle FMU's tyre can give, the rest of its force a shortfall, never a plan at a
+/// force the tyre law cannot carry (issue 41, item 16).
+#[test]
+fn the_dp_plans_no_tyre_force_beyond_the_grip_and_books_the_rest_as_shortfall() {
+    let v = fmu_vehicle::VehicleParams {
+        friction_coefficient: 0.3,
+        ..Default::default()
+    };
+    let sin = (0.3f64).atan().sin();
+    let steep = traction(&v, 4.47, 0.0, sin);
+    assert!(steep.beyond_grip > 1e3, "{steep:?}");
+    let g = 9.80665;
+    // The force on the road: the wheel torque less the bearings' drag, over the radius.
+    let r = v.wheel_radius;
+    let force = (wheel_torque(&v, 4.47, 0.0, sin) - v.bearing_damping * 4.47 / r) / r;
+    let normal = (v.rear_sprung_mass() + v.unsprung_mass_rear) * g;
+    let carried = GRIP_LIMIT * v.friction_coefficient * normal;
+    assert!(
+        (steep.beyond_grip - (force - carried)).abs() < 1e-6 * force,
+        "{steep:?} {force} {carried}"
+    );
+    // The wheel turns at the slip of the grip limit, not beyond it.
+    let slip = 1.0 - 4.47 / (steep.wheel_speed * v.wheel_radius);
+    let at_limit = v.friction_coefficient / v.slip_stiffness * GRIP_LIMIT.atanh();
+    assert!((slip - at_limit).abs() < 1e-12, "{slip} vs {at_limit}");
+    assert_eq!(traction(&v, 4.47, 0.0, 0.05).beyond_grip, 0.0);
+
+    // Over a cycle up that hill, the rules fall short by at least what the tyres cannot carry.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("wall.csv");
+    std::fs::write(&csv, "time_s,speed_mph,grade_percent\n0,10,30\n60,10,30\n").unwrap();
+    let cycle = fmu_controller::DriveCycle::from_csv(&csv, "wall").unwrap();
+    let mut model = HybridModel::load(&fmu_dir()).unwrap();
+    model.vehicle.friction_coefficient = 0.3;
+    let problem = HybridDp::for_cycle(&model, &cycle, 201, 21);
+    let rules = rule_based(&problem, &model, 0.6);
+    let beyond = steep.beyond_grip * 4.47 * 59.0;
+    assert!(
+        rules.shortfall_j >= beyond,
+        "{} J vs {beyond} J",
+        rules.shortfall_j
+    );
 }
 
 /// The causal strategies on the simplified model decide as the controller FMU does and take

@@ -48,7 +48,7 @@ fn the_shipped_units_meet_the_contract() {
     )
     .unwrap();
     assert!(staged.warnings.is_empty(), "{:?}", staged.warnings);
-    let swapped = swap::swapped(&staged.dir);
+    let swapped = swap::swapped(&staged.dir).unwrap();
     assert_eq!(swapped.len(), 1);
     assert_eq!(swapped[0].guid, contract::builtin("battery").unwrap().guid);
     assert_eq!(swap::label(&staged.dir, "battery"), "battery (battery.fmu)");
