@@ -683,6 +683,7 @@ pub unsafe extern "C" fn set_fmu_state<M: FmuModel>(c: Component, state: FmuStat
             inst.model = snap.model.clone();
             inst.clock = snap.clock;
             inst.state = snap.state;
+            inst.init_dirty = snap.init_dirty;
             OK
         })
     }
@@ -703,7 +704,8 @@ pub unsafe extern "C" fn free_fmu_state<M: FmuModel>(c: Component, state: *mut F
 
 /// Serialized states start with this tag and the FMU's GUID, so a state from another FMU or
 /// another build is refused instead of misread.
-const STATE_TAG: &[u8] = b"hevesim-fmu-state-1\0";
+/// (2: the snapshot holds whether values set in Initialization Mode are pending.)
+pub(crate) const STATE_TAG: &[u8] = b"hevesim-fmu-state-2\0";
 
 fn serialize<M: FmuModel>(catalog: &Catalog<M>, snap: &Snapshot<M>) -> Result<Vec<u8>, String> {
     let mut bytes = STATE_TAG.to_vec();
@@ -791,6 +793,9 @@ pub unsafe extern "C" fn deserialize_fmu_state<M: FmuModel>(
                     crate::shared::take_missing()
                         .unwrap_or_else(|| format!("corrupt serialized state: {e}"))
                 })?;
+                snap.clock
+                    .check()
+                    .map_err(|why| format!("corrupt serialized state: {why}"))?;
                 snap.model
                     .check_state()
                     .map_err(|why| format!("corrupt serialized state: {why}"))?;
@@ -865,6 +870,24 @@ pub unsafe extern "C" fn get_real_output_derivatives<M: FmuModel>(
 /// Relative tolerance when matching the importer's communication point with our time.
 const TIME_TOLERANCE: f64 = 1e-9;
 
+/// The model's step from `t` by `h`, and the check of the state it leaves
+/// ([`FmuModel::check_state`]): a step that leaves one the model cannot go on from (a speed
+/// that is not a number, an SOC outside 0–1) is an error naming the state, not the next unit's
+/// refusal of a NaN input. fmi2DoStep and the in-process path both step through it.
+pub(crate) fn checked_step<M: FmuModel>(
+    model: &mut M,
+    t: f64,
+    h: f64,
+    log: &crate::LogSink,
+) -> Result<(), StepError> {
+    model.do_step(t, h, log)?;
+    model.check_state().map_err(|why| {
+        StepError::Error(format!(
+            "the step left the model in a state it cannot go on from: {why}"
+        ))
+    })
+}
+
 /// `fmi2DoStep` of the model `M`, as [`crate::export_fmu!`] exports it.
 pub unsafe extern "C" fn do_step<M: FmuModel>(
     c: Component,
@@ -901,7 +924,7 @@ pub unsafe extern "C" fn do_step<M: FmuModel>(
                     ));
                 }
             }
-            match inst.model.do_step(t, h, &inst.log) {
+            match checked_step(&mut inst.model, t, h, &inst.log) {
                 Ok(()) => {
                     inst.clock.time = t + h;
                     inst.clock.last_successful_time = t + h;

@@ -211,7 +211,7 @@ impl<M: FmuModel> InProcess<M> {
 
     /// Advances from `t` to `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
-        self.model.do_step(t, h, &self.log)
+        crate::functions::checked_step(&mut self.model, t, h, &self.log)
     }
 
     /// A copy of the instance's state, as fmi2GetFMUstate takes it: the model and where the

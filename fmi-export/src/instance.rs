@@ -148,6 +148,37 @@ pub struct Clock {
     pub terminated: bool,
 }
 
+impl Clock {
+    /// Whether a clock read back from a serialized state is one the glue's checks can work with:
+    /// finite times, a start no later than the present, a stop time (if any) after the start.
+    /// A NaN would turn the communication-point check off, and a NaN stop time never stops.
+    pub fn check(&self) -> Result<(), String> {
+        let times = [
+            ("time", self.time),
+            ("start time", self.start_time),
+            ("last successful time", self.last_successful_time),
+        ];
+        if let Some((name, t)) = times.iter().find(|(_, t)| !t.is_finite()) {
+            return Err(format!("its {name} is {t}"));
+        }
+        if let Some(stop) = self.stop_time {
+            if !(stop.is_finite() && stop >= self.start_time) {
+                return Err(format!(
+                    "its stop time {stop} is not a time after its start time {}",
+                    self.start_time
+                ));
+            }
+        }
+        if self.time < self.start_time || self.last_successful_time > self.time {
+            return Err(format!(
+                "its times are out of order: start {}, last successful {}, now {}",
+                self.start_time, self.last_successful_time, self.time
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl Default for Clock {
     fn default() -> Self {
         Clock {
@@ -166,6 +197,9 @@ pub struct Snapshot<M> {
     pub state: State,
     pub clock: Clock,
     pub model: M,
+    /// Values were set in Initialization Mode since the model was last initialized: restored,
+    /// the outputs are computed again before they are read.
+    pub init_dirty: bool,
 }
 
 /// An FMU instance behind an `fmi2Component` pointer.
@@ -215,6 +249,7 @@ impl<M: FmuModel> Instance<M> {
             state: self.state,
             clock: self.clock,
             model: self.model.clone(),
+            init_dirty: self.init_dirty,
         }
     }
 

@@ -89,7 +89,7 @@ pub mod variables;
 pub use catalog::{Catalog, LOG_CATEGORIES};
 pub use in_process::{InProcess, Saved};
 pub use instance::{Category, LogSink};
-pub use model::{FmuModel, ModelInfo, StepError};
+pub use model::{finite_state, FmuModel, ModelInfo, StepError};
 pub use shared::{Kept, Shared};
 pub use state::State;
 pub use variables::{Declare, Enumeration, Family, Variable};

@@ -65,9 +65,20 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + Send + 'static {
     /// Advances from `t` to `t + h` with the inputs held, then updates the outputs.
     fn do_step(&mut self, t: f64, h: f64, log: &LogSink) -> Result<(), StepError>;
 
-    /// What a state read back by fmi2DeSerializeFMUstate must hold beyond its types (a gear
-    /// that exists, say), or why it does not: such a state is refused, not stepped.
+    /// What the model's state must hold beyond its types (a gear that exists, finite speeds,
+    /// an SOC within 0–1), or why it does not: a state read back by fmi2DeSerializeFMUstate
+    /// that fails it is refused, and a step that leaves one is an error. Cheap: it runs after
+    /// every step.
     fn check_state(&self) -> Result<(), String> {
         Ok(())
+    }
+}
+
+/// The first of `values` (named) that is not a finite number, as [`FmuModel::check_state`]
+/// says it: most of a model's state is numbers that must be.
+pub fn finite_state(values: &[(&str, f64)]) -> Result<(), String> {
+    match values.iter().find(|(_, x)| !x.is_finite()) {
+        Some((name, x)) => Err(format!("its {name} is {x}")),
+        None => Ok(()),
     }
 }

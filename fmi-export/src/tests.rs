@@ -17,6 +17,7 @@ struct Integrator {
     label: String,
     steps: i32,
     explode: bool,
+    inits: i32,
 }
 
 impl FmuModel for Integrator {
@@ -49,6 +50,9 @@ impl FmuModel for Integrator {
             d.boolean("explode", "Panic in the next step")
                 .input(false)
                 .rw(|m| m.explode, |m, v| m.explode = v),
+            d.integer("inits", "Initializations run")
+                .output()
+                .ro(|m| m.inits),
         ]
     }
 
@@ -59,7 +63,12 @@ impl FmuModel for Integrator {
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         log.event(|| "initialized".into());
         self.y = 0.0;
+        self.inits += 1;
         Ok(())
+    }
+
+    fn check_state(&self) -> Result<(), String> {
+        crate::finite_state(&[("y", self.y)])
     }
 
     fn do_step(&mut self, _t: f64, h: f64, _log: &LogSink) -> Result<(), StepError> {
@@ -263,6 +272,7 @@ const Y: u32 = 2;
 const LABEL: u32 = 3;
 const STEPS: u32 = 4;
 const EXPLODE: u32 = 5;
+const INITS: u32 = 6;
 
 #[test]
 fn the_description_is_derived_from_the_declaration() {
@@ -277,7 +287,10 @@ fn the_description_is_derived_from_the_declaration() {
         .iter()
         .map(|v| v.name.as_str())
         .collect();
-    assert_eq!(names, ["gain", "u", "y", "label", "steps", "explode"]);
+    assert_eq!(
+        names,
+        ["gain", "u", "y", "label", "steps", "explode", "inits"]
+    );
     assert_eq!(md.variable("y").unwrap().value_reference, Y);
     let units: Vec<&str> = md
         .unit_definitions
@@ -289,7 +302,10 @@ fn the_description_is_derived_from_the_declaration() {
         .collect();
     assert_eq!(units, ["1/s", "m", "m/s"]);
     let outputs = &md.model_structure.outputs.as_ref().unwrap().unknowns;
-    assert_eq!(outputs.iter().map(|u| u.index).collect::<Vec<_>>(), [3, 5]);
+    assert_eq!(
+        outputs.iter().map(|u| u.index).collect::<Vec<_>>(),
+        [3, 5, 7]
+    );
     assert!(outputs.iter().all(|u| u.dependencies == Some(vec![])));
     let init = &md
         .model_structure
@@ -698,4 +714,117 @@ fn unsupported_functions_say_so() {
         unsafe { CStr::from_ptr(f::get_version::<M>()) }.to_str(),
         Ok("2.0")
     );
+}
+
+/// The serialized bytes of `fmu`'s present state, and the snapshot they hold.
+fn serialized(fmu: &Fmu) -> (Vec<c_char>, crate::instance::Snapshot<M>) {
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+    let mut size = 0;
+    assert_eq!(
+        unsafe { f::serialized_fmu_state_size::<M>(fmu.c, saved, &mut size) },
+        OK
+    );
+    let mut bytes = vec![0 as c_char; size];
+    assert_eq!(
+        unsafe { f::serialize_fmu_state::<M>(fmu.c, saved, bytes.as_mut_ptr(), size) },
+        OK
+    );
+    assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+    let raw: Vec<u8> = bytes.iter().map(|&b| b as u8).collect();
+    let header = f::STATE_TAG.len() + guid().as_bytes().len();
+    (bytes, postcard::from_bytes(&raw[header..]).unwrap())
+}
+
+/// `snap` serialized as the glue serializes it, and what fmi2DeSerializeFMUstate says of it.
+fn deserialize(fmu: &Fmu, bytes: &[c_char], snap: &crate::instance::Snapshot<M>) -> Status {
+    let header = f::STATE_TAG.len() + guid().as_bytes().len();
+    let mut raw: Vec<u8> = bytes[..header].iter().map(|&b| b as u8).collect();
+    raw.extend(postcard::to_allocvec(snap).unwrap());
+    let mut state: FmuState = std::ptr::null_mut();
+    let status =
+        unsafe { f::deserialize_fmu_state::<M>(fmu.c, raw.as_ptr().cast(), raw.len(), &mut state) };
+    if !state.is_null() {
+        assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut state) }, OK);
+    }
+    status
+}
+
+/// A serialized state whose clock is not a time (a NaN would turn the communication-point check
+/// off; a NaN stop time never stops) or whose model fails its own check is refused, naming why;
+/// the same state with sound numbers is taken (issue 41, item 9).
+#[test]
+fn a_state_with_a_clock_or_model_that_is_not_sound_is_refused() {
+    let fmu = Fmu::new("sound-state");
+    fmu.start(Some(10.0));
+    run(&fmu, 0.0, 3);
+    let (bytes, snap) = serialized(&fmu);
+    let other = Fmu::new("sound-state-copy");
+    assert_eq!(deserialize(&other, &bytes, &snap), OK);
+    let mut bad = snap.clone();
+    bad.clock.time = f64::NAN;
+    assert_eq!(deserialize(&other, &bytes, &bad), ERROR);
+    assert!(other.logged("corrupt serialized state: its time is NaN"));
+    let other = Fmu::new("sound-state-stop");
+    let mut bad = snap.clone();
+    bad.clock.stop_time = Some(f64::NAN);
+    assert_eq!(deserialize(&other, &bytes, &bad), ERROR);
+    assert!(other.logged("its stop time NaN is not a time after its start time"));
+    let other = Fmu::new("sound-state-model");
+    let mut bad = snap.clone();
+    bad.model.y = f64::INFINITY;
+    assert_eq!(deserialize(&other, &bytes, &bad), ERROR);
+    assert!(other.logged("corrupt serialized state: its y is inf"));
+}
+
+/// A step that leaves the model in a state it cannot go on from is an error naming the state,
+/// in fmi2DoStep and in process alike.
+#[test]
+fn a_step_that_leaves_an_unsound_state_is_an_error_naming_it() {
+    let fmu = Fmu::new("overflow");
+    assert_eq!(fmu.set(GAIN, 1e308), OK);
+    fmu.start(None);
+    assert_eq!(fmu.set(U, 1e5), OK);
+    assert_eq!(fmu.step(0.0, 0.1), ERROR);
+    assert!(fmu.logged("the step left the model in a state it cannot go on from: its y is inf"));
+    let mut m = crate::InProcess::<M>::new(Path::new("."), "in process").unwrap();
+    m.set_real(GAIN, 1e308).unwrap();
+    m.enter_initialization(0.0);
+    m.exit_initialization().unwrap();
+    m.set_real(U, 1e5).unwrap();
+    match m.do_step(0.0, 0.1) {
+        Err(StepError::Error(why)) => assert!(why.contains("its y is inf"), "{why}"),
+        other => panic!("{:?}", other.err()),
+    }
+}
+
+/// A state taken in Initialization Mode with values set since the last initialization keeps
+/// them pending: restored, the next read initializes again (issue 41, item 9).
+#[test]
+fn a_state_taken_with_values_pending_initializes_again_when_restored() {
+    let fmu = Fmu::new("pending");
+    let inits = |fmu: &Fmu| {
+        let mut v = -1;
+        assert_eq!(unsafe { f::get_integer::<M>(fmu.c, &INITS, 1, &mut v) }, OK);
+        v
+    };
+    unsafe {
+        assert_eq!(
+            f::setup_experiment::<M>(fmu.c, FALSE, 0.0, 0.0, FALSE, 0.0),
+            OK
+        );
+        assert_eq!(f::enter_initialization_mode::<M>(fmu.c), OK);
+    }
+    assert_eq!(fmu.set(GAIN, 3.0), OK);
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+    assert_eq!(inits(&fmu), 1);
+    assert_eq!(inits(&fmu), 1, "nothing set since");
+    assert_eq!(unsafe { f::set_fmu_state::<M>(fmu.c, saved) }, OK);
+    // The restored model had not initialized yet: its read runs the initialization it missed.
+    assert_eq!(inits(&fmu), 1);
+    assert_eq!(unsafe { f::set_fmu_state::<M>(fmu.c, saved) }, OK);
+    assert_eq!(fmu.set(GAIN, 4.0), OK);
+    assert_eq!(inits(&fmu), 1);
+    assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut saved) }, OK);
 }

@@ -36,6 +36,8 @@ pub struct BatteryFmu {
     module_table: String,
     current: f64,
     pack: Option<Battery>,
+    /// Steps since the initialization whose current drove the pack past empty or full.
+    soc_held_steps: i32,
     out: Outputs,
 }
 
@@ -192,6 +194,9 @@ impl FmuModel for BatteryFmu {
             d.string("module_table", "Module map CSV (columns soc, open_circuit_voltage_V, discharge_resistance_ohm, charge_resistance_ohm): a file in resources/ or a path")
                 .parameter(DEFAULT_TABLE)
                 .rw(|m| &m.module_table, |m, v| m.module_table = v.to_owned()),
+            d.integer("soc_held_steps", "Steps since the start in which the current drove the pack past empty or full and its SOC was held at 0 or 1: 0 in a sound run, and a run with any is not to be trusted [1]")
+                .output()
+                .ro(|m| m.soc_held_steps),
         ]
     }
 
@@ -207,8 +212,13 @@ impl FmuModel for BatteryFmu {
             module_table: String::new(),
             current: 0.0,
             pack: None,
+            soc_held_steps: 0,
             out: Outputs::default(),
         })
+    }
+
+    fn check_state(&self) -> Result<(), String> {
+        self.pack.as_ref().map_or(Ok(()), Battery::check_state)
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
@@ -219,6 +229,7 @@ impl FmuModel for BatteryFmu {
             log.event(|| format!("module map loaded from {}", self.module_table));
         }
         self.params.modules = self.module_count as u32;
+        self.soc_held_steps = 0;
         self.pack = Some(Battery::new(self.params.clone(), maps, self.soc_initial)?);
         self.update_outputs();
         Ok(())
@@ -230,6 +241,7 @@ impl FmuModel for BatteryFmu {
             .as_mut()
             .ok_or_else(|| StepError::Error("not initialized".into()))?;
         if pack.step(self.current, h) {
+            self.soc_held_steps += 1;
             let soc = pack.soc();
             log.warning(|| {
                 format!("SOC held at {soc}: the current drove the pack past empty or full")
@@ -263,5 +275,30 @@ mod tests {
         m.set_string(table, DEFAULT_TABLE).unwrap();
         m.exit_initialization().unwrap();
         assert_eq!(m.get_real(voc).unwrap(), default);
+    }
+
+    /// A current that drives the pack past empty holds the SOC at 0 and is counted, whether or
+    /// not logging is on, so that a run can fail on it (issue 41, item 15).
+    #[test]
+    fn a_pack_driven_past_empty_is_counted() {
+        let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+        let mut m = InProcess::<BatteryFmu>::new(&data, "battery").unwrap();
+        let vr = |name: &str| m.description().variable(name).unwrap().value_reference;
+        let (soc0, current, held) = (vr("soc_initial"), vr("current"), vr("soc_held_steps"));
+        m.set_real(soc0, 0.001).unwrap();
+        m.enter_initialization(0.0);
+        m.exit_initialization().unwrap();
+        m.set_real(current, 0.0).unwrap();
+        m.do_step(0.0, 1.0).unwrap();
+        assert_eq!(m.get_integer(held), Some(0));
+        m.set_real(current, 500.0).unwrap();
+        for k in 1..4 {
+            m.do_step(k as f64, 1.0).unwrap();
+        }
+        assert!(
+            m.get_integer(held).unwrap() >= 2,
+            "{:?}",
+            m.get_integer(held)
+        );
     }
 }

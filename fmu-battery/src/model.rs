@@ -258,6 +258,19 @@ impl Battery {
         f64::from(self.params.modules) * self.params.module_mass
     }
 
+    /// Whether the pack's state is one its step can go on from: an SOC within 0–1 and finite
+    /// branch voltages.
+    pub fn check_state(&self) -> Result<(), String> {
+        fmi_export::finite_state(&[
+            ("polarization voltage [V]", self.v_polarization),
+            ("incipient voltage [V]", self.v_incipient),
+        ])?;
+        if !(0.0..=1.0).contains(&self.soc) {
+            return Err(format!("its SOC {} is outside 0-1", self.soc));
+        }
+        Ok(())
+    }
+
     /// State of charge (fraction).
     pub fn soc(&self) -> f64 {
         self.soc
@@ -451,6 +464,23 @@ mod tests {
 
     fn pack(soc: f64) -> Battery {
         Battery::new(BatteryParams::default(), maps(), soc).unwrap()
+    }
+
+    #[test]
+    fn a_pack_state_outside_its_range_is_refused() {
+        let mut b = pack(0.6);
+        assert_eq!(b.check_state(), Ok(()));
+        b.soc = 1.2;
+        assert!(b
+            .check_state()
+            .unwrap_err()
+            .contains("SOC 1.2 is outside 0-1"));
+        b.soc = 0.6;
+        b.v_incipient = f64::NAN;
+        assert!(b
+            .check_state()
+            .unwrap_err()
+            .contains("incipient voltage [V] is NaN"));
     }
 
     #[test]

@@ -68,6 +68,11 @@ pub struct Ecms {
 }
 
 impl Ecms {
+    /// Whether the equivalence factor's integrator is a number.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        fmi_export::finite_state(&[("ECMS integrator", self.integral)])
+    }
+
     /// The equivalence factor at `soc` after a step `h` [1], never below 0.
     pub fn factor(&mut self, p: &EcmsParams, soc: f64, h: f64) -> f64 {
         let error = p.soc_target - soc;

@@ -352,6 +352,12 @@ impl FmuModel for ControllerFmu {
         })
     }
 
+    fn check_state(&self) -> Result<(), String> {
+        self.controller
+            .as_ref()
+            .map_or(Ok(()), Controller::check_state)
+    }
+
     fn initialize(&mut self, start_time: f64, log: &LogSink) -> Result<(), String> {
         // The controller of an earlier initialization goes first, so that it and the new one
         // never hold their tables at once.

@@ -241,6 +241,19 @@ impl Controller {
         }
     }
 
+    /// Whether the controller's memory is one its step can go on from ([`fmi_export::FmuModel::check_state`]):
+    /// the schedule's gear 1–4, finite integrators and times, a replayed decision of the
+    /// policy it replays.
+    pub fn check_state(&self) -> Result<(), String> {
+        self.shifter.check()?;
+        fmi_export::finite_state(&[
+            ("driver's integrator", self.driver.integral()),
+            ("engine's start time", self.engine_on_since.unwrap_or(0.0)),
+        ])?;
+        self.ecms.check()?;
+        self.replay.check(self.params.dp_policy.as_deref())
+    }
+
     /// Puts the controller back where [`Self::dynamics`] found it.
     pub fn restore(&mut self, d: ControllerDynamics) {
         self.driver.restore(d.driver);
@@ -916,6 +929,37 @@ mod tests {
         // before ended in (off).
         assert!(c.step(1.0, 0.01, &m).engine_on);
         assert_eq!(c.replay().off_plan_stages(), 0);
+    }
+
+    /// A memory the step cannot go on from (a gear the gearbox lacks, which the shift schedule
+    /// would index past its lines with; a NaN integrator; a replayed mode the policy lacks) is
+    /// refused by the check fmi2DeSerializeFMUstate and every step make (issue 41, item 9).
+    #[test]
+    fn a_controller_memory_the_step_cannot_go_on_from_is_refused() {
+        let (mut c, mut m) = controller(Strategy::DpPolicy, Some(always_on()));
+        m.pedal = 0.3;
+        c.step(0.1, 0.01, &m);
+        assert_eq!(c.check_state(), Ok(()));
+        let sound = c.dynamics();
+        for gear in [0, 5] {
+            c.shifter.restore((gear, 0.0));
+            let e = c.check_state().unwrap_err();
+            assert!(e.contains(&format!("gear {gear} is not one of 1-4")), "{e}");
+        }
+        c.restore(sound.clone());
+        c.driver.restore(f64::NAN);
+        let e = c.check_state().unwrap_err();
+        assert!(e.contains("driver's integrator is NaN"), "{e}");
+        c.restore(sound.clone());
+        let decided = c.replay.decided.as_mut().unwrap();
+        decided.command.mode = 99;
+        let e = c.check_state().unwrap_err();
+        assert!(
+            e.contains("mode 99") && e.contains("outside the policy"),
+            "{e}"
+        );
+        c.restore(sound);
+        assert_eq!(c.check_state(), Ok(()));
     }
 
     #[test]

@@ -91,7 +91,7 @@ impl DpPolicy {
         Ok(p)
     }
 
-    fn modes(&self) -> usize {
+    pub fn modes(&self) -> usize {
         self.mode_gears.len()
     }
 

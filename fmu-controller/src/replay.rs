@@ -30,7 +30,7 @@ pub struct ReplayRules {
 /// The replay's memory.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Replay {
-    decided: Option<Decided>,
+    pub(crate) decided: Option<Decided>,
     /// Stages decided from a policy cell without a decision (the nearest SOC's taken).
     off_plan: u32,
     /// Stages decided by the plan's own decision.
@@ -41,6 +41,36 @@ pub struct Replay {
 }
 
 impl Replay {
+    /// Whether the present decision is one `policy` (the replayed one, if any) can go on from:
+    /// a stage and a mode of the policy, a gear of the gearbox, finite numbers.
+    pub(crate) fn check(&self, policy: Option<&DpPolicy>) -> Result<(), String> {
+        let Some(d) = &self.decided else {
+            return Ok(());
+        };
+        let c = &d.command;
+        fmi_export::finite_state(&[
+            ("replay's SOC behind the plan", d.behind),
+            ("replayed engine torque", c.engine_torque.unwrap_or(0.0)),
+        ])?;
+        if c.gear > 4 {
+            return Err(format!(
+                "the replayed decision's gear {} is not one of 0-4",
+                c.gear
+            ));
+        }
+        match policy {
+            Some(p) if d.stage >= p.stages || c.mode >= p.modes() => Err(format!(
+                "the replayed decision (stage {}, mode {}) is outside the policy's {} stages of {} modes",
+                d.stage,
+                c.mode,
+                p.stages,
+                p.modes()
+            )),
+            None => Err("it holds a replayed decision but replays no policy".into()),
+            Some(_) => Ok(()),
+        }
+    }
+
     /// The decision for the stage holding time `t` at SOC `soc`, taken at the stage's first
     /// instant and held through it; `supervisor` is a decision given from outside (coded as
     /// the policy codes its decisions).

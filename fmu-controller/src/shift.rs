@@ -96,6 +96,21 @@ impl Shifter {
         (self.gear, self.last_shift)
     }
 
+    /// Whether the memory is one the schedule can step from: a gear of the gearbox (1–4) and a
+    /// last shift that is a time or "never" (−∞).
+    pub(crate) fn check(&self) -> Result<(), String> {
+        if !(1..=4).contains(&self.gear) {
+            return Err(format!(
+                "the shift schedule's gear {} is not one of 1-4",
+                self.gear
+            ));
+        }
+        if self.last_shift.is_nan() || self.last_shift == f64::INFINITY {
+            return Err(format!("the last shift's time is {}", self.last_shift));
+        }
+        Ok(())
+    }
+
     /// Puts back a memory [`Self::memory`] gave.
     pub(crate) fn restore(&mut self, (gear, last_shift): (u8, f64)) {
         self.gear = gear;

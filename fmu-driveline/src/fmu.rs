@@ -170,6 +170,9 @@ impl FmuModel for DrivelineFmu {
             d.integer("shifts_dropped", "Shifts since the start that a neutral command ended before they finished")
                 .output()
                 .ro(|m| m.driveline.as_ref().map_or(0, |d| d.irregular_shifts().1 as i32)),
+            d.integer("explicit_steps", "Internal steps since the start taken explicitly because the implicit step's matrix I - h.J was singular: 0 in a sound run, and a run with any is not to be trusted [1]")
+                .output()
+                .ro(|m| m.driveline.as_ref().map_or(0, |d| d.explicit_steps() as i32)),
             d.real("speed_ratio", "1", "Converter speed ratio turbine/pump [1]").output().ro(|m| m.out.speed_ratio),
             d.real("torque_ratio", "1", "Converter torque ratio turbine/pump [1]").output().ro(|m| m.out.torque_ratio),
             d.real("converter_loss_power", "W", "Power lost in the torque converter [W]")

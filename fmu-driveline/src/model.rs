@@ -308,6 +308,9 @@ pub struct Driveline {
     shifts_timed_out: u32,
     #[serde(default)]
     shifts_dropped: u32,
+    /// Internal steps taken explicitly because `I − h·J` was singular (0 in a sound run).
+    #[serde(default)]
+    explicit_steps: u32,
     /// The factorized step, kept while the coupling holds (see [`JACOBIAN_AGE`]).
     #[serde(default)]
     stepper: ode::CachedStepper<5>,
@@ -327,6 +330,7 @@ struct DrivelineDynamics {
     last_shift: Option<ShiftRecord>,
     shifts_timed_out: u32,
     shifts_dropped: u32,
+    explicit_steps: u32,
     stepper: ode::CachedStepper<5>,
     stepper_key: Option<(u8, u8, u8)>,
     stepper_sr: f64,
@@ -400,6 +404,7 @@ impl Driveline {
             last_shift: None,
             shifts_timed_out: 0,
             shifts_dropped: 0,
+            explicit_steps: 0,
             stepper: Default::default(),
             stepper_key: None,
             stepper_sr: 0.0,
@@ -839,6 +844,11 @@ impl Driveline {
         (self.shifts_timed_out, self.shifts_dropped)
     }
 
+    /// Internal steps taken explicitly because `I − h·J` was singular since the start.
+    pub fn explicit_steps(&self) -> u32 {
+        self.explicit_steps
+    }
+
     /// Advances `dt` with the inputs held. A state that leaves the finite numbers is an error
     /// naming the state, never a panic, and leaves the driveline as it was before the step.
     pub fn step(&mut self, u: &DrivelineInputs, dt: f64) -> Result<(), String> {
@@ -860,6 +870,7 @@ impl Driveline {
             last_shift: self.last_shift,
             shifts_timed_out: self.shifts_timed_out,
             shifts_dropped: self.shifts_dropped,
+            explicit_steps: self.explicit_steps,
             stepper: self.stepper.clone(),
             stepper_key: self.stepper_key,
             stepper_sr: self.stepper_sr,
@@ -874,6 +885,7 @@ impl Driveline {
         self.last_shift = d.last_shift;
         self.shifts_timed_out = d.shifts_timed_out;
         self.shifts_dropped = d.shifts_dropped;
+        self.explicit_steps = d.explicit_steps;
         self.stepper = d.stepper;
         self.stepper_key = d.stepper_key;
         self.stepper_sr = d.stepper_sr;
@@ -902,10 +914,11 @@ impl Driveline {
             };
             let mut cache = std::mem::take(&mut self.stepper);
             let f = |x: &State| self.evaluate(x, &c, u).0;
-            let mut x = cache
-                .get(&f, &self.x, h, &scale, JACOBIAN_AGE, changed)
-                .step(&f, &self.x);
+            let stepper = cache.get(&f, &self.x, h, &scale, JACOBIAN_AGE, changed);
+            let explicit = stepper.is_explicit();
+            let mut x = stepper.step(&f, &self.x);
             self.stepper = cache;
+            self.explicit_steps += u32::from(explicit);
             if let Coupling::Locked { locked, .. } = c {
                 x[0] = self.params.gearbox.ratio(locked) * x[1];
             }

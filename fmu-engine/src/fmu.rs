@@ -247,6 +247,10 @@ impl FmuModel for EngineFmu {
         })
     }
 
+    fn check_state(&self) -> Result<(), String> {
+        self.engine.as_ref().map_or(Ok(()), Engine::check_state)
+    }
+
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         let map = CylinderMap::read(
             &fmi_export::resource_path(&self.resources, &self.fuel_map_table),

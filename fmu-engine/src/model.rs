@@ -265,6 +265,30 @@ impl Engine {
         Some(self.n() * fuel * cycles_per_second(speed))
     }
 
+    /// Whether the engine's state is one its step can go on from: a finite speed that is not
+    /// backwards, finite totals and controller memory (the FMU checks it after every step and
+    /// on a state read back).
+    pub fn check_state(&self) -> Result<(), String> {
+        let (integral, boost) = self.controller.memory();
+        fmi_export::finite_state(&[
+            ("speed [rad/s]", self.speed),
+            ("fuel used [kg]", self.fuel_used),
+            ("brake work [J]", self.brake_work),
+            ("starter work [J]", self.starter_work),
+            ("brake torque [N.m]", self.state.brake_torque),
+            ("fuel rate [kg/s]", self.state.fuel_rate),
+            ("governor's integrator", integral),
+            ("boost", boost),
+        ])?;
+        if self.speed < 0.0 || self.fuel_used < 0.0 {
+            return Err(format!(
+                "its speed {} rad/s or fuel used {} kg is negative",
+                self.speed, self.fuel_used
+            ));
+        }
+        Ok(())
+    }
+
     /// What a step changes: speed, counters, the last step's state, the controller's memory.
     pub fn dynamics(&self) -> EngineDynamics {
         EngineDynamics {
@@ -301,11 +325,10 @@ impl Engine {
         load_slope: f64,
         dt: f64,
     ) {
-        let load_slope = if load_slope.is_finite() {
-            load_slope.max(0.0)
-        } else {
-            0.0
-        };
+        // Not `max(0.0)`, which would turn a NaN slope into 0 and the step explicit without a
+        // word: a slope that is not a number makes the speed one, which the FMU refuses,
+        // naming the slope.
+        let load_slope = if load_slope < 0.0 { 0.0 } else { load_slope };
         let w0 = self.speed;
         let substeps = (dt / MAX_SUBSTEP).ceil().max(1.0);
         let h = dt / substeps;

@@ -40,6 +40,8 @@ pub struct LiIonFmu {
     temperature_table: String,
     current: f64,
     pack: Option<LiIon>,
+    /// Steps since the initialization whose current drove the pack past empty or full.
+    soc_held_steps: i32,
     out: Outputs,
 }
 
@@ -200,6 +202,9 @@ impl FmuModel for LiIonFmu {
             d.string("temperature_table", "Module CSV by temperature (columns temperature_C, capacity_Ah, coulombic_efficiency): a file in resources/ or a path")
                 .parameter(TEMPERATURE_TABLE)
                 .rw(|m| &m.temperature_table, |m, v| m.temperature_table = v.to_owned()),
+            d.integer("soc_held_steps", "Steps since the start in which the current drove the pack past empty or full and its SOC was held at 0 or 1: 0 in a sound run, and a run with any is not to be trusted [1]")
+                .output()
+                .ro(|m| m.soc_held_steps),
         ]
     }
 
@@ -219,8 +224,13 @@ impl FmuModel for LiIonFmu {
             temperature_table: String::new(),
             current: 0.0,
             pack: None,
+            soc_held_steps: 0,
             out: Outputs::default(),
         })
+    }
+
+    fn check_state(&self) -> Result<(), String> {
+        self.pack.as_ref().map_or(Ok(()), LiIon::check_state)
     }
 
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
@@ -236,6 +246,7 @@ impl FmuModel for LiIonFmu {
                 )
             });
         }
+        self.soc_held_steps = 0;
         self.params.modules =
             u32::try_from(self.module_count).map_err(|_| "module_count must be at least 1")?;
         self.params.strings =
@@ -263,6 +274,7 @@ impl FmuModel for LiIonFmu {
             .as_mut()
             .ok_or_else(|| StepError::Error("not initialized".into()))?;
         if pack.step(self.current, h) {
+            self.soc_held_steps += 1;
             let soc = pack.soc();
             log.warning(|| {
                 format!("SOC held at {soc}: the current drove the pack past empty or full")

@@ -206,6 +206,21 @@ impl LiIon {
         self.maps.coulombic_efficiency.eval(self.temperature)
     }
 
+    /// Whether the pack's state is one its step can go on from: an SOC within 0–1 and a
+    /// temperature above absolute zero.
+    pub fn check_state(&self) -> Result<(), String> {
+        if !(0.0..=1.0).contains(&self.soc) {
+            return Err(format!("its SOC {} is outside 0-1", self.soc));
+        }
+        if !(self.temperature.is_finite() && self.temperature > 0.0) {
+            return Err(format!(
+                "its temperature {} K is not a temperature",
+                self.temperature
+            ));
+        }
+        Ok(())
+    }
+
     /// State of charge [1].
     pub fn soc(&self) -> f64 {
         self.soc

@@ -211,6 +211,10 @@ impl FmuModel for MotorFmu {
         })
     }
 
+    fn check_state(&self) -> Result<(), String> {
+        self.motor.as_ref().map_or(Ok(()), Motor::check_state)
+    }
+
     fn initialize(&mut self, _start_time: f64, log: &LogSink) -> Result<(), String> {
         let key = Self::maps_key(&self.efficiency_table, &self.limits_table);
         let (maps, loaded) = self.maps.get(&key, || {

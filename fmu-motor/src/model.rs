@@ -132,6 +132,11 @@ impl Motor {
         })
     }
 
+    /// Whether the motor's state is one its step can go on from: a finite shaft torque.
+    pub fn check_state(&self) -> Result<(), String> {
+        fmi_export::finite_state(&[("shaft torque [N.m]", self.torque)])
+    }
+
     /// Present shaft torque [N·m], positive propelling.
     pub fn torque(&self) -> f64 {
         self.torque

@@ -174,6 +174,9 @@ impl FmuModel for VehicleFmu {
                 .parameter(p.tire_damping)
                 .min(0.0)
                 .rw(|m| m.params.tire_damping, |m, v| m.params.tire_damping = v),
+            d.integer("explicit_steps", "Internal steps since the start taken explicitly because the implicit step's matrix I - h.J was singular: 0 in a sound run, and a run with any is not to be trusted [1]")
+                .output()
+                .ro(|m| m.vehicle.as_ref().map_or(0, |v| v.explicit_steps() as i32)),
         ]
     }
 
@@ -185,6 +188,10 @@ impl FmuModel for VehicleFmu {
             vehicle: None,
             out: Outputs::default(),
         })
+    }
+
+    fn check_state(&self) -> Result<(), String> {
+        self.vehicle.as_ref().map_or(Ok(()), Vehicle::check_state)
     }
 
     fn initialize(&mut self, _start_time: f64, _log: &LogSink) -> Result<(), String> {

@@ -183,6 +183,9 @@ pub struct Vehicle {
     params: VehicleParams,
     x: State,
     distance: f64,
+    /// Internal steps taken explicitly because `I − h·J` was singular (0 in a sound run).
+    #[serde(default)]
+    explicit_steps: u32,
 }
 
 impl Vehicle {
@@ -214,7 +217,31 @@ impl Vehicle {
             params,
             x,
             distance: 0.0,
+            explicit_steps: 0,
         })
+    }
+
+    /// Whether the vehicle's state is one its step can go on from: every one of its six states
+    /// and its distance finite. A diverged vehicle says so itself, rather than the driveline
+    /// refusing the NaN wheel speed it would pass on.
+    pub fn check_state(&self) -> Result<(), String> {
+        const NAMES: [&str; 6] = [
+            "body speed [m/s]",
+            "wheel speed [rad/s]",
+            "rear heave [m]",
+            "rear heave rate [m/s]",
+            "rear axle heave [m]",
+            "rear axle heave rate [m/s]",
+        ];
+        let mut values: Vec<(&str, f64)> =
+            NAMES.iter().copied().zip(self.x.iter().copied()).collect();
+        values.push(("distance [m]", self.distance));
+        fmi_export::finite_state(&values)
+    }
+
+    /// Internal steps taken explicitly because `I − h·J` was singular since the start.
+    pub fn explicit_steps(&self) -> u32 {
+        self.explicit_steps
     }
 
     /// Body speed [m/s].
@@ -388,7 +415,9 @@ impl Vehicle {
         let road = Road::of(u.grade);
         for _ in 0..substeps as usize {
             let e = self.evaluate(&self.x, u, road);
-            let next = ode::step_with_jacobian(&self.x, &e.dx, &self.jacobian(&e.slopes), h);
+            let (next, explicit) =
+                ode::step_with_jacobian(&self.x, &e.dx, &self.jacobian(&e.slopes), h);
+            self.explicit_steps += u32::from(explicit);
             self.distance += 0.5 * h * (self.x[0] + next[0]);
             self.x = next;
         }
@@ -497,6 +526,15 @@ mod tests {
         assert_relative_eq!(car.speed(), v_balance, max_relative = 1e-3);
         let f = car.forces(&u);
         assert!(f.slip > 0.0 && f.slip < 0.01, "driving slip {}", f.slip);
+    }
+
+    #[test]
+    fn a_diverged_vehicle_says_so_itself() {
+        let mut car = Vehicle::new(VehicleParams::default(), 15.0).unwrap();
+        assert_eq!(car.check_state(), Ok(()));
+        car.x[1] = f64::INFINITY;
+        let e = car.check_state().unwrap_err();
+        assert!(e.contains("wheel speed [rad/s] is inf"), "{e}");
     }
 
     #[test]

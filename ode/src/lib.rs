@@ -39,21 +39,22 @@ pub fn jacobian<const N: usize>(
 }
 
 /// One linearly implicit Euler step of size `h` from `x`, for a system whose Jacobian `j` and
-/// derivative `fx` at `x` are given (exact, or [`jacobian`]'s finite differences). Falls back to
-/// an explicit step only if `I − h·J` is singular, which an L-stable system does not produce.
+/// derivative `fx` at `x` are given (exact, or [`jacobian`]'s finite differences), and whether
+/// it fell back to an explicit step (`true`): only if `I − h·J` is singular, which an L-stable
+/// system does not produce, so the caller counts and reports it.
 #[inline]
 pub fn step_with_jacobian<const N: usize>(
     x: &SVector<f64, N>,
     fx: &SVector<f64, N>,
     j: &SMatrix<f64, N, N>,
     h: f64,
-) -> SVector<f64, N>
+) -> (SVector<f64, N>, bool)
 where
     Const<N>: DimMin<Const<N>, Output = Const<N>>,
 {
     match solve(SMatrix::<f64, N, N>::identity() - j * h, *fx) {
-        Some(dx) => x + dx * h,
-        None => x + fx * h,
+        Some(dx) => (x + dx * h, false),
+        None => (x + fx * h, true),
     }
 }
 
@@ -127,7 +128,13 @@ where
         }
     }
 
-    /// One step from `x` with the shared factorization.
+    /// Whether `I − h·J` was singular, so that [`Self::step`] steps explicitly: the caller
+    /// counts and reports such steps.
+    pub fn is_explicit(&self) -> bool {
+        self.inverse.is_none()
+    }
+
+    /// One step from `x` with the shared factorization (explicit when [`Self::is_explicit`]).
     #[inline]
     pub fn step(&self, f: &impl System<N>, x: &SVector<f64, N>) -> SVector<f64, N> {
         let fx = f.derivative(x);
@@ -191,7 +198,20 @@ mod tests {
         Const<N>: DimMin<Const<N>, Output = Const<N>>,
     {
         let fx = f.derivative(x);
-        step_with_jacobian(x, &fx, &jacobian(f, x, &fx, scale), h)
+        step_with_jacobian(x, &fx, &jacobian(f, x, &fx, scale), h).0
+    }
+
+    /// A singular `I − h·J` falls back to the explicit step, and says so for the caller to
+    /// count: never a silent change of method.
+    #[test]
+    fn a_singular_matrix_steps_explicitly_and_says_so() {
+        let x = SVector::<f64, 2>::new(1.0, 2.0);
+        let fx = SVector::<f64, 2>::new(3.0, -1.0);
+        let h = 0.5;
+        let j = SMatrix::<f64, 2, 2>::identity() / h;
+        assert_eq!(step_with_jacobian(&x, &fx, &j, h), (x + fx * h, true));
+        let (_, explicit) = step_with_jacobian(&x, &fx, &(j * 0.5), h);
+        assert!(!explicit);
     }
 
     #[test]

@@ -61,6 +61,7 @@ fn print_contract(contract: &master::truck::contract::Contract) {
             master::truck::contract::Missing::AuditTerm { .. } => "optional",
             master::truck::contract::Missing::Skipped { .. } => "linked",
             master::truck::contract::Missing::CopyKeepsBuiltIn { .. } => "copied",
+            master::truck::contract::Missing::Unchecked => "checked",
         };
         println!(
             "  {:<9} {:<34} {:<7} {:<10} {missing:<8} {}",

@@ -182,8 +182,8 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
         (run.outside_grid_stages > 0).then(|| {
             format!(
                 "void: its SOC left the model's grid ({}–{}) in {} stages, where the model has no pack",
-                master::optimal::SOC_WINDOW.0,
-                master::optimal::SOC_WINDOW.1,
+                s.soc_window.0,
+                s.soc_window.1,
                 run.outside_grid_stages
             )
         })

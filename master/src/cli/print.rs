@@ -86,9 +86,23 @@ pub fn print_run(s: &Summary) {
         s.audit.shift_losses / 1e6,
         o.converter_loss_energy / 1e6
     );
+    let above = |speed: Option<f64>, seconds: Option<f64>, what: &str| match (speed, seconds) {
+        (Some(rpm), Some(t)) => format!("{t:.1} s above {what} ({rpm:.0} rpm)"),
+        _ => format!("its {what} not declared"),
+    };
     println!(
-        "  engine          BSFC {:.0} g/kWh (fuel over positive brake work); {:.1} s above 2400 rpm, {:.1} s above 2700 rpm",
-        o.engine_bsfc_g_per_kwh, o.engine_seconds_above_2400_rpm, o.engine_seconds_above_2700_rpm
+        "  engine          BSFC {:.0} g/kWh (fuel over positive brake work); {}, {}",
+        o.engine_bsfc_g_per_kwh,
+        above(
+            o.engine_governed_speed_rpm,
+            o.engine_seconds_above_governed_speed,
+            "its governed speed, the map's end"
+        ),
+        above(
+            o.engine_high_idle_rpm,
+            o.engine_seconds_above_high_idle,
+            "high idle"
+        )
     );
     if let Some(t) = s.launch_time {
         println!("  launch time     {t:.2} s");

@@ -33,6 +33,15 @@ pub struct PackAt {
 }
 
 impl PlannedPack {
+    /// The pack's usable SOC range, its own `soc_min` and `soc_max` [1]: where its power
+    /// limits taper to zero.
+    pub fn soc_limits(&self) -> (f64, f64) {
+        match self {
+            PlannedPack::LeadAcid(b) => (b.params().soc_min, b.params().soc_max),
+            PlannedPack::LiIon(p) => (p.params().soc_min, p.params().soc_max),
+        }
+    }
+
     /// The pack at `soc` as a stage sees it: the mean resistance of a current held for
     /// [`CURRENT_PERSISTENCE`] from relaxed branches ([`Battery::stage_resistance`]), the
     /// power limits the pack reports (its sustained ones).

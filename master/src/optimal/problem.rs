@@ -151,23 +151,33 @@ fn level_torque(u: usize, levels: usize, peak: f64) -> f64 {
     u as f64 / (levels - 1) as f64 * peak
 }
 
-/// The SOC window the DP searches [1]: wide enough never to bind on FUDS.
+/// The SOC window the DP searches [1], within the pack's own limits ([`HybridDp::soc_window`]):
+/// wide enough never to bind on FUDS.
 pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 
 /// Stage length of the DP [s]: the cycle's own sampling.
 pub const STAGE: f64 = 1.0;
 
 impl HybridDp {
-    /// The problem of `cycle` at 1 s stages on `soc_points` points over [`SOC_WINDOW`].
+    /// The SOC window the DP of `model` searches: [`SOC_WINDOW`] within the pack's own
+    /// `soc_min` and `soc_max` (a pack set to a narrower range is planned in that range).
+    pub fn soc_window(model: &HybridModel) -> (f64, f64) {
+        let (lo, hi) = model.battery.soc_limits();
+        (SOC_WINDOW.0.max(lo), SOC_WINDOW.1.min(hi))
+    }
+
+    /// The problem of `cycle` at 1 s stages on `soc_points` points over
+    /// [`Self::soc_window`].
     pub fn for_cycle(
         model: &HybridModel,
         cycle: &DriveCycle,
         soc_points: usize,
         levels: usize,
     ) -> HybridDp {
+        let (min, max) = Self::soc_window(model);
         let grid = Grid {
-            min: SOC_WINDOW.0,
-            max: SOC_WINDOW.1,
+            min,
+            max,
             points: soc_points,
         };
         HybridDp::new(model, cycle, STAGE, levels, grid)

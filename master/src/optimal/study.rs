@@ -39,6 +39,8 @@ pub struct DpStudy {
     pub dp_at_ecms_soc: DpResult,
     pub learned: SimplifiedRun,
     pub dp_at_learned_soc: DpResult,
+    /// The SOC window the DP searched ([`HybridDp::soc_window`]) [1].
+    pub soc_window: (f64, f64),
 }
 
 /// Solves the DP of `cycle` from `soc0` (writing the policy to `policy_file` if given), runs the
@@ -102,6 +104,7 @@ pub fn study(
             dp_at_ecms_soc,
             learned,
             dp_at_learned_soc,
+            soc_window: (problem.grid.min, problem.grid.max),
         },
         planned,
     ))

@@ -27,8 +27,21 @@ pub const MIN_POINTS: usize = 3;
 /// The most runs one charge balance makes before giving up on a bracket.
 pub const MAX_RUNS: usize = 8;
 
-/// Start SOCs are searched within this window: the pack's usable range.
-const SOC_WINDOW: (f64, f64) = (0.3, 0.9);
+/// Start SOCs are searched within the pack's usable range, its `battery.soc_min` to
+/// `soc_max` ([`soc_window`]); this one (the built-in packs' defaults) for a pack that
+/// declares none.
+const DEFAULT_SOC_WINDOW: (f64, f64) = (0.3, 0.9);
+
+/// The start SOCs a charge balance of `spec` may try: its pack's `soc_min` to `soc_max` as the
+/// run sets them, or [`DEFAULT_SOC_WINDOW`] for a pack without them.
+pub fn soc_window(spec: &RunSpec) -> (f64, f64) {
+    let value =
+        |name: &str| truck::real_value(name, spec.truck, &spec.overrides, &spec.fmu_dir).ok();
+    match (value("battery.soc_min"), value("battery.soc_max")) {
+        (Some(lo), Some(hi)) if lo < hi => (lo, hi),
+        _ => DEFAULT_SOC_WINDOW,
+    }
+}
 
 /// The smallest move of the start SOC between runs: closer points make a regression of noise.
 const MIN_SOC_MOVE: f64 = 0.005;
@@ -126,7 +139,8 @@ pub fn reported(spec: &RunSpec, raw: bool) -> Result<Summary, RunError> {
 /// as many other start SOCs as J2711's regression needs.
 pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
     let mut raw = super::run(spec)?;
-    let balance = search(&raw, |soc| {
+    let window = soc_window(spec);
+    let balance = search(&raw, window, |soc| {
         let mut s = spec.clone();
         s.soc_initial = soc;
         s.output = None;
@@ -144,7 +158,7 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
         raw.warn(match balance.method {
             BalanceMethod::Extrapolated => format!(
                 "no start SOC in {:.2}–{:.2} brought the net battery energy to the other sign in {} runs: the charge-balanced fuel is extrapolated",
-                SOC_WINDOW.0, SOC_WINDOW.1, balance.points.len()
+                window.0, window.1, balance.points.len()
             ),
             BalanceMethod::Regression => "a run of the charge balance failed its own checks".into(),
         });
@@ -153,10 +167,11 @@ pub fn charge_balanced(spec: &RunSpec) -> Result<Summary, RunError> {
     Ok(raw)
 }
 
-/// The bracketing search and regression from the raw run `first`; `run_from` runs the same
-/// truck and cycle from another start SOC.
+/// The bracketing search and regression from the raw run `first`, its start SOCs within
+/// `window`; `run_from` runs the same truck and cycle from another start SOC.
 pub fn search(
     first: &Summary,
+    window: (f64, f64),
     mut run_from: impl FnMut(f64) -> Result<Summary, RunError>,
 ) -> Result<ChargeBalance, RunError> {
     let mut points = vec![point(first)];
@@ -172,7 +187,7 @@ pub fn search(
     }
     while bracket(&points).is_none() && points.len() < MAX_RUNS {
         let last = points.last().expect("the raw run").soc_start;
-        let next = (last + step).clamp(SOC_WINDOW.0, SOC_WINDOW.1);
+        let next = (last + step).clamp(window.0, window.1);
         if (next - last).abs() < 1e-9 {
             break;
         }

@@ -48,6 +48,13 @@ impl Summary {
                 self.mpg, self.fuel_kg, self.miles
             ));
         }
+        for (name, &n) in self.fallbacks.clone().iter().filter(|(_, &n)| n > 0) {
+            let (_, means) = crate::truck::reads::FALLBACKS
+                .iter()
+                .find(|(f, _)| f == name)
+                .expect("a counter of FALLBACKS");
+            self.warn(format!("{name} = {n}: {n} {means}"));
+        }
         if self.dp_off_plan_stages > 0 {
             self.warn(format!(
                 "the DP replay left its plan: {} stage(s) began at a SOC the DP found no feasible decision for, and took the nearest SOC's",

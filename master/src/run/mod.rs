@@ -11,6 +11,7 @@ pub mod in_process;
 pub mod ledger;
 mod probes;
 mod progress;
+pub mod reference;
 mod stage_log;
 mod summary;
 mod tracking;
@@ -19,7 +20,7 @@ pub use stage_log::Stage;
 pub use summary::{Audit, DrivelineTerms, Operation, Shortfall, Summary};
 
 use crate::truck::{assemble, Strategy, Truck};
-use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH};
+use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH, RPM};
 use cosim::simulate::{Progress, Recorder, RunError, Simulation};
 use cosim::ssp::{ParameterValue, Ssd};
 use cosim::system::System;
@@ -307,8 +308,10 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         operation: Operation {
             engine_bsfc_g_per_kwh: fuel_kg * 1e3
                 / (integral.positive_brake_power / 3.6e6).max(1e-9),
-            engine_seconds_above_2400_rpm: tracking.above_2400,
-            engine_seconds_above_2700_rpm: tracking.above_2700,
+            engine_governed_speed_rpm: tracking.engine_limits[0].map(|(w, _)| w / RPM),
+            engine_seconds_above_governed_speed: tracking.engine_limits[0].map(|(_, t)| t),
+            engine_high_idle_rpm: tracking.engine_limits[1].map(|(w, _)| w / RPM),
+            engine_seconds_above_high_idle: tracking.engine_limits[1].map(|(_, t)| t),
             converter_loss_energy: integral.converter_loss,
             shift_seconds: sim.value(p.shift_time),
             engine_on_seconds: tracking.engine_on_time,
@@ -319,6 +322,11 @@ pub fn run(spec: &RunSpec) -> Result<Summary, RunError> {
         launch_time: tracking.launch_time,
         charge_balance: None,
         stages: stage_log.map_or_else(Vec::new, stage_log::StageLog::stages),
+        fallbacks: p
+            .fallbacks
+            .iter()
+            .map(|&(name, probe)| (name.to_owned(), sim.value(probe) as u32))
+            .collect(),
         swapped: crate::truck::swap::swapped(&spec.fmu_dir).map_err(RunError::Invalid)?,
         trusted: true,
         trusted_but_for_the_plan: true,

@@ -37,6 +37,10 @@ pub(super) struct TruckProbes {
     /// Bearing, slip and heave damping.
     pub(super) vehicle_dissipation: [Option<Probe>; 3],
     pub(super) hybrid: Option<HybridProbes>,
+    /// The engine's governed and high-idle speeds (parameters), where its unit declares them.
+    pub(super) engine_limits: [Option<Probe>; 2],
+    /// The fallback counters of [`crate::truck::reads::FALLBACKS`] the units report.
+    pub(super) fallbacks: Vec<(&'static str, Probe)>,
     /// The audit's terms no unit reports, each with the unit and the outputs it lacks.
     pub(super) unknown_terms: Vec<String>,
 }
@@ -152,6 +156,12 @@ impl TruckProbes {
             ],
             hybrid,
             unknown_terms,
+            engine_limits: crate::truck::reads::ENGINE_LIMITS.map(|name| sim.probe(name).ok()),
+            fallbacks: crate::truck::reads::FALLBACKS
+                .iter()
+                .filter(|(name, _)| has(&name))
+                .filter_map(|(name, _)| Some((*name, sim.probe(name).ok()?)))
+                .collect(),
         })
     }
 

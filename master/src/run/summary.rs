@@ -140,6 +140,9 @@ pub struct Summary {
     /// purpose and the policy's table deciding there is the policy at work.
     #[serde(skip)]
     pub trusted_but_for_the_plan: bool,
+    /// The numerical fallbacks the units counted ([`crate::truck::reads::FALLBACKS`]), by
+    /// output: each 0 in a sound run.
+    pub fallbacks: std::collections::BTreeMap<String, u32>,
     /// The units that are not the built-in ones (file and GUID); empty for the built-in truck.
     pub swapped: Vec<crate::truck::swap::Swapped>,
     /// The run cut into stages, when its spec asked for them ([`super::RunSpec::stage_log`]).
@@ -178,9 +181,13 @@ pub struct Shortfall {
 pub struct Operation {
     /// Fuel over positive brake work [g/kWh].
     pub engine_bsfc_g_per_kwh: f64,
-    /// Time above 2400 rpm (the rated speed) and above 2700 rpm (the measured map's end) [s].
-    pub engine_seconds_above_2400_rpm: f64,
-    pub engine_seconds_above_2700_rpm: f64,
+    /// The engine's governed speed (where its measured map ends and the governor's droop
+    /// begins) and its high idle (all fuel cut) as the run set them [rpm], and the time above
+    /// each [s]; none for an engine unit that declares no such speed.
+    pub engine_governed_speed_rpm: Option<f64>,
+    pub engine_seconds_above_governed_speed: Option<f64>,
+    pub engine_high_idle_rpm: Option<f64>,
+    pub engine_seconds_above_high_idle: Option<f64>,
     /// Energy lost in the torque converter [J].
     pub converter_loss_energy: f64,
     /// Time spent shifting [s]; the clutches' slip energy is the audit's `shift_losses`.

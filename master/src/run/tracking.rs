@@ -1,16 +1,12 @@
 //! What a run tracks step by step besides the energy flows: how well the truck follows its
 //! cycle, where full pedal fell short, the shifts, engagements and engine starts, the time the
-//! engine runs and the time in each gear, the engine's time above its rated speed and its map,
-//! and a launch's time to its target speed.
+//! engine runs and the time in each gear, the engine's time above its governed speed (its
+//! map's end) and above its high idle, and a launch's time to its target speed.
 
 use super::probes::TruckProbes;
 use super::summary::Shortfall;
-use crate::units::{MPH, RPM};
+use crate::units::MPH;
 use cosim::simulate::Simulation;
-
-/// The V8's rated speed and the end of its measured map (2400 and 2700 rpm) [rad/s].
-const RATED_SPEED: f64 = 2400.0 * RPM;
-const MAP_END_SPEED: f64 = 2700.0 * RPM;
 
 /// The run's tracking so far.
 pub(super) struct Tracking {
@@ -31,9 +27,9 @@ pub(super) struct Tracking {
     /// Time with the engine commanded on, and in each engaged gear (0: neutral) [s].
     pub(super) engine_on_time: f64,
     pub(super) gear_time: [f64; 5],
-    /// Time above 2400 and 2700 rpm [s].
-    pub(super) above_2400: f64,
-    pub(super) above_2700: f64,
+    /// The engine's governed and high-idle speeds, as the run sets them [rad/s], and the time
+    /// above each [s] (none for an engine unit that declares no such speed).
+    pub(super) engine_limits: [Option<(f64, f64)>; 2],
     launch: Option<fmu_controller::Launch>,
     pub(super) launch_time: Option<f64>,
 }
@@ -58,8 +54,9 @@ impl Tracking {
             engine_on: sim.value(p.engine_on),
             engine_on_time: 0.0,
             gear_time: [0.0; 5],
-            above_2400: 0.0,
-            above_2700: 0.0,
+            engine_limits: p
+                .engine_limits
+                .map(|l| l.map(|probe| (sim.value(probe), 0.0))),
             launch,
             launch_time: None,
         }
@@ -110,11 +107,10 @@ impl Tracking {
         }
         self.engine_on = on;
         let engine_speed = sim.value(p.engine_speed);
-        if engine_speed > RATED_SPEED {
-            self.above_2400 += step;
-        }
-        if engine_speed > MAP_END_SPEED {
-            self.above_2700 += step;
+        for (limit, above) in self.engine_limits.iter_mut().flatten() {
+            if engine_speed > *limit {
+                *above += step;
+            }
         }
         if let Some(l) = self.launch.filter(|_| self.launch_time.is_none()) {
             if sim.time > l.start && sim.value(p.speed) >= l.target {

@@ -38,6 +38,9 @@ pub enum Missing {
     Skipped { rule: String },
     /// The controller copies it: the copy keeps the built-in unit's value, with a warning.
     CopyKeepsBuiltIn { copy: String },
+    /// A counter of numerical fallbacks ([`truck::reads::FALLBACKS`]): the run cannot fail on
+    /// what the unit does not count, with a warning.
+    Unchecked,
 }
 
 /// One variable the truck needs of a component.
@@ -178,6 +181,7 @@ impl Contract {
                     Missing::CopyKeepsBuiltIn { copy } => {
                         format!("`{copy}` keeps the built-in value, warned")
                     }
+                    Missing::Unchecked => "not checked, warned".to_owned(),
                 };
                 md.push_str(&format!(
                     "| `{}` | {} | {} | {} | {}{only} | {missing} |\n",
@@ -234,6 +238,9 @@ pub fn check(
                     .push(format!("{what}: the rule that sets {rule} is skipped")),
                 Missing::CopyKeepsBuiltIn { copy } => verdict.warnings.push(format!(
                     "{what}: {copy} keeps the built-in {component}'s value, so the controller computes with another {component} than the one it drives"
+                )),
+                Missing::Unchecked => verdict.warnings.push(format!(
+                    "{what}: a run cannot fail on the numerical fallbacks it would count"
                 )),
             }
             continue;
@@ -477,7 +484,14 @@ impl Needs {
                 )
             })
         });
-        for (read, using, missing) in summary.chain(mass).chain(audit) {
+        let fallbacks = truck::reads::FALLBACKS.iter().map(|(r, _)| {
+            (
+                *r,
+                "the run's checks (0 in a sound run)".to_owned(),
+                Missing::Unchecked,
+            )
+        });
+        for (read, using, missing) in summary.chain(mass).chain(audit).chain(fallbacks) {
             let (component, variable) = read.split_once('.').unwrap_or_default();
             if has(component) {
                 self.add(truck, component, variable, "output", using, missing)?;

@@ -38,6 +38,29 @@ pub const SUMMARY_READS: [&str; 19] = [
     "battery.soc",
 ];
 
+/// The engine's speeds the summary times it above: its governed speed (where the measured
+/// map ends and the governor's droop begins) and its high idle (where it cuts all fuel). An
+/// engine unit without them leaves those times out.
+pub const ENGINE_LIMITS: [&str; 2] = ["engine.governed_speed", "engine.high_idle_speed"];
+
+/// Counters of the numerical fallbacks a unit reports, each with what it means: 0 in a sound
+/// run, and a run with any fails its checks ([`crate::run::checks`]). A unit without the
+/// output reports none.
+pub const FALLBACKS: [(&str, &str); 3] = [
+    (
+        "driveline.explicit_steps",
+        "internal step(s) of the driveline were explicit: its implicit step's matrix I - h.J was singular",
+    ),
+    (
+        "vehicle.explicit_steps",
+        "internal step(s) of the vehicle were explicit: its implicit step's matrix I - h.J was singular",
+    ),
+    (
+        "battery.soc_held_steps",
+        "step(s) drove the pack past empty or full: its SOC was held at 0 or 1, and the energy drawn beyond it came from nowhere",
+    ),
+];
+
 /// The battery's mass [kg], which the truck's mass follows when the battery is another unit
 /// ([`crate::truck::linked::sprung_mass_with_pack`]); a unit without it leaves the paper pack's mass.
 pub const PACK_MASS: &str = "battery.mass";

@@ -317,6 +317,30 @@ fn the_dp_wheel_slips_as_the_vehicle_models_tyre() {
     assert!(slip > 0.005 && slip < 0.05, "{slip}");
 }
 
+/// The DP plans within the pack's own SOC range, and a charge balance searches start SOCs
+/// there: a pack set to 0.5–0.7 is neither planned nor balanced at 0.4 (issue 41, item 13).
+#[test]
+fn the_dp_and_the_charge_balance_keep_to_the_packs_own_soc_range() {
+    let dir = fmu_dir();
+    let narrow = [
+        "battery.soc_min=0.5".to_owned(),
+        "battery.soc_max=0.7".to_owned(),
+    ];
+    let model = HybridModel::with_overrides(&dir, &narrow).unwrap();
+    assert_eq!(HybridDp::soc_window(&model), (0.5, 0.7));
+    let problem = HybridDp::for_cycle(&model, &first_300_s(), 101, 11);
+    assert_eq!((problem.grid.min, problem.grid.max), (0.5, 0.7));
+    let default = HybridModel::load(&dir).unwrap();
+    assert_eq!(HybridDp::soc_window(&default), (0.4, 0.8));
+    let spec = RunSpec {
+        overrides: narrow.to_vec(),
+        ..RunSpec::new(Truck::Hybrid, "udds", &dir)
+    };
+    assert_eq!(run::charge_balance::soc_window(&spec), (0.5, 0.7));
+    let plain = RunSpec::new(Truck::Hybrid, "udds", &dir);
+    assert_eq!(run::charge_balance::soc_window(&plain), (0.3, 0.9));
+}
+
 /// A climb steeper than the tyres' grip (30 % on ice, μ 0.3 on the rear axle's load) is planned at the
 /// grip the vehicle FMU's tyre can give, the rest of its force a shortfall, never a plan at a
 /// force the tyre law cannot carry (issue 41, item 16).

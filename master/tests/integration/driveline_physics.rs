@@ -123,12 +123,12 @@ fn the_v8_stays_within_its_measured_map_over_fuds_and_the_launch() {
     let above: f64 = ["udds", "accel_0_60"]
         .iter()
         .map(|c| {
-            run(Truck::Conventional, c, &[])
-                .operation
-                .engine_seconds_above_2700_rpm
+            let o = run(Truck::Conventional, c, &[]).operation;
+            assert_eq!(o.engine_governed_speed_rpm.map(f64::round), Some(2700.0));
+            o.engine_seconds_above_governed_speed.unwrap()
         })
         .sum();
-    assert!(above < 1.0, "{above} s above 2700 rpm");
+    assert!(above < 1.0, "{above} s above 2700 rpm, the map's end");
 }
 
 #[test]
