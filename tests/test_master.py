@@ -412,3 +412,59 @@ def test_an_fmu_that_ends_the_simulation_ends_the_run_normally_with_its_last_row
     ssd.write_text(text)
     out = hevesim("run", ssd, "--stop", 12, "--step", 0.01, "--output", csv)
     assert "ended the simulation" not in out and "1200 steps to t = 12 s" in out, out
+
+
+def _table(text, heading, first_row):
+    """The rows of the Markdown table under `heading` whose first cell starts with `first_row`
+    and those after it, each as (label, [cells])."""
+    section = text.split(heading, 1)[1]
+    rows = []
+    for line in section.splitlines():
+        if line.startswith("|") and not line.startswith("|---"):
+            cells = [c.strip() for c in line.strip("|").split("|")]
+            rows.append((cells[0], cells[1:]))
+        elif rows and not line.startswith("|"):
+            break
+    start = next(i for i, (label, _) in enumerate(rows) if label.startswith(first_row))
+    return rows[start:]
+
+
+def _lead(cell):
+    """The number a cell leads with (bold or not), and the first gain in brackets, if any."""
+    import re
+    number = re.match(r"\**([+−-]?\d+\.\d+)", cell)
+    gain = re.search(r"\(([+−-]\d+\.\d) %", cell)
+    return (float(number.group(1).replace("−", "-")) if number else None,
+            float(gain.group(1).replace("−", "-")) if gain else None)
+
+
+def test_the_published_table1_is_what_the_run_gives(table1_run):
+    """The README's and docs/results.md's Table 1 are the run's own figures at their printed
+    precision (issue 41): a figure the code no longer gives fails the suite."""
+    _, tmp_path = table1_run
+    t = json.loads((tmp_path / "table1.json").read_text())
+    columns = [t["reported"], t["calibrated"]["reported"]]
+    key = {"conventional (7.3 L V8)": "conventional", "rule-based hybrid": "rule_based", "DP hybrid": "dp",
+           "the conventional truck with the hybrid's 5.5 L V6": "conventional_v6",
+           "*beyond the paper:* adaptive ECMS": "ecms", "*beyond the paper:* rules learned from the DP": "learned"}
+    readme = (ROOT / "README.md").read_text()
+    results = (ROOT / "docs" / "results.md").read_text()
+    checked = 0
+    for text, heading in [(readme, "## Table 1"), (results, "**Table 1, three ways.**")]:
+        for label, cells in _table(text, heading, "conventional"):
+            gain_of = {"rule-based gain over conventional": "rule_based", "DP gain over conventional": "dp"}.get(label)
+            if gain_of is not None:
+                for reported, cell in zip(columns, cells[:2]):
+                    assert _lead(cell)[0] == pytest.approx(reported["gain_percent"][gain_of], abs=0.05 + 1e-9), (heading, label, cell)
+                    checked += 1
+                continue
+            name = next((k for p, k in key.items() if label.startswith(p)), None)
+            if name is None:
+                continue
+            for reported, cell in zip(columns, cells[:2]):
+                mpg, gain = _lead(cell)
+                assert mpg == pytest.approx(reported[name]["mpg"], abs=0.005 + 1e-9), (heading, label, cell, reported[name])
+                if gain is not None and name in reported["gain_percent"] and "over the paper" not in cell:
+                    assert gain == pytest.approx(reported["gain_percent"][name], abs=0.05 + 1e-9), (heading, label, cell)
+                checked += 1
+    assert checked >= 20, checked

@@ -127,13 +127,7 @@ fn unit_loop(unit: &mut dyn Unit, iterations: usize) -> Result<f64> {
     Ok(ns)
 }
 
-/// The hybrid's FUDS fuel [kg] and energy-audit residual [fraction of the fuel energy] on the
-/// physics of issue 27 (the controller computing with the plant's own numbers: the V6 map's
-/// 128 kW, the motor envelope's 49.6 kW, the driver's road load from the vehicle's): rule-based,
-/// one run from SOC 0.6 at 10 ms through the FMUs. Speed work must keep the fuel within 0.1 %
-/// of it and the residual where it was. (Before issue 27: 1.985378 kg, −0.0755 %.)
-const REFERENCE_FUEL_KG: f64 = 1.985_355_940_957_266;
-const REFERENCE_RESIDUAL: f64 = -7.014_686_145_942_709e-4;
+use master::run::reference::{is_reference, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
 
 /// The machine, named in the header: CPU model and the cores this process may use.
 fn machine() -> String {
@@ -711,8 +705,6 @@ fn verdicts(m: &Measured) -> Vec<Verdict> {
     let (fuel, residual, fuds) = (m.fuel, m.residual, &m.fuds);
     let (hybrid_fmi, hybrid_direct) = (m.fuds[0].1, m.fuds[0].2);
     let fmpy = &m.fmpy;
-    let fuel_change = (fuel / REFERENCE_FUEL_KG - 1.0).abs();
-    let residual_change = (residual - REFERENCE_RESIDUAL).abs();
     let conventional_ratio = fuds[1].1.median / fuds[1].2.median;
     let hybrid_ratio = hybrid_fmi.median / hybrid_direct.median;
     let mut verdicts = vec![
@@ -724,16 +716,15 @@ fn verdicts(m: &Measured) -> Vec<Verdict> {
             false,
         ),
         Verdict {
-            target:
-                "1. … fuel within 0.1 % of the reference, audit residual unchanged (± 0.005 points)"
-                    .into(),
+            target: "1. … fuel and audit residual the reference's, to the bit".into(),
             measured: format!(
                 "fuel {:+.2e}, residual {:+.4} points",
                 fuel / REFERENCE_FUEL_KG - 1.0,
                 100.0 * (residual - REFERENCE_RESIDUAL)
             ),
-            met: Some(fuel_change <= 1e-3 && residual_change <= 5e-5),
-            short_by: "the physics moved".into(),
+            met: Some(is_reference(fuel, residual)),
+            short_by: "the physics moved: move the reference in its own commit, with the reason"
+                .into(),
         },
         Verdict::bound(
             "2. FMU run / in-process run ≤ 1.10, hybrid",

@@ -5,8 +5,9 @@
 
 use super::baseline::{child, dp_solve, Baseline, ChildCost};
 use super::models::{model_steps, paired_steps};
-use super::{alternate, Measured, Spread, Verdict, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
+use super::{alternate, Measured, Spread, Verdict};
 use anyhow::Result;
+use master::run::reference::{is_reference, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -322,7 +323,6 @@ fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
     let memory_ratio = route.peak_bytes / fuds.peak_bytes;
     let mb = |c: &ChildCost| format!("{:.1} MB", c.peak_bytes / 1e6);
     let fuel_change = m.fuel / REFERENCE_FUEL_KG - 1.0;
-    let residual_change = m.residual - REFERENCE_RESIDUAL;
     vec![
         Row {
             before: format!(
@@ -358,15 +358,16 @@ fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
                 100.0 * REFERENCE_RESIDUAL
             ),
             verdict: Verdict {
-                target: "6. the physics: hybrid FUDS fuel within 0.1 %, audit residual ± 0.005 points"
+                target: "6. the physics: hybrid FUDS fuel and audit residual the reference's, to the bit"
                     .into(),
                 measured: format!(
                     "{:.6} kg ({fuel_change:+.2e}), residual {:+.4} %",
                     m.fuel,
                     100.0 * m.residual
                 ),
-                met: Some(fuel_change.abs() <= 1e-3 && residual_change.abs() <= 5e-5),
-                short_by: "the physics moved".into(),
+                met: Some(is_reference(m.fuel, m.residual)),
+                short_by: "the physics moved: move the reference in its own commit, with the reason"
+                    .into(),
             },
         },
     ]

@@ -26,3 +26,52 @@ fn the_hybrid_fuds_audit_closes_at_40_and_20_ms_steps() {
         assert!((s.miles - 7.45).abs() < 0.05, "{} miles", s.miles);
     }
 }
+
+/// Every numerical fallback a unit counts is read into the summary (0 in a sound run), and a
+/// run with any fails its checks, saying which and what it means (issue 41, item 15): the
+/// explicit steps of a singular implicit matrix and a pack driven past empty or full.
+#[test]
+fn a_run_with_a_numerical_fallback_says_so_and_is_not_trusted() {
+    let s = run::run(&RunSpec {
+        in_process: true,
+        ..common::run_spec(Truck::Hybrid, "udds")
+    })
+    .unwrap();
+    let names: Vec<&str> = s.fallbacks.keys().map(String::as_str).collect();
+    assert_eq!(
+        names,
+        [
+            "battery.soc_held_steps",
+            "driveline.explicit_steps",
+            "vehicle.explicit_steps"
+        ]
+    );
+    assert!(s.fallbacks.values().all(|&n| n == 0), "{:?}", s.fallbacks);
+    assert!(s.trusted, "{:?}", s.warnings);
+    let mut held = s.clone();
+    held.fallbacks.insert("battery.soc_held_steps".into(), 3);
+    let held = held.checked();
+    assert!(!held.trusted);
+    let w = held.warnings.iter().find(|w| w.contains("soc_held_steps"));
+    assert!(
+        w.is_some_and(|w| w.contains("= 3: 3 step(s) drove the pack past empty or full")),
+        "{:?}",
+        held.warnings
+    );
+}
+
+/// The benchmark's physics reference is what the truck gives, to the bit: a change of physics
+/// or numerics fails here until the reference moves in its own commit, with the reason (the
+/// bench once tolerated 0.1 % where commits claimed bit-identity).
+#[test]
+fn the_physics_is_the_benchmarks_reference_to_the_bit() {
+    use master::run::reference::{REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
+    let s = run::run(&common::run_spec(Truck::Hybrid, "udds")).unwrap();
+    let residual = s.audit.residual_fraction.unwrap();
+    assert_eq!(
+        (s.fuel_kg.to_bits(), residual.to_bits()),
+        (REFERENCE_FUEL_KG.to_bits(), REFERENCE_RESIDUAL.to_bits()),
+        "{:?} kg, residual {residual:?}",
+        s.fuel_kg
+    );
+}

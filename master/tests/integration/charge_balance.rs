@@ -73,15 +73,37 @@ fn assert_balanced(s: &Summary) -> &ChargeBalance {
         b.fit_rms_kg.is_finite() && b.fit_rms_kg < 0.005 * b.fuel_kg,
         "{b:#?}"
     );
-    // The correction is the line's move from the raw run's NEC to zero, up to that run's own
-    // distance from the line (at most √n times the RMS residual).
-    let raw = &b.points[0];
-    let along_the_line = -b.slope_kg_per_mj * raw.net_energy / 1e6;
-    let bound = (b.points.len() as f64).sqrt() * b.fit_rms_kg + 1e-12;
+    // The reported line is the least-squares line of the runs (its residuals sum to zero and
+    // are orthogonal to the NEC: the normal equations), its RMS is theirs, the balanced fuel
+    // is its value at NEC = 0, and the correction is that less the raw run's fuel.
+    let residual = |p: &master::run::charge_balance::BalancePoint| {
+        p.fuel_kg - b.fuel_kg - b.slope_kg_per_mj * p.net_energy / 1e6
+    };
+    let n = b.points.len() as f64;
+    let scale = b
+        .points
+        .iter()
+        .map(|p| p.net_energy.abs())
+        .fold(1.0, f64::max);
+    let sum: f64 = b.points.iter().map(residual).sum();
+    let moment: f64 = b
+        .points
+        .iter()
+        .map(|p| residual(p) * p.net_energy / scale)
+        .sum();
     assert!(
-        (b.correction_kg - along_the_line).abs() <= bound,
-        "{} vs {along_the_line} ± {bound}",
-        b.correction_kg
+        sum.abs() < 1e-9 * b.fuel_kg && moment.abs() < 1e-9 * b.fuel_kg,
+        "{sum} {moment} {b:#?}"
+    );
+    let rms = (b.points.iter().map(|p| residual(p).powi(2)).sum::<f64>() / n).sqrt();
+    assert!(
+        (rms - b.fit_rms_kg).abs() <= 1e-12 + 1e-9 * rms,
+        "{rms} vs {}",
+        b.fit_rms_kg
+    );
+    let raw = &b.points[0];
+    assert!(
+        (b.correction_kg - (b.fuel_kg - raw.fuel_kg)).abs() < 1e-15 * b.fuel_kg.max(1.0) + 1e-15
     );
     assert!(s.trusted, "{:?}", s.warnings);
     b

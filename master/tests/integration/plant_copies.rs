@@ -235,14 +235,43 @@ fn check(truck: Truck, overrides: &[String], case: &str, fmu_dir: &Path) {
     }
 }
 
-/// A value of plant parameter `name` unlike its default, that the plant still takes.
-fn changed(component: &str, parameter: &str, data: &Path) -> String {
+/// `file` of `data` written to `out` with its column `column` times `factor`: a table unlike
+/// the default that the plant still takes; its path.
+fn scaled_table(data: &Path, out: &Path, file: &str, column: &str, factor: f64) -> String {
+    let text = std::fs::read_to_string(data.join(file)).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header = lines.next().unwrap();
+    let k = header.split(',').position(|c| c == column).unwrap();
+    let mut csv = format!("{header}\n");
+    for line in lines {
+        let mut cells: Vec<String> = line.split(',').map(str::to_owned).collect();
+        let v: f64 = cells[k].parse().unwrap();
+        cells[k] = format!("{:?}", v * factor);
+        csv.push_str(&cells.join(","));
+        csv.push('\n');
+    }
+    let path = out.join(format!("changed_{file}"));
+    std::fs::write(&path, csv).unwrap();
+    assert_ne!(
+        std::fs::read(&path).unwrap(),
+        text.as_bytes(),
+        "{file} unchanged"
+    );
+    path.display().to_string()
+}
+
+/// A value of plant parameter `name` unlike its default, that the plant still takes (tables
+/// made unlike the default ones in `tmp`).
+fn changed(component: &str, parameter: &str, data: &Path, tmp: &Path) -> String {
     let file = |f: &str| data.join(f).display().to_string();
+    let scaled = |f: &str, column: &str, factor: f64| scaled_table(data, tmp, f, column, factor);
     match (component, parameter) {
         ("engine", "cylinders") => "7".into(),
         ("engine", "map_cylinders") => "6".into(),
-        ("engine", "fuel_map_table") => file("engine_7p3L_fuel_map.csv"),
-        ("engine", "torque_curve_table") => file("engine_7p3L_max_torque.csv"),
+        ("engine", "fuel_map_table") => scaled("engine_7p3L_fuel_map.csv", "fuel_g_s", 1.1),
+        ("engine", "torque_curve_table") => {
+            scaled("engine_7p3L_max_torque.csv", "max_torque_Nm", 0.9)
+        }
         ("engine", "fuel_map_scale") => "0.81".into(),
         ("engine", "idle_speed") => "73.3".into(),
         ("engine", "governed_speed") => "270.0".into(),
@@ -255,8 +284,14 @@ fn changed(component: &str, parameter: &str, data: &Path) -> String {
         ("vehicle", "friction_coefficient") => "0.5".into(),
         ("motor", "scale") => "1.4".into(),
         ("motor", "max_speed") => "700.0".into(),
-        ("motor", "efficiency_table") => file("motor_pm49_efficiency_map.csv"),
-        ("motor", "limits_table") => file("motor_pm49_torque_limits.csv"),
+        ("motor", "efficiency_table") => {
+            scaled("motor_pm49_efficiency_map.csv", "efficiency", 0.97)
+        }
+        ("motor", "limits_table") => scaled(
+            "motor_pm49_torque_limits.csv",
+            "max_motoring_torque_Nm",
+            0.9,
+        ),
         // The vehicle's masses, inertia, radius, drag and rolling resistance: 10 % more.
         ("vehicle", p) => {
             let v =
@@ -275,6 +310,7 @@ fn fmu_dir() -> std::path::PathBuf {
 fn the_controller_knows_the_truck_it_drives_both_trucks_and_every_changed_plant_parameter() {
     let dir = fmu_dir();
     let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../data");
+    let tmp = tempfile::tempdir().unwrap();
     for truck in [Truck::Conventional, Truck::Hybrid] {
         check(truck, &[], &format!("{} truck", truck.name()), &dir);
     }
@@ -283,7 +319,7 @@ fn the_controller_knows_the_truck_it_drives_both_trucks_and_every_changed_plant_
             "{}.{}={}",
             c.component,
             c.parameter,
-            changed(c.component, c.parameter, &data)
+            changed(c.component, c.parameter, &data, tmp.path())
         );
         for truck in [Truck::Conventional, Truck::Hybrid] {
             if c.component == "motor" && truck == Truck::Conventional {
