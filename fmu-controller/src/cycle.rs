@@ -119,6 +119,18 @@ pub const BUILT_IN: &[(&str, &str)] = &[
 ];
 
 impl DriveCycle {
+    /// The cycle's content as a fingerprint (SHA-256 of its schedule, duration and road, not
+    /// its name; hex, 16 bytes): what a DP policy names the cycle it was solved for by.
+    pub fn fingerprint(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let bytes = postcard::to_allocvec(&(&self.schedule, self.duration, &self.route))
+            .expect("a cycle serializes");
+        Sha256::digest(&bytes)[..16]
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
     /// A built-in cycle by name (see [`BUILT_IN`]), or a user CSV by path with columns
     /// `time_s` and `speed_m_s` (or `speed_mph`).
     pub fn load(name_or_path: &str, resources: &Path) -> Result<Self, String> {

@@ -399,6 +399,15 @@ impl FmuModel for ControllerFmu {
         } else {
             None
         };
+        if let Some(p) = &self.params.dp_policy {
+            let ours = cycle.fingerprint();
+            if p.provenance.cycle != ours {
+                return Err(format!(
+                    "dp_policy_file {} was solved for the cycle {} (fingerprint {}), not for {} ({ours}): solve it again with `hevesim dp --cycle {} --policy FILE`",
+                    self.dp_policy_file, p.provenance.cycle_name, p.provenance.cycle, cycle.name, self.cycle
+                ));
+            }
+        }
         let plant = self
             .copies
             .model(&self.resources)

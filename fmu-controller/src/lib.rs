@@ -25,7 +25,7 @@ pub use model::{
     READY_SHARE_OF_IDLE,
 };
 pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
-pub use policy::{DpPolicy, PolicyCommand, NO_DECISION};
+pub use policy::{DpPolicy, PolicyCommand, Provenance, NO_DECISION};
 pub use replay::{Decided, Replay, ReplayRules};
 pub use route::{Route, MAX_GRADE};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};

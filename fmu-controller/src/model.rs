@@ -830,6 +830,7 @@ mod tests {
     fn always_on() -> DpPolicy {
         let (stages, n) = (2, 3);
         DpPolicy {
+            provenance: Default::default(),
             dt: 1.0,
             soc_min: 0.4,
             soc_max: 0.8,

@@ -5,9 +5,27 @@
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
+/// What a policy was solved for: a replay on anything else is refused, naming what differs.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Provenance {
+    /// The cycle's name and fingerprint ([`crate::DriveCycle::fingerprint`]): the controller
+    /// refuses the policy over another cycle.
+    pub cycle_name: String,
+    pub cycle: String,
+    /// The truck the DP planned: each unit's GUID and every parameter set on it
+    /// (`component.name=value`, sorted), which a run of hevesim compares with its own.
+    pub truck: Vec<String>,
+    /// The SOC the plan starts from [1] (a replay from another parts from the plan at once,
+    /// and says so).
+    pub soc_start: f64,
+}
+
 /// u*(stage, mode, SOC) on a uniform SOC grid.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DpPolicy {
+    /// What it was solved for; first in the file, so it reads without the tables
+    /// ([`DpPolicy::read_provenance`]).
+    pub provenance: Provenance,
     /// Stage length [s].
     pub dt: f64,
     pub soc_min: f64,
@@ -65,7 +83,7 @@ impl PolicyCommand {
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-7\0";
+const TAG: &[u8] = b"hevesim-dp-policy-8\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -74,16 +92,34 @@ impl DpPolicy {
             .map_err(|e| format!("cannot encode the policy: {e}"))
     }
 
+    /// The provenance of the policy file at `path`, read without its tables.
+    pub fn read_provenance(path: &Path) -> Result<Provenance, String> {
+        use std::io::Read;
+        let mut head = Vec::new();
+        std::fs::File::open(path)
+            .and_then(|f| f.take(1 << 20).read_to_end(&mut head))
+            .map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
+        let body = head.strip_prefix(TAG).ok_or_else(|| Self::not_ours(path))?;
+        postcard::take_from_bytes::<Provenance>(body)
+            .map(|(p, _)| p)
+            .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))
+    }
+
+    fn not_ours(path: &Path) -> String {
+        format!(
+            "dp_policy_file {}: not a hevesim DP policy of this version (solve it again with `hevesim dp --cycle CYCLE --policy {}`)",
+            path.display(),
+            path.display()
+        )
+    }
+
     /// Reads and checks a policy file.
     pub fn read(path: &Path) -> Result<DpPolicy, String> {
         let bytes =
             std::fs::read(path).map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
-        let body = bytes.strip_prefix(TAG).ok_or_else(|| {
-            format!(
-                "dp_policy_file {}: not a hevesim DP policy of this version (write it again with `hevesim dp --policy`)",
-                path.display()
-            )
-        })?;
+        let body = bytes
+            .strip_prefix(TAG)
+            .ok_or_else(|| Self::not_ours(path))?;
         let p: DpPolicy = postcard::from_bytes(body)
             .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
         p.check()
@@ -283,6 +319,7 @@ mod tests {
         let (stages, soc_points) = (2, 3);
         let n = stages * 3 * soc_points;
         DpPolicy {
+            provenance: Default::default(),
             dt: 1.0,
             soc_min: 0.4,
             soc_max: 0.8,

@@ -1,7 +1,7 @@
 //! `hevesim dp`: dynamic-programming power management over a cycle (FUDS unless --cycle) on the
 //! simplified hybrid model.
 
-use super::args::FmuDirArg;
+use super::args::UnitArgs;
 use super::print::spinner;
 use anyhow::Result;
 use cosim::output::write_atomically;
@@ -34,14 +34,14 @@ pub struct Args {
     #[arg(long)]
     pub json: Option<PathBuf>,
     #[command(flatten)]
-    pub fmu_dir: FmuDirArg,
+    pub units: UnitArgs,
 }
 
 /// Runs `hevesim dp`; a plan that cannot reach its end SOC is warned of (status 2 with
 /// `--strict`).
 pub fn run(args: Args, global: super::Global) -> Result<()> {
     let overrides = args.plan.overrides()?;
-    let dir = args.fmu_dir.dir()?;
+    let dir = args.units.dir(&[truck::Truck::Hybrid])?;
     let on_truck = (!args.model_plan).then(|| master::run::RunSpec {
         soc_initial: args.plan.soc0,
         overrides: overrides.clone(),

@@ -1,7 +1,7 @@
 //! `hevesim fidelity`: the DP's simplified model held to the six FMUs, strategy by strategy and
 //! term by term, over a cycle.
 
-use super::args::FmuDirArg;
+use super::args::UnitArgs;
 use super::print::spinner;
 use anyhow::Result;
 use cosim::output::write_atomically;
@@ -26,7 +26,7 @@ pub struct Args {
     #[arg(long)]
     pub json: Option<PathBuf>,
     #[command(flatten)]
-    pub fmu_dir: FmuDirArg,
+    pub units: UnitArgs,
 }
 
 /// Runs `hevesim fidelity`: prints the check, writes what was asked, and fails (status 2 with
@@ -35,7 +35,7 @@ pub fn run(args: Args, global: super::Global) -> Result<()> {
     let plan = &args.plan;
     let spec = FidelitySpec {
         overrides: plan.overrides()?,
-        fmu_dir: args.fmu_dir.dir()?,
+        fmu_dir: args.units.dir(&[master::truck::Truck::Hybrid])?,
         cycle: args.cycle.clone(),
         soc0: plan.soc0,
         soc_points: plan.soc_points,

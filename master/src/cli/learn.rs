@@ -2,7 +2,7 @@
 //! decisions over the given cycles; writes a parameter file that fuds, table1, batch and sweeps
 //! take with --params (and prints how well the rules reproduce the DP).
 
-use super::args::FmuDirArg;
+use super::args::UnitArgs;
 use super::print;
 use anyhow::Result;
 use std::path::PathBuf;
@@ -17,8 +17,15 @@ pub struct Args {
     pub cycles: Vec<String>,
     #[arg(long, default_value = "learned.json")]
     pub output: PathBuf,
+    /// Override a parameter of the truck the DP plans and the rules are fitted for:
+    /// component.parameter=value (repeatable; wins over --params).
+    #[arg(long = "set")]
+    pub overrides: Vec<String>,
+    /// A parameter file (what `hevesim calibrate` writes).
+    #[arg(long)]
+    pub params: Option<PathBuf>,
     #[command(flatten)]
-    pub fmu_dir: FmuDirArg,
+    pub units: UnitArgs,
 }
 
 /// Runs `hevesim learn`.
@@ -26,12 +33,20 @@ pub fn run(args: Args) -> Result<()> {
     let Args {
         cycles,
         output,
-        fmu_dir,
+        overrides,
+        params,
+        units,
     } = args;
-    let dir = fmu_dir.dir()?;
+    let dir = units.dir(&[master::truck::Truck::Hybrid])?;
+    let file =
+        master::truck::params::file_overrides(params.as_deref()).map_err(anyhow::Error::msg)?;
+    let overrides: Vec<String> = master::truck::applicable(&file, master::truck::Truck::Hybrid)
+        .into_iter()
+        .chain(overrides)
+        .collect();
     let bar =
         print::spinner("solving the DP over each cycle and fitting the rules to its decisions");
-    let fit = master::optimal::learned::learn(&dir, &cycles, &[]);
+    let fit = master::optimal::learned::learn(&dir, &cycles, &overrides);
     bar.finish_and_clear();
     let fit = fit.map_err(anyhow::Error::msg)?;
     let file = fit.parameter_file(&cycles);

@@ -26,6 +26,8 @@ pub struct HybridModel {
     pub schedule: ShiftSchedule,
     /// The controller's driver: how it turns the wheels' need into a power request.
     pub driver: DriverParams,
+    /// What this truck is ([`crate::truck::identity`]): the provenance its policies carry.
+    pub truck: Vec<String>,
 }
 
 impl HybridModel {
@@ -85,6 +87,7 @@ impl HybridModel {
                 .ok_or_else(|| unbuilt("controller"))?,
             schedule: controller.schedule()?,
             driver: controller.driver().clone(),
+            truck: crate::truck::identity::identity(fmu_dir, &overrides)?,
         })
     }
 }

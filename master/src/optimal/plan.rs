@@ -73,6 +73,10 @@ pub fn policy(problem: &HybridDp, solution: &Solution, plan: &Plan) -> DpPolicy 
         })
         .collect();
     DpPolicy {
+        provenance: fmu_controller::Provenance {
+            soc_start: plan.soc.first().copied().unwrap_or(f64::NAN),
+            ..problem.provenance.clone()
+        },
         dt: problem.dt,
         soc_min: problem.grid.min,
         soc_max: problem.grid.max,

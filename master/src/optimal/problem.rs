@@ -79,6 +79,9 @@ pub struct HybridDp {
     /// What the cycle asks of the powertrain in each stage.
     pub demand: Vec<Demand>,
     penalties: Penalties,
+    /// The cycle and the truck the problem is of, which its policies carry (the start SOC
+    /// is the plan's).
+    pub provenance: fmu_controller::Provenance,
 }
 
 /// The engine's side of a DP mode.
@@ -275,6 +278,12 @@ impl HybridDp {
             distance,
             demand,
             penalties,
+            provenance: fmu_controller::Provenance {
+                cycle_name: cycle.name.clone(),
+                cycle: cycle.fingerprint(),
+                truck: model.truck.clone(),
+                soc_start: f64::NAN,
+            },
         };
         problem.set_penalties(penalties);
         problem

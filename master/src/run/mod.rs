@@ -408,6 +408,7 @@ fn prepare(spec: &RunSpec) -> Result<(Ssd, Vec<String>, String), RunError> {
     )
     .map_err(RunError::Invalid)?;
     crate::truck::swap::fit(&mut ssd, &spec.fmu_dir).map_err(RunError::Invalid)?;
+    policy_of_this_truck(&ssd, &spec.fmu_dir, &overrides)?;
     let cycle = ssd
         .components
         .iter()
@@ -431,6 +432,33 @@ fn prepare(spec: &RunSpec) -> Result<(Ssd, Vec<String>, String), RunError> {
         }
     }
     Ok((ssd, notes, cycle))
+}
+
+/// Refuses a DP policy `ssd`'s controller replays that was solved for another truck than the
+/// one `ssd` is (the units of `fmu_dir` with `overrides`), naming what differs; the
+/// controller itself refuses one of another cycle.
+fn policy_of_this_truck(ssd: &Ssd, fmu_dir: &Path, overrides: &[String]) -> Result<(), RunError> {
+    let file = ssd
+        .components
+        .iter()
+        .find(|c| c.name == "controller")
+        .and_then(|c| c.parameters.iter().find(|(n, _)| n == "dp_policy_file"))
+        .and_then(|(_, v)| match v {
+            ParameterValue::String(s) if !s.is_empty() => Some(PathBuf::from(s)),
+            _ => None,
+        });
+    let Some(file) = file else {
+        return Ok(());
+    };
+    let planned = fmu_controller::DpPolicy::read_provenance(&file).map_err(RunError::Invalid)?;
+    let driven = crate::truck::identity::identity(fmu_dir, overrides).map_err(RunError::Invalid)?;
+    match crate::truck::identity::differences(&planned.truck, &driven) {
+        None => Ok(()),
+        Some(why) => Err(RunError::Invalid(format!(
+            "dp_policy_file {} was solved for another truck: {why}; solve it again for this one (`hevesim dp` with the same --set, --params and units), or replay it on its own",
+            file.display()
+        ))),
+    }
 }
 
 /// The energy audit of a run that ended in `sim`: the integrals of the power flows, the

@@ -9,6 +9,7 @@
 pub mod catalog;
 pub mod contract;
 pub mod embedded;
+pub mod identity;
 pub mod linked;
 pub mod params;
 pub mod reads;

@@ -200,6 +200,42 @@ fn the_plan_carried_onto_the_truck_is_what_its_replay_does_and_a_replay_off_it_s
         "{:?}",
         off.warnings
     );
+    // The policy says what it was solved for, and a replay on anything else is refused,
+    // naming what differs (issue 41, item 5): another cycle, another truck.
+    let provenance = fmu_controller::DpPolicy::read_provenance(&policy).unwrap();
+    assert_eq!(provenance.soc_start, 0.6);
+    assert_eq!(provenance.cycle, cycle.fingerprint());
+    assert!(provenance
+        .truck
+        .iter()
+        .any(|t| t.starts_with("engine guid=")));
+    let elsewhere = |cycle: &str, overrides: &[&str]| {
+        run::run(&RunSpec {
+            strategy: Strategy::Dp,
+            overrides: std::iter::once(format!("controller.dp_policy_file={}", policy.display()))
+                .chain(overrides.iter().map(|o| o.to_string()))
+                .collect(),
+            ..RunSpec::new(Truck::Hybrid, cycle, &dir)
+        })
+        .unwrap_err()
+        .to_string()
+    };
+    let e = elsewhere("hwfet", &[]);
+    assert!(
+        e.contains("was solved for the cycle part") && e.contains("not for hwfet"),
+        "{e}"
+    );
+    let e = elsewhere(
+        &cycle_file.display().to_string(),
+        &["vehicle.total_mass=9000"],
+    );
+    assert!(
+        e.contains("solved for another truck")
+            && e.contains(
+                "the policy's truck has nothing where this run's has vehicle.total_mass=9000"
+            ),
+        "{e}"
+    );
 }
 
 #[test]

@@ -210,6 +210,7 @@ fn policy_bytes() -> Vec<u8> {
     let (stages, soc_points) = (3, 4);
     let n = stages * 5 * soc_points;
     fmu_controller::DpPolicy {
+        provenance: Default::default(),
         dt: 1.0,
         soc_min: 0.4,
         soc_max: 0.8,
