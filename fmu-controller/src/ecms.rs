@@ -84,7 +84,8 @@ impl Ecms {
     /// electrical power: the engine drives the converter, whose turbine turns at `w_t` (the
     /// gear's input speed), at a pump speed that sets its torque; the turbine's power reaches
     /// the output, the motor (at `w_m`, within [`p_m_min`, `p_m_max`]) gives the rest.
-    /// `p_e` is the engine's shaft power, within `p_e_max`. When no split meets the request, the
+    /// `p_e` is the engine's shaft power, within `p_e_max`: the converter's pump torque and the
+    /// transmission's charging pump's, which the engine drives as well. When no split meets the request, the
     /// one closest to it. With the engine off (`running` false), its candidates pay the start
     /// penalty. `plant` is the controller's model of the engine, converter and motor, `idle`
     /// the engine's idle speed [rad/s].
@@ -127,9 +128,10 @@ impl Ecms {
         let n = p.candidates.max(2);
         for i in 0..n {
             let w_e = low + (governed - low) * i as f64 / (n - 1) as f64;
-            let (t_e, t_turbine) = plant.converter.torques(w_e, w_t);
+            let (t_pump, t_turbine) = plant.converter.torques(w_e, w_t);
+            let t_e = t_pump + plant.charging_pump_torque;
             let p_e = t_e * w_e;
-            if t_e <= 0.0 || p_e > p_e_max {
+            if t_pump <= 0.0 || p_e > p_e_max {
                 continue;
             }
             let Some(fuel) = engine.steady_fuel_rate(w_e, t_e) else {
@@ -178,6 +180,33 @@ mod tests {
         assert!(
             dear.p_e > 20e3 && dear.p_m < 0.0,
             "the engine also charges: {dear:?}"
+        );
+    }
+
+    /// The engine drives the transmission's charging pump besides the converter: ECMS prices
+    /// and commands it, as the plant and the DP carry it (issue 41, item 10).
+    #[test]
+    fn the_engine_power_ecms_asks_carries_the_charging_pump() {
+        let p = EcmsParams::default();
+        let with = plant();
+        assert_eq!(with.charging_pump_torque, 6.12);
+        let without = PlantMaps {
+            charging_pump_torque: 0.0,
+            ..with.clone()
+        };
+        let (w_t, w_m) = (1400.0 * RPM, 3000.0 * RPM);
+        let choose = |plant: &PlantMaps| {
+            Ecms::choose(
+                plant, IDLE, &p, true, 6.0, 40e3, w_t, w_m, 49e3, -45e3, 117e3,
+            )
+        };
+        let (a, b) = (choose(&with), choose(&without));
+        // The same pump speed is best either way; the engine then gives 6.12 N·m more at it.
+        let pump_speed = (a.p_e - b.p_e) / 6.12;
+        assert!(
+            (w_t.max(IDLE)..=2700.0 * RPM).contains(&pump_speed),
+            "{a:?} vs {b:?}: {} rpm",
+            pump_speed / RPM
         );
     }
 

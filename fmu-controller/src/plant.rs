@@ -138,6 +138,7 @@ plant_copies! {
     driveline_converter_k_scale: Real = fmu_driveline::DrivelineFmu, "driveline"."converter_k_scale";
     driveline_converter_drive_table: String = fmu_driveline::DrivelineFmu, "driveline"."converter_drive_table";
     driveline_converter_coast_table: String = fmu_driveline::DrivelineFmu, "driveline"."converter_coast_table";
+    driveline_charging_pump_torque: Real = fmu_driveline::DrivelineFmu, "driveline"."charging_pump_torque";
     motor_scale: Real = fmu_motor::MotorFmu, "motor"."scale";
     motor_max_speed: Real = fmu_motor::MotorFmu, "motor"."max_speed";
     motor_efficiency_table: String = fmu_motor::MotorFmu, "motor"."efficiency_table";
@@ -184,12 +185,16 @@ pub struct PlantModel {
 }
 
 /// The hybrid's engine, torque converter and motor as models, the very ones the plant FMUs
-/// build from the same parameters.
+/// build from the same parameters, and the transmission's charging pump the engine also
+/// drives.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlantMaps {
     pub engine: Engine,
     pub converter: TorqueConverter,
     pub motor: Motor,
+    /// The charging pump's torque at engine speed [N·m]: the engine gives it on top of the
+    /// converter's pump torque whenever it turns.
+    pub charging_pump_torque: f64,
 }
 
 impl PlantCopies {
@@ -277,6 +282,7 @@ impl PlantCopies {
                 engine,
                 converter,
                 motor,
+                charging_pump_torque: self.driveline_charging_pump_torque,
             }),
         })
     }

@@ -214,6 +214,12 @@ fn check(truck: Truck, overrides: &[String], case: &str, fmu_dir: &Path) {
             );
         }
     }
+    // The charging pump the engine drives besides the converter, which ECMS prices too.
+    assert_eq!(
+        maps.charging_pump_torque,
+        d.params().charging_pump_torque,
+        "{case}: the charging pump"
+    );
     if let Some(m) = &motor {
         let m = m.motor().unwrap();
         assert_eq!(
@@ -278,6 +284,7 @@ fn changed(component: &str, parameter: &str, data: &Path, tmp: &Path) -> String 
         ("engine", "high_idle_speed") => "330.0".into(),
         ("driveline", "ratio_set") => "2".into(),
         ("driveline", "converter_k_scale") => "1.1".into(),
+        ("driveline", "charging_pump_torque") => "9.5".into(),
         ("driveline", "converter_drive_table") => file("torque_converter_jdm_auto4.csv"),
         ("driveline", "converter_coast_table") => file("torque_converter_jdm_coast.csv"),
         ("vehicle", "cg_from_front") => "0.55".into(),
