@@ -468,3 +468,39 @@ def test_the_published_table1_is_what_the_run_gives(table1_run):
                     assert gain == pytest.approx(reported["gain_percent"][name], abs=0.05 + 1e-9), (heading, label, cell)
                 checked += 1
     assert checked >= 20, checked
+
+
+def test_every_published_fuds_figure_is_the_runs(table1_run):
+    """The FUDS figures of the strategy, route, Li-ion and sensitivity tables are the Table 1
+    run's own (issue 41): MPG at its printed precision, engine starts and shifts exactly."""
+    import re
+    _, tmp_path = table1_run
+    t = json.loads((tmp_path / "table1.json").read_text())
+    mpg = {k: t["reported"][k]["mpg"] for k in ("conventional", "rule_based", "dp", "ecms", "learned")}
+    near = lambda printed, value: abs(float(printed) - value) <= 0.005 + 1e-9
+
+    results = (ROOT / "docs" / "results.md").read_text()
+    row = next(line for line in results.splitlines() if line.startswith("| FUDS (ECMS held out"))
+    cells = [c.strip() for c in row.strip("|").split("|")][1:]
+    for cell, name in zip(cells, ["rule_based", "dp", "ecms", "learned"]):
+        numbers = re.findall(r"\d+\.\d+|\d+", re.sub(r"\([^)]*\)", "", cell))
+        assert near(numbers[0], mpg[name]), (cell, mpg[name])
+        assert [int(numbers[1]), int(numbers[2])] == [t[name]["engine_starts"], t[name]["shifts"]], (cell, name)
+    plan = re.search(r"\((\d+\.\d+)\)", cells[1]).group(1)
+    assert near(plan, t["dp_prediction"]["dp"]["mpg"]), (cells[1], t["dp_prediction"]["dp"]["mpg"])
+
+    routes = (ROOT / "docs" / "cycles-and-routes.md").read_text()
+    for label, name in [("conventional (V8)", "conventional"), ("hybrid, the paper's rules", "rule_based"),
+                        ("hybrid, adaptive ECMS", "ecms"), ("hybrid, DP, its plan on the truck replayed", "dp")]:
+        line = next(l for l in routes.splitlines() if l.startswith(f"| {label} |"))
+        assert near(line.split("|")[2].strip(), mpg[name]), (line, mpg[name])
+
+    swap = (ROOT / "docs" / "swap.md").read_text()
+    line = next(l for l in swap.splitlines() if l.startswith("| lead-acid, 25 PB25"))
+    cells = [c.strip() for c in line.strip("|").split("|")]
+    for cell, name in zip(cells[2:5], ["rule_based", "ecms", "dp"]):
+        assert near(cell, mpg[name]), (line, name, mpg[name])
+
+    base = next(l for l in (ROOT / "docs" / "sensitivity.md").read_text().splitlines() if l.startswith("Base:"))
+    printed = re.findall(r"(\d+\.\d+) MPG", base)
+    assert [near(p, mpg[n]) for p, n in zip(printed, ["conventional", "rule_based", "dp"])] == [True] * 3, base
