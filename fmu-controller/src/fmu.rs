@@ -67,6 +67,16 @@ impl ControllerFmu {
     }
 }
 
+impl crate::plant::HoldsCopies for ControllerFmu {
+    fn copies(&self) -> &PlantCopies {
+        &self.copies
+    }
+
+    fn copies_mut(&mut self) -> &mut PlantCopies {
+        &mut self.copies
+    }
+}
+
 impl FmuModel for ControllerFmu {
     fn info() -> ModelInfo {
         ModelInfo {
@@ -325,7 +335,7 @@ impl FmuModel for ControllerFmu {
                 .rw(|m| m.schedule.min_interval, |m, v| m.schedule.min_interval = v),
         ]
         .into_iter()
-        .chain(crate::plant::declare())
+        .chain(crate::plant::declare::<Self>())
         .collect()
     }
 

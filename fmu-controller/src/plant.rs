@@ -7,7 +7,6 @@
 //! the gear ratios, the maps ECMS minimises over — is computed from these copies with the plant
 //! crates' own code, so it is the truck's whatever the truck is.
 
-use crate::fmu::ControllerFmu;
 use fmi_export::{Catalog, Declare, FmuModel, Variable};
 use fmu_driveline::{RatioSet, TorqueConverter};
 use fmu_engine::{CylinderMap, Engine, EngineParams, GovernorParams};
@@ -23,6 +22,12 @@ pub struct PlantCopy {
     pub name: &'static str,
     pub component: &'static str,
     pub parameter: &'static str,
+}
+
+/// A unit that holds the plant copies, which [`declare`] declares as its FMI parameters.
+pub(crate) trait HoldsCopies {
+    fn copies(&self) -> &PlantCopies;
+    fn copies_mut(&mut self) -> &mut PlantCopies;
 }
 
 /// Declares the copies once: the struct that holds them, the list of them, and their FMI
@@ -49,9 +54,10 @@ macro_rules! plant_copies {
             $(PlantCopy { name: stringify!($field), component: $component, parameter: $parameter },)*
         ];
 
-        /// The copies as FMI parameters of the controller.
-        pub(crate) fn declare() -> Vec<Variable<ControllerFmu>> {
-            let d = Declare::<ControllerFmu>::default();
+        /// The copies as FMI parameters of the unit `M` that holds them (the controller's
+        /// FMU): what they are is declared here, apart from the FMU that declares them.
+        pub(crate) fn declare<M: FmuModel + HoldsCopies>() -> Vec<Variable<M>> {
+            let d = Declare::<M>::default();
             vec![$(
                 plant_copies!(@declare $kind, d, $fmu, $component, $parameter, $field)
             ,)*]
@@ -95,7 +101,7 @@ macro_rules! plant_copies {
         if let Some(x) = $plant.min { b = b.min(x); }
         if let Some(x) = $plant.max { b = b.max(x); }
         if let Some(u) = $plant.display_unit { b = b.display(u); }
-        b.rw(|m| m.copies.$field, |m, v| m.copies.$field = v)
+        b.rw(|m| m.copies().$field, |m, v| m.copies_mut().$field = v)
     }};
     (@builder Integer, $d:ident, $plant:ident, $name:expr, $description:expr, $field:ident) => {{
         let fmi_export::variables::Access::Integer { start: Some(start), .. } = $plant.access else {
@@ -104,7 +110,7 @@ macro_rules! plant_copies {
         let mut b = $d.integer($name, $description).parameter(start);
         if let Some(x) = $plant.min { b = b.min(x); }
         if let Some(x) = $plant.max { b = b.max(x); }
-        b.rw(|m| m.copies.$field, |m, v| m.copies.$field = v)
+        b.rw(|m| m.copies().$field, |m, v| m.copies_mut().$field = v)
     }};
     (@builder String, $d:ident, $plant:ident, $name:expr, $description:expr, $field:ident) => {{
         let fmi_export::variables::Access::String { start: Some(start), .. } = $plant.access else {
@@ -112,7 +118,7 @@ macro_rules! plant_copies {
         };
         $d.string($name, $description)
             .parameter(start)
-            .rw(|m| &m.copies.$field, |m, v| m.copies.$field = v.to_owned())
+            .rw(|m| &m.copies().$field, |m, v| m.copies_mut().$field = v.to_owned())
     }};
 }
 
@@ -315,7 +321,7 @@ pub(crate) mod tests {
         assert_eq!(c.vehicle_wheel_radius, v.wheel_radius);
         assert_eq!(c.engine_cylinders, 8);
         assert_eq!(c.engine_fuel_map_table, fmu_engine::DEFAULT_FUEL_MAP);
-        let declared = declare();
+        let declared = declare::<crate::fmu::ControllerFmu>();
         assert_eq!(declared.len(), PLANT_COPIES.len());
         let radius = declared
             .iter()

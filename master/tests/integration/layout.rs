@@ -170,7 +170,34 @@ fn no_import_circles() {
             vec!["crate".to_owned(), "master".to_owned()],
         ),
         (root().join("cosim/src"), vec!["crate".to_owned()]),
-    ];
+    ]
+    .into_iter()
+    // Every other crate of the workspace, held to the same rule (issue 44).
+    .chain(
+        [
+            "fmi-export",
+            "fmu-engine",
+            "fmu-driveline",
+            "fmu-vehicle",
+            "fmu-motor",
+            "fmu-battery",
+            "fmu-li-ion",
+            "fmu-controller",
+            "lookup",
+            "ode",
+            "modelDescription",
+            "dp",
+            "xtask",
+        ]
+        .iter()
+        .map(|c| {
+            (
+                root().join("..").join(c).join("src"),
+                vec!["crate".to_owned()],
+            )
+        }),
+    )
+    .collect::<Vec<_>>();
     for (src, prefixes) in &crates {
         let top = modules(src, &["lib", "main"]);
         if let Some(c) = circle(&uses(&top, prefixes)) {
