@@ -224,7 +224,7 @@ def test_bench_writes_every_row_and_target(tmp_path):
         verdict = r.rsplit("|", 2)[1].strip()
         assert verdict == "met" or (verdict.startswith("not met (") and verdict.endswith(")")), r
     # The speed work may not move the physics: that target is met, whatever the machine.
-    assert next(r for r in rows if "fuel within 0.1 %" in r).endswith("| met |")
+    assert next(r for r in rows if "the reference's, to the bit" in r).endswith("| met |")
     # The figures are measurements, not placeholders: every ratio cell holds a number.
     ratio = float(text.split("master / in process = ")[1].split()[0])
     assert 0.5 < ratio < 5.0
