@@ -83,7 +83,7 @@ pub struct CallbackFunctions {
 }
 
 /// Calls `$callback!` with the table of the 34 FMI 2.0 common + co-simulation functions:
-/// exported name, type alias / fmi-sys type name, implementing function in [`crate::functions`],
+/// exported name, type alias / fmi-sys type name, implementing function in [`crate::fmi2`],
 /// signature.
 /// The one place these signatures are written.
 #[macro_export]

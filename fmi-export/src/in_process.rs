@@ -6,7 +6,7 @@
 //! process what its FMU would have refused.
 
 use crate::catalog::Catalog;
-use crate::functions::apply_starts;
+use crate::core::apply_starts;
 use crate::model::{FmuModel, StepError};
 use crate::variables::{Access, Variable};
 use crate::{LogSink, State};
@@ -211,7 +211,7 @@ impl<M: FmuModel> InProcess<M> {
 
     /// Advances from `t` to `t + h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError> {
-        crate::functions::checked_step(&mut self.model, t, h, &self.log)
+        crate::core::checked_step(&mut self.model, t, h, &self.log)
     }
 
     /// A copy of the instance's state, as fmi2GetFMUstate takes it: the model and where the

@@ -77,7 +77,8 @@
 
 pub mod abi;
 mod catalog;
-pub mod functions;
+mod core;
+pub mod fmi2;
 mod in_process;
 mod instance;
 mod model;
@@ -121,7 +122,7 @@ macro_rules! __export_wrappers {
         $(
             #[unsafe(no_mangle)]
             pub unsafe extern "C" fn $export($($arg: $ty),*) -> $ret {
-                unsafe { $crate::functions::$imp::<$model>($($arg),*) }
+                unsafe { $crate::fmi2::$imp::<$model>($($arg),*) }
             }
             const _: $crate::abi::$alias = $export;
         )*

@@ -1,7 +1,7 @@
 //! The glue, driven through its C entry points with a small integrator model.
 
 use crate::abi::{self, *};
-use crate::functions as f;
+use crate::fmi2 as f;
 use crate::{Catalog, Declare, FmuModel, LogSink, ModelInfo, StepError, Variable};
 use serde::{Deserialize, Serialize};
 use std::ffi::{c_char, CStr, CString};

@@ -1333,8 +1333,8 @@ fn spoiled_serialized_states_never_panic() {
     );
 }
 
-/// Bytes before the serialized model: the state tag (see fmi-export's functions.rs).
-const STATE_HEADER: usize = b"hevesim-fmu-state-1\0".len();
+/// Bytes before the serialized model: the state tag (see fmi-export's fmi2/fmu_state.rs).
+const STATE_HEADER: usize = b"hevesim-fmu-state-2\0".len();
 
 /// A step that fails leaves the model as it was before it (issue 27): the engine, whose speed
 /// leaves the finite numbers under an absurd load, reports the speed it had before the step.
