@@ -606,16 +606,8 @@ fn fmu_state_restores_the_trajectory_bit_for_bit() {
     assert_eq!(unsafe { f::set_fmu_state::<M>(fmu.c, saved) }, OK);
     assert_eq!(run(&fmu, 0.5, 10), first);
 
-    let mut size = 0;
-    assert_eq!(
-        unsafe { f::serialized_fmu_state_size::<M>(fmu.c, saved, &mut size) },
-        OK
-    );
-    let mut bytes = vec![0 as c_char; size];
-    assert_eq!(
-        unsafe { f::serialize_fmu_state::<M>(fmu.c, saved, bytes.as_mut_ptr(), size) },
-        OK
-    );
+    let mut bytes = state_bytes(&fmu, saved);
+    let size = bytes.len();
     let other = Fmu::new("state-copy");
     let mut restored: FmuState = std::ptr::null_mut();
     assert_eq!(
@@ -716,10 +708,9 @@ fn unsupported_functions_say_so() {
     );
 }
 
-/// The serialized bytes of `fmu`'s present state, and the snapshot they hold.
-fn serialized(fmu: &Fmu) -> (Vec<c_char>, crate::instance::Snapshot<M>) {
-    let mut saved: FmuState = std::ptr::null_mut();
-    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+/// The serialized bytes of the state `saved` of `fmu`, through fmi2SerializedFMUstateSize and
+/// fmi2SerializeFMUstate.
+fn state_bytes(fmu: &Fmu, saved: FmuState) -> Vec<c_char> {
     let mut size = 0;
     assert_eq!(
         unsafe { f::serialized_fmu_state_size::<M>(fmu.c, saved, &mut size) },
@@ -730,6 +721,14 @@ fn serialized(fmu: &Fmu) -> (Vec<c_char>, crate::instance::Snapshot<M>) {
         unsafe { f::serialize_fmu_state::<M>(fmu.c, saved, bytes.as_mut_ptr(), size) },
         OK
     );
+    bytes
+}
+
+/// The serialized bytes of `fmu`'s present state, and the snapshot they hold.
+fn serialized(fmu: &Fmu) -> (Vec<c_char>, crate::instance::Snapshot<M>) {
+    let mut saved: FmuState = std::ptr::null_mut();
+    assert_eq!(unsafe { f::get_fmu_state::<M>(fmu.c, &mut saved) }, OK);
+    let bytes = state_bytes(fmu, saved);
     assert_eq!(unsafe { f::free_fmu_state::<M>(fmu.c, &mut saved) }, OK);
     let raw: Vec<u8> = bytes.iter().map(|&b| b as u8).collect();
     let header = f::STATE_TAG.len() + guid().as_bytes().len();

@@ -48,12 +48,15 @@ impl Summary {
                 self.mpg, self.fuel_kg, self.miles
             ));
         }
-        for (name, &n) in self.fallbacks.clone().iter().filter(|(_, &n)| n > 0) {
-            let (_, means) = crate::truck::reads::FALLBACKS
-                .iter()
-                .find(|(f, _)| f == name)
-                .expect("a counter of FALLBACKS");
-            self.warn(format!("{name} = {n}: {n} {means}"));
+        let fell_back: Vec<String> = crate::truck::reads::FALLBACKS
+            .iter()
+            .filter_map(|(name, means)| {
+                let n = *self.fallbacks.get(*name).filter(|&&n| n > 0)?;
+                Some(format!("{name} = {n}: {n} {means}"))
+            })
+            .collect();
+        for w in fell_back {
+            self.warn(w);
         }
         if self.dp_off_plan_stages > 0 {
             self.warn(format!(
