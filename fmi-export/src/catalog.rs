@@ -2,7 +2,7 @@
 
 use crate::model::{FmuModel, ModelInfo};
 use crate::units;
-use crate::variables::{Access, Variable};
+use crate::variables::{Access, Enumeration, Variable};
 use model_description as md;
 use std::any::{Any, TypeId};
 use std::collections::{BTreeMap, HashMap, HashSet};
@@ -147,75 +147,126 @@ fn check<M>(vars: &[Variable<M>]) -> Result<(), String> {
 }
 
 fn describe<M>(info: &ModelInfo, vars: &[Variable<M>]) -> Result<md::ModelDescription, String> {
-    let index: HashMap<&str, u32> = vars
-        .iter()
-        .enumerate()
-        .map(|(i, v)| (v.name, i as u32 + 1))
-        .collect();
     let mut units = BTreeMap::new();
     let mut enums = BTreeMap::new();
     let scalar: Vec<md::ScalarVariable> = vars
         .iter()
         .enumerate()
-        .map(|(i, v)| {
-            let mut sv = md::ScalarVariable {
-                name: v.name.to_owned(),
-                value_reference: i as u32,
-                description: Some(v.description.to_owned()),
-                causality: v.causality,
-                variability: v.variability,
-                initial: v.initial,
-                ..Default::default()
-            };
-            match &v.access {
-                Access::Real { start, .. } => {
-                    if let Some(u) = v.unit {
-                        units.insert(u, units::definition(u).expect("checked"));
-                    }
-                    sv.real = Some(md::RealAttributes {
-                        unit: v.unit.map(str::to_owned),
-                        display_unit: v.display_unit.map(str::to_owned),
-                        min: v.min,
-                        max: v.max,
-                        start: *start,
-                        ..Default::default()
-                    })
-                }
-                Access::Integer { start, .. } => match v.enumeration {
-                    Some(e) => {
-                        enums.insert(e.type_name, e);
-                        sv.enumeration = Some(md::EnumerationAttributes {
-                            declared_type: e.type_name.to_owned(),
-                            start: *start,
-                            ..Default::default()
-                        })
-                    }
-                    None => {
-                        sv.integer = Some(md::IntegerAttributes {
-                            min: v.min.map(|x| x as i32),
-                            max: v.max.map(|x| x as i32),
-                            start: *start,
-                            ..Default::default()
-                        })
-                    }
-                },
-                Access::Boolean { start, .. } => {
-                    sv.boolean = Some(md::BooleanAttributes {
-                        start: *start,
-                        ..Default::default()
-                    })
-                }
-                Access::String { start, .. } => {
-                    sv.string = Some(md::StringAttributes {
-                        start: start.map(str::to_owned),
-                        ..Default::default()
-                    })
-                }
-            }
-            sv
-        })
+        .map(|(i, v)| scalar_variable(i as u32, v, &mut units, &mut enums))
         .collect();
+    Ok(md::ModelDescription {
+        fmi_version: "2.0".into(),
+        model_name: info.model_name.into(),
+        guid: String::new(),
+        description: Some(info.description.into()),
+        author: Some(AUTHOR.into()),
+        copyright: Some(COPYRIGHT.into()),
+        license: Some(LICENSE.into()),
+        version: Some(info.version.into()),
+        generation_tool: Some(concat!("hevesim fmi-export ", env!("CARGO_PKG_VERSION")).into()),
+        variable_naming_convention: Some("flat".into()),
+        number_of_event_indicators: Some(0),
+        co_simulation: Some(co_simulation(info)),
+        unit_definitions: (!units.is_empty()).then(|| md::UnitDefinitions {
+            units: units.into_values().collect(),
+        }),
+        type_definitions: type_definitions(&enums),
+        log_categories: Some(md::LogCategories {
+            categories: LOG_CATEGORIES
+                .iter()
+                .map(|(n, d)| md::Category {
+                    name: (*n).into(),
+                    description: Some((*d).into()),
+                })
+                .collect(),
+        }),
+        default_experiment: info.default_experiment.map(|(start, stop, step)| {
+            md::DefaultExperiment {
+                start_time: Some(start),
+                stop_time: Some(stop),
+                tolerance: None,
+                step_size: Some(step),
+            }
+        }),
+        model_variables: md::ModelVariables { variables: scalar },
+        model_structure: model_structure(vars),
+        ..Default::default()
+    })
+}
 
+/// Variable `v` at value reference `vr`, its unit and enumeration type collected into
+/// `units` and `enums`.
+fn scalar_variable<M>(
+    vr: u32,
+    v: &Variable<M>,
+    units: &mut BTreeMap<&'static str, md::Unit>,
+    enums: &mut BTreeMap<&'static str, Enumeration>,
+) -> md::ScalarVariable {
+    let mut sv = md::ScalarVariable {
+        name: v.name.to_owned(),
+        value_reference: vr,
+        description: Some(v.description.to_owned()),
+        causality: v.causality,
+        variability: v.variability,
+        initial: v.initial,
+        ..Default::default()
+    };
+    match &v.access {
+        Access::Real { start, .. } => {
+            if let Some(u) = v.unit {
+                units.insert(u, units::definition(u).expect("checked"));
+            }
+            sv.real = Some(md::RealAttributes {
+                unit: v.unit.map(str::to_owned),
+                display_unit: v.display_unit.map(str::to_owned),
+                min: v.min,
+                max: v.max,
+                start: *start,
+                ..Default::default()
+            })
+        }
+        Access::Integer { start, .. } => match v.enumeration {
+            Some(e) => {
+                enums.insert(e.type_name, e);
+                sv.enumeration = Some(md::EnumerationAttributes {
+                    declared_type: e.type_name.to_owned(),
+                    start: *start,
+                    ..Default::default()
+                })
+            }
+            None => {
+                sv.integer = Some(md::IntegerAttributes {
+                    min: v.min.map(|x| x as i32),
+                    max: v.max.map(|x| x as i32),
+                    start: *start,
+                    ..Default::default()
+                })
+            }
+        },
+        Access::Boolean { start, .. } => {
+            sv.boolean = Some(md::BooleanAttributes {
+                start: *start,
+                ..Default::default()
+            })
+        }
+        Access::String { start, .. } => {
+            sv.string = Some(md::StringAttributes {
+                start: start.map(str::to_owned),
+                ..Default::default()
+            })
+        }
+    }
+    sv
+}
+
+/// The outputs and what each depends on; at initialization an output may depend on every
+/// input start value and parameter.
+fn model_structure<M>(vars: &[Variable<M>]) -> md::ModelStructure {
+    let index: HashMap<&str, u32> = vars
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (v.name, i as u32 + 1))
+        .collect();
     let knowns: Vec<u32> = vars
         .iter()
         .enumerate()
@@ -232,7 +283,6 @@ fn describe<M>(info: &ModelInfo, vars: &[Variable<M>]) -> Result<md::ModelDescri
             dependencies_kind: None,
         })
         .collect();
-    // At initialization an output may depend on every input start value and parameter.
     let initial: Vec<md::Unknown> = outputs
         .iter()
         .map(|u| md::Unknown {
@@ -241,8 +291,16 @@ fn describe<M>(info: &ModelInfo, vars: &[Variable<M>]) -> Result<md::ModelDescri
             dependencies_kind: None,
         })
         .collect();
+    md::ModelStructure {
+        outputs: (!outputs.is_empty()).then_some(md::UnknownList { unknowns: outputs }),
+        derivatives: None,
+        initial_unknowns: (!initial.is_empty()).then_some(md::UnknownList { unknowns: initial }),
+    }
+}
 
-    let type_definitions = (!enums.is_empty()).then(|| md::TypeDefinitions {
+/// The enumeration types the variables declare, their items numbered from 1.
+fn type_definitions(enums: &BTreeMap<&'static str, Enumeration>) -> Option<md::TypeDefinitions> {
+    (!enums.is_empty()).then(|| md::TypeDefinitions {
         simple_types: enums
             .values()
             .map(|e| md::SimpleType {
@@ -263,61 +321,22 @@ fn describe<M>(info: &ModelInfo, vars: &[Variable<M>]) -> Result<md::ModelDescri
                 ..Default::default()
             })
             .collect(),
-    });
-
-    Ok(md::ModelDescription {
-        fmi_version: "2.0".into(),
-        model_name: info.model_name.into(),
-        guid: String::new(),
-        description: Some(info.description.into()),
-        author: Some(AUTHOR.into()),
-        copyright: Some(COPYRIGHT.into()),
-        license: Some(LICENSE.into()),
-        version: Some(info.version.into()),
-        generation_tool: Some(concat!("hevesim fmi-export ", env!("CARGO_PKG_VERSION")).into()),
-        variable_naming_convention: Some("flat".into()),
-        number_of_event_indicators: Some(0),
-        co_simulation: Some(md::CoSimulation {
-            model_identifier: info.model_identifier.into(),
-            needs_execution_tool: Some(false),
-            can_handle_variable_communication_step_size: Some(true),
-            can_interpolate_inputs: Some(false),
-            max_output_derivative_order: Some(0),
-            can_run_asynchronuously: Some(false),
-            can_be_instantiated_only_once_per_process: Some(false),
-            can_not_use_memory_management_functions: Some(true),
-            can_get_and_set_fmu_state: Some(true),
-            can_serialize_fmu_state: Some(true),
-            provides_directional_derivative: Some(false),
-        }),
-        unit_definitions: (!units.is_empty()).then(|| md::UnitDefinitions {
-            units: units.into_values().collect(),
-        }),
-        type_definitions,
-        log_categories: Some(md::LogCategories {
-            categories: LOG_CATEGORIES
-                .iter()
-                .map(|(n, d)| md::Category {
-                    name: (*n).into(),
-                    description: Some((*d).into()),
-                })
-                .collect(),
-        }),
-        default_experiment: info.default_experiment.map(|(start, stop, step)| {
-            md::DefaultExperiment {
-                start_time: Some(start),
-                stop_time: Some(stop),
-                tolerance: None,
-                step_size: Some(step),
-            }
-        }),
-        model_variables: md::ModelVariables { variables: scalar },
-        model_structure: md::ModelStructure {
-            outputs: (!outputs.is_empty()).then_some(md::UnknownList { unknowns: outputs }),
-            derivatives: None,
-            initial_unknowns: (!initial.is_empty())
-                .then_some(md::UnknownList { unknowns: initial }),
-        },
-        ..Default::default()
     })
+}
+
+/// The co-simulation capabilities every exported unit has.
+fn co_simulation(info: &ModelInfo) -> md::CoSimulation {
+    md::CoSimulation {
+        model_identifier: info.model_identifier.into(),
+        needs_execution_tool: Some(false),
+        can_handle_variable_communication_step_size: Some(true),
+        can_interpolate_inputs: Some(false),
+        max_output_derivative_order: Some(0),
+        can_run_asynchronuously: Some(false),
+        can_be_instantiated_only_once_per_process: Some(false),
+        can_not_use_memory_management_functions: Some(true),
+        can_get_and_set_fmu_state: Some(true),
+        can_serialize_fmu_state: Some(true),
+        provides_directional_derivative: Some(false),
+    }
 }
