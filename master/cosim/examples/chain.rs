@@ -7,7 +7,8 @@
 //! ```
 
 use clap::Parser;
-use cosim::simulate::{Recorder, Simulation};
+use cosim::record::Recorder;
+use cosim::simulate::Simulation;
 use cosim::ssp::{ComponentDef, ConnectionDef, Ssd};
 use cosim::system::System;
 use std::path::{Path, PathBuf};

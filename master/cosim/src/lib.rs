@@ -11,7 +11,7 @@
 //!    order along the causal chain.
 //! 3. **step** — [`simulate::Simulation`] initializes the system and advances it by
 //!    fixed communication steps, Gauss–Seidel in that order.
-//! 4. **record** — [`simulate::Probe`] reads any variable after a step; [`simulate::Recorder`]
+//! 4. **record** — [`simulate::Probe`] reads any variable after a step; [`record::Recorder`]
 //!    streams chosen variables to CSV, and what it wrote survives a failed run.
 //!
 //! [`run::run`] ties them together for a whole run. Every error names its culprit: the
@@ -94,6 +94,7 @@ pub mod importer;
 pub mod interrupt;
 pub mod names;
 pub mod output;
+pub mod record;
 pub mod run;
 pub mod simulate;
 pub mod ssp;

@@ -1,6 +1,7 @@
 //! A whole run of a system file: open it, build it, step it to its stop time, record.
 
-use crate::simulate::{Progress, Recorder, RunError, Simulation};
+use crate::record::Recorder;
+use crate::simulate::{Progress, RunError, Simulation};
 use crate::ssp::{unpack_ssp, Ssd, SspError, UnpackedSsp};
 use crate::system::{System, SystemError};
 use std::path::{Path, PathBuf};

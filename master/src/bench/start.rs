@@ -5,7 +5,8 @@
 
 use super::baseline::{child, dp_solve, Baseline, ChildCost};
 use super::models::{model_steps, paired_steps};
-use super::{alternate, Measured, Spread, Verdict};
+use super::verdict::Verdict;
+use super::{alternate, Measured, Spread};
 use anyhow::Result;
 use master::run::reference::{is_reference, REFERENCE_FUEL_KG, REFERENCE_RESIDUAL};
 use std::fmt::Write as _;

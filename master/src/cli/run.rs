@@ -2,8 +2,9 @@
 
 use super::{make_folders, Global};
 use anyhow::Result;
+use cosim::record::Recorder;
 use cosim::run::SystemFile;
-use cosim::simulate::{Recorder, Simulation};
+use cosim::simulate::Simulation;
 use master::run::DEFAULT_STEP;
 use std::path::{Path, PathBuf};
 

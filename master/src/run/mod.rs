@@ -21,7 +21,8 @@ pub use summary::{Audit, DrivelineTerms, Operation, Shortfall, Summary};
 
 use crate::truck::{assemble, Strategy, Truck};
 use crate::units::{gallons, FUEL_LHV, METRES_PER_MILE, MPH, RPM};
-use cosim::simulate::{Progress, Recorder, RunError, Simulation};
+use cosim::record::Recorder;
+use cosim::simulate::{Progress, RunError, Simulation};
 use cosim::ssp::{ParameterValue, Ssd};
 use cosim::system::System;
 use probes::{Flows, TruckProbes};

@@ -263,7 +263,8 @@ fn the_truck_order_follows_the_causal_chain() {
 
 #[test]
 fn a_failing_run_keeps_its_rows() {
-    use cosim::simulate::{Recorder, Simulation};
+    use cosim::record::Recorder;
+    use cosim::simulate::Simulation;
     // The FMU refuses a step past its stop time, so the run fails after t = 1 s.
     let dir = tempfile::tempdir().unwrap();
     let system =
