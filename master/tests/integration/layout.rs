@@ -1,6 +1,7 @@
-//! The layout holds: no import circles between the modules of the master and of cosim (each
-//! crate's top-level modules, and the files of every folder), and no function outside tests
-//! longer than a reader can hold.
+//! The layout holds in every crate of the repository: no import circles between its modules
+//! (each crate's top-level modules, and the files of every folder), no function outside tests
+//! longer than a reader can hold, and no file, before its tests, longer than a reader can find
+//! their way in.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -8,8 +9,19 @@ use std::path::{Path, PathBuf};
 /// Longest function body outside tests, in lines (signature to closing brace).
 const MAX_FUNCTION_LINES: usize = 120;
 
+/// Longest file before its tests, in lines, but those [`LONG_FILES`] names.
+const MAX_FILE_LINES: usize = 600;
+
+/// The files allowed past [`MAX_FILE_LINES`], each with the reason.
+const LONG_FILES: &[(&str, &str)] = &[];
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_owned()
+}
+
+/// The repository: the workspace and the Python package's crate beside it.
+fn repo() -> PathBuf {
+    root().parent().unwrap().to_owned()
 }
 
 fn rust_files(dir: &Path) -> Vec<PathBuf> {
@@ -161,44 +173,33 @@ fn circle(graph: &BTreeMap<String, BTreeSet<String>>) -> Option<String> {
         .find_map(|n| visit(n, graph, &mut Vec::new(), &mut done))
 }
 
+/// Every crate of the repository (each folder beside the master with a Cargo.toml and a src,
+/// the Python package's included, and cosim inside the master): its source folder and the
+/// paths its own modules are named by (the master's integration tests name it `master::`).
+fn crates() -> Vec<(PathBuf, Vec<String>)> {
+    let repo = repo();
+    let mut crates: Vec<(PathBuf, Vec<String>)> = std::fs::read_dir(&repo)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|d| d.join("Cargo.toml").is_file() && d.join("src").is_dir())
+        .map(|d| {
+            let mut prefixes = vec!["crate".to_owned()];
+            if d.file_name().is_some_and(|n| n == "master") {
+                prefixes.push("master".to_owned());
+            }
+            (d.join("src"), prefixes)
+        })
+        .collect();
+    crates.push((root().join("cosim/src"), vec!["crate".to_owned()]));
+    crates.sort();
+    assert!(crates.len() >= 16, "the crates were not found: {crates:?}");
+    crates
+}
+
 #[test]
 fn no_import_circles() {
     let mut circles = Vec::new();
-    let crates = [
-        (
-            root().join("src"),
-            vec!["crate".to_owned(), "master".to_owned()],
-        ),
-        (root().join("cosim/src"), vec!["crate".to_owned()]),
-    ]
-    .into_iter()
-    // Every other crate of the workspace, held to the same rule (issue 44).
-    .chain(
-        [
-            "fmi-export",
-            "fmu-engine",
-            "fmu-driveline",
-            "fmu-vehicle",
-            "fmu-motor",
-            "fmu-battery",
-            "fmu-li-ion",
-            "fmu-controller",
-            "lookup",
-            "ode",
-            "modelDescription",
-            "dp",
-            "xtask",
-        ]
-        .iter()
-        .map(|c| {
-            (
-                root().join("..").join(c).join("src"),
-                vec!["crate".to_owned()],
-            )
-        }),
-    )
-    .collect::<Vec<_>>();
-    for (src, prefixes) in &crates {
+    for (src, prefixes) in &crates() {
         let top = modules(src, &["lib", "main"]);
         if let Some(c) = circle(&uses(&top, prefixes)) {
             circles.push(format!("{}: {c}", src.display()));
@@ -255,28 +256,85 @@ fn functions(text: &str) -> Vec<(String, usize)> {
     found
 }
 
-#[test]
-fn functions_stay_short() {
-    let mut long = Vec::new();
-    for src in [root().join("src"), root().join("cosim/src")] {
-        for file in rust_files(&src) {
+/// The files that are test modules: each a `mod name;` under `#[cfg(test)]` in its parent.
+fn test_modules(files: &[PathBuf]) -> BTreeSet<PathBuf> {
+    let mut tests = BTreeSet::new();
+    for file in files {
+        let text = std::fs::read_to_string(file).unwrap();
+        let dir = match file.file_stem().unwrap().to_str().unwrap() {
+            "mod" | "lib" | "main" => file.parent().unwrap().to_owned(),
+            stem => file.parent().unwrap().join(stem),
+        };
+        for part in text.split("#[cfg(test)]").skip(1) {
+            let decl = part.trim_start();
+            let decl = decl.strip_prefix("pub(crate) ").unwrap_or(decl);
+            let Some(decl) = decl.strip_prefix("mod ") else {
+                continue;
+            };
+            let name = first_segment(decl);
+            if decl[name.len()..].starts_with(';') {
+                tests.insert(dir.join(format!("{name}.rs")));
+            }
+        }
+    }
+    tests
+}
+
+/// Each file's text before its tests, and its path from the repository's root, but the files
+/// that are test modules.
+fn non_test_files() -> Vec<(String, String)> {
+    let files: Vec<PathBuf> = crates()
+        .iter()
+        .flat_map(|(src, _)| rust_files(src))
+        .collect();
+    let tests = test_modules(&files);
+    files
+        .into_iter()
+        .filter(|f| !tests.contains(f))
+        .map(|file| {
             let rel = file
-                .strip_prefix(&src)
+                .strip_prefix(repo())
                 .unwrap()
                 .to_string_lossy()
                 .into_owned();
             let text = std::fs::read_to_string(&file).unwrap();
-            let text = text.split("#[cfg(test)]").next().unwrap_or_default();
-            for (name, lines) in functions(text) {
-                if lines > MAX_FUNCTION_LINES {
-                    long.push(format!(
-                        "{rel}: fn {name} is {lines} lines (at most {MAX_FUNCTION_LINES})"
-                    ));
-                }
+            let text = text
+                .split("#[cfg(test)]")
+                .next()
+                .unwrap_or_default()
+                .to_owned();
+            (rel, text)
+        })
+        .collect()
+}
+
+#[test]
+fn functions_stay_short() {
+    let mut long = Vec::new();
+    for (rel, text) in non_test_files() {
+        for (name, lines) in functions(&text) {
+            if lines > MAX_FUNCTION_LINES {
+                long.push(format!(
+                    "{rel}: fn {name} is {lines} lines (at most {MAX_FUNCTION_LINES})"
+                ));
             }
         }
     }
     assert!(long.is_empty(), "functions too long:\n{}", long.join("\n"));
+}
+
+#[test]
+fn files_stay_short() {
+    let mut long = Vec::new();
+    for (rel, text) in non_test_files() {
+        let lines = text.lines().count();
+        if lines > MAX_FILE_LINES && !LONG_FILES.iter().any(|(f, _)| *f == rel) {
+            long.push(format!(
+                "{rel} is {lines} lines before its tests (at most {MAX_FILE_LINES})"
+            ));
+        }
+    }
+    assert!(long.is_empty(), "files too long:\n{}", long.join("\n"));
 }
 
 #[test]
@@ -294,6 +352,26 @@ fn the_checks_find_what_they_look_for() {
     ]
     .into();
     assert_eq!(circle(&graph).as_deref(), Some("a → b → a"));
+    let files: Vec<PathBuf> = crates()
+        .iter()
+        .flat_map(|(src, _)| rust_files(src))
+        .collect();
+    let tests = test_modules(&files);
+    for t in [
+        "fmu-driveline/src/model/tests.rs",
+        "fmi-export/src/tests.rs",
+    ] {
+        assert!(tests.contains(&repo().join(t)), "{t} is a test module");
+    }
+    assert!(!tests.contains(&repo().join("fmu-driveline/src/model/mod.rs")));
+    let checked = non_test_files();
+    assert!(
+        checked.len() > 100 && checked.len() + tests.len() == files.len(),
+        "{} files checked, {} test modules, of {}",
+        checked.len(),
+        tests.len(),
+        files.len()
+    );
     let f = "fn short() {\n    1\n}\n    pub fn long() {\n\n\n    }\n";
     assert_eq!(
         functions(f),
