@@ -1,6 +1,7 @@
 """Shared helpers: where the packed FMUs are, and an FMU2Slave whose log messages are recorded."""
 
 import ctypes
+import fcntl
 import os
 import pathlib
 import shutil
@@ -45,12 +46,21 @@ HEVESIM = pathlib.Path(os.environ.get("HEVESIM_BIN", ROOT / "target" / "release"
 
 
 @pytest.fixture(scope="session")
-def table1_run(tmp_path_factory):
-    """`hevesim table1` run once for the session: (its stdout, its output folder)."""
-    folder = tmp_path_factory.mktemp("table1")
-    out = subprocess.run([str(HEVESIM), "table1", "--out", str(folder), "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    return out.stdout, folder
+def table1_run(tmp_path_factory, worker_id):
+    """`hevesim table1` run once for the whole test run, whichever xdist worker asks first (the
+    others wait on a lock and read its results): (its stdout, its output folder), read only."""
+    shared = tmp_path_factory.getbasetemp()
+    if worker_id != "master":
+        shared = shared.parent
+    folder, stdout = shared / "table1", shared / "table1.stdout"
+    with open(shared / "table1.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not stdout.exists():
+            folder.mkdir(exist_ok=True)
+            out = subprocess.run([str(HEVESIM), "table1", "--out", str(folder), "--fmu-dir", str(FMU_DIR)], capture_output=True, text=True)
+            assert out.returncode == 0, out.stderr
+            stdout.write_text(out.stdout)
+    return stdout.read_text(), folder
 
 
 def build_pythonfmu(folder: pathlib.Path, source: str, module: str = "slave") -> pathlib.Path:
