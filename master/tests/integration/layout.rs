@@ -41,11 +41,33 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// A file's text before its inline test module (`#[cfg(test)] mod name { … }`); a test module
+/// declared from another file (`#[cfg(test)] mod tests;`) cuts nothing, the code after it is
+/// the file's.
+fn before_tests(text: &str) -> &str {
+    let mut at = 0;
+    while let Some(i) = text[at..].find("#[cfg(test)]") {
+        let start = at + i;
+        let rest = text[start + "#[cfg(test)]".len()..].trim_start();
+        let rest = rest.strip_prefix("pub(crate) ").unwrap_or(rest);
+        if let Some(decl) = rest.strip_prefix("mod ") {
+            if decl[first_segment(decl).len()..]
+                .trim_start()
+                .starts_with('{')
+            {
+                return &text[..start];
+            }
+        }
+        at = start + 1;
+    }
+    text
+}
+
 /// A file's code: its tests and its comments (doc links are not imports) left out.
 fn code(path: &Path) -> String {
     let text = std::fs::read_to_string(path).unwrap();
-    let text = text.split("#[cfg(test)]").next().unwrap_or_default();
-    text.lines()
+    before_tests(&text)
+        .lines()
         .map(|l| l.split("//").next().unwrap_or_default())
         .collect::<Vec<_>>()
         .join("\n")
@@ -298,12 +320,7 @@ fn non_test_files() -> Vec<(String, String)> {
                 .to_string_lossy()
                 .into_owned();
             let text = std::fs::read_to_string(&file).unwrap();
-            let text = text
-                .split("#[cfg(test)]")
-                .next()
-                .unwrap_or_default()
-                .to_owned();
-            (rel, text)
+            (rel, before_tests(&text).to_owned())
         })
         .collect()
 }
@@ -339,6 +356,10 @@ fn files_stay_short() {
 
 #[test]
 fn the_checks_find_what_they_look_for() {
+    let declared = "fn a() {}\n#[cfg(test)]\nmod tests;\nfn b() {}\n";
+    assert_eq!(before_tests(declared), declared);
+    let inline = "fn a() {}\n#[cfg(test)]\nmod tests {\n    fn t() {}\n}\n";
+    assert_eq!(before_tests(inline), "fn a() {}\n");
     let text = "use crate::{run::x, truck};\nfn f() { master::units::mpg(); }";
     let mut found = named_after(text, "crate");
     found.extend(named_after(text, "master"));
