@@ -3,6 +3,7 @@
 //! strategy, a DP policy's replay, adaptive ECMS, or rules learned from the DP. [`Controller`] is the logic; [`ControllerFmu`] its FMU.
 
 mod cycle;
+mod decisions;
 mod driver;
 pub mod ecms;
 mod fmu;
@@ -17,6 +18,7 @@ mod shift;
 pub mod thresholds;
 
 pub use cycle::{DriveCycle, Launch, Schedule, BUILT_IN, COLUMNS};
+pub use decisions::{Decisions, NO_DECISION};
 pub use driver::{full_pedal_force, Driver, DriverCommand, DriverParams, RoadLoad};
 pub use fmu::ControllerFmu;
 pub use learned::LearnedRules;
@@ -25,7 +27,7 @@ pub use model::{
     READY_SHARE_OF_IDLE,
 };
 pub use plant::{PlantCopies, PlantCopy, PlantMaps, PlantModel, PLANT_COPIES};
-pub use policy::{DpPolicy, PolicyCommand, Provenance, NO_DECISION};
+pub use policy::{DpPolicy, PolicyCommand, Provenance};
 pub use replay::{Decided, Replay, ReplayRules};
 pub use route::{Route, MAX_GRADE};
 pub use rule_based::{split, ChargeFlag, Mode, Row, Split, Thresholds};

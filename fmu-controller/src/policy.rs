@@ -2,6 +2,7 @@
 //! engine off, or on in a gear for so many stages since its start) and SOC grid point, the mode
 //! to go to and the engine torque; and the SOC the DP planned, which the replay may track.
 
+use crate::decisions::{Decisions, NO_DECISION};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -40,9 +41,9 @@ pub struct DpPolicy {
     /// time); the replay only follows them.
     pub mode_gears: Vec<u8>,
     /// The decision at `[(stage * modes + mode) * soc_points + j]`, from the mode of the
-    /// stage before: `next mode · torque_levels.len() + level`, two bytes a cell;
+    /// stage before: `next mode · torque_levels.len() + level`, run-length encoded;
     /// [`NO_DECISION`] where the DP found no feasible control.
-    pub decision: Vec<u16>,
+    pub decision: Decisions,
     /// SOC of the plan at every stage's decision (`stages + 1` values, the last its end) [1]:
     /// full precision, so that a replay on the plan finds itself exactly on it.
     pub planned_soc: Vec<f64>,
@@ -51,10 +52,6 @@ pub struct DpPolicy {
     /// the SOC.
     pub planned: Vec<u16>,
 }
-
-/// A cell from which the DP found no control the stage allows (the battery cannot take what
-/// any would ask of it).
-pub const NO_DECISION: u16 = u16::MAX;
 
 /// What the policy says at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -83,7 +80,7 @@ impl PolicyCommand {
 }
 
 /// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-8\0";
+const TAG: &[u8] = b"hevesim-dp-policy-9\0";
 
 impl DpPolicy {
     /// The policy file's bytes (tag + postcard), for the writer to store atomically.
@@ -181,6 +178,7 @@ impl DpPolicy {
         }
         if let Some(d) = self
             .decision
+            .run_values()
             .iter()
             .chain(&self.planned)
             .find(|&&d| d != NO_DECISION && d as usize >= modes * levels)
@@ -196,7 +194,7 @@ impl DpPolicy {
     /// Next mode and torque level of the decision in `cell`.
     fn decided(&self, cell: usize) -> (usize, usize) {
         let levels = self.torque_levels.len();
-        let d = self.decision[cell] as usize;
+        let d = self.decision.get(cell) as usize;
         (d / levels, d % levels)
     }
 
@@ -269,16 +267,10 @@ impl DpPolicy {
         let f = s - j as f64;
         let base = (k * self.modes() + m) * self.soc_points;
         let nearest = j + usize::from(f >= 0.5);
-        let decided = |jj: usize| self.decision[base + jj] != NO_DECISION;
-        let found = (0..=last).find_map(|d| {
-            [
-                nearest.checked_sub(d),
-                Some(nearest + d).filter(|&x| x <= last),
-            ]
-            .into_iter()
-            .flatten()
-            .find(|&jj| decided(jj))
-        });
+        let decided = |jj: usize| self.decision.get(base + jj) != NO_DECISION;
+        let found = self
+            .decision
+            .nearest_decided(base, self.soc_points, nearest);
         let Some(cell) = found else {
             return PolicyCommand::OFF_PLAN;
         };
@@ -327,7 +319,7 @@ mod tests {
             stages,
             torque_levels: vec![0.0, 50.0],
             mode_gears: vec![0, 1, 2],
-            decision: vec![3; n],
+            decision: vec![3; n].into_iter().collect(),
             planned_soc: vec![0.6; stages + 1],
             planned: vec![3; stages],
         }
@@ -347,7 +339,7 @@ mod tests {
         let bad: [(&str, Spoil); 11] = [
             ("at least 1", |p| {
                 p.stages = 0;
-                p.decision.clear();
+                p.decision = Decisions::default();
                 p.planned_soc.truncate(1);
             }),
             ("overflows", |p| p.stages = usize::MAX / 4),
@@ -356,7 +348,9 @@ mod tests {
             ("not an interval", |p| p.soc_max = f64::NAN),
             ("non-finite", |p| p.torque_levels[1] = f32::NAN),
             ("non-finite", |p| p.planned_soc[1] = f64::INFINITY),
-            ("names mode 3 of 3", |p| p.decision[5] = 6),
+            ("names mode 3 of 3", |p| {
+                p.decision = (0..18).map(|i| if i == 5 { 6 } else { 3 }).collect()
+            }),
             ("names mode 3 of 3", |p| p.planned[1] = 6),
             ("inconsistent sizes", |p| p.planned.truncate(1)),
             ("mode 0 must be the engine off", |p| p.mode_gears[0] = 1),
@@ -370,14 +364,29 @@ mod tests {
     }
 
     #[test]
+    fn a_policy_of_the_two_bytes_a_cell_format_is_refused_with_how_to_solve_it_again() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("old.bin");
+        let body = &small().to_bytes().unwrap()[TAG.len()..];
+        std::fs::write(&file, [b"hevesim-dp-policy-8\0".as_slice(), body].concat()).unwrap();
+        let e = DpPolicy::read(&file).unwrap_err();
+        assert!(
+            e.contains("not a hevesim DP policy of this version")
+                && e.contains("hevesim dp --cycle"),
+            "{e}"
+        );
+    }
+
+    #[test]
     fn a_cell_without_a_decision_takes_its_nearest_neighbours_and_says_so() {
         // Stage 0 from mode 0 over SOC 0.4 / 0.6 / 0.8: no decision at 0.4, at 0.6 gear 1 at
         // level 1, at 0.8 gear 2 at level 1.
         let mut p = small();
         let (levels, n) = (2, 3);
-        p.decision[0] = NO_DECISION;
-        p.decision[1] = (levels + 1) as u16;
-        p.decision[2] = (2 * levels + 1) as u16;
+        let row = [NO_DECISION, (levels + 1) as u16, (2 * levels + 1) as u16];
+        let cells = p.decision.len();
+        let rest = || std::iter::repeat_n(3, cells - n);
+        p.decision = row.into_iter().chain(rest()).collect();
         let low = p.command(0, 0, 0.41);
         assert!(
             low.off_plan && low.gear == 1 && low.engine_torque == Some(50.0),
@@ -390,9 +399,7 @@ mod tests {
         let between = p.command(0, 0, 0.68);
         assert_eq!((between.gear, between.engine_torque), (1, Some(50.0)));
         // A whole row without decisions: the engine off, off the plan.
-        for j in 0..n {
-            p.decision[j] = NO_DECISION;
-        }
+        p.decision = std::iter::repeat_n(NO_DECISION, n).chain(rest()).collect();
         let none = p.command(0, 0, 0.6);
         assert!(
             none.off_plan && !none.engine_on && none.gear == 0,

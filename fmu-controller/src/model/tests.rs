@@ -59,7 +59,7 @@ fn always_on() -> DpPolicy {
         stages,
         torque_levels: vec![0.0, 100.0],
         mode_gears: vec![0, 2],
-        decision: vec![3; stages * 2 * n],
+        decision: vec![3; stages * 2 * n].into_iter().collect(),
         planned_soc: vec![0.6; stages + 1],
         planned: vec![3; stages],
     }
@@ -129,10 +129,11 @@ fn the_dp_replay_decides_once_a_stage_at_the_soc_it_starts_at() {
     // Stage 0 from off: at SOC 0.4 start in gear 2 (level 1), at 0.6 and 0.8 stay off.
     let mut p = always_on();
     let (n, levels) = (3, 2);
-    p.decision = vec![0; p.stages * 2 * n];
-    p.decision[0] = (levels + 1) as u16;
+    let mut cells = vec![0; p.stages * 2 * n];
+    cells[0] = (levels + 1) as u16;
     // Stage 1 from off: the same, at index (1 · 2 modes + 0) · 3 SOC points + 0.
-    p.decision[2 * n] = (levels + 1) as u16;
+    cells[2 * n] = (levels + 1) as u16;
+    p.decision = cells.into_iter().collect();
     // A plan no SOC is near: the table decides.
     p.planned_soc = vec![0.0; p.stages + 1];
     let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
@@ -224,7 +225,7 @@ fn a_number_that_overflows_in_a_decision_is_named_and_commands_nothing() {
 fn on_its_plan_the_replay_takes_the_plans_decision_off_it_the_tables_and_says_where() {
     // The table: the engine off everywhere; the plan: on in gear 2 at 100 N·m.
     let mut p = always_on();
-    p.decision = vec![0; p.decision.len()];
+    p.decision = vec![0; p.decision.len()].into_iter().collect();
     let (mut c, mut m) = controller(Strategy::DpPolicy, Some(p));
     m.pedal = 0.3;
     assert!(c.step(0.0, 0.01, &m).engine_on, "on the plan: its decision");

@@ -71,6 +71,8 @@ pub fn policy(problem: &HybridDp, solution: &Solution, plan: &Plan) -> DpPolicy 
                     (mode * levels + control) as u16
                 })
         })
+        .collect::<Vec<u16>>()
+        .into_iter()
         .collect();
     DpPolicy {
         provenance: fmu_controller::Provenance {
