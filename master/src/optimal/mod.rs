@@ -20,6 +20,7 @@
 mod columns;
 pub mod learned;
 mod ledger;
+mod memory;
 mod model;
 mod pack;
 mod plan;

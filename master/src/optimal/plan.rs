@@ -172,8 +172,10 @@ pub struct Solved {
     pub planned: Vec<PlannedStage>,
 }
 
-/// Solves the DP from `soc0` to a final SOC within `target` and runs its forward pass.
+/// Solves the DP from `soc0` to a final SOC within `target` and runs its forward pass; a DP
+/// that would not fit in the memory available is refused before it starts ([`super::memory`]).
 pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solved, String> {
+    super::memory::check(problem)?;
     let (grid, levels, soc_points) = (problem.grid, problem.levels(), problem.grid.points);
     let start = std::time::Instant::now();
     let solution = dp::solve(problem, grid, target);
