@@ -74,11 +74,16 @@ impl Decisions {
 
     /// Appends `d` as the table's next cell.
     pub fn push(&mut self, d: u16) {
+        self.start_run(d);
+        self.len += 1;
+    }
+
+    /// Opens a run of `d` at the table's end, unless its last run already has `d`.
+    fn start_run(&mut self, d: u16) {
         if self.values.last() != Some(&d) {
             self.starts.push(self.len);
             self.values.push(d);
         }
-        self.len += 1;
     }
 }
 
@@ -127,10 +132,7 @@ impl<'de> Deserialize<'de> for Decisions {
             if length == 0 {
                 return Err(D::Error::custom("a run of decisions with no cell"));
             }
-            if table.values.last() != Some(&d) {
-                table.starts.push(table.len);
-                table.values.push(d);
-            }
+            table.start_run(d);
             table.len = table
                 .len
                 .checked_add(length)

@@ -87,11 +87,7 @@ impl Driveline {
             motor_speed: w_m,
             propshaft_torque: t_prop,
             driveshaft_torque: t_ds,
-            rates: [
-                w_o - x[3],
-                (t_prop - t_pin) / p.pinion_inertia,
-                w_a - u.wheel_speed,
-            ],
+            rates: [dw_p, (t_prop - t_pin) / p.pinion_inertia, dw_s],
             coupling_loss: t_m * w_m - t_mo * w_o,
             differential_loss: t_pin * x[3] - t_a * w_a,
             axle_churning_loss: t_ac * w_a,
