@@ -45,22 +45,26 @@ fn rust_files(dir: &Path) -> Vec<PathBuf> {
 /// declared from another file (`#[cfg(test)] mod tests;`) cuts nothing, the code after it is
 /// the file's.
 fn before_tests(text: &str) -> &str {
-    let mut at = 0;
-    while let Some(i) = text[at..].find("#[cfg(test)]") {
-        let start = at + i;
-        let rest = text[start + "#[cfg(test)]".len()..].trim_start();
+    test_mods(text)
+        .find(|&(_, _, inline)| inline)
+        .map_or(text, |(at, _, _)| &text[..at])
+}
+
+/// Each test module `text` declares (`#[cfg(test)]`, then `mod name` or `pub(crate) mod
+/// name`): where its attribute starts, its name, and whether it is inline (`{ … }`) rather than
+/// a file of its own (`;`).
+fn test_mods(text: &str) -> impl Iterator<Item = (usize, String, bool)> + '_ {
+    text.match_indices("#[cfg(test)]").filter_map(|(at, attr)| {
+        let rest = text[at + attr.len()..].trim_start();
         let rest = rest.strip_prefix("pub(crate) ").unwrap_or(rest);
-        if let Some(decl) = rest.strip_prefix("mod ") {
-            if decl[first_segment(decl).len()..]
-                .trim_start()
-                .starts_with('{')
-            {
-                return &text[..start];
-            }
+        let decl = rest.strip_prefix("mod ")?;
+        let name = first_segment(decl);
+        match decl[name.len()..].trim_start().chars().next() {
+            Some('{') => Some((at, name, true)),
+            Some(';') => Some((at, name, false)),
+            _ => None,
         }
-        at = start + 1;
-    }
-    text
+    })
 }
 
 /// A file's code: its tests and its comments (doc links are not imports) left out.
@@ -278,6 +282,14 @@ fn functions(text: &str) -> Vec<(String, usize)> {
     found
 }
 
+/// Every Rust file of every crate.
+fn all_files() -> Vec<PathBuf> {
+    crates()
+        .iter()
+        .flat_map(|(src, _)| rust_files(src))
+        .collect()
+}
+
 /// The files that are test modules: each a `mod name;` under `#[cfg(test)]` in its parent.
 fn test_modules(files: &[PathBuf]) -> BTreeSet<PathBuf> {
     let mut tests = BTreeSet::new();
@@ -287,16 +299,8 @@ fn test_modules(files: &[PathBuf]) -> BTreeSet<PathBuf> {
             "mod" | "lib" | "main" => file.parent().unwrap().to_owned(),
             stem => file.parent().unwrap().join(stem),
         };
-        for part in text.split("#[cfg(test)]").skip(1) {
-            let decl = part.trim_start();
-            let decl = decl.strip_prefix("pub(crate) ").unwrap_or(decl);
-            let Some(decl) = decl.strip_prefix("mod ") else {
-                continue;
-            };
-            let name = first_segment(decl);
-            if decl[name.len()..].starts_with(';') {
-                tests.insert(dir.join(format!("{name}.rs")));
-            }
+        for (_, name, _) in test_mods(&text).filter(|&(_, _, inline)| !inline) {
+            tests.insert(dir.join(format!("{name}.rs")));
         }
     }
     tests
@@ -305,10 +309,7 @@ fn test_modules(files: &[PathBuf]) -> BTreeSet<PathBuf> {
 /// Each file's text before its tests, and its path from the repository's root, but the files
 /// that are test modules.
 fn non_test_files() -> Vec<(String, String)> {
-    let files: Vec<PathBuf> = crates()
-        .iter()
-        .flat_map(|(src, _)| rust_files(src))
-        .collect();
+    let files = all_files();
     let tests = test_modules(&files);
     files
         .into_iter()
@@ -373,10 +374,7 @@ fn the_checks_find_what_they_look_for() {
     ]
     .into();
     assert_eq!(circle(&graph).as_deref(), Some("a → b → a"));
-    let files: Vec<PathBuf> = crates()
-        .iter()
-        .flat_map(|(src, _)| rust_files(src))
-        .collect();
+    let files = all_files();
     let tests = test_modules(&files);
     for t in [
         "fmu-driveline/src/model/tests.rs",
