@@ -10,7 +10,12 @@
 //! the control that comes closest to feasibility wins (DynaProg's level-set option, after
 //! Sundström & Guzzella's DPM). The forward pass re-optimizes at the actual, off-grid state.
 
-use rayon::prelude::*;
+mod backward;
+mod solution;
+mod storage;
+
+pub use backward::{memory_estimate, solve, solve_within, DENSE_VALUES};
+pub use solution::Solution;
 
 /// A uniform grid of the continuous state.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -126,34 +131,6 @@ pub fn beats(candidate: (f64, f64), incumbent: Option<(f64, f64)>) -> bool {
     }
 }
 
-/// Level set of states with no feasible control at all (finite, so it interpolates).
-const NO_CONTROL: f32 = 1e3;
-
-/// Cost-to-go and level set of every stage, mode and grid point, and the decision the
-/// backward pass took there.
-pub struct Solution {
-    pub grid: Grid,
-    /// `values[k][m * points + j]`: the cost-to-go and the level set, stages 0..=N.
-    values: Vec<Vec<[f32; 2]>>,
-    /// `choice[k][m * points + j]`: the mode switched to and the control, stages 0..N; kept so
-    /// a policy table costs no second pass.
-    choice: Vec<Vec<Choice>>,
-}
-
-/// A decision at a grid point: next mode and control (`NONE` where no control exists).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct Choice {
-    mode: u16,
-    control: u16,
-}
-
-impl Choice {
-    const NONE: Choice = Choice {
-        mode: u16::MAX,
-        control: u16::MAX,
-    };
-}
-
 /// One decision: the mode switched to, the control, the next state and the stage cost
 /// (switching cost included).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,7 +146,7 @@ pub struct Decision {
 impl Decision {
     /// Switching to `mode` with `control`, reaching `next` at stage cost `cost` (the switch
     /// included), where the next stage's level set is `level`.
-    fn to(mode: usize, control: usize, next: f64, cost: f64, level: f64) -> Decision {
+    pub(crate) fn to(mode: usize, control: usize, next: f64, cost: f64, level: f64) -> Decision {
         Decision {
             mode,
             control,
@@ -178,200 +155,6 @@ impl Decision {
             feasible: level <= 0.0,
         }
     }
-}
-
-impl Solution {
-    fn row(&self, k: usize, m: usize) -> &[[f32; 2]] {
-        let n = self.grid.points;
-        &self.values[k][m * n..(m + 1) * n]
-    }
-
-    /// Cost-to-go from stage `k` in mode `m` at `x` (interpolated), `None` outside the grid.
-    pub fn cost_to_go(&self, k: usize, m: usize, x: f64) -> Option<f64> {
-        self.grid
-            .interpolate_pair(self.row(k, m), x)
-            .map(|(c, _)| c)
-    }
-
-    /// The level set at stage `k`, mode `m`, state `x`.
-    pub fn level(&self, k: usize, m: usize, x: f64) -> Option<f64> {
-        self.grid
-            .interpolate_pair(self.row(k, m), x)
-            .map(|(_, l)| l)
-    }
-
-    /// The decision the backward pass took at stage `k`, mode `m`, grid point `j`: (mode
-    /// switched to, control), exactly what [`Self::decide`] returns at that grid point.
-    pub fn grid_decision(&self, k: usize, m: usize, j: usize) -> Option<(usize, usize)> {
-        let c = self.choice[k][m * self.grid.points + j];
-        (c != Choice::NONE).then_some((c.mode as usize, c.control as usize))
-    }
-
-    /// The best decision at stage `k` from mode `m` and state `x` (any `x`, on the grid or not).
-    pub fn decide(&self, problem: &impl Problem, k: usize, m: usize, x: f64) -> Option<Decision> {
-        best_decision(problem, self, k, m, x).map(|(d, _)| d)
-    }
-
-    /// The cost-to-go and the level set at stage `k`, mode `m`, state `x` (interpolated);
-    /// `None` outside the grid.
-    pub fn value(&self, k: usize, m: usize, x: f64) -> Option<(f64, f64)> {
-        self.grid.interpolate_pair(self.row(k, m), x)
-    }
-
-    /// The `count` best decisions at stage `k` from mode `m` and state `x`, best first as
-    /// [`Self::decide`] ranks them: those that can still meet the final constraint by their
-    /// cost to the end, then the others by how close they come. A search that tries decisions
-    /// on another model (the DP's rollout on a full simulation) takes its candidates from here.
-    pub fn ranked(
-        &self,
-        problem: &impl Problem,
-        k: usize,
-        m: usize,
-        x: f64,
-        count: usize,
-    ) -> Vec<Decision> {
-        let mut all: Vec<(Decision, (u8, f64))> = Vec::new();
-        for &(m_next, switch) in problem.successors(m) {
-            let row = self.row(k + 1, m_next);
-            problem.for_each_control(k, m_next, x, |u, next, stage| {
-                if let Some((j, l)) = self.grid.interpolate_pair(row, next) {
-                    let d = Decision::to(m_next, u, next, stage + switch, l);
-                    let key = if l <= 0.0 {
-                        (0, j + stage + switch)
-                    } else {
-                        (1, l)
-                    };
-                    all.push((d, key));
-                }
-            });
-        }
-        all.sort_by(|(_, a), (_, b)| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        all.into_iter().take(count).map(|(d, _)| d).collect()
-    }
-
-    /// The optimal trajectory from (`m0`, `x0`): one decision per stage.
-    pub fn trajectory(&self, problem: &impl Problem, m0: usize, x0: f64) -> Vec<Decision> {
-        let mut out = Vec::with_capacity(problem.stages());
-        let (mut m, mut x) = (m0, x0);
-        for k in 0..problem.stages() {
-            let Some(d) = self.decide(problem, k, m, x) else {
-                break;
-            };
-            out.push(d);
-            m = d.mode;
-            x = d.next;
-        }
-        out
-    }
-}
-
-/// The best decision and its level set value, given stage `k + 1` of `solution`.
-fn best_decision(
-    problem: &impl Problem,
-    solution: &Solution,
-    k: usize,
-    m: usize,
-    x: f64,
-) -> Option<(Decision, f64)> {
-    let mut best: Option<(Decision, f64, f64)> = None; // decision, level, total cost
-    for &(m_next, switch) in problem.successors(m) {
-        let row = solution.row(k + 1, m_next);
-        problem.for_each_control(k, m_next, x, |u, next, stage| {
-            let Some((j, l)) = solution.grid.interpolate_pair(row, next) else {
-                return;
-            };
-            let total = j + stage + switch;
-            if beats((total, l), best.map(|(_, bl, bc)| (bc, bl))) {
-                let d = Decision::to(m_next, u, next, stage + switch, l);
-                best = Some((d, l, total));
-            }
-        });
-    }
-    best.map(|(d, l, _)| (d, l))
-}
-
-/// The best control in mode `m_next` from `x`: (cost incl. cost-to-go, level, control).
-#[inline]
-fn best_control(
-    problem: &impl Problem,
-    row: &[[f32; 2]],
-    grid: &Grid,
-    k: usize,
-    m_next: usize,
-    x: f64,
-) -> Option<(f64, f64, usize)> {
-    let mut best: Option<(f64, f64, usize)> = None;
-    problem.for_each_control(k, m_next, x, |u, next, stage| {
-        let Some((j, l)) = grid.interpolate_pair(row, next) else {
-            return;
-        };
-        if beats((j + stage, l), best.map(|(c, l, _)| (c, l))) {
-            best = Some((j + stage, l, u));
-        }
-    });
-    best
-}
-
-/// The backward pass over all stages, in parallel over the grid. For each stage the best
-/// control is found once per next mode and grid point; the mode switch is then a cheap second
-/// minimization, since the stage does not depend on the mode it was entered from. Controls and
-/// modes are compared in the order [`Solution::decide`] compares them, so the decisions kept
-/// are the ones it would take.
-pub fn solve(problem: &impl Problem, grid: Grid, target: Target) -> Solution {
-    let (n, modes, stages) = (grid.points, problem.modes(), problem.stages());
-    assert!(
-        modes < u16::MAX as usize && problem.controls() < u16::MAX as usize,
-        "modes and controls are kept as 16-bit numbers"
-    );
-    let mut solution = Solution {
-        grid,
-        values: vec![Vec::new(); stages + 1],
-        choice: vec![Vec::new(); stages],
-    };
-    solution.values[stages] = (0..modes * n)
-        .map(|i| [0.0, target.violation(grid.value(i % n)) as f32])
-        .collect();
-    for k in (0..stages).rev() {
-        let by_next: Vec<Option<(f64, f64, usize)>> = (0..modes * n)
-            .into_par_iter()
-            .map(|i| {
-                let (m_next, j) = (i / n, i % n);
-                best_control(
-                    problem,
-                    solution.row(k + 1, m_next),
-                    &grid,
-                    k,
-                    m_next,
-                    grid.value(j),
-                )
-            })
-            .collect();
-        let mut values = vec![[0.0f32, NO_CONTROL]; modes * n];
-        let mut choice = vec![Choice::NONE; modes * n];
-        for m in 0..modes {
-            for j in 0..n {
-                let mut best: Option<(f64, f64)> = None;
-                for &(m_next, switch) in problem.successors(m) {
-                    let Some((c, l, u)) = by_next[m_next * n + j] else {
-                        continue;
-                    };
-                    if beats((c + switch, l), best) {
-                        best = Some((c + switch, l));
-                        choice[m * n + j] = Choice {
-                            mode: m_next as u16,
-                            control: u as u16,
-                        };
-                    }
-                }
-                if let Some((c, l)) = best {
-                    values[m * n + j] = [c as f32, l as f32];
-                }
-            }
-        }
-        solution.values[k] = values;
-        solution.choice[k] = choice;
-    }
-    solution
 }
 
 #[cfg(test)]

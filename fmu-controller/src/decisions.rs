@@ -78,6 +78,14 @@ impl Decisions {
         self.len += 1;
     }
 
+    /// Appends `cells` cells of `d`, as many [`Self::push`]es would.
+    pub fn push_run(&mut self, d: u16, cells: usize) {
+        if cells > 0 {
+            self.start_run(d);
+            self.len += cells as u64;
+        }
+    }
+
     /// Opens a run of `d` at the table's end, unless its last run already has `d`.
     fn start_run(&mut self, d: u16) {
         if self.values.last() != Some(&d) {
@@ -169,6 +177,26 @@ mod tests {
         let bytes = postcard::to_allocvec(&table).unwrap();
         assert!(bytes.len() < 2 * 4 * 150, "{} bytes", bytes.len());
         assert_eq!(postcard::from_bytes::<Decisions>(&bytes).unwrap(), table);
+    }
+
+    #[test]
+    fn runs_pushed_whole_make_the_table_cells_pushed_one_by_one_make() {
+        let runs = [(3u16, 4usize), (3, 2), (0, 0), (NO_DECISION, 5), (1, 1)];
+        let mut whole = Decisions::default();
+        for &(d, cells) in &runs {
+            whole.push_run(d, cells);
+        }
+        let one_by_one: Decisions = runs
+            .iter()
+            .flat_map(|&(d, cells)| std::iter::repeat_n(d, cells))
+            .collect();
+        assert_eq!(whole, one_by_one);
+        assert_eq!(whole.len(), 12);
+        assert_eq!(
+            whole.run_values(),
+            [3, NO_DECISION, 1],
+            "merged, empty dropped"
+        );
     }
 
     #[test]

@@ -2,8 +2,7 @@
 
 use super::HybridDp;
 use dp::{Decision, Problem, Solution, Target};
-use fmu_controller::{DpPolicy, NO_DECISION};
-use rayon::prelude::*;
+use fmu_controller::{Decisions, DpPolicy, NO_DECISION};
 use std::path::Path;
 
 /// The result of a DP over a cycle.
@@ -58,22 +57,20 @@ impl Plan {
 /// The policy table u*(stage, mode, SOC grid point) the controller replays, the backward
 /// pass's own decisions, looked up, not re-optimized; and `plan`, which the replay follows
 /// while it is on it.
-pub fn policy(problem: &HybridDp, solution: &Solution, plan: &Plan) -> DpPolicy {
+pub fn policy(problem: &HybridDp, solution: &Solution<HybridDp>, plan: &Plan) -> DpPolicy {
     let (n, stages, modes) = (problem.grid.points, problem.stages(), problem.modes());
     let levels = problem.levels();
-    let decision = (0..stages * modes * n)
-        .into_par_iter()
-        .map(|i| {
-            let (k, m, j) = (i / (modes * n), (i / n) % modes, i % n);
-            solution
-                .grid_decision(k, m, j)
-                .map_or(NO_DECISION, |(mode, control)| {
-                    (mode * levels + control) as u16
-                })
-        })
-        .collect::<Vec<u16>>()
-        .into_iter()
-        .collect();
+    // Built from the solution's runs, stage by stage: never a cell at a time.
+    let mut decision = Decisions::default();
+    for k in 0..stages {
+        for (d, cells) in solution.decision_runs(k) {
+            let code = d.map_or(NO_DECISION, |(mode, control)| {
+                (mode * levels + control) as u16
+            });
+            decision.push_run(code, cells);
+        }
+    }
+    debug_assert_eq!(decision.len(), stages * modes * n);
     DpPolicy {
         provenance: fmu_controller::Provenance {
             soc_start: plan.soc.first().copied().unwrap_or(f64::NAN),
@@ -101,7 +98,7 @@ pub fn policy(problem: &HybridDp, solution: &Solution, plan: &Plan) -> DpPolicy 
 /// Writes the policy of `solution` with `plan` to `path`, atomically.
 pub fn write_policy(
     problem: &HybridDp,
-    solution: &Solution,
+    solution: &Solution<HybridDp>,
     plan: &Plan,
     path: &Path,
 ) -> Result<(), String> {
@@ -165,8 +162,8 @@ pub fn solve_to(
 
 /// A DP solved on the simplified model: the solution (cost-to-go and decisions everywhere),
 /// its trajectory from the start SOC, the summary and the planned stages.
-pub struct Solved {
-    pub solution: Solution,
+pub struct Solved<'p> {
+    pub solution: Solution<'p, HybridDp>,
     pub trajectory: Vec<Decision>,
     pub result: DpResult,
     pub planned: Vec<PlannedStage>,
@@ -174,13 +171,13 @@ pub struct Solved {
 
 /// Solves the DP from `soc0` to a final SOC within `target` and runs its forward pass; a DP
 /// that would not fit in the memory available is refused before it starts ([`super::memory`]).
-pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solved, String> {
+pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solved<'_>, String> {
     super::memory::check(problem)?;
     let (grid, levels, soc_points) = (problem.grid, problem.levels(), problem.grid.points);
     let start = std::time::Instant::now();
     let solution = dp::solve(problem, grid, target);
     let solve_seconds = start.elapsed().as_secs_f64();
-    let trajectory = solution.trajectory(problem, 0, soc0);
+    let trajectory = solution.trajectory(0, soc0);
     let mut soc = soc0;
     let mut on_stages = 0;
     let planned: Vec<PlannedStage> = trajectory

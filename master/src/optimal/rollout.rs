@@ -81,13 +81,10 @@ pub fn rollout(
         let from = plan.decisions[k - 1].0;
         // Beyond the DP's SOC grid the model ranks from its edge.
         let grid = problem.grid;
-        let ranked = solved.solution.ranked(
-            problem,
-            k,
-            from,
-            soc.clamp(grid.min, grid.max),
-            candidates.max(1),
-        );
+        let ranked =
+            solved
+                .solution
+                .ranked(k, from, soc.clamp(grid.min, grid.max), candidates.max(1));
         let Some(&first) = ranked.first() else {
             return Err(RunError::Invalid(format!(
                 "the truck left what the DP planned for at stage {k} (t = {k} s, SOC {soc:.4}, DP mode {from}): no decision of the simplified model leads on from there"
