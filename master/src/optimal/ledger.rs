@@ -10,8 +10,8 @@
 //! taken down in proportion to its electrical power (the model's tables hold no more).
 
 use super::columns::{pack_step, stored_current};
-use super::stage::{road_forces, EngineStage, Place, StageLoad};
-use super::{HybridDp, HybridModel, Phase};
+use super::stage::{road_forces, EngineStage, StageLoad};
+use super::{HybridDp, HybridModel};
 use crate::run::ledger::{EnergyTerms, Ledger};
 use crate::run::Stage;
 use crate::units::FUEL_LHV;
@@ -40,7 +40,7 @@ pub fn ledger(
         let (demand, load) = StageLoad::of(model, cycle, k, dt, distance);
         distance += demand.speed * dt;
         let gear = problem.gear(mode);
-        let engine = engine_stage(problem, &load, mode, u).ok_or_else(|| {
+        let engine = problem.engine_stage(&load, mode, u).ok_or_else(|| {
             format!(
                 "stage {k} (t = {} s): mode {mode} has no control {u}",
                 k as f64 * dt
@@ -91,29 +91,6 @@ pub fn ledger(
     books.soc_end = soc;
     books.net_battery_energy = -books.energy.battery_out;
     Ok((books, stages))
-}
-
-/// The engine's side of control `u` in `mode` at a stage, as the DP's tables have it.
-fn engine_stage(
-    problem: &HybridDp,
-    load: &StageLoad,
-    mode: usize,
-    u: usize,
-) -> Option<EngineStage> {
-    let phase = problem.phase(mode);
-    let Some(place) = Place::of(phase, problem.phases()) else {
-        return (u == 0).then(EngineStage::default);
-    };
-    let Phase::On { gear, .. } = phase else {
-        return None;
-    };
-    let g = gear as u8 + 1;
-    let tables = &problem.start_tables;
-    let closed = load.closed_throttle(g);
-    let steady = (u > 0)
-        .then(|| load.steady(g, *tables.torques.get(u)?))
-        .flatten();
-    load.engine_at(tables, place, g, u, closed, steady)
 }
 
 /// What one stage books: its energies, the SOC it ends at, the motor's electrical and shaft

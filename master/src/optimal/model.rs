@@ -11,6 +11,7 @@ use fmu_vehicle::VehicleParams;
 use std::path::Path;
 
 /// The hybrid's components as Rust models.
+#[derive(Debug, Clone)]
 pub struct HybridModel {
     pub engine: Engine,
     pub motor: Motor,

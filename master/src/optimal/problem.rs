@@ -57,10 +57,16 @@ pub struct HybridDp {
     /// stage; then per stage, gear and control the stage of a start, a running engine (control
     /// 0 its closed throttle), and the start's transient in its later stages (the engine still
     /// spinning up, its turbocharger still building boost) at this stage's turbine speed and
-    /// torque.
-    tables: Vec<Vec<Option<Action>>>,
-    /// The same tables as columns, for the SOC loop.
+    /// torque. `None` where they would not fit in [`KEPT_ACTIONS`] (a long route): an action
+    /// is then recomputed from the same functions when asked ([`Self::recompute`]).
+    tables: Option<Vec<Vec<Option<Action>>>>,
+    /// The same tables as columns, for the SOC loop: always kept, at a quarter of the size.
     columns: Vec<Columns>,
+    /// What a stage is recomputed from: the model, the cycle, and where each stage begins
+    /// along its road [m].
+    model: HybridModel,
+    cycle: DriveCycle,
+    starts: Vec<f64>,
     /// The start's and the spin-up's transients and the torque levels, which the ledger
     /// books a trajectory's stages from.
     pub(super) start_tables: StartTables,
@@ -161,6 +167,11 @@ pub const SOC_WINDOW: (f64, f64) = (0.4, 0.8);
 /// Stage length of the DP [s]: the cycle's own sampling.
 pub const STAGE: f64 = 1.0;
 
+/// The action tables are kept whole while they fit in this [bytes]: FUDS's take 0.05 GB, the
+/// long haul's would take 2.9 GB, where a stage's action is recomputed when asked instead
+/// (about 80 ns a stage load and 0.4 µs an action; the SOC loop reads only the columns).
+pub const KEPT_ACTIONS: usize = 1 << 28;
+
 impl HybridDp {
     /// The SOC window the DP of `model` searches: [`SOC_WINDOW`] within the pack's own
     /// `soc_min` and `soc_max` (a pack set to a narrower range is planned in that range).
@@ -187,13 +198,27 @@ impl HybridDp {
     }
 
     /// Precomputes every stage, gear and control of `cycle` at steps of `dt`, with the
-    /// controller's minimum on time of `model`.
+    /// controller's minimum on time of `model`, keeping the action tables while they fit in
+    /// [`KEPT_ACTIONS`].
     pub fn new(
         model: &HybridModel,
         cycle: &DriveCycle,
         dt: f64,
         levels: usize,
         grid: Grid,
+    ) -> HybridDp {
+        HybridDp::new_within(model, cycle, dt, levels, grid, KEPT_ACTIONS)
+    }
+
+    /// [`Self::new`], keeping the action tables only if they fit in `bytes`: the same problem
+    /// either way, to the bit.
+    pub fn new_within(
+        model: &HybridModel,
+        cycle: &DriveCycle,
+        dt: f64,
+        levels: usize,
+        grid: Grid,
+        bytes: usize,
     ) -> HybridDp {
         let stages = (cycle.duration / dt).round() as usize;
         let d = &model.driveline;
@@ -224,20 +249,28 @@ impl HybridDp {
             spin_up: table(model.engine.unloaded_at(idle), 0.0, phases - 2),
             torques,
         };
-        let mut off = Vec::with_capacity(stages);
-        let mut starting = Vec::with_capacity(stages * 4 * levels);
-        let mut running = Vec::with_capacity(stages * 4 * levels);
-        // Not vec![…; n]: a cloned Vec does not keep its capacity.
-        let mut young: Vec<Vec<Option<Action>>> = (0..phases - 2)
-            .map(|_| Vec::with_capacity(stages * 4 * levels))
+        let table_count = 3 + (phases - 2);
+        let per_stage = 1 + (table_count - 1) * 4 * levels;
+        let keep =
+            stages.saturating_mul(per_stage * std::mem::size_of::<Option<Action>>()) <= bytes;
+        // Each table's cells, reserved exactly: a long route's columns are most of its memory.
+        let cells = |t: usize| stages * if t == OFF { 1 } else { 4 * levels };
+        let mut columns: Vec<Columns> = (0..table_count)
+            .map(|t| Columns::with_capacity(cells(t)))
             .collect();
-        let mut distance = 0.0;
+        let mut kept: Vec<Vec<Option<Action>>> = (0..table_count)
+            .map(|t| Vec::with_capacity(if keep { cells(t) } else { 0 }))
+            .collect();
+        let mut stage_tables: Vec<Vec<Option<Action>>> = vec![Vec::new(); table_count];
+        let (mut distance, mut starts) = (0.0, Vec::with_capacity(stages));
         let mut demand = Vec::with_capacity(stages);
         for k in 0..stages {
             let (stage, load) = StageLoad::of(model, cycle, k, dt, distance);
+            starts.push(distance);
             distance += stage.speed * dt;
             demand.push(stage);
-            off.push(load.drive(EngineStage::default()));
+            stage_tables.iter_mut().for_each(Vec::clear);
+            stage_tables[OFF].push(load.drive(EngineStage::default()));
             for g in 1..=4u8 {
                 let closed = load.closed_throttle(g);
                 for u in 0..levels {
@@ -246,11 +279,17 @@ impl HybridDp {
                         load.engine_at(&tables, place, g, u, closed, steady)
                             .and_then(|e| load.drive(e))
                     };
-                    starting.push(act(Place::Start));
-                    for (i, y) in young.iter_mut().enumerate() {
-                        y.push(act(Place::Young(i)));
+                    stage_tables[STARTING].push(act(Place::Start));
+                    for i in 0..phases - 2 {
+                        stage_tables[YOUNG + i].push(act(Place::Young(i)));
                     }
-                    running.push(act(Place::Running));
+                    stage_tables[RUNNING].push(act(Place::Running));
+                }
+            }
+            for (t, actions) in stage_tables.iter().enumerate() {
+                columns[t].append(actions);
+                if keep {
+                    kept[t].extend_from_slice(actions);
                 }
             }
         }
@@ -258,15 +297,15 @@ impl HybridDp {
         let pack = (0..grid.points)
             .map(|j| model.battery.at(grid.value(j)))
             .collect();
-        let actions: Vec<Vec<Option<Action>>> =
-            [off, starting, running].into_iter().chain(young).collect();
-        let columns = actions.iter().map(|t| columns_of(t)).collect();
         let mut problem = HybridDp {
             dt,
             levels,
             peak_torque: peak,
             columns,
-            tables: actions,
+            tables: keep.then_some(kept),
+            model: model.clone(),
+            cycle: cycle.clone(),
+            starts,
             start_tables: tables,
             min_on,
             phases,
@@ -349,7 +388,7 @@ impl HybridDp {
         });
         mode.and_then(|(m, u)| self.action(k, m, u))
             .or_else(|| self.action(k, 0, 0))
-            .map_or(d.pinion_power, Action::shaft_power)
+            .map_or(d.pinion_power, |a| a.shaft_power())
     }
 
     /// The drivability penalties in the objective.
@@ -370,12 +409,6 @@ impl HybridDp {
     /// Stages a started engine runs at least, its start included.
     pub fn min_on_stages(&self) -> usize {
         self.min_on
-    }
-
-    /// The on phases the modes count: the start, the stages the minimum on time holds, and
-    /// running on (the last holds every stage after the others).
-    pub(super) fn phases(&self) -> usize {
-        self.phases
     }
 
     /// The mode of `phase`: 0 is the engine off, then the on phases gear by gear.
@@ -405,24 +438,50 @@ impl HybridDp {
         }
     }
 
-    /// The action of control `u` in `mode` at stage `k`.
-    pub fn action(&self, k: usize, mode: usize, u: usize) -> Option<&Action> {
-        let (actions, controls) = self.actions(k, mode);
-        if controls.contains(&u) {
-            actions[u].as_ref()
-        } else {
-            None
+    /// The action of control `u` in `mode` at stage `k`: the engine off has only "off", a
+    /// start every torque, a running engine those and its closed throttle.
+    pub fn action(&self, k: usize, mode: usize, u: usize) -> Option<Action> {
+        let (table, row, controls) = self.row(k, mode);
+        if !controls.contains(&u) || k >= self.stages() {
+            return None;
+        }
+        match &self.tables {
+            Some(tables) => tables[table][row + if table == OFF { 0 } else { u }],
+            None => self.recompute(k, mode, u),
         }
     }
 
-    /// The actions of `mode` at stage `k`, indexed by control, and the controls it has: the
-    /// engine off only "off", a start every torque, a running engine those and its closed
-    /// throttle.
-    #[inline]
-    fn actions(&self, k: usize, mode: usize) -> (&[Option<Action>], std::ops::Range<usize>) {
-        let (table, row, controls) = self.row(k, mode);
-        let width = if table == OFF { 1 } else { self.levels };
-        (&self.tables[table][row..row + width], controls)
+    /// The action of control `u` in `mode` at stage `k`, from the functions the tables are
+    /// built with ([`Self::new_within`]), to the same bits.
+    fn recompute(&self, k: usize, mode: usize, u: usize) -> Option<Action> {
+        let (_, load) = StageLoad::of(&self.model, &self.cycle, k, self.dt, self.starts[k]);
+        self.engine_stage(&load, mode, u)
+            .and_then(|e| load.drive(e))
+    }
+
+    /// The engine's side of control `u` in `mode` at a stage of load `load`, as the tables
+    /// have it.
+    pub(super) fn engine_stage(
+        &self,
+        load: &StageLoad,
+        mode: usize,
+        u: usize,
+    ) -> Option<EngineStage> {
+        let Some(place) = Place::of(self.phase(mode), self.phases) else {
+            return (u == 0).then(EngineStage::default);
+        };
+        let g = self.gear(mode);
+        let tables = &self.start_tables;
+        let closed = load.closed_throttle(g);
+        let steady = (u > 0)
+            .then(|| load.steady(g, *tables.torques.get(u)?))
+            .flatten();
+        load.engine_at(tables, place, g, u, closed, steady)
+    }
+
+    /// Whether the action tables are kept whole ([`KEPT_ACTIONS`]).
+    pub fn keeps_actions(&self) -> bool {
+        self.tables.is_some()
     }
 
     /// Where `mode`'s actions at stage `k` are: its table (in [`Self::tables`] and
@@ -479,7 +538,7 @@ impl HybridDp {
 
 impl Problem for HybridDp {
     fn stages(&self) -> usize {
-        self.tables[OFF].len()
+        self.demand.len()
     }
 
     fn modes(&self) -> usize {
@@ -496,7 +555,7 @@ impl Problem for HybridDp {
 
     #[inline]
     fn step(&self, k: usize, mode: usize, u: usize, soc: f64) -> Option<(f64, f64)> {
-        self.step_with(self.action(k, mode, u)?, &self.stage_battery(soc))
+        self.step_with(&self.action(k, mode, u)?, &self.stage_battery(soc))
     }
 
     /// The battery at `soc` is looked up once for all controls, which step it together
@@ -541,18 +600,25 @@ impl HybridDp {
     }
 }
 
-/// A table of actions as the SOC loop's columns, indexed as it is; a missing action absent.
-fn columns_of(actions: &[Option<Action>]) -> Columns {
-    let field = |f: fn(&Action) -> f64| -> Vec<f64> {
-        actions.iter().map(|a| a.as_ref().map_or(0.0, f)).collect()
-    };
-    Columns {
-        power: field(|a| a.electrical_power),
-        cost: field(|a| a.cost),
-        braking: actions
-            .iter()
-            .map(|a| a.is_some_and(|a| a.braking))
-            .collect(),
-        present: actions.iter().map(Option::is_some).collect(),
+impl Columns {
+    /// Columns with room for `cells` actions.
+    fn with_capacity(cells: usize) -> Columns {
+        Columns {
+            power: Vec::with_capacity(cells),
+            cost: Vec::with_capacity(cells),
+            braking: Vec::with_capacity(cells),
+            present: Vec::with_capacity(cells),
+        }
+    }
+
+    /// Appends `actions` as the SOC loop's columns, indexed as they are; a missing action
+    /// absent.
+    fn append(&mut self, actions: &[Option<Action>]) {
+        for a in actions {
+            self.power.push(a.map_or(0.0, |a| a.electrical_power));
+            self.cost.push(a.map_or(0.0, |a| a.cost));
+            self.braking.push(a.is_some_and(|a| a.braking));
+            self.present.push(a.is_some());
+        }
     }
 }

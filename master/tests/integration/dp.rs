@@ -111,6 +111,45 @@ fn short_climb(dir: &Path) -> fmu_controller::DriveCycle {
 }
 
 #[test]
+fn a_problem_too_long_to_keep_its_action_tables_recomputes_the_same_actions() {
+    let model = HybridModel::load(&fmu_dir()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let climb = short_climb(dir.path());
+    let grid = dp::Grid {
+        min: 0.4,
+        max: 0.8,
+        points: 401,
+    };
+    let kept = HybridDp::new(&model, &climb, 1.0, 21, grid);
+    let recomputed = HybridDp::new_within(&model, &climb, 1.0, 21, grid, 0);
+    assert!(kept.keeps_actions() && !recomputed.keeps_actions());
+    let mut present = 0;
+    for k in 0..kept.stages() + 1 {
+        for m in 0..kept.modes() {
+            for u in 0..kept.levels() + 1 {
+                let (a, b) = (kept.action(k, m, u), recomputed.action(k, m, u));
+                // Debug prints every f64 to its bits (and tells −0 from 0).
+                assert_eq!(
+                    format!("{a:?}"),
+                    format!("{b:?}"),
+                    "stage {k}, mode {m}, control {u}"
+                );
+                present += a.is_some() as usize;
+            }
+        }
+    }
+    assert!(present > 2000, "{present} actions compared");
+    let (a, b) = (
+        rule_based(&kept, &model, 0.6),
+        rule_based(&recomputed, &model, 0.6),
+    );
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
+    let (a, _) = solve(&kept, 0.6, None).unwrap();
+    let (b, _) = solve(&recomputed, 0.6, None).unwrap();
+    assert_eq!((a.fuel_kg, a.soc_end), (b.fuel_kg, b.soc_end));
+}
+
+#[test]
 fn where_the_truck_falls_short_the_dp_buys_delivered_work_and_never_loses_on_its_objective() {
     let model = HybridModel::load(&fmu_dir()).unwrap();
     let dir = tempfile::tempdir().unwrap();
