@@ -231,6 +231,18 @@ def test_dp_prints_a_table_and_writes_json_on_request(tmp_path):
     assert f"{study['dp']['mpg']:.2f}" in out
 
 
+def test_dp_plan_only_solves_the_plan_the_study_solves_and_nothing_beside_it(tmp_path):
+    args = ("--cycle", "hwfet", "--soc-points", 101, "--torque-levels", 11, "--fmu-dir", FMU_DIR)
+    full, alone = tmp_path / "full.json", tmp_path / "alone.json"
+    ok("dp", *args, "--json", full)
+    out = ok("dp", *args, "--plan-only", "--json", alone).stdout
+    plan, study = json.loads(alone.read_text()), json.loads(full.read_text())
+    assert set(plan) == {"dp", "on_truck"}, plan.keys()
+    for key in ("fuel_kg", "soc_end", "shifts", "engine_starts", "meets_end_soc"):
+        assert plan["dp"][key] == study["dp"][key], key
+    assert "DP, back to the start SOC" in out and "the paper's rules" not in out, out
+
+
 def test_a_truck_that_cannot_follow_its_cycle_says_how_far_short_and_where(tmp_path):
     """Trusted, rightly (full pedal was not enough), but the summary says how far the truck fell
     short and when (issue 27)."""

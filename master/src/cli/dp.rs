@@ -25,6 +25,11 @@ pub struct Args {
     /// truck.
     #[arg(long)]
     pub model_plan: bool,
+    /// Solve the plan alone: without the rules, ECMS and the learned rules on the model and
+    /// the four DP solves to their end SOCs that `dp` prints beside it, each as long as the
+    /// plan's own (for a long route, whose plan is what is wanted).
+    #[arg(long)]
+    pub plan_only: bool,
     #[command(flatten)]
     pub plan: super::args::PlanArgs,
     /// Write the planned trajectory (one row per 1 s stage) as CSV.
@@ -48,16 +53,22 @@ pub fn run(args: Args, global: super::Global) -> Result<()> {
         in_process: true,
         ..master::run::RunSpec::new(truck::Truck::Hybrid, &args.cycle, &dir)
     });
-    let r = dp(&dir, &args, &overrides, on_truck.as_ref())?;
-    let (cycle, json) = (args.cycle, args.json);
-    print_dp(&r, &cycle);
-    if let Some(path) = json {
-        cosim::output::write_atomically(&path, serde_json::to_string_pretty(&r)?.as_bytes())?;
+    let (dp, json) = if args.plan_only {
+        let p = plan(&dir, &args, &overrides, on_truck.as_ref())?;
+        print_plan(&p, &args.cycle, args.plan.soc0);
+        (p.dp.clone(), serde_json::to_string_pretty(&p)?)
+    } else {
+        let r = dp(&dir, &args, &overrides, on_truck.as_ref())?;
+        print_dp(&r, &args.cycle);
+        (r.dp.clone(), serde_json::to_string_pretty(&r)?)
+    };
+    if let Some(path) = &args.json {
+        cosim::output::write_atomically(path, json.as_bytes())?;
     }
-    if !r.dp.meets_end_soc {
+    if !dp.meets_end_soc {
         eprintln!(
-            "warning: the DP's plan over {cycle} is not charge-sustaining: it ends at SOC {:.4}, short of {:.4}, and no control of the model brings it back (the cycle's end leaves no way to recharge)",
-            r.dp.soc_end, r.dp.soc_target
+            "warning: the DP's plan over {} is not charge-sustaining: it ends at SOC {:.4}, short of {:.4}, and no control of the model brings it back (the cycle's end leaves no way to recharge)",
+            args.cycle, dp.soc_end, dp.soc_target
         );
         if global.strict {
             std::process::exit(2);
@@ -76,9 +87,66 @@ fn dp(
     overrides: &[String],
     on_truck: Option<&master::run::RunSpec>,
 ) -> Result<master::optimal::DpStudy> {
+    solved(dir, args, overrides, on_truck, "five solves", |m, c, t| {
+        let p = &args.plan;
+        master::optimal::study(
+            m,
+            c,
+            p.soc0,
+            p.soc_points,
+            p.torque_levels,
+            args.policy.as_deref(),
+            t,
+        )
+    })
+}
+
+/// [`dp`] without the study beside the plan ([`master::optimal::plan_only`]).
+fn plan(
+    dir: &Path,
+    args: &Args,
+    overrides: &[String],
+    on_truck: Option<&master::run::RunSpec>,
+) -> Result<master::optimal::DpPlan> {
+    solved(
+        dir,
+        args,
+        overrides,
+        on_truck,
+        "its plan alone",
+        |m, c, t| {
+            let p = &args.plan;
+            master::optimal::plan_only(
+                m,
+                c,
+                p.soc0,
+                p.soc_points,
+                p.torque_levels,
+                args.policy.as_deref(),
+                t,
+            )
+            .map(|(_, plan, planned)| (plan, planned))
+        },
+    )
+}
+
+/// Loads the model and the cycle, runs `solve` on them under a spinner saying `what` it
+/// solves, and writes the planned trajectory if asked.
+fn solved<T>(
+    dir: &Path,
+    args: &Args,
+    overrides: &[String],
+    on_truck: Option<&master::run::RunSpec>,
+    what: &str,
+    solve: impl FnOnce(
+        &master::optimal::HybridModel,
+        &fmu_controller::DriveCycle,
+        Option<master::optimal::OnTruck>,
+    ) -> Result<(T, Vec<master::optimal::PlannedStage>), String>,
+) -> Result<T> {
     let (soc_points, levels) = (args.plan.soc_points, args.plan.torque_levels);
     let bar = spinner(&format!(
-        "the DP over {}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: five solves{}",
+        "the DP over {}, {soc_points} SOC points × (engine off, or 4 gears × engine phase) × {levels} torque levels: {what}{}",
         args.cycle,
         if on_truck.is_some() && args.policy.is_some() { ", and the plan carried onto the truck" } else { "" }
     ));
@@ -90,19 +158,9 @@ fn dp(
         candidates: args.plan.rollout_candidates,
         model_policy: None,
     });
-    let (result, planned) = master::optimal::study(
-        &model,
-        &cycle,
-        args.plan.soc0,
-        soc_points,
-        levels,
-        args.policy.as_deref(),
-        truck,
-    )
-    .map_err(anyhow::Error::msg)?;
-    let trajectory = args.trajectory.as_deref();
+    let (result, planned) = solve(&model, &cycle, truck).map_err(anyhow::Error::msg)?;
     bar.finish_and_clear();
-    if let Some(path) = trajectory {
+    if let Some(path) = args.trajectory.as_deref() {
         let mut w = csv::Writer::from_writer(Vec::new());
         for stage in &planned {
             w.serialize(stage)?;
@@ -116,50 +174,11 @@ fn dp(
 /// simplified model, and the DP between the rules' own start and end SOC, with and without
 /// the drivability penalties.
 fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
-    println!(
-        "DP on the simplified hybrid over {cycle} ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
-        s.dp.soc_points, s.dp.torque_levels
-    );
-    println!(
-        "{:<36} {:>7} {:>10} {:>16} {:>7} {:>7} {:>10}",
-        "", "MPG", "fuel [kg]", "SOC start → end", "shifts", "starts", "solve [s]"
-    );
-    let dp_row = |label: &str, d: &master::optimal::DpResult, start: f64| {
-        let missed = (!d.meets_end_soc).then(|| {
-            format!(
-                "  (not charge-sustaining: it cannot reach SOC {:.4}, the closest it comes)",
-                d.soc_target
-            )
-        });
-        println!(
-            "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}{}",
-            d.mpg,
-            d.fuel_kg,
-            start,
-            d.soc_end,
-            d.shifts,
-            d.engine_starts,
-            d.solve_seconds,
-            missed.unwrap_or_default()
-        )
-    };
     let r = &s.rules;
+    print_header(&s.dp, cycle);
     dp_row("DP, back to the start SOC", &s.dp, r.soc_start);
     if let Some(t) = &s.on_truck {
-        println!(
-            "{:<36} {:>7} {:>10.4} {:>7.4} → {:<6.4}   (the rollout: {} stage runs tried, {} stages changed from the model's best, {:.1} s)",
-            "the same carried onto the truck",
-            "",
-            t.fuel_kg,
-            r.soc_start,
-            t.soc_end,
-            t.tried,
-            t.changed_stages,
-            t.seconds
-        );
-        if let Some(why) = &t.kept_model_plan {
-            println!("  the policy keeps the simplified model's own plan: {why}");
-        }
+        truck_row(t, r.soc_start);
     }
     println!(
         "{:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10}",
@@ -220,5 +239,65 @@ fn print_dp(s: &master::optimal::DpStudy, cycle: &str) {
             run.engine_starts,
             "—",
         );
+    }
+}
+
+/// `hevesim dp --plan-only`'s result: the plan, and where it went on the truck.
+fn print_plan(p: &master::optimal::DpPlan, cycle: &str, soc0: f64) {
+    print_header(&p.dp, cycle);
+    dp_row("DP, back to the start SOC", &p.dp, soc0);
+    if let Some(t) = &p.on_truck {
+        truck_row(t, soc0);
+    }
+}
+
+/// The table's title and columns.
+fn print_header(d: &master::optimal::DpResult, cycle: &str) {
+    println!(
+        "DP on the simplified hybrid over {cycle} ({} SOC points × (engine off, or 4 gears × engine phase) × {} torque levels)",
+        d.soc_points, d.torque_levels
+    );
+    println!(
+        "{:<36} {:>7} {:>10} {:>16} {:>7} {:>7} {:>10}",
+        "", "MPG", "fuel [kg]", "SOC start → end", "shifts", "starts", "solve [s]"
+    );
+}
+
+/// A DP's row, saying where it is not charge-sustaining.
+fn dp_row(label: &str, d: &master::optimal::DpResult, start: f64) {
+    let missed = (!d.meets_end_soc).then(|| {
+        format!(
+            "  (not charge-sustaining: it cannot reach SOC {:.4}, the closest it comes)",
+            d.soc_target
+        )
+    });
+    println!(
+        "{label:<36} {:>7.2} {:>10.4} {:>7.4} → {:<6.4} {:>7} {:>7} {:>10.2}{}",
+        d.mpg,
+        d.fuel_kg,
+        start,
+        d.soc_end,
+        d.shifts,
+        d.engine_starts,
+        d.solve_seconds,
+        missed.unwrap_or_default()
+    )
+}
+
+/// The plan carried onto the truck by the rollout.
+fn truck_row(t: &master::optimal::rollout::Rollout, start: f64) {
+    println!(
+        "{:<36} {:>7} {:>10.4} {:>7.4} → {:<6.4}   (the rollout: {} stage runs tried, {} stages changed from the model's best, {:.1} s)",
+        "the same carried onto the truck",
+        "",
+        t.fuel_kg,
+        start,
+        t.soc_end,
+        t.tried,
+        t.changed_stages,
+        t.seconds
+    );
+    if let Some(why) = &t.kept_model_plan {
+        println!("  the policy keeps the simplified model's own plan: {why}");
     }
 }

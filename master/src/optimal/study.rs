@@ -43,10 +43,20 @@ pub struct DpStudy {
     pub soc_window: (f64, f64),
 }
 
-/// Solves the DP of `cycle` from `soc0` (writing the policy to `policy_file` if given), runs the
-/// rules on the same model, and solves the DP again between the rules' initial and final SOC,
-/// with and without the drivability penalties.
-pub fn study(
+/// The DP's plan alone: what a long route needs, without the four solves a study compares it
+/// with (each as long as the plan's own).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DpPlan {
+    /// The DP from the requested SOC back to it, on the simplified model.
+    pub dp: DpResult,
+    /// The same carried onto the truck by the rollout (when given a truck and a policy file).
+    pub on_truck: Option<Rollout>,
+}
+
+/// Solves the DP of `cycle` from `soc0` on `model` and, given a truck and a policy file,
+/// carries it onto the truck and writes the policy (the model's own plan's policy without a
+/// truck): the problem, the plan and its planned stages.
+pub fn plan_only(
     model: &HybridModel,
     cycle: &DriveCycle,
     soc0: f64,
@@ -54,8 +64,8 @@ pub fn study(
     levels: usize,
     policy_file: Option<&Path>,
     truck: Option<OnTruck>,
-) -> Result<(DpStudy, Vec<PlannedStage>), String> {
-    let mut problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
+) -> Result<(HybridDp, DpPlan, Vec<PlannedStage>), String> {
+    let problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
     let (dp, planned, on_truck) = match (truck, policy_file) {
         (Some(t), Some(file)) => {
             let (dp, planned, rolled) = solve_on_truck(
@@ -74,6 +84,23 @@ pub fn study(
             (dp, planned, None)
         }
     };
+    Ok((problem, DpPlan { dp, on_truck }, planned))
+}
+
+/// Solves the DP of `cycle` from `soc0` ([`plan_only`]), runs the rules on the same model, and
+/// solves the DP again between the rules' initial and final SOC, with and without the
+/// drivability penalties, and to ECMS's and the learned rules' end SOCs.
+pub fn study(
+    model: &HybridModel,
+    cycle: &DriveCycle,
+    soc0: f64,
+    soc_points: usize,
+    levels: usize,
+    policy_file: Option<&Path>,
+    truck: Option<OnTruck>,
+) -> Result<(DpStudy, Vec<PlannedStage>), String> {
+    let (mut problem, DpPlan { dp, on_truck }, planned) =
+        plan_only(model, cycle, soc0, soc_points, levels, policy_file, truck)?;
     let rules = rule_based(&problem, model, soc0);
     let no_worse = Target {
         lo: rules.soc_end,
