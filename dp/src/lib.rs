@@ -12,6 +12,7 @@
 
 mod backward;
 mod solution;
+mod stage;
 mod storage;
 
 pub use backward::{memory_estimate, solve, solve_within, DENSE_VALUES};

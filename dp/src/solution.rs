@@ -6,7 +6,7 @@ use crate::{beats, Decision, Grid, Problem};
 use std::sync::PoisonError;
 
 /// The backward pass of `problem`: the cost-to-go and the level set of every stage, mode and
-/// grid point (some recomputed when read, [`crate::storage`]), and the decision taken at each.
+/// grid point (some recomputed when read: the module `storage`), and the decision taken at each.
 pub struct Solution<'p, P: Problem> {
     problem: &'p P,
     pub grid: Grid,
@@ -47,7 +47,7 @@ impl<'p, P: Problem> Solution<'p, P> {
                 .expect("a segment ends at a kept stage");
             let mut rows = Vec::with_capacity(last - first - 1);
             for s in (first + 1..last).rev() {
-                next = crate::backward::stage(self.problem, &self.grid, s, &next).0;
+                next = crate::stage::stage(self.problem, &self.grid, s, &next).0;
                 rows.push(next.clone());
             }
             rows.reverse();

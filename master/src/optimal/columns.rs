@@ -10,6 +10,36 @@ use super::PackAt;
 /// about four times what the engine spends on a joule, so falling short is never a saving.
 pub const SHORTFALL_PENALTY: f64 = 1e-7;
 
+/// What a control does during one stage, independent of SOC.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Action {
+    /// Fuel burnt in the stage [kg].
+    pub fuel: f64,
+    /// Stage cost: the fuel plus the penalty of any energy the truck falls short by [kg].
+    pub cost: f64,
+    /// Electrical power the motor draws, negative when generating [W].
+    pub electrical_power: f64,
+    /// A braking stage: regeneration is capped by the battery, friction brakes take the rest.
+    pub braking: bool,
+    /// Mechanical energy the truck falls short of the cycle's demand by in the stage, the motor
+    /// at its envelope [J] (0 when it meets it).
+    pub shortfall: f64,
+    /// Engine brake torque and speed [N·m, rad/s] (0 with the engine off).
+    pub engine_torque: f64,
+    pub engine_speed: f64,
+    /// Mechanical power at the motor's shaft, negative generating [W].
+    pub motor_shaft_power: f64,
+}
+
+impl Action {
+    /// The power the engine's and the motor's shafts deliver together [W]: what the
+    /// controller's power request settles at while the truck runs this way (its driver's PI
+    /// brings the pedal there; measured over FUDS at 1.02–1.06 × the shafts' power).
+    pub fn shaft_power(&self) -> f64 {
+        self.engine_torque.max(0.0) * self.engine_speed + self.motor_shaft_power
+    }
+}
+
 /// One table of actions (per stage, gear and control) as columns: each action's electrical
 /// power [W] and stage cost [kg], whether it brakes, whether there is one.
 #[derive(Debug, Clone, Default)]
@@ -18,6 +48,29 @@ pub struct Columns {
     pub cost: Vec<f64>,
     pub braking: Vec<bool>,
     pub present: Vec<bool>,
+}
+
+impl Columns {
+    /// Columns with room for `cells` actions.
+    pub(super) fn with_capacity(cells: usize) -> Columns {
+        Columns {
+            power: Vec::with_capacity(cells),
+            cost: Vec::with_capacity(cells),
+            braking: Vec::with_capacity(cells),
+            present: Vec::with_capacity(cells),
+        }
+    }
+
+    /// Appends `actions` as the SOC loop's columns, indexed as they are; a missing action
+    /// absent.
+    pub(super) fn append(&mut self, actions: &[Option<Action>]) {
+        for a in actions {
+            self.power.push(a.map_or(0.0, |a| a.electrical_power));
+            self.cost.push(a.map_or(0.0, |a| a.cost));
+            self.braking.push(a.is_some_and(|a| a.braking));
+            self.present.push(a.is_some());
+        }
+    }
 }
 
 /// What the battery step of a stage needs besides the action: the pack at this SOC and the

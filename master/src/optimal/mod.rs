@@ -54,6 +54,7 @@ pub const DP_SOC_POINTS: usize = 1001;
 /// See [`DP_SOC_POINTS`].
 pub const DP_TORQUE_LEVELS: usize = 41;
 
+pub use columns::Action;
 pub use ledger::ledger;
 pub use model::HybridModel;
 pub use pack::{PackAt, PlannedPack};
@@ -61,8 +62,8 @@ pub use plan::{
     policy, solve, solve_model, solve_to, write_policy, DpResult, Plan, PlannedStage, Solved,
 };
 pub use problem::{
-    Action, Demand, HybridDp, Penalties, Phase, SHIFT_PENALTY, SHORTFALL_PENALTY, SOC_WINDOW,
-    STAGE, STARTER_FUEL_EQUIVALENT, START_PENALTY,
+    Demand, HybridDp, Penalties, Phase, SHIFT_PENALTY, SHORTFALL_PENALTY, SOC_WINDOW, STAGE,
+    STARTER_FUEL_EQUIVALENT, START_PENALTY,
 };
 pub use rollout::solve_on_truck;
 pub use rules::{ecms, learned, rule_based, SimplifiedRun};
