@@ -3,8 +3,8 @@
 //!
 //! Neighbouring SOC points mostly take the same decision, and so do neighbouring stages: the
 //! FUDS table at the default grid (1369 stages × 13 modes × 1001 SOC points, 17.8 M cells) is
-//! 114 485 runs. Held as runs it is 1.1 MB in memory instead of 36 MB and about 0.5 MB in the
-//! file; a cell is found by a binary search over the runs' starts, once a stage in a replay.
+//! 114 485 runs. Held as runs it is 1.1 MB in memory instead of 36 MB, 0.38 MB as postcard and
+//! 0.15 MB in the (deflated) file; a cell is found by a binary search over the runs' starts, once a stage in a replay.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 

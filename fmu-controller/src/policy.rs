@@ -79,25 +79,39 @@ impl PolicyCommand {
     };
 }
 
-/// Tag and version at the start of a policy file.
-const TAG: &[u8] = b"hevesim-dp-policy-9\0";
+/// Tag and version at the start of a policy file; the rest is the policy in postcard, deflated.
+const TAG: &[u8] = b"hevesim-dp-policy-10\0";
 
 impl DpPolicy {
-    /// The policy file's bytes (tag + postcard), for the writer to store atomically.
+    /// The policy file's bytes (the tag, then the postcard deflated), for the writer to store
+    /// atomically. Deflate takes the long haul's decision runs from 16.9 MB to 2.7 MB.
     pub fn to_bytes(&self) -> Result<Vec<u8>, String> {
-        postcard::to_extend(self, TAG.to_vec())
-            .map_err(|e| format!("cannot encode the policy: {e}"))
+        use std::io::Write;
+        let plain =
+            postcard::to_stdvec(self).map_err(|e| format!("cannot encode the policy: {e}"))?;
+        let mut deflated =
+            flate2::write::DeflateEncoder::new(TAG.to_vec(), flate2::Compression::default());
+        deflated
+            .write_all(&plain)
+            .and_then(|()| deflated.finish())
+            .map_err(|e| format!("cannot deflate the policy: {e}"))
     }
 
     /// The provenance of the policy file at `path`, read without its tables.
     pub fn read_provenance(path: &Path) -> Result<Provenance, String> {
         use std::io::Read;
-        let mut head = Vec::new();
-        std::fs::File::open(path)
-            .and_then(|f| f.take(1 << 20).read_to_end(&mut head))
+        let mut tag = vec![0; TAG.len()];
+        let mut file = std::fs::File::open(path)
             .map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
-        let body = head.strip_prefix(TAG).ok_or_else(|| Self::not_ours(path))?;
-        postcard::take_from_bytes::<Provenance>(body)
+        if file.read_exact(&mut tag).is_err() || tag != TAG {
+            return Err(Self::not_ours(path));
+        }
+        let mut head = Vec::new();
+        flate2::read::DeflateDecoder::new(file)
+            .take(1 << 20)
+            .read_to_end(&mut head)
+            .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
+        postcard::take_from_bytes::<Provenance>(&head)
             .map(|(p, _)| p)
             .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))
     }
@@ -112,12 +126,17 @@ impl DpPolicy {
 
     /// Reads and checks a policy file.
     pub fn read(path: &Path) -> Result<DpPolicy, String> {
+        use std::io::Read;
         let bytes =
             std::fs::read(path).map_err(|e| format!("dp_policy_file {}: {e}", path.display()))?;
         let body = bytes
             .strip_prefix(TAG)
             .ok_or_else(|| Self::not_ours(path))?;
-        let p: DpPolicy = postcard::from_bytes(body)
+        let mut plain = Vec::new();
+        flate2::read::DeflateDecoder::new(body)
+            .read_to_end(&mut plain)
+            .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
+        let p: DpPolicy = postcard::from_bytes(&plain)
             .map_err(|e| format!("dp_policy_file {}: corrupt: {e}", path.display()))?;
         p.check()
             .map_err(|why| format!("dp_policy_file {}: {why}", path.display()))?;
@@ -364,11 +383,31 @@ mod tests {
     }
 
     #[test]
+    fn a_policy_file_is_deflated_and_a_cut_one_is_refused_as_corrupt() {
+        let mut p = small();
+        p.provenance.truck = vec!["engine.fuel_map_scale=1.02".into()];
+        p.planned_soc = vec![0.6; p.stages + 1];
+        let bytes = p.to_bytes().unwrap();
+        let plain = postcard::to_stdvec(&p).unwrap();
+        assert!(bytes.starts_with(TAG) && bytes[TAG.len()..] != plain[..]);
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("p.bin");
+        std::fs::write(&file, &bytes).unwrap();
+        assert_eq!(DpPolicy::read_provenance(&file).unwrap(), p.provenance);
+        std::fs::write(&file, &bytes[..bytes.len() / 2]).unwrap();
+        let e = DpPolicy::read(&file).unwrap_err();
+        assert!(e.contains("corrupt"), "{e}");
+        std::fs::write(&file, [TAG, b"not deflate at all".as_slice()].concat()).unwrap();
+        let e = DpPolicy::read_provenance(&file).unwrap_err();
+        assert!(e.contains("corrupt"), "{e}");
+    }
+
+    #[test]
     fn a_policy_of_the_two_bytes_a_cell_format_is_refused_with_how_to_solve_it_again() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("old.bin");
-        let body = &small().to_bytes().unwrap()[TAG.len()..];
-        std::fs::write(&file, [b"hevesim-dp-policy-8\0".as_slice(), body].concat()).unwrap();
+        let body = postcard::to_stdvec(&small()).unwrap();
+        std::fs::write(&file, [b"hevesim-dp-policy-9\0".as_slice(), &body].concat()).unwrap();
         let e = DpPolicy::read(&file).unwrap_err();
         assert!(
             e.contains("not a hevesim DP policy of this version")
