@@ -89,8 +89,8 @@ def test_a_foreign_serialized_state_is_refused(name, instance):
 
 @pytest.fixture(scope="module")
 def policy(tmp_path_factory):
-    """A DP policy of FUDS, as `hevesim dp --policy` writes it (6 MB on 101 SOC points; 60 MB on the
-    default 1001)."""
+    """A DP policy of FUDS, as `hevesim dp --policy` writes it (at the default 1001 SOC points its
+    table is 1.1 MB of runs in memory, 0.15 MB in the deflated file)."""
     import subprocess
     from conftest import FMU_DIR, HEVESIM
     path = tmp_path_factory.mktemp("policy") / "fuds.bin"
@@ -105,7 +105,7 @@ CONTROLLERS = [{"strategy": 2}, {"strategy": 4}, {"strategy": 5}, {"strategy": 3
 
 @pytest.mark.parametrize("params", CONTROLLERS, ids=["rules", "ecms", "learned", "dp"])
 def test_a_controller_state_holds_its_state_not_its_tables(params, instance, policy):
-    """A state carries what changes, not the maps, the cycle or a 60 MB DP policy (issue 27):
+    """A state carries what changes, not the maps, the cycle or the DP policy (issue 27):
     it stays under 4 kB, and restores bit for bit in another instance with the same files."""
     params = dict(params, **({"dp_policy_file": str(policy)} if params["strategy"] == 3 else {}))
     fmu = instance("controller", "origin")
