@@ -30,6 +30,7 @@ mod rules;
 mod stage;
 mod start;
 mod study;
+mod tables;
 
 /// Refuses a DP grid the solver cannot use, saying why: at least 2 SOC points (a grid with
 /// one has no spacing), 2 to 4096 torque levels (off and one torque at least; a policy codes a

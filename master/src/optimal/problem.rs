@@ -118,12 +118,7 @@ pub const STARTER_FUEL_EQUIVALENT: f64 = 6.5 / 43.0e6;
 
 pub use super::columns::SHORTFALL_PENALTY;
 
-/// The action tables of [`HybridDp`], in order: the engine off, a start, a running engine, and
-/// from `YOUNG` on the stages after a start that the minimum on time holds (the second first).
-const OFF: usize = 0;
-const STARTING: usize = 1;
-const RUNNING: usize = 2;
-const YOUNG: usize = 3;
+use super::tables::{StageTables, OFF, RUNNING, STARTING, YOUNG};
 
 /// Engine brake torque of control `u` of `levels` [N·m]: 0, then even steps up to `peak`.
 fn level_torque(u: usize, levels: usize, peak: f64) -> f64 {
@@ -190,7 +185,6 @@ impl HybridDp {
         grid: Grid,
         bytes: usize,
     ) -> HybridDp {
-        let stages = (cycle.duration / dt).round() as usize;
         let d = &model.driveline;
         let peak = (1..=60)
             .map(|k| model.engine.max_torque(k as f64 * 5.0))
@@ -219,50 +213,7 @@ impl HybridDp {
             spin_up: table(model.engine.unloaded_at(idle), 0.0, phases - 2),
             torques,
         };
-        let table_count = 3 + (phases - 2);
-        let per_stage = 1 + (table_count - 1) * 4 * levels;
-        let keep =
-            stages.saturating_mul(per_stage * std::mem::size_of::<Option<Action>>()) <= bytes;
-        // Each table's cells, reserved exactly: a long route's columns are most of its memory.
-        let cells = |t: usize| stages * if t == OFF { 1 } else { 4 * levels };
-        let mut columns: Vec<Columns> = (0..table_count)
-            .map(|t| Columns::with_capacity(cells(t)))
-            .collect();
-        let mut kept: Vec<Vec<Option<Action>>> = (0..table_count)
-            .map(|t| Vec::with_capacity(if keep { cells(t) } else { 0 }))
-            .collect();
-        let mut stage_tables: Vec<Vec<Option<Action>>> = vec![Vec::new(); table_count];
-        let (mut distance, mut starts) = (0.0, Vec::with_capacity(stages));
-        let mut demand = Vec::with_capacity(stages);
-        for k in 0..stages {
-            let (stage, load) = StageLoad::of(model, cycle, k, dt, distance);
-            starts.push(distance);
-            distance += stage.speed * dt;
-            demand.push(stage);
-            stage_tables.iter_mut().for_each(Vec::clear);
-            stage_tables[OFF].push(load.drive(EngineStage::default()));
-            for g in 1..=4u8 {
-                let closed = load.closed_throttle(g);
-                for u in 0..levels {
-                    let steady = (u > 0).then(|| load.steady(g, tables.torques[u])).flatten();
-                    let act = |place| {
-                        load.engine_at(&tables, place, g, u, closed, steady)
-                            .and_then(|e| load.drive(e))
-                    };
-                    stage_tables[STARTING].push(act(Place::Start));
-                    for i in 0..phases - 2 {
-                        stage_tables[YOUNG + i].push(act(Place::Young(i)));
-                    }
-                    stage_tables[RUNNING].push(act(Place::Running));
-                }
-            }
-            for (t, actions) in stage_tables.iter().enumerate() {
-                columns[t].append(actions);
-                if keep {
-                    kept[t].extend_from_slice(actions);
-                }
-            }
-        }
+        let built = StageTables::of(model, cycle, dt, &tables, phases, bytes);
         let penalties = Penalties::default();
         let pack = (0..grid.points)
             .map(|j| model.battery.at(grid.value(j)))
@@ -271,11 +222,11 @@ impl HybridDp {
             dt,
             levels,
             peak_torque: peak,
-            columns,
-            tables: keep.then_some(kept),
+            columns: built.columns,
+            tables: built.kept,
             model: model.clone(),
             cycle: cycle.clone(),
-            starts,
+            starts: built.starts,
             start_tables: tables,
             min_on,
             phases,
@@ -284,8 +235,8 @@ impl HybridDp {
             pack,
             soc_per_coulomb: dt / (3600.0 * model.battery.capacity_ah()),
             coulombic_efficiency: model.battery.coulombic_efficiency(),
-            distance,
-            demand,
+            distance: built.distance,
+            demand: built.demand,
             penalties,
             provenance: fmu_controller::Provenance {
                 cycle_name: cycle.name.clone(),
