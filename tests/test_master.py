@@ -211,7 +211,7 @@ def test_launch_times_are_physically_sane(tmp_path):
 
 def test_bench_writes_every_row_and_target(tmp_path):
     out = tmp_path / "BENCHMARKS.md"
-    hevesim("bench", "--runs", 1, "--fmpy-runs", 0, "--output", out, "--fmu-dir", FMU_DIR)
+    hevesim("bench", "--runs", 1, "--fmpy-runs", 0, "--scale", "fuds", "--output", out, "--fmu-dir", FMU_DIR)
     text = out.read_text()
     for row in ["six FMUs through the master", "in process (no FMI boundary)", "loading the hybrid", "FMI call cost per FMU step",
                 "DP solve", "writing its policy table", "`hevesim table1`", "as one batch on one thread", "FUDS × 10 back to back",
@@ -235,6 +235,14 @@ def test_bench_writes_every_row_and_target(tmp_path):
     assert len(models) == 6, models
     for cells in models:
         assert all(10 < float(cells[k].split()[0]) < 100_000 for k in (2, 3)), cells
+    # The DP's scale rows: FUDS at three grids, each its stages, a backward pass shorter than
+    # the whole command, a peak between 5 MB and 2 GB, the values kept whole at 201.
+    scale = [r.split("|") for r in text.splitlines() if r.startswith("| FUDS (1369) |")]
+    assert [int(c[2]) for c in scale] == [201, 1001, 2001], scale
+    for c in scale:
+        wall, backward, peak = (float(c[k].split()[0]) for k in (3, 4, 5))
+        assert 0 < backward < wall and 0.005 < peak < 2.0, c
+    assert scale[0][6].strip() == "kept whole", scale[0]
 
 
 @pytest.mark.parametrize("master", ["libcosim", "ecos"])

@@ -64,8 +64,23 @@ pub struct ChildCost {
 /// Runs `exe args…` with the FMUs in `fmus`, output discarded, and measures it; a failure is
 /// an error with the command's last lines of stderr.
 pub fn child(exe: &Path, fmus: &Path, args: &[&str]) -> Result<ChildCost> {
+    child_on(exe, fmus, args, None)
+}
+
+/// [`child`] on `threads` worker threads (rayon's `RAYON_NUM_THREADS`; `None`: as many as
+/// the machine has cores).
+pub fn child_on(
+    exe: &Path,
+    fmus: &Path,
+    args: &[&str],
+    threads: Option<usize>,
+) -> Result<ChildCost> {
     let start = Instant::now();
-    let mut process = Command::new(exe)
+    let mut command = Command::new(exe);
+    if let Some(n) = threads {
+        command.env("RAYON_NUM_THREADS", n.to_string());
+    }
+    let mut process = command
         .args(args)
         .env("HEVESIM_FMU_DIR", fmus)
         .stdout(Stdio::null())
@@ -126,12 +141,13 @@ fn vm_hwm_kb(status: &str) -> Option<f64> {
     line.split_whitespace().nth(1)?.parse().ok()
 }
 
-/// One `hevesim dp` over FUDS by `exe` with the FMUs in `fmus`: the solve of the DP back to
-/// the start SOC [s] and its plan's fuel [kg], as the command reports them in its JSON.
-pub fn dp_solve(exe: &Path, fmus: &Path, tmp: &Path) -> Result<(f64, f64)> {
+/// One `hevesim dp` over FUDS by `exe` with the FMUs in `fmus` on `threads` threads: the solve
+/// of the DP back to the start SOC [s] and its plan's fuel [kg], as the command reports them in
+/// its JSON.
+pub fn dp_solve(exe: &Path, fmus: &Path, tmp: &Path, threads: usize) -> Result<(f64, f64)> {
     let json = tmp.join("dp.json");
     let json_arg = json.display().to_string();
-    child(exe, fmus, &["dp", "--json", &json_arg])?;
+    child_on(exe, fmus, &["dp", "--json", &json_arg], Some(threads))?;
     let text =
         std::fs::read_to_string(&json).with_context(|| format!("{json_arg}: not written"))?;
     let v: serde_json::Value = serde_json::from_str(&text)?;

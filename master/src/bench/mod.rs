@@ -8,6 +8,7 @@
 mod baseline;
 mod markdown;
 mod models;
+mod scale;
 mod start;
 mod verdict;
 
@@ -29,6 +30,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 use verdict::verdicts;
+
+pub use scale::Scale;
 
 /// Median, min and max of repeated measurements.
 #[derive(Debug, Clone, Copy)]
@@ -190,6 +193,8 @@ struct Measured {
     ten_cycles: Spread,
     alone: Spread,
     pair: Spread,
+    /// The DP's plan against route length and SOC points.
+    scale: Vec<scale::Row>,
 }
 
 /// Runs every benchmark over the FMUs in `dir` and writes the tables to `output`.
@@ -200,6 +205,7 @@ pub fn bench(
     python: &Path,
     output: &Path,
     baseline: Option<&Path>,
+    scale: Scale,
 ) -> Result<()> {
     let runs = runs.max(1);
     let baseline = baseline.map(Baseline::at).transpose()?;
@@ -265,6 +271,7 @@ pub fn bench(
     };
     say("growth: a batch of 16 runs on one thread, a 10 × longer cycle, two runs at once");
     let [one, sixteen, one_cycle, ten_cycles, alone, pair] = growth(dir, &cycle, runs, tmp.path())?;
+    let scale = scale::measure(&exe, dir, scale, tmp.path())?;
     let m = Measured {
         runs,
         fuel,
@@ -289,11 +296,13 @@ pub fn bench(
         ten_cycles,
         alone,
         pair,
+        scale,
     };
     let mut md = String::new();
     figures_markdown(&mut md, &m, fmpy_runs, python)?;
     micro_markdown(&mut md, &m)?;
     start::markdown(&mut md, &m)?;
+    scale::markdown(&mut md, &m.scale)?;
     writeln!(
         md,
         "\n## Targets (issue 20)\n\n| target | measured | verdict |\n|---|---|---|"

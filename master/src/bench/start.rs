@@ -1,7 +1,7 @@
-//! The targets of the second speed issue (32), each a ratio against the build the issue started
-//! from, measured in the same bench run: the six models' step, the DP solve and `hevesim
-//! table1` (both builds alternately), and the long-haul route against FUDS as a user runs them,
-//! with their peak memory.
+//! The targets of the third speed issue (42), each a ratio against the build the issue started
+//! from, measured in the same bench run: the six models' step, the DP solve on one thread and
+//! on two, `hevesim table1` and whole `hevesim fuds` runs (both builds alternately); and issue
+//! 32's long-haul route against FUDS as a user runs them, with their peak memory.
 
 use super::baseline::{child, dp_solve, Baseline, ChildCost};
 use super::models::{model_steps, paired_steps};
@@ -17,9 +17,9 @@ pub struct Start {
     pub commit: String,
     /// Per model: ns per 10 ms step through its FMU, the starting build's and this one's.
     steps: Vec<(String, Vec<f64>, Vec<f64>)>,
-    /// `hevesim dp`'s solve back to the start SOC [s] and its plan's fuel [kg]: before, now.
-    dp_before: (Spread, f64),
-    dp_now: (Spread, f64),
+    /// `hevesim dp`'s solve back to the start SOC [s] and its plan's fuel [kg], on one thread
+    /// and on two: before, now.
+    dp: [DpSolves; 2],
     /// `hevesim table1` [s].
     pub table1: Option<Spread>,
     /// The long-haul route and FUDS, one run each.
@@ -28,6 +28,13 @@ pub struct Start {
     /// FUDS run as a user runs it (`hevesim fuds --raw`), per truck (hybrid, conventional):
     /// through the FMUs and `--in-process` [s], the starting build's and this one's.
     children: [[Spread; 4]; 2],
+}
+
+/// One DP solve by both builds, alternately: its time [s] and its plan's fuel [kg].
+struct DpSolves {
+    threads: usize,
+    before: (Spread, f64),
+    now: (Spread, f64),
 }
 
 /// The arguments of a user's run of `truck` over `cycle` with its CSV at `csv`, through the
@@ -72,20 +79,8 @@ pub fn measure(
         || model_steps(dir, true),
     )?;
     let exe = std::env::current_exe()?;
-    let (mut fuel_before, mut fuel_now) = (0.0, 0.0);
-    let (before, now) = alternate(
-        runs.min(3),
-        || {
-            let (s, f) = dp_solve(&b.exe(), &b.fmus(), tmp)?;
-            fuel_before = f;
-            Ok(s)
-        },
-        || {
-            let (s, f) = dp_solve(&exe, dir, tmp)?;
-            fuel_now = f;
-            Ok(s)
-        },
-    )?;
+    let dp = [1, 2].map(|threads| dp_solves(b, (&exe, dir), threads, runs.min(3), tmp));
+    let [one, two] = dp;
     let csv = tmp.join("start-route.csv").display().to_string();
     let children = [
         boundary(b, (&exe, dir), "hybrid", runs.min(3), &csv)?,
@@ -96,12 +91,41 @@ pub fn measure(
     Ok(Start {
         commit: b.commit.clone(),
         steps,
-        dp_before: (before, fuel_before),
-        dp_now: (now, fuel_now),
+        dp: [one?, two?],
         table1,
         long_haul,
         fuds,
         children,
+    })
+}
+
+/// `hevesim dp` by the starting build and by this one (`exe`, its FMUs in `dir`) on `threads`
+/// threads, `n` times in turn.
+fn dp_solves(
+    b: &Baseline,
+    (exe, dir): (&Path, &Path),
+    threads: usize,
+    n: usize,
+    tmp: &Path,
+) -> Result<DpSolves> {
+    let (mut fuel_before, mut fuel_now) = (0.0, 0.0);
+    let (before, now) = alternate(
+        n,
+        || {
+            let (s, f) = dp_solve(&b.exe(), &b.fmus(), tmp, threads)?;
+            fuel_before = f;
+            Ok(s)
+        },
+        || {
+            let (s, f) = dp_solve(exe, dir, tmp, threads)?;
+            fuel_now = f;
+            Ok(s)
+        },
+    )?;
+    Ok(DpSolves {
+        threads,
+        before: (before, fuel_before),
+        now: (now, fuel_now),
     })
 }
 
@@ -145,18 +169,18 @@ struct Row {
     verdict: Verdict,
 }
 
-/// The issue-32 section of BENCHMARKS.md: each target at the start and now, with its verdict.
+/// The issue-42 section of BENCHMARKS.md: each target at the start and now, with its verdict.
 pub fn markdown(md: &mut String, m: &Measured) -> Result<()> {
     let Some(s) = &m.start else {
         writeln!(
             md,
-            "\n## Targets (issue 32)\n\nNot measured: they compare against the issue's starting build (`cargo xtask bench --baseline d9d8cd1`)."
+            "\n## Targets (issue 42)\n\nNot measured: they compare against the issue's starting build (`cargo xtask bench --baseline 8640a02`)."
         )?;
         return Ok(());
     };
     writeln!(
         md,
-        "\n## Targets (issue 32)\n\nEach against the build of the issue's starting commit {} measured in this run (its `hevesim` and its FMUs; the compared figures alternately).\n\n\
+        "\n## Targets (issue 42)\n\nEach against the build of the issue's starting commit {} measured in this run (its `hevesim` and its FMUs; the compared figures alternately).\n\n\
          | target | at the start ({}) | now | verdict |\n|---|---|---|---|",
         s.commit, s.commit
     )?;
@@ -197,22 +221,23 @@ fn model_totals(s: &Start) -> (f64, f64) {
     })
 }
 
-/// Every issue-32 target with its figure at the start and now.
+/// Every issue-42 target (and issue 32's route rows) with its figure at the start and now.
 fn rows(m: &Measured, s: &Start) -> Vec<Row> {
     let (before_ns, now_ns) = model_totals(s);
     let faster = before_ns / now_ns;
     let mut rows = vec![Row {
         before: format!("{before_ns:.0} ns"),
         verdict: Verdict::bound(
-            "1. the six models' step ≥ 1.6 × faster (through their FMUs, both builds in this harness)",
+            "1. the six models' step ≥ 1.5 × faster (through their FMUs, both builds in this harness: the start's models are here only as its FMUs)",
             format!("{now_ns:.0} ns = {faster:.2} × faster"),
             faster,
-            1.6,
+            1.5,
             true,
         ),
     }];
     rows.extend(boundary_rows(m, s));
     rows.extend(work_rows(m, s));
+    rows.extend(process_rows(s));
     rows.extend(route_rows(m, s));
     rows
 }
@@ -273,50 +298,80 @@ fn not_run(target: &str) -> Verdict {
     }
 }
 
-/// Target 4: the DP solve and `hevesim table1`.
+/// Target 4: the DP solve on one thread and on two, and `hevesim table1`.
 fn work_rows(m: &Measured, s: &Start) -> Vec<Row> {
-    let (dp_before, dp_now) = (s.dp_before.0.median, s.dp_now.0.median);
-    let dp_fuel = (s.dp_now.1 / s.dp_before.1 - 1.0).abs();
+    let mut rows: Vec<Row> = s.dp.iter().map(dp_row).collect();
     let table1 = "4. `hevesim table1` ≥ 2 × faster, wall-clock";
-    vec![
-        Row {
-            before: format!("{dp_before:.2} s, plan {:.6} kg", s.dp_before.1),
-            verdict: Verdict {
-                target: "4. one 13-mode DP solve (1001 × 13 × 41, FUDS, `hevesim dp`) ≥ 2 × faster, its plan's fuel within 0.05 %".into(),
-                measured: format!(
-                    "{dp_now:.2} s = {:.2} × faster, plan {:.6} kg ({:+.4} %)",
-                    dp_before / dp_now,
-                    s.dp_now.1,
-                    100.0 * (s.dp_now.1 / s.dp_before.1 - 1.0)
+    rows.push(match s.table1 {
+        Some(t) => Row {
+            before: format!("{:.2} s", t.median),
+            verdict: Verdict::bound(
+                table1,
+                format!(
+                    "{:.2} s = {:.2} × faster",
+                    m.table1.median,
+                    t.median / m.table1.median
                 ),
-                met: Some(dp_before / dp_now >= 2.0 && dp_fuel <= 5e-4),
-                short_by: format!("{:.2} × the target", 2.0 / (dp_before / dp_now)),
-            },
+                t.median / m.table1.median,
+                2.0,
+                true,
+            ),
         },
-        match s.table1 {
-            Some(t) => Row {
-                before: format!("{:.2} s", t.median),
-                verdict: Verdict::bound(
-                    table1,
-                    format!(
-                        "{:.2} s = {:.2} × faster",
-                        m.table1.median,
-                        t.median / m.table1.median
-                    ),
-                    t.median / m.table1.median,
-                    2.0,
-                    true,
-                ),
-            },
-            None => Row {
-                before: "not run".into(),
-                verdict: not_run(table1),
-            },
+        None => Row {
+            before: "not run".into(),
+            verdict: not_run(table1),
         },
-    ]
+    });
+    rows
 }
 
-/// Targets 5 and 6: the long-haul route against FUDS, and the physics.
+/// The DP solve's row on its threads: ≥ 2 × faster, its plan's fuel within 0.05 %.
+fn dp_row(d: &DpSolves) -> Row {
+    let (before, now) = (d.before.0.median, d.now.0.median);
+    let fuel_change = d.now.1 / d.before.1 - 1.0;
+    let threads = match d.threads {
+        1 => "one thread".to_owned(),
+        n => format!("{n} threads"),
+    };
+    Row {
+        before: format!("{before:.2} s, plan {:.6} kg", d.before.1),
+        verdict: Verdict {
+            target: format!("4. one 13-mode DP solve (1001 × 13 × 41, FUDS, `hevesim dp`) on {threads} ≥ 2 × faster, its plan's fuel within 0.05 %"),
+            measured: format!(
+                "{now:.2} s = {:.2} × faster, plan {:.6} kg ({:+.4} %)",
+                before / now,
+                d.now.1,
+                100.0 * fuel_change
+            ),
+            met: Some(before / now >= 2.0 && fuel_change.abs() <= 5e-4),
+            short_by: format!("{:.2} × the target", 2.0 / (before / now)),
+        },
+    }
+}
+
+/// Target 5: a whole `hevesim fuds` run as a process, start-up and loading included, ≥ 1.5 ×
+/// faster for both trucks, through the FMUs and in process.
+fn process_rows(s: &Start) -> Vec<Row> {
+    let mut rows = Vec::new();
+    for (k, truck) in [(0, "hybrid"), (1, "conventional")] {
+        for (way, before, now) in [("through the FMUs", 0, 2), ("in process", 1, 3)] {
+            let (a, b) = (s.children[k][before].median, s.children[k][now].median);
+            rows.push(Row {
+                before: format!("{a:.3} s"),
+                verdict: Verdict::bound(
+                    &format!("5. a whole `hevesim fuds --raw` run as a process ≥ 1.5 × faster, {truck}, {way}"),
+                    format!("{b:.3} s = {:.2} × faster", a / b),
+                    a / b,
+                    1.5,
+                    true,
+                ),
+            });
+        }
+    }
+    rows
+}
+
+/// Issue 32's long-haul route against FUDS (kept: it must not regress), and the physics.
 fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
     let route = m.long_haul;
     let fuds = median(&m.fuds_child);
@@ -333,7 +388,7 @@ fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
                 s.fuds.seconds
             ),
             verdict: Verdict::bound(
-                "5. the long-haul route (83,042 s, its 0.1 s CSV written) ≤ 62 × a FUDS run (`hevesim fuds --truck hybrid --raw`)",
+                "issue 32: the long-haul route (83,042 s, its 0.1 s CSV written) ≤ 62 × a FUDS run (`hevesim fuds --truck hybrid --raw`)",
                 format!(
                     "{:.1} s = {route_ratio:.1} × FUDS ({:.2} s)",
                     route.seconds, fuds.seconds
@@ -346,7 +401,7 @@ fn route_rows(m: &Measured, s: &Start) -> Vec<Row> {
         Row {
             before: format!("{} against FUDS's {}", mb(&s.long_haul), mb(&s.fuds)),
             verdict: Verdict::bound(
-                "5. … its peak memory within 10 % of a FUDS run's",
+                "issue 32: … its peak memory within 10 % of a FUDS run's",
                 format!("{} against {} = {memory_ratio:.2} ×", mb(&route), mb(&fuds)),
                 memory_ratio,
                 1.10,

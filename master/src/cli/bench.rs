@@ -25,6 +25,10 @@ pub struct Args {
     /// `cargo xtask bench --baseline REV` builds one.
     #[arg(long)]
     pub baseline: Option<PathBuf>,
+    /// Which of the DP's scale rows (time and memory against route length and SOC points) to
+    /// measure.
+    #[arg(long, value_enum, default_value_t = crate::bench::Scale::All)]
+    pub scale: crate::bench::Scale,
     #[command(flatten)]
     pub fmu_dir: FmuDirArg,
 }
@@ -37,6 +41,7 @@ pub fn run(args: Args) -> Result<()> {
         python,
         output,
         baseline,
+        scale,
         fmu_dir,
     } = args;
     crate::bench::bench(
@@ -46,5 +51,6 @@ pub fn run(args: Args) -> Result<()> {
         &python,
         &output,
         baseline.as_deref(),
+        scale,
     )
 }

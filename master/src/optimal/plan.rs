@@ -8,6 +8,8 @@ use std::path::Path;
 /// The result of a DP over a cycle.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct DpResult {
+    /// The cycle's stages (one per `dt` of the cycle) [1].
+    pub stages: usize,
     pub soc_points: usize,
     pub torque_levels: usize,
     pub fuel_kg: f64,
@@ -32,6 +34,10 @@ pub struct DpResult {
     /// Stage-model evaluations in the backward pass per second (modes × their controls × SOC
     /// points per stage).
     pub evaluations_per_second: f64,
+    /// Every how many stages the cost-to-go was kept [stages]: 1 when the whole of it fit in
+    /// memory, else the checkpoints' spacing, each segment between them solved again when the
+    /// forward pass reads it (about one more backward pass).
+    pub values_checkpoint_interval: usize,
 }
 
 /// A plan as the policy stores it: one decision (DP mode, control) per stage, and the SOC at
@@ -233,6 +239,7 @@ pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solv
     let per_point = 1 + (problem.modes() - 1) * levels - 4;
     let evaluations = (problem.stages() * per_point * soc_points) as f64;
     let result = DpResult {
+        stages: problem.stages(),
         soc_points,
         torque_levels: levels,
         fuel_kg: fuel,
@@ -248,6 +255,7 @@ pub fn solve_model(problem: &HybridDp, soc0: f64, target: Target) -> Result<Solv
         meets_end_soc: soc >= target.lo - grid.spacing(),
         solve_seconds,
         evaluations_per_second: evaluations / solve_seconds,
+        values_checkpoint_interval: solution.checkpoint_interval(),
     };
     Ok(Solved {
         solution,
