@@ -116,7 +116,13 @@ fn dp(
         .allow_threads(|| -> Result<_, String> {
             let model = master::optimal::HybridModel::load(&dir)?;
             let cycle = master::studies::comparison::fuds(&dir).map_err(|e| e.to_string())?;
-            master::optimal::study(&model, &cycle, soc0, soc_points, torque_levels, None, None)
+            let plan = master::optimal::PlanSpec {
+                soc0,
+                soc_points,
+                levels: torque_levels,
+                policy_file: None,
+            };
+            master::optimal::study(&model, &cycle, &plan, None)
         })
         .map_err(PyValueError::new_err)?;
     serde_json::to_string(&study.0).map_err(|e| PyRuntimeError::new_err(e.to_string()))

@@ -77,6 +77,16 @@ pub fn run(args: Args, global: super::Global) -> Result<()> {
     Ok(())
 }
 
+/// The plan `args` asks for.
+fn plan_spec(args: &Args) -> master::optimal::PlanSpec<'_> {
+    master::optimal::PlanSpec {
+        soc0: args.plan.soc0,
+        soc_points: args.plan.soc_points,
+        levels: args.plan.torque_levels,
+        policy_file: args.policy.as_deref(),
+    }
+}
+
 /// Solves the DP over the cycle `args` names (a built-in name or a CSV path, read as the
 /// controller FMU reads it) on the simplified model with `overrides`, carries it onto the
 /// truck `on_truck` if given, and writes the policy and the planned trajectory (CSV) if asked;
@@ -88,16 +98,7 @@ fn dp(
     on_truck: Option<&master::run::RunSpec>,
 ) -> Result<master::optimal::DpStudy> {
     solved(dir, args, overrides, on_truck, "five solves", |m, c, t| {
-        let p = &args.plan;
-        master::optimal::study(
-            m,
-            c,
-            p.soc0,
-            p.soc_points,
-            p.torque_levels,
-            args.policy.as_deref(),
-            t,
-        )
+        master::optimal::study(m, c, &plan_spec(args), t)
     })
 }
 
@@ -115,17 +116,8 @@ fn plan(
         on_truck,
         "its plan alone",
         |m, c, t| {
-            let p = &args.plan;
-            master::optimal::plan_only(
-                m,
-                c,
-                p.soc0,
-                p.soc_points,
-                p.torque_levels,
-                args.policy.as_deref(),
-                t,
-            )
-            .map(|(_, plan, planned)| (plan, planned))
+            master::optimal::plan_only(m, c, &plan_spec(args), t)
+                .map(|(_, plan, planned)| (plan, planned))
         },
     )
 }

@@ -70,7 +70,7 @@ pub use rollout::solve_on_truck;
 pub use rules::{ecms, learned, rule_based, SimplifiedRun};
 pub use stage::{traction, wheel_speed, wheel_torque, Traction, GRIP_LIMIT};
 pub use start::{simulate as simulate_start, StartStage};
-pub use study::{plan_only, study, DpPlan, DpStudy, LikeForLike, OnTruck, SAME_WORK_J};
+pub use study::{plan_only, study, DpPlan, DpStudy, LikeForLike, OnTruck, PlanSpec, SAME_WORK_J};
 
 #[cfg(test)]
 mod tests {

@@ -17,6 +17,31 @@ pub struct OnTruck<'a> {
     pub model_policy: Option<&'a Path>,
 }
 
+/// What a DP plan is asked for: where it starts, its grid, and where its policy goes.
+#[derive(Debug, Clone, Copy)]
+pub struct PlanSpec<'a> {
+    /// The start SOC, and the least end SOC the plan returns to [1].
+    pub soc0: f64,
+    /// The SOC grid's points and the engine torque levels [1].
+    pub soc_points: usize,
+    pub levels: usize,
+    /// Where the policy is written, if anywhere.
+    pub policy_file: Option<&'a Path>,
+}
+
+impl PlanSpec<'_> {
+    /// From `soc0` on the default grid ([`super::DP_SOC_POINTS`] × [`super::DP_TORQUE_LEVELS`]),
+    /// no policy written.
+    pub fn at(soc0: f64) -> PlanSpec<'static> {
+        PlanSpec {
+            soc0,
+            soc_points: super::DP_SOC_POINTS,
+            levels: super::DP_TORQUE_LEVELS,
+            policy_file: None,
+        }
+    }
+}
+
 /// The DP beside the paper's rules on the very same simplified model.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct DpStudy {
@@ -53,20 +78,18 @@ pub struct DpPlan {
     pub on_truck: Option<Rollout>,
 }
 
-/// Solves the DP of `cycle` from `soc0` on `model` and, given a truck and a policy file,
+/// Solves the DP of `cycle` as `spec` asks on `model` and, given a truck and a policy file,
 /// carries it onto the truck and writes the policy (the model's own plan's policy without a
 /// truck): the problem, the plan and its planned stages.
 pub fn plan_only(
     model: &HybridModel,
     cycle: &DriveCycle,
-    soc0: f64,
-    soc_points: usize,
-    levels: usize,
-    policy_file: Option<&Path>,
+    spec: &PlanSpec,
     truck: Option<OnTruck>,
 ) -> Result<(HybridDp, DpPlan, Vec<PlannedStage>), String> {
-    let problem = HybridDp::for_cycle(model, cycle, soc_points, levels);
-    let (dp, planned, on_truck) = match (truck, policy_file) {
+    let problem = HybridDp::for_cycle(model, cycle, spec.soc_points, spec.levels);
+    let soc0 = spec.soc0;
+    let (dp, planned, on_truck) = match (truck, spec.policy_file) {
         (Some(t), Some(file)) => {
             let (dp, planned, rolled) = solve_on_truck(
                 &problem,
@@ -80,27 +103,24 @@ pub fn plan_only(
             (dp, planned, Some(rolled))
         }
         _ => {
-            let (dp, planned) = solve(&problem, soc0, policy_file)?;
+            let (dp, planned) = solve(&problem, soc0, spec.policy_file)?;
             (dp, planned, None)
         }
     };
     Ok((problem, DpPlan { dp, on_truck }, planned))
 }
 
-/// Solves the DP of `cycle` from `soc0` ([`plan_only`]), runs the rules on the same model, and
-/// solves the DP again between the rules' initial and final SOC, with and without the
-/// drivability penalties, and to ECMS's and the learned rules' end SOCs.
+/// Solves the DP of `cycle` as `spec` asks ([`plan_only`]), runs the rules on the same model
+/// from its start SOC, and solves the DP again between the rules' initial and final SOC, with
+/// and without the drivability penalties, and to ECMS's and the learned rules' end SOCs.
 pub fn study(
     model: &HybridModel,
     cycle: &DriveCycle,
-    soc0: f64,
-    soc_points: usize,
-    levels: usize,
-    policy_file: Option<&Path>,
+    spec: &PlanSpec,
     truck: Option<OnTruck>,
 ) -> Result<(DpStudy, Vec<PlannedStage>), String> {
-    let (mut problem, DpPlan { dp, on_truck }, planned) =
-        plan_only(model, cycle, soc0, soc_points, levels, policy_file, truck)?;
+    let (mut problem, DpPlan { dp, on_truck }, planned) = plan_only(model, cycle, spec, truck)?;
+    let soc0 = spec.soc0;
     let rules = rule_based(&problem, model, soc0);
     let no_worse = Target {
         lo: rules.soc_end,

@@ -250,16 +250,12 @@ fn dp_plan(
             candidates: optimal::rollout::CANDIDATES,
             model_policy: Some(model_policy),
         };
-        let (study, planned) = optimal::study(
-            &model,
-            &cycle,
-            SOC0,
-            DP_SOC_POINTS,
-            DP_TORQUE_LEVELS,
-            Some(policy),
-            Some(on_truck),
-        )
-        .map_err(anyhow::Error::msg)?;
+        let plan = optimal::PlanSpec {
+            policy_file: Some(policy),
+            ..optimal::PlanSpec::at(SOC0)
+        };
+        let (study, planned) =
+            optimal::study(&model, &cycle, &plan, Some(on_truck)).map_err(anyhow::Error::msg)?;
         (DpPlan::Study(Box::new(study)), planned)
     } else {
         let problem = HybridDp::for_cycle(&model, &cycle, DP_SOC_POINTS, DP_TORQUE_LEVELS);

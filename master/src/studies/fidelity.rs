@@ -268,13 +268,16 @@ fn plan(spec: &FidelitySpec) -> Result<Planned> {
     let policy = scratch.path().join("dp_policy.bin");
     let model_policy = scratch.path().join("dp_model_plan.bin");
     let problem = optimal::HybridDp::for_cycle(&model, &cycle, spec.soc_points, spec.torque_levels);
+    let plan = optimal::PlanSpec {
+        soc0: spec.soc0,
+        soc_points: spec.soc_points,
+        levels: spec.torque_levels,
+        policy_file: Some(&policy),
+    };
     let (study, planned) = optimal::study(
         &model,
         &cycle,
-        spec.soc0,
-        spec.soc_points,
-        spec.torque_levels,
-        Some(&policy),
+        &plan,
         Some(optimal::OnTruck {
             spec: &truck_spec(spec, &[], None),
             candidates: spec.rollout_candidates,
