@@ -18,8 +18,8 @@ pub struct ControllerFmu {
     resources: PathBuf,
     params: ControllerParams,
     driver: DriverParams,
-    schedule: ShiftSchedule,
     upshift_full_load_speed: f64,
+    shift_min_interval: f64,
     strategy: i32,
     driver_mode: i32,
     cycle: String,
@@ -59,11 +59,23 @@ impl ControllerFmu {
         &self.driver
     }
 
-    /// The shift schedule as set, with its full-load upshift speed: the DP's causal runner
+    /// The shift schedule the controller shifts by, once initialized: the DP's causal runner
     /// shifts by the very schedule the truck does.
     pub fn schedule(&self) -> Result<ShiftSchedule, String> {
-        self.schedule
-            .with_full_load_upshift(self.upshift_full_load_speed)
+        let plant = self
+            .plant()
+            .ok_or("the controller's shift schedule: not initialized")?;
+        self.schedule_of(plant)
+    }
+
+    /// ADVISOR's schedule over `plant`'s engine map, with the full-load upshift speed and the
+    /// shortest interval as set.
+    fn schedule_of(&self, plant: &PlantModel) -> Result<ShiftSchedule, String> {
+        ShiftSchedule::advisor(
+            plant.engine_map_speeds,
+            self.upshift_full_load_speed,
+            self.shift_min_interval,
+        )
     }
 }
 
@@ -119,8 +131,8 @@ impl FmuModel for ControllerFmu {
             resources: resources.to_owned(),
             params: ControllerParams::default(),
             driver: DriverParams::default(),
-            schedule: ShiftSchedule::default(),
             upshift_full_load_speed: crate::shift::FULL_LOAD_UPSHIFT,
+            shift_min_interval: crate::shift::MIN_INTERVAL,
             strategy: 1,
             driver_mode: 1,
             cycle: String::new(),
@@ -197,11 +209,12 @@ impl FmuModel for ControllerFmu {
             .copies
             .model(&self.resources)
             .map_err(|e| format!("the controller's model of the plant: {e}"))?;
+        let schedule = self.schedule_of(&plant)?;
         let mut c = Controller::new(
             self.params.clone(),
             plant,
             self.driver.clone(),
-            self.schedule()?,
+            schedule,
             cycle,
         )?;
         self.out = c.step(start_time, 0.0, &self.m);
@@ -491,14 +504,14 @@ fn rule_and_driver_parameters(d: &Declare<ControllerFmu>) -> Vec<Variable<Contro
             .parameter(dr.max_brake_deceleration)
             .min(0.1)
             .rw(|m| m.driver.max_brake_deceleration, |m, v| m.driver.max_brake_deceleration = v),
-        d.real("upshift_full_load_speed", "rad/s", "Transmission input speed of the full-load upshifts (ADVISOR PTC_CONVAT: 278.5; 2350 rpm keeps the engine inside its measured map) [rad/s]")
+        d.real("upshift_full_load_speed", "rad/s", "Transmission input speed of the full-load upshifts (ADVISOR PTC_CONVAT: 98 % of the engine map's speed range, 278.5 for the 7.3 L; 2350 rpm keeps the engine inside its measured map); the schedule's other points are ADVISOR's fractions of the engine map's range [rad/s]")
             .parameter(crate::shift::FULL_LOAD_UPSHIFT)
             .min(1.0)
             .display("rpm")
             .rw(|m| m.upshift_full_load_speed, |m, v| m.upshift_full_load_speed = v),
         d.real("shift_min_interval", "s", "Shortest time between two shifts of the schedule [s]")
-            .parameter(ShiftSchedule::default().min_interval)
+            .parameter(crate::shift::MIN_INTERVAL)
             .min(0.0)
-            .rw(|m| m.schedule.min_interval, |m, v| m.schedule.min_interval = v),
+            .rw(|m| m.shift_min_interval, |m, v| m.shift_min_interval = v),
     ]
 }

@@ -180,6 +180,8 @@ pub struct PlantModel {
     pub idle_speed: f64,
     /// The engine's peak power over its governed range [W]: the paper's P_e,max.
     pub engine_max_power: f64,
+    /// The lowest and highest speed of the engine's map [rad/s]: the shift schedule's range.
+    pub engine_map_speeds: (f64, f64),
     /// The motor's peak motoring and generating power [W]: the paper's P_m,max and P_m,min
     /// (≤ 0).
     pub motor_max_power: f64,
@@ -281,6 +283,7 @@ impl PlantCopies {
             traction_limit: vehicle.static_traction_limit(),
             idle_speed: self.engine_idle_speed,
             engine_max_power: engine.peak_power(),
+            engine_map_speeds: engine.map_speeds(),
             motor_max_power,
             motor_min_power,
             ratios: RatioSet::of_parameter(self.driveline_ratio_set).ratios(),

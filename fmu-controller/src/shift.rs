@@ -1,10 +1,13 @@
 //! The shift schedule of the 4-speed automatic: ADVISOR's generic speed/load schedule
-//! (PTC_CONVAT, evaluated for the 7.3 L), read on the transmission input speed the engine would
-//! turn at in each gear, with the pedal as load. Its full-load upshift points are moved from
-//! ADVISOR's 278.5 rad/s (2660 rpm, which the engine reaches only above its measured map through
-//! the converter's slip) to [`FULL_LOAD_UPSHIFT`] of input speed. The same schedule serves both trucks, as in the
-//! paper. Hysteresis comes from the separate up- and downshift lines, a check that an upshift
-//! does not land below the downshift line, and a minimum time between shifts.
+//! (PTC_CONVAT), which places every line point at a fixed fraction of the engine map's speed
+//! range, evaluated on the truck's own engine map and read on the transmission input speed the
+//! engine would turn at in each gear, with the pedal as load. Its full-load upshift points are
+//! moved from ADVISOR's 98 % of the range (278.5 rad/s = 2660 rpm for the 7.3 L, which the
+//! engine reaches only above its measured map through the converter's slip) to
+//! [`FULL_LOAD_UPSHIFT`] of input speed. Both trucks' engines share the 7.3 L map's speeds
+//! (700–2700 rpm), so they share one schedule, as in the paper. Hysteresis comes from the
+//! separate up- and downshift lines, a check that an upshift does not land below the downshift
+//! line, and a minimum time between shifts.
 
 use lookup::Table1D;
 use serde::{Deserialize, Serialize};
@@ -13,6 +16,19 @@ use serde::{Deserialize, Serialize};
 /// 3–10 % faster than the turbine through the converter, shifts below the 2700 rpm end of its
 /// measured map (docs/assumptions.md).
 pub const FULL_LOAD_UPSHIFT: f64 = 2350.0 * std::f64::consts::PI / 30.0;
+
+/// Shortest time between two shifts [s] (docs/assumptions.md, shift hysteresis).
+pub const MIN_INTERVAL: f64 = 2.0;
+
+/// ADVISOR PTC_CONVAT's downshift line: loads [1] and the speeds' fractions of the engine map's
+/// speed range [1], the same for every gear (data/shift_schedule_advisor_generic.json).
+const DOWNSHIFT_LOADS: [f64; 4] = [0.0, 0.6, 0.9, 1.0];
+const DOWNSHIFT_FRACTIONS: [f64; 4] = [0.01, 0.05, 0.10, 0.15];
+
+/// Its upshift lines from gears 1, 2 and 3: at loads 0 and 0.3 the speeds' fractions of the
+/// range; at full load, the full-load upshift speed.
+const UPSHIFT_LOADS: [f64; 3] = [0.0, 0.3, 1.0];
+const UPSHIFT_FRACTIONS: [[f64; 2]; 3] = [[0.27, 0.42], [0.35, 0.47], [0.37, 0.47]];
 
 /// The schedule's lines over load (0–1) and speed [rad/s].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -25,43 +41,46 @@ pub struct ShiftSchedule {
     pub min_interval: f64,
 }
 
-impl Default for ShiftSchedule {
-    /// ADVISOR PTC_CONVAT for the 7.3 L map range (data/shift_schedule_advisor_generic.json),
-    /// tabulated over load.
-    fn default() -> Self {
-        let line = |load: &[f64], speed: &[f64]| {
-            Table1D::new(load.to_vec(), speed.to_vec()).expect("valid line")
-        };
-        let up_load = [0.0, 0.3, 1.0];
-        ShiftSchedule {
-            downshift_speed: line(&[0.0, 0.6, 0.9, 1.0], &[75.394, 83.77, 94.24, 104.71]),
-            upshift_speed: [
-                line(&up_load, &[129.838, 161.248, FULL_LOAD_UPSHIFT]),
-                line(&up_load, &[146.59, 171.718, FULL_LOAD_UPSHIFT]),
-                line(&up_load, &[150.778, 171.718, FULL_LOAD_UPSHIFT]),
-            ],
-            min_interval: 2.0,
-        }
-    }
-}
-
 impl ShiftSchedule {
-    /// The same schedule with its full-load upshifts at input speed `speed` [rad/s]; refused
-    /// unless every upshift line still rises with load.
-    pub fn with_full_load_upshift(&self, speed: f64) -> Result<Self, String> {
-        let mut s = self.clone();
-        for line in &mut s.upshift_speed {
-            let (x, mut y) = (line.x().to_vec(), line.y().to_vec());
-            if speed.is_nan() || speed <= y[1] {
-                return Err(format!(
-                    "upshift_full_load_speed {speed} rad/s must exceed the part-load upshift speed {} rad/s",
-                    y[1]
-                ));
-            }
-            y[2] = speed;
-            *line = Table1D::new(x, y).map_err(|e| e.to_string())?;
+    /// ADVISOR PTC_CONVAT's schedule for an engine whose map spans `map_speeds` (its lowest
+    /// and highest speed) [rad/s], as ADVISOR scales it: each point the lowest speed plus its
+    /// fraction of the span; the full-load upshifts at input speed `full_load_upshift`
+    /// [rad/s]; at least `min_interval` between shifts [s]. Refused unless every upshift line
+    /// rises with load.
+    pub fn advisor(
+        map_speeds: (f64, f64),
+        full_load_upshift: f64,
+        min_interval: f64,
+    ) -> Result<Self, String> {
+        let (low, high) = map_speeds;
+        if !(low.is_finite() && high > low && high.is_finite()) {
+            return Err(format!(
+                "the engine map's speeds {low}..{high} rad/s are not a range"
+            ));
         }
-        Ok(s)
+        let at = |f: f64| low + f * (high - low);
+        let line = |load: &[f64], speed: Vec<f64>| {
+            Table1D::new(load.to_vec(), speed).map_err(|e| e.to_string())
+        };
+        let part_load = UPSHIFT_FRACTIONS.iter().map(|f| f[1]).fold(0.0, f64::max);
+        if full_load_upshift.is_nan() || full_load_upshift <= at(part_load) {
+            return Err(format!(
+                "upshift_full_load_speed {full_load_upshift} rad/s must exceed the part-load upshift speed {} rad/s",
+                at(part_load)
+            ));
+        }
+        let upshift = |[zero, part]: [f64; 2]| {
+            line(&UPSHIFT_LOADS, vec![at(zero), at(part), full_load_upshift])
+        };
+        Ok(ShiftSchedule {
+            downshift_speed: line(&DOWNSHIFT_LOADS, DOWNSHIFT_FRACTIONS.map(at).to_vec())?,
+            upshift_speed: [
+                upshift(UPSHIFT_FRACTIONS[0])?,
+                upshift(UPSHIFT_FRACTIONS[1])?,
+                upshift(UPSHIFT_FRACTIONS[2])?,
+            ],
+            min_interval,
+        })
     }
 }
 
@@ -156,14 +175,47 @@ impl Shifter {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     const RATIOS: [f64; 4] = [3.45, 2.24, 1.41, 1.0];
 
+    /// The schedule on the 7.3 L map's speeds (700–2700 rpm).
+    pub(crate) fn v8() -> ShiftSchedule {
+        ShiftSchedule::advisor((73.3, 282.7), FULL_LOAD_UPSHIFT, MIN_INTERVAL).unwrap()
+    }
+
+    #[test]
+    fn the_lines_are_advisors_fractions_of_the_engines_map_range() {
+        // ADVISOR's own numbers for the 7.3 L (data/shift_schedule_advisor_generic.json).
+        let s = v8();
+        let near = |a: &[f64], b: &[f64]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-9);
+        assert!(near(s.downshift_speed.y(), &[75.394, 83.77, 94.24, 104.71]));
+        assert!(near(
+            s.upshift_speed[0].y(),
+            &[129.838, 161.248, FULL_LOAD_UPSHIFT]
+        ));
+        assert!(near(
+            s.upshift_speed[1].y(),
+            &[146.59, 171.718, FULL_LOAD_UPSHIFT]
+        ));
+        assert!(near(
+            s.upshift_speed[2].y(),
+            &[150.778, 171.718, FULL_LOAD_UPSHIFT]
+        ));
+        // An engine turning 20 % faster over its map shifts 20 % faster at every point.
+        let fast =
+            ShiftSchedule::advisor((1.2 * 73.3, 1.2 * 282.7), FULL_LOAD_UPSHIFT, 2.0).unwrap();
+        assert!((fast.downshift_speed.eval(0.0) - 1.2 * 75.394).abs() < 1e-9);
+        assert!((fast.upshift_speed[0].eval(0.3) - 1.2 * 161.248).abs() < 1e-9);
+        // Refused: a full-load upshift below the part-load one, a map without a range.
+        assert!(ShiftSchedule::advisor((73.3, 282.7), 150.0, 2.0).is_err());
+        assert!(ShiftSchedule::advisor((282.7, 73.3), FULL_LOAD_UPSHIFT, 2.0).is_err());
+    }
+
     #[test]
     fn shift_points_follow_the_lines_with_hysteresis() {
-        let mut s = Shifter::new(ShiftSchedule::default(), 1);
+        let mut s = Shifter::new(v8(), 1);
         // Light load (0.3): first to second at 161.2 rad/s input, i.e. output 161.2/3.45.
         assert_eq!(s.update(10.0, 161.0 / 3.45, &RATIOS, 0.3, 5.0), 1);
         assert_eq!(s.update(11.0, 161.3 / 3.45, &RATIOS, 0.3, 5.0), 2);
@@ -177,7 +229,7 @@ mod tests {
 
     #[test]
     fn full_load_holds_the_gear_to_high_speed_and_standstill_is_first() {
-        let mut s = Shifter::new(ShiftSchedule::default(), 1);
+        let mut s = Shifter::new(v8(), 1);
         assert_eq!(s.update(10.0, 245.0 / 3.45, &RATIOS, 1.0, 8.0), 1);
         assert_eq!(s.update(11.0, 247.0 / 3.45, &RATIOS, 1.0, 8.0), 2);
         assert_eq!(s.update(20.0, 0.0, &RATIOS, 0.0, 0.1), 1);

@@ -233,6 +233,13 @@ impl Engine {
         self.n() * self.map.wot_torque(speed)
     }
 
+    /// The lowest and highest speed of its map [rad/s]: the range ADVISOR's shift schedule
+    /// is scaled over.
+    pub fn map_speeds(&self) -> (f64, f64) {
+        let speeds = self.map.speeds();
+        (speeds[0], speeds[speeds.len() - 1])
+    }
+
     /// The most power the engine gives in steady running, its full-load torque times speed at
     /// the best speed from idle to where the overspeed governor starts to cut fuel [W]: the
     /// engine's rating as this map has it (the paper's 210 hp at 2400 rpm is the real V8's).

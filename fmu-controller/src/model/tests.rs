@@ -26,7 +26,7 @@ fn controller(strategy: Strategy, policy: Option<DpPolicy>) -> (Controller, Meas
         params,
         crate::plant::tests::hybrid(),
         DriverParams::default(),
-        ShiftSchedule::default(),
+        crate::shift::tests::v8(),
         cycle,
     )
     .unwrap();

@@ -165,6 +165,7 @@ fn check(truck: Truck, overrides: &[String], case: &str, fmu_dir: &Path) {
         traction_limit,
         idle_speed,
         engine_max_power,
+        engine_map_speeds,
         motor_max_power,
         motor_min_power,
         ratios,
@@ -188,6 +189,7 @@ fn check(truck: Truck, overrides: &[String], case: &str, fmu_dir: &Path) {
     let e = engine.engine().unwrap();
     assert_eq!(idle_speed, e.params().governor.idle_speed, "{case}");
     assert_eq!(engine_max_power, e.peak_power(), "{case}");
+    assert_eq!(engine_map_speeds, e.map_speeds(), "{case}");
     let d = driveline.driveline().unwrap();
     assert_eq!(ratios, d.params().gearbox.ratios, "{case}");
     let rpm = std::f64::consts::PI / 30.0;
