@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 import hevesim
-from conftest import FMU_DIR, HEVESIM
+from conftest import FMU_DIR, HEVESIM, ROOT
 
 STUDY = """
 name = "test sizing"
@@ -147,16 +147,33 @@ def test_a_study_with_a_wrong_name_or_range_is_refused_before_anything_runs(tmp_
     assert not (tmp_path / "bad" / "points").exists() or not any((tmp_path / "bad" / "points").iterdir())
 
 
-def test_a_dp_design_is_solved_for_its_own_cycle_and_replayed(tmp_path):
-    study = {"strategies": ["rule-based", "dp", "ecms"], "cycles": ["hwfet"], "launch": False,
-             "design": {"factors": {"motor.scale": [1.0]}}}
-    t = hevesim.sweep(study, out=tmp_path / "dp", fmu_dir=FMU_DIR, progress=False).table.set_index("strategy")
-    assert t.loc["dp", "trusted"] and t.loc["rule-based", "trusted"] and t.loc["ecms", "trusted"]
-    assert pd.isna(t.loc["rule-based", "dp_plan_mpg [mi/gal]"])
+def test_a_dp_design_is_solved_for_its_own_cycle_and_replayed_and_the_published_rows_are_its(tmp_path):
+    """Every strategy over HWFET and the heavy-duty UDDS, the DP solved for each cycle: the
+    strategy table's rows of docs/results.md are this run's figures at their printed precision
+    (issue 41: the non-FUDS figures held by the suite, as the FUDS row is by Table 1's run)."""
+    import re
+    study = {"strategies": ["rule-based", "learned", "ecms", "dp"], "cycles": ["hwfet", "udds_hdv"], "launch": False,
+             "design": {"factors": {"battery.module_count": [25]}}}
+    t = hevesim.sweep(study, out=tmp_path / "dp", fmu_dir=FMU_DIR, progress=False).table.set_index(["cycle", "strategy"])
+    assert t["trusted"].all(), t["trusted"]
+    assert pd.isna(t.loc[("hwfet", "rule-based"), "dp_plan_mpg [mi/gal]"])
     # On the highway too, ECMS (causal) does better than the rules.
-    assert t.loc["ecms", "mpg [mi/gal]"] > t.loc["rule-based", "mpg [mi/gal]"]
+    assert t.loc[("hwfet", "ecms"), "mpg [mi/gal]"] > t.loc[("hwfet", "rule-based"), "mpg [mi/gal]"]
     # The replay through the six FMUs stays near its plan on the simplified model.
-    assert t.loc["dp", "mpg [mi/gal]"] == pytest.approx(t.loc["dp", "dp_plan_mpg [mi/gal]"], rel=0.10)
+    assert t.loc[("hwfet", "dp"), "mpg [mi/gal]"] == pytest.approx(t.loc[("hwfet", "dp"), "dp_plan_mpg [mi/gal]"], rel=0.10)
+
+    results = (ROOT / "docs" / "results.md").read_text()
+    near = lambda printed, value: abs(float(printed) - value) <= 0.005 + 1e-9
+    for prefix, cycle in [("| HWFET (", "hwfet"), ("| heavy-duty UDDS (", "udds_hdv")]:
+        row = next(line for line in results.splitlines() if line.startswith(prefix))
+        cells = [c.strip() for c in row.strip("|").split("|")][1:]
+        for cell, strategy in zip(cells, ["rule-based", "dp", "ecms", "learned"]):
+            r = t.loc[(cycle, strategy)]
+            numbers = re.findall(r"\d+\.\d+|\d+", re.sub(r"\([^)]*\)", "", cell))
+            assert near(numbers[0], r["mpg [mi/gal]"]), (cycle, cell, r["mpg [mi/gal]"])
+            assert [int(numbers[1]), int(numbers[2])] == [r["engine_starts [1]"], r["shifts [1]"]], (cycle, cell)
+        plan = re.search(r"\((\d+\.\d+)\)", cells[1]).group(1)
+        assert near(plan, t.loc[(cycle, "dp"), "dp_plan_mpg [mi/gal]"]), (cycle, cells[1])
 
 
 def test_the_highway_cycle_is_the_epa_hwfet():
