@@ -217,3 +217,27 @@ def test_a_simplified_run_that_leaves_the_soc_grid_is_void_not_compared(tmp_path
     assert study["rules"]["outside_grid_stages"] > 0 and study["rules"]["soc_end"] < 0.4
     assert "DP over the rules like for like: the rules' run is void: its SOC left the model's grid" in out.stdout
     assert "DP over the rules like for like (same start and end SOC)" not in out.stdout
+
+
+def test_the_published_hills_column_is_what_the_hills_cycle_gives(tmp_path):
+    """docs/cycles-and-routes.md's hills column, each figure a run of data/cycle_udds_hills_1hz.csv
+    at its printed precision (issue 41: a figure the code no longer gives fails the suite): the
+    conventional truck, the rules and ECMS charge-balanced, and the DP replaying `hevesim dp`'s
+    policy for that cycle; each run trusted."""
+    cycle = DATA / "cycle_udds_hills_1hz.csv"
+    policy = tmp_path / "hills.bin"
+    hevesim("dp", "--cycle", cycle, "--plan-only", "--policy", policy)
+    runs = {"conventional (V8)": ("conventional", "conventional"), "hybrid, the paper's rules": ("hybrid", "rule-based"),
+            "hybrid, adaptive ECMS": ("hybrid", "ecms"), "hybrid, DP, its plan on the truck replayed": ("hybrid", "dp")}
+    table = (DATA.parent / "docs" / "cycles-and-routes.md").read_text().splitlines()
+    assert "76 m of climb" in next(line for line in table if line.startswith("| MPG |"))
+    for label, (truck, strategy) in runs.items():
+        summary = tmp_path / f"{strategy}.json"
+        extra = ("--set", f"controller.dp_policy_file={policy}") if strategy == "dp" else ()
+        hevesim("fuds", "--truck", truck, "--strategy", strategy, "--cycle", cycle, "--json", summary, *extra)
+        s = json.loads(summary.read_text())
+        mpg = s["charge_balance"]["mpg"] if truck == "hybrid" else s["mpg"]
+        assert s["trusted"], (label, s.get("failed_checks"))
+        assert s["climb_m"] == pytest.approx(76.3, abs=0.05)
+        printed = next(line for line in table if line.startswith(f"| {label} |")).split("|")[3].strip()
+        assert abs(float(printed) - mpg) <= 0.005 + 1e-9, (label, printed, mpg)
