@@ -149,8 +149,9 @@ def test_a_study_with_a_wrong_name_or_range_is_refused_before_anything_runs(tmp_
 
 def test_a_dp_design_is_solved_for_its_own_cycle_and_replayed_and_the_published_rows_are_its(tmp_path):
     """Every strategy over HWFET and the heavy-duty UDDS, the DP solved for each cycle: the
-    strategy table's rows of docs/results.md are this run's figures at their printed precision
-    (issue 41: the non-FUDS figures held by the suite, as the FUDS row is by Table 1's run)."""
+    strategy table's rows of docs/results.md and the lead-acid row of docs/swap.md are this run's
+    figures at their printed precision (issue 41: the non-FUDS figures held by the suite, as the
+    FUDS row is by Table 1's run)."""
     import re
     study = {"strategies": ["rule-based", "learned", "ecms", "dp"], "cycles": ["hwfet", "udds_hdv"], "launch": False,
              "design": {"factors": {"battery.module_count": [25]}}}
@@ -174,6 +175,12 @@ def test_a_dp_design_is_solved_for_its_own_cycle_and_replayed_and_the_published_
             assert [int(numbers[1]), int(numbers[2])] == [r["engine_starts [1]"], r["shifts [1]"]], (cycle, cell)
         plan = re.search(r"\((\d+\.\d+)\)", cells[1]).group(1)
         assert near(plan, t.loc[(cycle, "dp"), "dp_plan_mpg [mi/gal]"]), (cycle, cells[1])
+    # docs/swap.md's lead-acid row repeats them: its HWFET and heavy-duty UDDS cells too.
+    row = next(line for line in (ROOT / "docs" / "swap.md").read_text().splitlines() if line.startswith("| lead-acid, 25 PB25"))
+    cells = [c.strip() for c in row.strip("|").split("|")][5:11]
+    wanted = [(c, s) for c in ("hwfet", "udds_hdv") for s in ("rule-based", "ecms", "dp")]
+    for cell, (cycle, strategy) in zip(cells, wanted):
+        assert near(cell, t.loc[(cycle, strategy), "mpg [mi/gal]"]), (row, cycle, strategy)
 
 
 def test_the_highway_cycle_is_the_epa_hwfet():
@@ -244,6 +251,14 @@ battery = ["battery", "li_ion"]
     for unit in ("battery", "li_ion"):
         assert by.loc[(unit, "dp"), "mpg [mi/gal]"] > by.loc[(unit, "rule-based"), "mpg [mi/gal]"]
     assert by.loc[("li_ion", "dp"), "dp_plan_mpg [mi/gal]"] != by.loc[("battery", "dp"), "dp_plan_mpg [mi/gal]"]
+    # docs/swap.md's HWFET cells for the two packs at their defaults (the Li-ion unit: one
+    # string at 25 °C) are these runs' at their printed precision (issue 41).
+    swap = (ROOT / "docs" / "swap.md").read_text().splitlines()
+    for prefix, unit in [("| lead-acid, 25 PB25", "battery"), ("| Li-ion, 1 string, 25 °C", "li_ion")]:
+        cells = [c.strip() for c in next(l for l in swap if l.startswith(prefix)).strip("|").split("|")]
+        for k, strategy in [(5, "rule-based"), (7, "dp")]:
+            printed = float(cells[k].split()[0])
+            assert abs(printed - by.loc[(unit, strategy), "mpg [mi/gal]"]) <= 0.005 + 1e-9, (prefix, strategy, cells[k])
     # A design's result is what a run of that unit gives.
     summary = tmp_path / "li_ion.json"
     subprocess.run([str(HEVESIM), "fuds", "--truck", "hybrid", "--cycle", "hwfet", "--fmu-dir", str(FMU_DIR),
