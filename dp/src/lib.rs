@@ -92,6 +92,37 @@ pub trait Problem: Sync {
             }
         }
     }
+
+    /// [`Self::for_each_control`] from the grid points `points` of `grid` at once, a control at
+    /// a time: for each control in order, `each(control, next states, stage costs, feasible)`,
+    /// one entry per point (entries where it is not feasible are never read). The backward
+    /// pass sweeps the grid this way, so an override can step all the points of a control in
+    /// one vectorized loop, and keep what depends on a grid point alone; its entries must be
+    /// [`Self::for_each_control`]'s at [`Grid::value`], to the bit.
+    fn for_each_control_over<F: FnMut(usize, &[f64], &[f64], &[bool])>(
+        &self,
+        k: usize,
+        mode: usize,
+        grid: &Grid,
+        points: std::ops::Range<usize>,
+        mut each: F,
+    ) {
+        let xs: Vec<f64> = points.map(|j| grid.value(j)).collect();
+        let n = xs.len();
+        let (mut next, mut cost, mut ok) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
+        for u in 0..self.controls() {
+            for (i, &x) in xs.iter().enumerate() {
+                ok[i] = match self.step(k, mode, u, x) {
+                    Some((x_next, c)) => {
+                        (next[i], cost[i]) = (x_next, c);
+                        true
+                    }
+                    None => false,
+                };
+            }
+            each(u, &next, &cost, &ok);
+        }
+    }
 }
 
 /// The final constraint: the continuous state must end in `[lo, hi]`; `hi = ∞` makes it

@@ -21,12 +21,22 @@ pub(crate) fn stage(
     next: &[[f32; 2]],
 ) -> (Stage, Runs) {
     let (n, modes) = (grid.points, problem.modes());
-    let by_next: Vec<Option<(f64, f64, usize)>> = (0..modes * n)
+    // Each next mode's grid in chunks (work for both threads even where the modes' costs
+    // differ), each chunk's controls swept over all its points at once.
+    let chunks = n.div_ceil(CHUNK);
+    let by_next: Vec<Option<(f64, f64, usize)>> = (0..modes * chunks)
         .into_par_iter()
-        .map(|i| {
-            let (m_next, j) = (i / n, i % n);
+        .flat_map_iter(|i| {
+            let (m_next, c) = (i / chunks, i % chunks);
             let row = &next[m_next * n..(m_next + 1) * n];
-            best_control(problem, row, grid, k, m_next, grid.value(j))
+            best_controls(
+                problem,
+                row,
+                grid,
+                k,
+                m_next,
+                c * CHUNK..((c + 1) * CHUNK).min(n),
+            )
         })
         .collect();
     let mut values = vec![[0.0f32, NO_CONTROL]; modes * n];
@@ -56,24 +66,45 @@ pub(crate) fn stage(
     (values.into(), runs)
 }
 
-/// The best control in mode `m_next` from `x`: (cost incl. cost-to-go, level, control).
-#[inline]
-fn best_control(
+/// Grid points whose controls are swept together: a chunk's states and candidates stay in the
+/// first-level cache.
+const CHUNK: usize = 128;
+
+/// The best control in mode `m_next` from each grid point of `points`: (cost incl.
+/// cost-to-go, level, control). The controls are compared in their order at every point, as
+/// [`crate::Solution::decide`] compares them, by [`beats`] written without branches: "none
+/// yet" is an infinite cost and level, which every candidate beats (levels are finite).
+fn best_controls(
     problem: &impl Problem,
     row: &[[f32; 2]],
     grid: &Grid,
     k: usize,
     m_next: usize,
-    x: f64,
-) -> Option<(f64, f64, usize)> {
-    let mut best: Option<(f64, f64, usize)> = None;
-    problem.for_each_control(k, m_next, x, |u, next, stage| {
-        let Some((j, l)) = grid.interpolate_pair(row, next) else {
-            return;
-        };
-        if beats((j + stage, l), best.map(|(c, l, _)| (c, l))) {
-            best = Some((j + stage, l, u));
+    points: std::ops::Range<usize>,
+) -> Vec<Option<(f64, f64, usize)>> {
+    let n = points.len();
+    let (mut cost, mut level, mut control) = (
+        vec![f64::INFINITY; n],
+        vec![f64::INFINITY; n],
+        vec![0usize; n],
+    );
+    problem.for_each_control_over(k, m_next, grid, points, |u, next, stage, ok| {
+        for i in 0..n {
+            let Some((j, l)) = grid.interpolate_pair(row, next[i]) else {
+                continue;
+            };
+            let c = j + stage[i];
+            let (feasible, was) = (l <= 0.0, level[i] <= 0.0);
+            let wins = ok[i]
+                & ((feasible & !was)
+                    | (feasible & was & (c < cost[i]))
+                    | (!feasible & !was & (l < level[i])));
+            if wins {
+                (cost[i], level[i], control[i]) = (c, l, u);
+            }
         }
     });
-    best
+    (0..n)
+        .map(|i| (level[i] != f64::INFINITY).then_some((cost[i], level[i], control[i])))
+        .collect()
 }

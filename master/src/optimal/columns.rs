@@ -183,6 +183,168 @@ pub fn for_each(
     }
 }
 
+/// Many packs side by side, field by field (one entry per SOC), and the stage's constants:
+/// what [`for_each_over`] steps in one loop the compiler vectorizes.
+#[derive(Debug, Clone, Default)]
+pub struct Packs {
+    voc: Vec<f64>,
+    r_discharge: Vec<f64>,
+    r_charge: Vec<f64>,
+    max_discharge: Vec<f64>,
+    max_charge: Vec<f64>,
+    soc: Vec<f64>,
+    /// The stage's constants ([`StageBattery`]'s), the same for every pack.
+    soc_per_coulomb: f64,
+    coulombic_efficiency: f64,
+    dt: f64,
+}
+
+impl Packs {
+    /// The packs of `batteries` (one stage's: their constants are the first's).
+    pub fn of(batteries: impl Iterator<Item = StageBattery>) -> Packs {
+        let mut p = Packs::default();
+        for b in batteries {
+            p.voc.push(b.pack.voc);
+            p.r_discharge.push(b.pack.r_discharge);
+            p.r_charge.push(b.pack.r_charge);
+            p.max_discharge.push(b.pack.max_discharge);
+            p.max_charge.push(b.pack.max_charge);
+            p.soc.push(b.soc);
+            (p.soc_per_coulomb, p.coulombic_efficiency, p.dt) =
+                (b.soc_per_coulomb, b.coulombic_efficiency, b.dt);
+        }
+        p
+    }
+
+    /// How many packs.
+    pub fn len(&self) -> usize {
+        self.soc.len()
+    }
+
+    /// The packs `range`, borrowed.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> PackSlice<'_> {
+        PackSlice {
+            voc: &self.voc[range.clone()],
+            r_discharge: &self.r_discharge[range.clone()],
+            r_charge: &self.r_charge[range.clone()],
+            max_discharge: &self.max_discharge[range.clone()],
+            max_charge: &self.max_charge[range.clone()],
+            soc: &self.soc[range],
+            constants: (self.soc_per_coulomb, self.coulombic_efficiency, self.dt),
+        }
+    }
+}
+
+/// Some of [`Packs`], borrowed.
+#[derive(Debug, Clone, Copy)]
+pub struct PackSlice<'a> {
+    voc: &'a [f64],
+    r_discharge: &'a [f64],
+    r_charge: &'a [f64],
+    max_discharge: &'a [f64],
+    max_charge: &'a [f64],
+    soc: &'a [f64],
+    constants: (f64, f64, f64),
+}
+
+impl PackSlice<'_> {
+    /// Pack `i` as a [`StageBattery`].
+    #[inline(always)]
+    fn at(&self, i: usize) -> StageBattery {
+        let (soc_per_coulomb, coulombic_efficiency, dt) = self.constants;
+        StageBattery {
+            pack: PackAt {
+                voc: self.voc[i],
+                r_discharge: self.r_discharge[i],
+                r_charge: self.r_charge[i],
+                max_discharge: self.max_discharge[i],
+                max_charge: self.max_charge[i],
+            },
+            soc: self.soc[i],
+            soc_per_coulomb,
+            coulombic_efficiency,
+            dt,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.soc.len()
+    }
+}
+
+/// [`for_each`] from many SOCs at once, a control at a time: each control of `controls` in
+/// the row starting at `row` stepped from every pack of `packs` in one loop, then handed to
+/// `each(control, next SOCs, costs, possible)`, one entry per pack. The same [`battery_step`],
+/// so the same bits as [`for_each`] gives at each SOC.
+#[inline]
+pub fn for_each_over(
+    columns: &Columns,
+    row: usize,
+    controls: std::ops::Range<usize>,
+    packs: &PackSlice,
+    mut each: impl FnMut(usize, &[f64], &[f64], &[bool]),
+) {
+    let n = packs.len();
+    let (mut next, mut total, mut ok) = (vec![0.0; n], vec![0.0; n], vec![false; n]);
+    for u in controls {
+        let at = row + u;
+        if !columns.present[at] {
+            continue;
+        }
+        let action = (columns.power[at], columns.braking[at], columns.cost[at]);
+        step_over(action, packs, &mut next, &mut total, &mut ok);
+        each(u, &next, &total, &ok);
+    }
+}
+
+/// [`battery_step`] of one action (power, braking, cost) from every pack of `packs`, with AVX
+/// where the CPU has it (the same operations either way).
+#[inline]
+fn step_over(
+    action: (f64, bool, f64),
+    packs: &PackSlice,
+    next: &mut [f64],
+    total: &mut [f64],
+    ok: &mut [bool],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX, checked just above.
+        return unsafe { step_over_avx(action, packs, next, total, ok) };
+    }
+    step_over_portable(action, packs, next, total, ok);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+fn step_over_avx(
+    action: (f64, bool, f64),
+    packs: &PackSlice,
+    next: &mut [f64],
+    total: &mut [f64],
+    ok: &mut [bool],
+) {
+    step_over_portable(action, packs, next, total, ok);
+}
+
+#[inline(always)]
+fn step_over_portable(
+    (power, braking, cost): (f64, bool, f64),
+    packs: &PackSlice,
+    next: &mut [f64],
+    total: &mut [f64],
+    ok: &mut [bool],
+) {
+    let n = packs.len();
+    let (next, total, ok) = (&mut next[..n], &mut total[..n], &mut ok[..n]);
+    for i in 0..n {
+        let (x, c, possible) = battery_step(power, braking, cost, &packs.at(i));
+        next[i] = x;
+        total[i] = c;
+        ok[i] = possible;
+    }
+}
+
 /// One batch of a row's columns.
 struct Batch<'a> {
     power: &'a [f64],

@@ -47,6 +47,9 @@ pub struct HybridDp {
     successors: Vec<Vec<(usize, f64)>>,
     pub grid: Grid,
     pack: Vec<Pack>,
+    /// The pack at every grid point as the backward pass steps it ([`Self::stage_battery`] at
+    /// [`Grid::value`]: the same at every stage), field by field.
+    grid_packs: columns::Packs,
     /// SOC a coulomb moves over one stage: dt / capacity [1/C·s].
     soc_per_coulomb: f64,
     coulombic_efficiency: f64,
@@ -233,6 +236,7 @@ impl HybridDp {
             successors: Vec::new(),
             grid,
             pack,
+            grid_packs: columns::Packs::default(),
             soc_per_coulomb: dt / (3600.0 * model.battery.capacity_ah()),
             coulombic_efficiency: model.battery.coulombic_efficiency(),
             distance: built.distance,
@@ -245,6 +249,8 @@ impl HybridDp {
                 soc_start: f64::NAN,
             },
         };
+        problem.grid_packs =
+            columns::Packs::of((0..grid.points).map(|j| problem.stage_battery(grid.value(j))));
         problem.set_penalties(penalties);
         problem
     }
@@ -497,6 +503,24 @@ impl Problem for HybridDp {
             &self.stage_battery(soc),
             each,
         );
+    }
+
+    fn for_each_control_over<F: FnMut(usize, &[f64], &[f64], &[bool])>(
+        &self,
+        k: usize,
+        mode: usize,
+        grid: &Grid,
+        points: std::ops::Range<usize>,
+        each: F,
+    ) {
+        let (table, row, controls) = self.row(k, mode);
+        let columns = &self.columns[table];
+        if *grid == self.grid {
+            columns::for_each_over(columns, row, controls, &self.grid_packs.slice(points), each);
+        } else {
+            let packs = columns::Packs::of(points.map(|j| self.stage_battery(grid.value(j))));
+            columns::for_each_over(columns, row, controls, &packs.slice(0..packs.len()), each);
+        }
     }
 }
 

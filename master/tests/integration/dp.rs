@@ -505,3 +505,51 @@ fn the_causal_strategies_take_paths_the_dp_could_take_on_the_controllers_schedul
     assert_ne!(shifts(&["controller.shift_min_interval=8"]), base);
     assert_ne!(shifts(&["driveline.ratio_set=1"]), base);
 }
+
+#[test]
+fn the_grid_sweep_of_the_controls_is_the_pointwise_one_to_the_bit() {
+    // The backward pass sweeps each control over the grid's points at once
+    // (Problem::for_each_control_over, the packs kept per grid point); the forward pass and the
+    // rollout step one SOC at a time (Problem::for_each_control). Both must give the same
+    // next SOCs and costs, or the backward pass's decisions are not the ones the forward pass
+    // takes. On the problem's own grid and on another one (the packs computed there).
+    let model = HybridModel::load(&fmu_dir()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let climb = short_climb(dir.path());
+    let grid = dp::Grid {
+        min: 0.4,
+        max: 0.8,
+        points: 201,
+    };
+    let problem = HybridDp::new(&model, &climb, 1.0, 21, grid);
+    let other = dp::Grid { points: 77, ..grid };
+    let mut compared = 0;
+    for g in [grid, other] {
+        for k in 0..problem.stages() {
+            for m in 0..problem.modes() {
+                let points = 3..g.points - 5;
+                let mut swept = vec![Vec::new(); points.len()];
+                problem.for_each_control_over(k, m, &g, points.clone(), |u, next, cost, ok| {
+                    for (i, s) in swept.iter_mut().enumerate() {
+                        if ok[i] {
+                            s.push(format!("{u} {:?} {:?}", next[i], cost[i]));
+                        }
+                    }
+                });
+                for (i, j) in points.enumerate() {
+                    let mut pointwise = Vec::new();
+                    problem.for_each_control(k, m, g.value(j), |u, next, cost| {
+                        pointwise.push(format!("{u} {next:?} {cost:?}"))
+                    });
+                    assert_eq!(
+                        swept[i], pointwise,
+                        "grid of {}, stage {k}, mode {m}, point {j}",
+                        g.points
+                    );
+                    compared += pointwise.len();
+                }
+            }
+        }
+    }
+    assert!(compared > 100_000, "{compared} steps compared");
+}
