@@ -233,9 +233,12 @@ impl Vehicle {
             "rear axle heave [m]",
             "rear axle heave rate [m/s]",
         ];
-        let mut values: Vec<(&str, f64)> =
-            NAMES.iter().copied().zip(self.x.iter().copied()).collect();
-        values.push(("distance [m]", self.distance));
+        // On the stack: this runs after every step (a Vec and its push cost an allocation and
+        // a reallocation a step).
+        let mut values = [("distance [m]", self.distance); 7];
+        for (v, (name, x)) in values.iter_mut().zip(NAMES.iter().zip(self.x.iter())) {
+            *v = (name, *x);
+        }
         fmi_export::finite_state(&values)
     }
 
