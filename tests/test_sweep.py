@@ -287,3 +287,39 @@ def test_a_conventional_sweep_fills_its_table_and_a_second_run_runs_nothing(tmp_
     assert t["mpg [mi/gal]"].iloc[0] > t["mpg [mi/gal]"].iloc[1] > 0, "the heavier truck burns more"
     again = sweep_cli(study, tmp_path / "out", "--dry-run")
     assert "2 stored" in again.stderr and "0 to run" in again.stderr, again.stderr
+
+
+def test_the_published_li_ion_table_is_its_sweeps_results_and_they_are_the_codes(tmp_path):
+    """docs/swap.md's Li-ion rows are docs/studies/li_ion_results.csv, the results of
+    `hevesim sweep docs/studies/li_ion.toml --fmu battery=li_ion`, at their printed precision,
+    every untrusted result marked (issue 41); and the code still gives those results: one of its
+    designs away from the unit's defaults (two strings on a 0 °C day, over HWFET) is swept again
+    here and must agree with the file to the last printed digit (the whole study takes two
+    minutes, too long for the suite)."""
+    import csv
+    import re
+    results = list(csv.DictReader((ROOT / "docs" / "studies" / "li_ion_results.csv").open()))
+    assert len(results) == 54
+    by = {(r["battery.string_count [1]"], float(r["battery.ambient_temperature [K]"]), r["cycle"], r["strategy"]): r
+          for r in results}
+    rows = [line for line in (ROOT / "docs" / "swap.md").read_text().splitlines() if line.startswith("| Li-ion, ")]
+    assert len(rows) == 6, rows
+    order = [(c, s) for c in ("udds", "hwfet", "udds_hdv") for s in ("rule-based", "ecms", "dp")]
+    for line in rows:
+        strings, celsius = re.match(r"\| Li-ion, (\d) strings?, (\d+) °C", line).groups()
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        design = (strings, float(celsius) + 273.15)
+        assert float(cells[1]) == pytest.approx(float(by[(*design, "udds", "dp")]["pack_energy [kWh]"]), abs=0.05 + 1e-9)
+        for cell, (cycle, strategy) in zip(cells[2:], order):
+            r = by[(*design, cycle, strategy)]
+            assert abs(float(cell.split()[0]) - float(r["mpg [mi/gal]"])) <= 0.005 + 1e-9, (line, cycle, strategy)
+            assert ("(" in cell) == (r["trusted"] != "true"), (line, cycle, strategy, r["trusted"])
+
+    study = tmp_path / "cold.toml"
+    study.write_text('truck = "hybrid"\nstrategies = ["rule-based", "ecms", "dp"]\ncycles = ["hwfet"]\nlaunch = false\n'
+                     '[design.factors]\n"battery.ambient_temperature" = [273.15]\n"battery.string_count" = [2]\n')
+    sweep_cli(study, tmp_path / "cold", "--fmu", "battery=li_ion")
+    for r in csv.DictReader((tmp_path / "cold" / "results.csv").open()):
+        published = by[("2", 273.15, "hwfet", r["strategy"])]
+        for column in ("mpg [mi/gal]", "fuel [kg]", "soc_end [1]"):
+            assert float(r[column]) == pytest.approx(float(published[column]), rel=1e-9), (r["strategy"], column)
