@@ -201,6 +201,10 @@ def test_the_long_haul_route_streams_its_results_in_memory_flat_in_the_length_of
     assert abs(summary["audit"]["residual_fraction"]) < 0.005
     rows = sum(1 for _ in open(tmp_path / "long_haul.out.csv"))
     assert rows == pytest.approx(830_420, abs=2)
+    # docs/cycles-and-routes.md's long-haul figure for this truck is this run's (issue 41).
+    table = (DATA.parent / "docs" / "cycles-and-routes.md").read_text().splitlines()
+    printed = next(line for line in table if line.startswith("| conventional (V8) |")).split("|")[4]
+    assert abs(float(printed) - summary["mpg"]) <= 0.005 + 1e-9, (printed, summary["mpg"])
     assert memory["long_haul"] < 1.10 * memory["squeezed"], memory
 
 
