@@ -372,10 +372,18 @@ def test_calibration_refuses_a_hybrid_target_and_an_unreachable_one(tmp_path):
 
 
 def test_sensitivity_of_two_parameters_moves_every_truck_the_way_physics_says(tmp_path):
+    """Two of the study's parameters at the published step: physics' direction for every truck,
+    and every figure the one docs/studies/sensitivity.json (the published study's output) holds
+    for them, to 1e-9 (issue 41: a figure the code no longer gives fails the suite)."""
     out = tmp_path / "sens"
-    hevesim("sensitivity", "--only", "vehicle.rolling_resistance,engine.fuel_map_scale", "--step", 0.02, "--out", out, "--fmu-dir", FMU_DIR)
+    hevesim("sensitivity", "--only", "vehicle.rolling_resistance,engine.fuel_map_scale", "--out", out, "--fmu-dir", FMU_DIR)
     study = json.loads((out / "sensitivity.json").read_text())
     swings = {s["name"]: s for s in study["swings"]}
+    published = {s["name"]: s for s in json.loads((ROOT / "docs" / "studies" / "sensitivity.json").read_text())["swings"]}
+    for name, s in swings.items():
+        for end in ("low", "high"):
+            for key, value in s[end].items():
+                assert value == (pytest.approx(published[name][end][key], rel=1e-9) if key != "trusted" else published[name][end][key]), (name, end, key)
     assert set(swings) == {"vehicle.rolling_resistance", "engine.fuel_map_scale"}
     for s in swings.values():
         assert s["low_value"] < s["base_value"] < s["high_value"]
@@ -479,6 +487,26 @@ def test_the_published_table1_is_what_the_run_gives(table1_run):
                     assert gain == pytest.approx(reported["gain_percent"][name], abs=0.05 + 1e-9), (heading, label, cell)
                 checked += 1
     assert checked >= 20, checked
+
+
+def test_the_published_sensitivity_table_is_its_studys_output():
+    """docs/sensitivity.md's 27 rows are docs/studies/sensitivity.json, the output of the
+    `hevesim sensitivity` run they were written from, at their printed precision (issue 41);
+    the test above holds two of its parameters to the code."""
+    import re
+    study = json.loads((ROOT / "docs" / "studies" / "sensitivity.json").read_text())
+    swings = {s["name"]: s for s in study["swings"]}
+    rows = [line for line in (ROOT / "docs" / "sensitivity.md").read_text().splitlines() if line.startswith("| `")]
+    assert len(rows) == len(swings) == 27
+    keys = ["conventional_mpg", "rule_based_mpg", "dp_mpg", "rule_based_gain", "dp_gain", "ecms_mpg", "learned_mpg"]
+    for line in rows:
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        s = swings[cells[0].strip("`")]
+        low, high, base = map(float, re.match(r"([-\d.]+) → ([-\d.]+) \(base ([-\d.]+)\)", cells[1]).groups())
+        assert [low, high, base] == pytest.approx([s["low_value"], s["high_value"], s["base_value"]], abs=5e-5 + 1e-12), line
+        for cell, key in zip(cells[2:9], keys):
+            printed = [float(v) for v in cell.split(" → ")]
+            assert printed == pytest.approx([s["low"][key], s["high"][key]], abs=0.005 + 1e-9), (cells[0], key, cell)
 
 
 def test_every_published_fuds_figure_is_the_runs(table1_run):
