@@ -245,3 +245,23 @@ def test_the_published_hills_column_is_what_the_hills_cycle_gives(tmp_path):
         assert s["climb_m"] == pytest.approx(76.3, abs=0.05)
         printed = next(line for line in table if line.startswith(f"| {label} |")).split("|")[3].strip()
         assert abs(float(printed) - mpg) <= 0.005 + 1e-9, (label, printed, mpg)
+
+
+def test_the_published_long_haul_hybrid_figures_are_their_runs_and_the_rules_run_is_the_codes(tmp_path):
+    """docs/cycles-and-routes.md's long-haul figures for the hybrids are the summaries in
+    docs/studies/long_haul/ (`hevesim fuds --cycle long_haul --json` for the rules and ECMS, and
+    for the DP replaying `hevesim dp --cycle long_haul --plan-only --model-plan --policy`'s
+    policy), at their printed precision, the DP's marked as not trusted as its summary says
+    (issue 41); and the code still gives the rules' run: its run from SOC 0.6 is made again
+    here and burns the summary's fuel (the DP's and ECMS's take minutes more)."""
+    table = (DATA.parent / "docs" / "cycles-and-routes.md").read_text().splitlines()
+    runs = DATA.parent / "docs" / "studies" / "long_haul"
+    for label, name in [("hybrid, the paper's rules", "rules"), ("hybrid, adaptive ECMS", "ecms"),
+                        ("hybrid, DP, its plan on the truck replayed", "dp")]:
+        s = json.loads((runs / f"{name}.json").read_text())
+        cell = next(line for line in table if line.startswith(f"| {label} |")).split("|")[4].strip()
+        assert abs(float(cell.split()[0]) - s["charge_balance"]["mpg"]) <= 0.005 + 1e-9, (label, cell)
+        assert ("not trusted" in cell) == (not s["trusted"]), (label, cell, s["trusted"])
+    summary = tmp_path / "rules.json"
+    hevesim("fuds", "--truck", "hybrid", "--strategy", "rule-based", "--cycle", "long_haul", "--raw", "--json", summary)
+    assert json.loads(summary.read_text())["fuel_kg"] == pytest.approx(json.loads((runs / "rules.json").read_text())["fuel_kg"], rel=1e-9)
